@@ -1,0 +1,79 @@
+cmake_minimum_required(VERSION 3.20)
+project(jamrheo VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(JAMRHEO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(JAMRHEO_BUILD_TESTS "Build the doctest suites" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(SUNDIALS REQUIRED)
+
+# Warnings are errors on the project's own targets; dependencies come in as system includes.
+add_library(jamrheo_warnings INTERFACE)
+target_compile_options(jamrheo_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Werror)
+
+add_library(jamrheo_sanitize INTERFACE)
+if(JAMRHEO_SANITIZE)
+  target_compile_options(jamrheo_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(jamrheo_sanitize INTERFACE -fsanitize=address,undefined)
+endif()
+
+add_library(jamrheo
+  src/core/version.cpp
+  src/geometry/lees_edwards_box.cpp
+  src/neighbor/neighbor_list.cpp
+  src/physics/packing.cpp
+  src/physics/interactions.cpp
+  src/physics/hessian.cpp
+  src/physics/rattlers.cpp
+  src/physics/modulus.cpp
+  src/minimize/fire.cpp
+  src/minimize/newton.cpp
+  src/minimize/prepare.cpp
+  src/io/hdf5_file.cpp
+  src/io/packing_file.cpp
+  src/io/text_packing.cpp
+  src/protocol/options.cpp
+)
+target_include_directories(jamrheo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(jamrheo SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(jamrheo PUBLIC JAMRHEO_VERSION="${PROJECT_VERSION}")
+target_link_libraries(jamrheo
+  PUBLIC Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus SUNDIALS::cvode
+  PRIVATE ${HDF5_C_LIBRARIES} jamrheo_warnings jamrheo_sanitize)
+target_link_libraries(jamrheo INTERFACE jamrheo_sanitize)
+
+add_executable(jamrheo_cli src/cli/main.cpp src/cli/commands.cpp)
+set_target_properties(jamrheo_cli PROPERTIES OUTPUT_NAME jamrheo)
+target_link_libraries(jamrheo_cli PRIVATE jamrheo CLI11::CLI11 jamrheo_warnings jamrheo_sanitize)
+
+if(JAMRHEO_BUILD_TESTS)
+  find_package(doctest REQUIRED)
+  enable_testing()
+  file(GLOB JAMRHEO_UNIT_TESTS CONFIGURE_DEPENDS tests/unit/*.cpp)
+  add_executable(jamrheo_unit_tests tests/test_main.cpp ${JAMRHEO_UNIT_TESTS})
+  target_link_libraries(jamrheo_unit_tests PRIVATE jamrheo doctest::doctest jamrheo_warnings jamrheo_sanitize)
+  add_test(NAME unit COMMAND jamrheo_unit_tests)
+  set_tests_properties(unit PROPERTIES LABELS "unit")
+
+  add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/run_cli_tests.sh $<TARGET_FILE:jamrheo_cli>)
+  set_tests_properties(cli PROPERTIES LABELS "cli")
+
+  file(GLOB JAMRHEO_VALIDATION_TESTS CONFIGURE_DEPENDS tests/validation/*.cpp)
+  add_executable(jamrheo_validation tests/test_main.cpp ${JAMRHEO_VALIDATION_TESTS})
+  target_link_libraries(jamrheo_validation PRIVATE jamrheo doctest::doctest jamrheo_warnings jamrheo_sanitize)
+  # Long physics validations: opt-in with `ctest -L validation`; the default run is `ctest -LE validation`.
+  add_test(NAME validation COMMAND jamrheo_validation)
+  set_tests_properties(validation PROPERTIES LABELS "validation" TIMEOUT 7200)
+endif()

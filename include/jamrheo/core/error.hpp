@@ -1,0 +1,32 @@
+#pragma once
+// Typed errors. Each class maps to one process exit code (see `exit_code`), and every
+// message names what was wrong: the file, key, value and allowed range where they apply.
+#include <stdexcept>
+#include <string>
+
+namespace jamrheo {
+
+/// Bad user input: an unknown key, a value out of range, a wrong type.
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+/// A file that is missing, unreadable, truncated, of another schema or not writable.
+struct FileError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+/// A numerical method that did not reach its target (minimiser, linear solve, integrator).
+struct ConvergenceError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Process exit codes, one per error class.
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitInternal = 1,
+  kExitInput = 2,
+  kExitFile = 3,
+  kExitConvergence = 4,
+  kExitInterrupted = 5,
+};
+
+}  // namespace jamrheo

@@ -1,0 +1,51 @@
+#pragma once
+// The HDF5 packing schema (version 1):
+//   /                 attrs schema = "jamrheo/packing", schema_version = 1
+//   /meta             attrs software_version, library_versions, units, seed, argv, protocol,
+//                     protocol_file, created
+//   /packing          attrs N, Lx, Ly, gamma (Lees–Edwards shear strain), alpha;
+//                     datasets position (N x 2), radius (N), velocity (N x 2), omega (N)
+//   /summary          (prepared packings) attrs pressure_target, p, phi, z, delta_z, n_rattlers,
+//                     energy, max_force, max_force_rel, sigma_xy, G0, G_affine, fire_iterations,
+//                     newton_iterations, seconds; dataset rattler (N, 0/1)
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "jamrheo/core/state.hpp"
+
+namespace jamrheo::io {
+
+inline constexpr std::int64_t kPackingSchemaVersion = 1;
+
+/// Provenance written to /meta of every output file.
+struct Meta {
+  std::string argv;
+  std::string protocol;       ///< the resolved protocol, as TOML
+  std::string protocol_file;  ///< the protocol file's text verbatim, if one was given
+  std::int64_t seed = -1;
+};
+
+/// Scalar results of a preparation, written as attributes of /summary.
+using SummaryValue = std::variant<double, std::int64_t>;
+struct Summary {
+  std::vector<std::pair<std::string, SummaryValue>> values;
+  std::vector<std::int64_t> rattler;
+  void add(const std::string& key, SummaryValue v) { values.emplace_back(key, v); }
+};
+
+struct PackingData {
+  State state;
+  double alpha = 2.0;
+  std::optional<std::map<std::string, double>> summary;
+  Meta meta;
+};
+
+/// Write atomically: the file appears under `path` only when complete.
+void write_packing(const std::string& path, const State& s, double alpha, const Summary* summary, const Meta& meta);
+PackingData read_packing(const std::string& path);
+
+}  // namespace jamrheo::io

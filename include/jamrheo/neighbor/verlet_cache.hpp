@@ -1,0 +1,30 @@
+#pragma once
+#include "jamrheo/core/state.hpp"
+#include "jamrheo/neighbor/neighbor_list.hpp"
+
+namespace jamrheo::neighbor {
+
+/// A neighbour list that knows when it is stale. Pair vectors are r_ij = h s_ij with
+/// h = [[Lx, gamma Ly], [0, Ly]]; between the build (h0, s0) and now (h, s),
+/// |dr_ij| <= 2 max_i |h ds_i| + ||h h0^-1 - 1|| rc, so the list is rebuilt when that bound
+/// reaches the skin. This covers particle motion and any change of box size or shear.
+class VerletCache {
+ public:
+  explicit VerletCache(double skin = 0.3) : skin_(skin) {}
+  /// Rebuild if needed; returns true when it rebuilt.
+  bool update(const State& s);
+  void force_rebuild(const State& s);
+  const NeighborList& list() const { return list_; }
+  std::size_t builds() const { return builds_; }
+
+ private:
+  double skin_;
+  NeighborList list_;
+  Vec2Array frac0_;
+  Mat2 h0_ = Mat2::Identity();
+  double rc_ = 0.0;
+  std::size_t builds_ = 0;
+  bool valid_ = false;
+};
+
+}  // namespace jamrheo::neighbor

@@ -1,0 +1,29 @@
+#pragma once
+#include <cstdint>
+
+#include "jamrheo/core/state.hpp"
+
+namespace jamrheo::physics {
+
+/// Diameters of the 50:50 bidisperse mixture with ratio 1.4 : 1 and mean diameter 1.
+inline constexpr double kSmallDiameter = 2.0 / 2.4;
+inline constexpr double kLargeDiameter = 2.8 / 2.4;
+
+/// Portable seeded generator (splitmix64): the same seed gives the same packing on every
+/// platform and standard library.
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed) : s_(seed) {}
+  std::uint64_t next();
+  /// Uniform in [0, 1) with 53 random bits.
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+
+ private:
+  std::uint64_t s_;
+};
+
+/// N disks, floor(N/2) small then the rest large, uniformly random in a square box sized to
+/// area fraction `phi`, at rest, unsheared.
+State random_bidisperse(std::size_t n, double phi, std::uint64_t seed);
+
+}  // namespace jamrheo::physics

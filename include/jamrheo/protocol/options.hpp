@@ -1,0 +1,58 @@
+#pragma once
+// Protocol options: every option is a key of the protocol file (TOML) and a --flag of the same
+// words (t_end <-> --t-end). Values resolve in the order default < file < --flag < --set key=value.
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace jamrheo::protocol {
+
+struct OptionSpec {
+  enum class Type { kInt, kReal, kBool, kString };
+  std::string key;
+  Type type = Type::kReal;
+  std::string default_value;  ///< as text
+  double min = -1e308;        ///< allowed range (numbers), inclusive
+  double max = 1e308;
+  std::string units;
+  std::string help;
+  bool min_exclusive = false;
+};
+
+/// The flag for a key: "t_end" -> "--t-end".
+std::string flag_name(const std::string& key);
+
+class Options {
+ public:
+  explicit Options(std::string protocol, std::vector<OptionSpec> specs);
+
+  const std::vector<OptionSpec>& specs() const { return specs_; }
+  /// Layer a TOML protocol file over the defaults. Unknown keys and wrong types are errors
+  /// naming the file and key. A `[<protocol>]` table or top-level keys are both accepted.
+  void load_file(const std::string& path);
+  /// Set one value from text; `origin` says where it came from (for messages).
+  void set(const std::string& key, const std::string& value, const std::string& origin);
+  /// Parse "key=value".
+  void set_assignment(const std::string& assignment, const std::string& origin);
+
+  std::int64_t get_int(const std::string& key) const;
+  double get_real(const std::string& key) const;
+  bool get_bool(const std::string& key) const;
+  std::string get_string(const std::string& key) const;
+
+  /// The resolved values as a TOML document.
+  std::string to_toml() const;
+  const std::string& file_text() const { return file_text_; }
+
+ private:
+  const OptionSpec& spec(const std::string& key, const std::string& origin) const;
+  std::string protocol_;
+  std::vector<OptionSpec> specs_;
+  std::map<std::string, std::string> values_;
+  std::map<std::string, std::string> origins_;
+  std::string file_text_;
+};
+
+}  // namespace jamrheo::protocol

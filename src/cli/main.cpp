@@ -1,0 +1,108 @@
+// jamrheo: one command, one subcommand per protocol. main only wires subcommands to runners and
+// turns typed errors into one line on stderr and a distinct exit code.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <map>
+
+#include "commands.hpp"
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/core/version.hpp"
+
+using namespace jamrheo;
+
+namespace {
+
+/// Add every protocol option as a --flag; returns the storage for their values.
+std::map<std::string, std::string>& add_protocol_flags(CLI::App* sub, const protocol::Options& opt,
+                                                       std::map<std::string, std::string>& store) {
+  for (const auto& s : opt.specs()) {
+    std::string help = s.help;
+    if (!s.units.empty()) help += " [" + s.units + "]";
+    help += " (default " + s.default_value + ")";
+    sub->add_option(protocol::flag_name(s.key), store[s.key], help);
+  }
+  return store;
+}
+
+void apply_flags(CLI::App* sub, protocol::Options& opt, const std::map<std::string, std::string>& store,
+                 const std::vector<std::string>& sets) {
+  for (const auto& s : opt.specs()) {
+    const auto flag = protocol::flag_name(s.key);
+    if (sub->count(flag) > 0) opt.set(s.key, store.at(s.key), "command line " + flag);
+  }
+  for (const auto& a : sets) opt.set_assignment(a, "command line --set");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string argline;
+  for (int i = 0; i < argc; ++i) argline += (i ? " " : "") + std::string(argv[i]);
+
+  CLI::App app{"jamrheo: jammed soft disks under shear (Durian bubble model, 2D)"};
+  app.set_version_flag("--version", software_version() + " (" + library_versions() + ")");
+  app.require_subcommand(1);
+
+  auto prep_opts = cli::prepare_options();
+  std::map<std::string, std::string> prep_store;
+  std::string prep_file, prep_out = "packing.h5";
+  std::vector<std::string> prep_sets;
+  auto* prep = app.add_subcommand("prepare", "random disks minimised to a shear-stabilised packing at a target pressure");
+  prep->add_option("protocol", prep_file, "protocol file (TOML), e.g. protocols/prepare.toml")->check(CLI::ExistingFile);
+  prep->add_option("-o,--output", prep_out, "output HDF5 file (default packing.h5)");
+  prep->add_option("--set", prep_sets, "override a protocol key: --set key=value (repeatable)");
+  add_protocol_flags(prep, prep_opts, prep_store);
+
+  std::string info_in;
+  auto* info = app.add_subcommand("info", "summary of a packing file: p, phi, z, rattlers, energy, residual force, G0");
+  info->add_option("file", info_in, "packing HDF5 file")->required();
+
+  std::string mod_in;
+  double dgamma = 1e-7;
+  auto* mod = app.add_subcommand("modulus", "G0 by strain step and re-minimisation, and from the Hessian");
+  mod->add_option("file", mod_in, "packing HDF5 file")->required();
+  mod->add_option("--dgamma", dgamma, "strain step of the re-minimisation (default 1e-7)")->check(CLI::Range(1e-15, 1e-2));
+
+  std::string exp_in, exp_out;
+  auto* exp = app.add_subcommand("export", "write a packing as plain text (x y radius per line)");
+  exp->add_option("file", exp_in, "packing HDF5 file")->required();
+  exp->add_option("-o,--output", exp_out, "output text file")->required();
+
+  std::string imp_in, imp_out;
+  auto* imp = app.add_subcommand("import", "read a plain-text packing into a packing HDF5 file");
+  imp->add_option("file", imp_in, "text packing")->required();
+  imp->add_option("-o,--output", imp_out, "output HDF5 file")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? kExitOk : kExitInput;
+  }
+
+  try {
+    if (prep->parsed()) {
+      if (!prep_file.empty()) prep_opts.load_file(prep_file);
+      apply_flags(prep, prep_opts, prep_store, prep_sets);
+      return cli::run_prepare(prep_opts, prep_out, argline);
+    }
+    if (info->parsed()) return cli::run_info(info_in);
+    if (mod->parsed()) return cli::run_modulus(mod_in, dgamma);
+    if (exp->parsed()) return cli::run_export(exp_in, exp_out);
+    if (imp->parsed()) return cli::run_import(imp_in, imp_out, argline);
+  } catch (const InputError& e) {
+    fmt::print(stderr, "jamrheo: input error: {}\n", e.what());
+    return kExitInput;
+  } catch (const FileError& e) {
+    fmt::print(stderr, "jamrheo: file error: {}\n", e.what());
+    return kExitFile;
+  } catch (const ConvergenceError& e) {
+    fmt::print(stderr, "jamrheo: not converged: {}\n", e.what());
+    return kExitConvergence;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "jamrheo: internal error: {}\n", e.what());
+    return kExitInternal;
+  }
+  return kExitInternal;
+}

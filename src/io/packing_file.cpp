@@ -1,0 +1,136 @@
+#include "jamrheo/io/packing_file.hpp"
+
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fmt/format.h>
+
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/core/version.hpp"
+#include "jamrheo/io/hdf5_file.hpp"
+
+namespace jamrheo::io {
+namespace {
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::vector<double> flatten(const Vec2Array& v) {
+  std::vector<double> out;
+  out.reserve(2 * v.size());
+  for (const auto& x : v) {
+    out.push_back(x.x());
+    out.push_back(x.y());
+  }
+  return out;
+}
+
+}  // namespace
+
+void write_packing(const std::string& path, const State& s, double alpha, const Summary* summary, const Meta& meta) {
+  const std::string tmp = path + ".part";
+  try {
+    {
+      Hdf5File f(tmp, Hdf5File::Mode::kCreate);
+      f.set_attr("/", "schema", "jamrheo/packing");
+      f.set_attr("/", "schema_version", kPackingSchemaVersion);
+      f.create_group("/meta");
+      f.set_attr("/meta", "software_version", software_version());
+      f.set_attr("/meta", "library_versions", library_versions());
+      f.set_attr("/meta", "units", "contact stiffness k0 = 1, time tau0 = 1, mean particle diameter = 1");
+      f.set_attr("/meta", "seed", meta.seed);
+      f.set_attr("/meta", "argv", meta.argv);
+      f.set_attr("/meta", "protocol", meta.protocol);
+      f.set_attr("/meta", "protocol_file", meta.protocol_file);
+      f.set_attr("/meta", "created", utc_now());
+      const auto n = static_cast<std::uint64_t>(s.size());
+      f.create_group("/packing");
+      f.set_attr("/packing", "N", static_cast<std::int64_t>(n));
+      f.set_attr("/packing", "Lx", s.box.Lx());
+      f.set_attr("/packing", "Ly", s.box.Ly());
+      f.set_attr("/packing", "gamma", s.box.gamma());
+      f.set_attr("/packing", "alpha", alpha);
+      f.write("/packing/position", flatten(s.pos), {n, 2}, "mean diameter",
+              "disk centres in the primary box [0, Lx) x [0, Ly)");
+      f.write("/packing/radius", s.radius, {n}, "mean diameter", "disk radii");
+      Vec2Array vel = s.vel;
+      vel.resize(s.size(), Vec2::Zero());
+      std::vector<double> omega = s.omega;
+      omega.resize(s.size(), 0.0);
+      f.write("/packing/velocity", flatten(vel), {n, 2}, "mean diameter / tau0", "lab-frame velocities");
+      f.write("/packing/omega", omega, {n}, "1 / tau0", "spins");
+      if (summary != nullptr) {
+        f.create_group("/summary");
+        for (const auto& [k, v] : summary->values) std::visit([&](auto x) { f.set_attr("/summary", k, x); }, v);
+        if (!summary->rattler.empty())
+          f.write("/summary/rattler", summary->rattler, {n}, "", "1 for rattlers (fewer than 3 contacts, recursively)");
+      }
+    }
+    std::filesystem::rename(tmp, path);
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::remove(tmp.c_str());
+    throw FileError(fmt::format("{}: cannot write the output ({})", path, e.code().message()));
+  } catch (...) {
+    std::remove(tmp.c_str());
+    throw;
+  }
+}
+
+PackingData read_packing(const std::string& path) {
+  Hdf5File f(path, Hdf5File::Mode::kRead);
+  if (!f.has_attr("/", "schema") || f.attr_string("/", "schema") != "jamrheo/packing")
+    throw FileError(fmt::format("{}: not a jamrheo packing file (attribute /schema is not 'jamrheo/packing')", path));
+  const auto version = f.attr_int("/", "schema_version");
+  if (version != kPackingSchemaVersion)
+    throw FileError(fmt::format("{}: packing schema version {} is not supported (this build reads version {})", path,
+                                version, kPackingSchemaVersion));
+  PackingData d;
+  const auto n = f.attr_int("/packing", "N");
+  if (n < 2) throw FileError(fmt::format("{}: /packing N = {} (need N >= 2)", path, n));
+  d.alpha = f.attr_double("/packing", "alpha");
+  std::vector<std::uint64_t> dims;
+  const auto pos = f.read_doubles("/packing/position", &dims);
+  if (dims.size() != 2 || dims[0] != static_cast<std::uint64_t>(n) || dims[1] != 2)
+    throw FileError(fmt::format("{}: /packing/position has the wrong shape (expected {} x 2)", path, n));
+  d.state.radius = f.read_doubles("/packing/radius", &dims);
+  if (dims.size() != 1 || dims[0] != static_cast<std::uint64_t>(n))
+    throw FileError(fmt::format("{}: /packing/radius has {} entries, /packing N = {}", path, dims.empty() ? 0 : dims[0], n));
+  d.state.box = geometry::LeesEdwardsBox(f.attr_double("/packing", "Lx"), f.attr_double("/packing", "Ly"),
+                                         f.attr_double("/packing", "gamma"));
+  const auto un = static_cast<std::size_t>(n);
+  d.state.pos.resize(un);
+  for (std::size_t i = 0; i < un; ++i) d.state.pos[i] = Vec2(pos[2 * i], pos[2 * i + 1]);
+  d.state.set_at_rest();
+  if (f.exists("/packing/velocity")) {
+    const auto vel = f.read_doubles("/packing/velocity", &dims);
+    if (vel.size() != 2 * un) throw FileError(fmt::format("{}: /packing/velocity has the wrong size", path));
+    for (std::size_t i = 0; i < un; ++i) d.state.vel[i] = Vec2(vel[2 * i], vel[2 * i + 1]);
+  }
+  if (f.exists("/packing/omega")) {
+    d.state.omega = f.read_doubles("/packing/omega", &dims);
+    if (d.state.omega.size() != un) throw FileError(fmt::format("{}: /packing/omega has the wrong size", path));
+  }
+  if (f.exists("/meta")) {
+    if (f.has_attr("/meta", "argv")) d.meta.argv = f.attr_string("/meta", "argv");
+    if (f.has_attr("/meta", "protocol")) d.meta.protocol = f.attr_string("/meta", "protocol");
+    if (f.has_attr("/meta", "seed")) d.meta.seed = f.attr_int("/meta", "seed");
+  }
+  if (f.exists("/summary")) {
+    std::map<std::string, double> m;
+    for (const char* key : {"pressure_target", "p", "phi", "z", "delta_z", "energy", "max_force", "max_force_rel",
+                            "sigma_xy", "G0", "G_affine", "seconds"})
+      if (f.has_attr("/summary", key)) m[key] = f.attr_double("/summary", key);
+    for (const char* key : {"n_rattlers", "fire_iterations", "newton_iterations"})
+      if (f.has_attr("/summary", key)) m[key] = static_cast<double>(f.attr_int("/summary", key));
+    d.summary = m;
+  }
+  return d;
+}
+
+}  // namespace jamrheo::io

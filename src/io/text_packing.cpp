@@ -1,0 +1,79 @@
+#include "jamrheo/io/text_packing.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <sstream>
+
+#include "jamrheo/core/error.hpp"
+
+namespace jamrheo::io {
+
+void write_text_packing(const std::string& path, const State& s, double alpha) {
+  const std::string tmp = path + ".part";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw FileError(fmt::format("{}: cannot create the file", path));
+    out << "# jamrheo packing, text format 1: x y radius per line (units: mean diameter)\n";
+    out << fmt::format("# box {:.17g} {:.17g} {:.17g}\n", s.box.Lx(), s.box.Ly(), s.box.gamma());
+    out << fmt::format("# alpha {:.17g}\n", alpha);
+    for (std::size_t i = 0; i < s.size(); ++i)
+      out << fmt::format("{:.17g} {:.17g} {:.17g}\n", s.pos[i].x(), s.pos[i].y(), s.radius[i]);
+    if (!out.flush()) {
+      std::remove(tmp.c_str());
+      throw FileError(fmt::format("{}: write failed", path));
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw FileError(fmt::format("{}: cannot write the output ({})", path, ec.message()));
+  }
+}
+
+PackingData read_text_packing(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FileError(fmt::format("{}: cannot open the file", path));
+  PackingData d;
+  bool have_box = false;
+  double Lx = 0, Ly = 0, gamma = 0;
+  std::string line;
+  std::size_t lineno = 0;
+  auto bad = [&](const std::string& what) { return FileError(fmt::format("{}:{}: {}", path, lineno, what)); };
+  while (std::getline(in, line)) {
+    ++lineno;
+    std::istringstream ls(line);
+    std::string first;
+    if (!(ls >> first)) continue;  // blank line
+    if (first[0] == '#') {
+      std::string key = first.size() > 1 ? first.substr(1) : "";
+      if (key.empty()) ls >> key;
+      if (key == "box") {
+        if (!(ls >> Lx >> Ly >> gamma) || !(Lx > 0) || !(Ly > 0) || !std::isfinite(gamma))
+          throw bad("'# box <Lx> <Ly> <gamma>' needs Lx > 0, Ly > 0 and a finite gamma");
+        have_box = true;
+      } else if (key == "alpha") {
+        if (!(ls >> d.alpha) || !(d.alpha >= 2.0)) throw bad("'# alpha <alpha>' needs alpha >= 2");
+      }
+      continue;
+    }
+    std::istringstream ds(line);
+    double x, y, r;
+    std::string extra;
+    if (!(ds >> x >> y >> r) || (ds >> extra)) throw bad("expected three numbers 'x y radius'");
+    if (!std::isfinite(x) || !std::isfinite(y) || !(r > 0)) throw bad("need finite x, y and radius > 0");
+    d.state.pos.emplace_back(x, y);
+    d.state.radius.push_back(r);
+  }
+  if (!have_box) throw FileError(fmt::format("{}: no '# box <Lx> <Ly> <gamma>' header line", path));
+  if (d.state.size() < 2) throw FileError(fmt::format("{}: {} disks (need at least 2)", path, d.state.size()));
+  d.state.box = geometry::LeesEdwardsBox(Lx, Ly, gamma);
+  for (auto& p : d.state.pos) d.state.box.wrap(p);
+  d.state.set_at_rest();
+  return d;
+}
+
+}  // namespace jamrheo::io
