@@ -1,0 +1,176 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "helpers.hpp"
+#include "jamrheo/neighbor/neighbor_list.hpp"
+#include "jamrheo/physics/interactions.hpp"
+
+using namespace jamrheo;
+
+namespace {
+State two_disks(double r1, double r2, const Vec2& p1, const Vec2& p2, double L = 10.0) {
+  State s;
+  s.box = geometry::LeesEdwardsBox(L, L);
+  s.pos = {p1, p2};
+  s.radius = {r1, r2};
+  s.set_at_rest();
+  return s;
+}
+neighbor::NeighborList all_pairs(const State& s) {
+  neighbor::NeighborList nl;
+  nl.build(s.box, s.pos, s.radius, 0.5);
+  return nl;
+}
+}  // namespace
+
+TEST_CASE("elastic forces are minus the gradient of the energy (harmonic, Hertz, alpha = 3.2)") {
+  for (double alpha : {2.0, 2.5, 3.2}) {
+    const physics::PowerLawContact law{alpha, 1.0};
+    State s = test::random_sheared_state(50, 0.92, 17, 0.31);
+    const auto nl = all_pairs(s);
+    const auto f = physics::compute_forces(s, nl, law);
+    const double h = 1e-6;
+    double worst = 0.0;
+    for (std::size_t i = 0; i < s.size(); i += 3) {
+      for (int a = 0; a < 2; ++a) {
+        State p = s, m = s;
+        p.pos[i][a] += h;
+        m.pos[i][a] -= h;
+        const double fd = -(physics::elastic_energy(p, nl, law) - physics::elastic_energy(m, nl, law)) / (2 * h);
+        worst = std::max(worst, std::abs(fd - f.force[i][a]));
+      }
+    }
+    CHECK(worst < 1e-8);
+  }
+}
+
+TEST_CASE("two-disk contact: force, energy and virial by hand") {
+  // Radii 0.5 and 0.7 at distance 1.1: delta = 1 - 1.1/1.2 = 1/12.
+  State s = two_disks(0.5, 0.7, Vec2(2.0, 3.0), Vec2(3.1, 3.0));
+  const auto nl = all_pairs(s);
+  const double delta = 1.0 - 1.1 / 1.2;
+  SUBCASE("harmonic") {
+    const auto f = physics::compute_forces(s, nl, {2.0, 1.0});
+    CHECK(f.force[0].x() == doctest::Approx(-delta));  // pushed away from disk 1 (in -x)
+    CHECK(f.force[1].x() == doctest::Approx(delta));
+    CHECK(f.energy == doctest::Approx(1.2 * delta * delta / 2.0));
+    // sigma_xx = f_x r_x / V with f = -delta x-hat, r = 1.1 x-hat; p = -(sigma_xx + sigma_yy) / 2.
+    const Mat2 sigma = f.stress(100.0);
+    CHECK(sigma(0, 0) == doctest::Approx(-delta * 1.1 / 100.0));
+    CHECK(sigma(1, 1) == doctest::Approx(0.0));
+    CHECK(physics::pressure(sigma) == doctest::Approx(delta * 1.1 / 200.0));
+  }
+  SUBCASE("Hertz") {
+    const auto f = physics::compute_forces(s, nl, {2.5, 1.0});
+    CHECK(f.force[1].x() == doctest::Approx(std::pow(delta, 1.5)));
+    CHECK(f.energy == doctest::Approx(1.2 * std::pow(delta, 2.5) / 2.5));
+  }
+}
+
+TEST_CASE("three-disk virial by hand, across a sheared boundary") {
+  // Disk 0 near the top, disks 1 and 2 near the bottom; with offset s the image of 1 one box up
+  // sits at (x1 + s, y1 + L). All radii 0.5 (sum 1).
+  const double L = 10.0, gamma = 0.03;  // s = 0.3
+  State s;
+  s.box = geometry::LeesEdwardsBox(L, L, gamma);
+  s.pos = {Vec2(5.0, 9.6), Vec2(4.7 + 0.0, 0.2), Vec2(6.0, 9.9)};
+  s.radius = {0.5, 0.5, 0.5};
+  s.set_at_rest();
+  const auto nl = all_pairs(s);
+  const auto f = physics::compute_forces(s, nl, {2.0, 1.0});
+  // Pair (0,1): r = (4.7 + 0.3 - 5.0, 0.2 + 10 - 9.6) = (0, 0.6): delta = 0.4, f_on_0 = -0.4 y-hat.
+  // Pair (0,2): r = (1.0, 0.3): |r| = sqrt(1.09) > 1, no contact.
+  // Pair (1,2): r = (6.0 - 4.7 - 0.3, 9.9 - 10 - 0.2) = (1.0, -0.3), no contact.
+  CHECK(f.contacts == 1);
+  CHECK(f.force[0].y() == doctest::Approx(-0.4));
+  CHECK(f.force[1].y() == doctest::Approx(0.4));
+  const Mat2 sigma = f.stress(L * L);
+  CHECK(sigma(1, 1) == doctest::Approx(-0.4 * 0.6 / 100.0));
+  CHECK(sigma(0, 1) == doctest::Approx(0.0).epsilon(1e-14));
+  // Move disk 2 into contact with disk 0 along x: r = (0.9, 0.0), delta = 0.1.
+  s.pos[2] = Vec2(5.9, 9.6);
+  const auto f2 = physics::compute_forces(s, all_pairs(s), {2.0, 1.0});
+  CHECK(f2.contacts == 2);
+  const Mat2 sig2 = f2.stress(L * L);
+  CHECK(sig2(0, 0) == doctest::Approx(-0.1 * 0.9 / 100.0));
+  CHECK(sig2(1, 1) == doctest::Approx(-0.4 * 0.6 / 100.0));
+}
+
+TEST_CASE("shear stress and pressure are the strain and volume derivatives of the energy") {
+  const physics::PowerLawContact law{2.0, 1.0};
+  State s = test::random_sheared_state(60, 0.9, 23, 0.1);
+  s.set_at_rest();  // no kinetic stress
+  const auto nl = all_pairs(s);
+  const Mat2 sigma = physics::compute_forces(s, nl, law).stress(s.box.area());
+  const double h = 1e-6, V = s.box.area();
+  auto sheared = [&](double g) {
+    State t = s;
+    for (auto& r : t.pos) r.x() += g * r.y();
+    t.box.set_gamma(t.box.gamma() + g);
+    return physics::elastic_energy(t, nl, law);
+  };
+  CHECK(sigma(0, 1) == doctest::Approx((sheared(h) - sheared(-h)) / (2 * h * V)).epsilon(1e-7));
+  auto scaled = [&](double e) {
+    State t = s;
+    for (auto& r : t.pos) r *= std::exp(e);
+    t.box.scale(std::exp(e));
+    return physics::elastic_energy(t, nl, law);
+  };
+  // dU/deps = dU/dV * dV/deps = -p * 2V.
+  CHECK(physics::pressure(sigma) == doctest::Approx(-(scaled(h) - scaled(-h)) / (2 * h * 2 * V)).epsilon(1e-7));
+}
+
+TEST_CASE("contact forces conserve momentum, with viscous and spin terms") {
+  State s = test::random_sheared_state(80, 0.9, 31, 0.2, 0.1);
+  physics::ForceOptions opt;
+  opt.viscous = true;
+  const auto f = physics::compute_forces(s, all_pairs(s), {2.5, 1.0}, opt);
+  Vec2 total = Vec2::Zero();
+  double scale = 0.0;
+  for (const auto& x : f.force) {
+    total += x;
+    scale += x.norm();
+  }
+  CHECK(total.norm() < 1e-14 * scale);
+}
+
+TEST_CASE("viscous force and torques of one contact by hand") {
+  // Disks along x, i at left: rhat = x-hat, t = y-hat. Relative contact velocity
+  // dv = v_i - v_j + (w_i R_i + w_j R_j) t.
+  State s = two_disks(0.5, 0.5, Vec2(2.0, 2.0), Vec2(2.9, 2.0));
+  s.vel = {Vec2(0.1, 0.2), Vec2(-0.05, 0.0)};
+  s.omega = {0.3, -0.1};
+  physics::ForceOptions opt;
+  opt.viscous = true;
+  const auto f = physics::compute_forces(s, all_pairs(s), {2.0, 1.0}, opt);
+  const double delta = 0.1;
+  const Vec2 dv(0.1 + 0.05, 0.2 + (0.3 * 0.5 - 0.1 * 0.5));
+  const Vec2 fv = -1.0 * dv;  // tau0 k(delta) = 1 for harmonic
+  CHECK(f.force[0].x() == doctest::Approx(-delta + fv.x()));
+  CHECK(f.force[0].y() == doctest::Approx(fv.y()));
+  CHECK(f.torque[0] == doctest::Approx(0.5 * fv.y()));
+  CHECK(f.torque[1] == doctest::Approx(0.5 * fv.y()));
+  // Both torques oppose the spins' sum (w_i R_i + w_j R_j > 0 here): both negative.
+  CHECK(f.torque[0] < 0.0);
+  SUBCASE("spins off") {
+    opt.spins = false;
+    const auto g = physics::compute_forces(s, all_pairs(s), {2.0, 1.0}, opt);
+    CHECK(g.force[0].y() == doctest::Approx(-0.2));
+    CHECK(g.torque[0] == 0.0);
+  }
+}
+
+TEST_CASE("kinetic stress uses velocities relative to the affine flow, and can be switched off") {
+  State s = two_disks(0.5, 0.5, Vec2(2.0, 4.0), Vec2(7.0, 4.0));
+  s.box.set_gamma_dot(0.01);
+  s.vel = {Vec2(0.04 + 0.3, 0.2), Vec2(0.04, 0.0)};  // affine velocity at y = 4 is 0.04
+  const auto f = physics::compute_forces(s, all_pairs(s), {2.0, 1.0});
+  const double m = kPi * 0.25;
+  const Mat2 sigma = f.stress(100.0);
+  CHECK(sigma(0, 0) == doctest::Approx(-m * 0.3 * 0.3 / 100.0));
+  CHECK(sigma(0, 1) == doctest::Approx(-m * 0.3 * 0.2 / 100.0));
+  physics::ForceOptions off;
+  off.kinetic_stress = false;
+  CHECK(physics::compute_forces(s, all_pairs(s), {2.0, 1.0}, off).stress(100.0).norm() == 0.0);
+}
