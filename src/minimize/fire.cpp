@@ -11,9 +11,7 @@ FireResult fire_minimize(State& s, neighbor::VerletCache& nl, const physics::Pow
                          const Target& target, const FireOptions& opt) {
   const std::vector<bool> none_fixed(s.size(), false);
   const auto dofs = physics::DofMap::make(none_fixed, target.box_volume, target.box_shear);
-  // Box coordinates enter FIRE as X = scale * (eps, g) so their curvature per unit X is O(1)
-  // like that of a disk: d2H/deps2 and d2H/dg2 grow as N.
-  const double box_scale = std::sqrt(static_cast<double>(s.size()));
+  const double box_scale = opt.box_scale * std::sqrt(static_cast<double>(s.size()));
   const double dt_max = opt.dt_max_factor * opt.dt_start, dt_min = opt.dt_min_factor * opt.dt_start;
 
   Eigen::VectorXd v = Eigen::VectorXd::Zero(dofs.size), F(dofs.size), step(dofs.size);

@@ -27,7 +27,7 @@ struct Residual {
 
 struct FireOptions {
   double dt_start = 0.1;      ///< initial step, tau0-free units of FIRE (unit masses)
-  double dt_max_factor = 10;  ///< dt_max = factor * dt_start
+  double dt_max_factor = 5;   ///< dt_max = factor * dt_start (larger is unstable for harmonic disks of unit mass)
   double dt_min_factor = 0.02;
   int n_delay = 20;
   double f_inc = 1.1;
@@ -38,6 +38,9 @@ struct FireOptions {
   double force_tol = 1e-12;    ///< stop when max |F_i| < force_tol ...
   double pressure_tol = 1e-6;  ///< ... and |p - P| < pressure_tol P ...
   double shear_tol = 1e-6;     ///< ... and |sigma_xy| < shear_tol P (box_shear only)
+  /// Box coordinates enter as X = box_scale * sqrt(N) * (eps, g); 1 makes their curvature per
+  /// unit X of order one like a disk's (d2H/deps2 and d2H/dg2 grow as N).
+  double box_scale = 1.0;
 };
 
 struct FireResult {
