@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   std::string prep_file, prep_out = "packing.h5";
   std::vector<std::string> prep_sets;
   auto* prep = app.add_subcommand("prepare", "random disks minimised to a shear-stabilised packing at a target pressure");
-  prep->add_option("protocol", prep_file, "protocol file (TOML), e.g. protocols/prepare.toml")->check(CLI::ExistingFile);
+  prep->add_option("protocol", prep_file, "protocol file (TOML), e.g. protocols/prepare.toml");
   prep->add_option("-o,--output", prep_out, "output HDF5 file (default packing.h5)");
   prep->add_option("--set", prep_sets, "override a protocol key: --set key=value (repeatable)");
   add_protocol_flags(prep, prep_opts, prep_store);

@@ -39,7 +39,8 @@ TEST_CASE("prepared packings meet the pressure, shear-stress and residual-force 
     std::size_t n;
     double p, alpha;
   };
-  for (const Case cs : {Case{64, 1e-2, 2.0}, Case{128, 1e-3, 2.0}, Case{64, 1e-3, 2.5}, Case{32, 1e-4, 2.0}}) {
+  for (const Case cs : {Case{64, 1e-2, 2.0}, Case{128, 1e-3, 2.0}, Case{64, 1e-3, 2.5}, Case{32, 1e-4, 2.0},
+                        Case{16, 1e-3, 2.0}, Case{64, 1e-1, 2.0}, Case{32, 1e-6, 2.0}, Case{32, 1e-5, 2.5}}) {
     CAPTURE(cs.n);
     CAPTURE(cs.p);
     CAPTURE(cs.alpha);
