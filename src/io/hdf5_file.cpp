@@ -169,13 +169,14 @@ void Hdf5File::set_attr(const std::string& object, const std::string& name, std:
 void Hdf5File::set_attr(const std::string& object, const std::string& name, const std::string& value) {
   Handle obj = open_object(*this, file_, object);
   if (H5Aexists(obj.get(), name.c_str()) > 0) H5Adelete(obj.get(), name.c_str());
+  // Variable-length UTF-8, which h5py reads as str.
   Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type.get(), std::max<std::size_t>(value.size(), 1));
+  H5Tset_size(type.get(), H5T_VARIABLE);
   H5Tset_cset(type.get(), H5T_CSET_UTF8);
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
   Handle a(H5Acreate2(obj.get(), name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  const std::string padded = value.empty() ? std::string(1, '\0') : value;
-  if (!a.ok() || H5Awrite(a.get(), type.get(), padded.data()) < 0)
+  const char* data = value.c_str();
+  if (!a.ok() || H5Awrite(a.get(), type.get(), &data) < 0)
     throw FileError(fmt::format("{}: cannot write attribute '{}' of '{}'", path_, name, object));
 }
 
@@ -199,9 +200,7 @@ std::string Hdf5File::attr_string(const std::string& object, const std::string& 
     throw FileError(fmt::format("{}: attribute '{}' of '{}' is not a string", path_, name, object));
   if (H5Tis_variable_str(type.get()) > 0) {
     char* buf = nullptr;
-    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
-    H5Tset_size(mem.get(), H5T_VARIABLE);
-    if (H5Aread(a.get(), mem.get(), &buf) < 0 || buf == nullptr)
+    if (H5Aread(a.get(), type.get(), &buf) < 0 || buf == nullptr)
       throw FileError(fmt::format("{}: attribute '{}' of '{}' is unreadable", path_, name, object));
     std::string s(buf);
     H5free_memory(buf);

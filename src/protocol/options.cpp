@@ -112,7 +112,7 @@ void Options::load_file(const std::string& path) {
     if (s.type == OptionSpec::Type::kInt && v.is_integer()) {
       text = std::to_string(v.as_integer()->get());
     } else if (s.type == OptionSpec::Type::kReal && (v.is_floating_point() || v.is_integer())) {
-      text = v.is_integer() ? std::to_string(v.as_integer()->get()) : fmt::format("{:.17g}", v.as_floating_point()->get());
+      text = v.is_integer() ? std::to_string(v.as_integer()->get()) : fmt::format("{}", v.as_floating_point()->get());
     } else if (s.type == OptionSpec::Type::kBool && v.is_boolean()) {
       text = v.as_boolean()->get() ? "true" : "false";
     } else if (s.type == OptionSpec::Type::kString && v.is_string()) {
@@ -140,7 +140,7 @@ std::string Options::to_toml() const {
     else if (s.type == OptionSpec::Type::kInt)
       out += fmt::format("{} = {}\n", s.key, get_int(s.key));
     else if (s.type == OptionSpec::Type::kReal)
-      out += fmt::format("{} = {:.17g}\n", s.key, get_real(s.key));
+      out += fmt::format("{} = {}\n", s.key, get_real(s.key));  // shortest text that reads back exactly
     else
       out += fmt::format("{} = {}\n", s.key, v);
   }
