@@ -75,6 +75,8 @@ protocol::Options prepare_options() {
           {"shear_tol", T::kReal, "1e-9", 1e-15, 1e-6, "", "final |sigma_xy| / P"},
           {"max_fire_iterations", T::kInt, "50000000", 1, 1e12, "", "FIRE iteration budget"},
           {"skin", T::kReal, "0.3", 0, 1, "mean diameter", "neighbour-list skin", true},
+          {"anneal_from", T::kReal, "1e-3", 0, 1, "k0",
+           "below this pressure, start jammed at anneal_from and lower the target a decade at a time (0: quench directly)"},
       });
 }
 
@@ -91,6 +93,7 @@ int run_prepare(const protocol::Options& opt, const std::string& output, const s
   p.shear_tol = opt.get_real("shear_tol");
   p.max_fire_iterations = static_cast<std::size_t>(opt.get_int("max_fire_iterations"));
   p.skin = opt.get_real("skin");
+  p.anneal_from = opt.get_real("anneal_from");
   const auto r = minimize::prepare_packing(p);
 
   const auto o = observe(r.state, p.alpha);

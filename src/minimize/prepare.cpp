@@ -17,6 +17,23 @@ PrepareResult prepare_packing(const PrepareOptions& opt) {
   neighbor::VerletCache nl(opt.skin);
   const Target target{opt.pressure, true, true};
 
+  // A random state quenched directly to a pressure near zero creeps for millions of FIRE steps
+  // under the vanishing driving force P V; stepping the pressure down from a jammed state does not.
+  if (opt.anneal_from > 0.0) {
+    for (double pk = opt.anneal_from; pk > opt.pressure * 1.5; pk /= 10.0) {
+      FireOptions fopt;
+      fopt.force_tol = 1e-3 * pk;
+      fopt.pressure_tol = 1e-3;
+      fopt.shear_tol = 1e-3;
+      fopt.max_iterations = opt.max_fire_iterations - out.fire_iterations;
+      const auto fr = fire_minimize(out.state, nl, law, Target{pk, true, true}, fopt);
+      out.fire_iterations += fr.iterations;
+      if (!fr.converged)
+        throw ConvergenceError(fmt::format("prepare: N = {}, seed = {}: FIRE did not reach the annealing stage at pressure "
+                                           "{:.3g} within max_fire_iterations = {}; raise max_fire_iterations",
+                                           opt.N, opt.seed, pk, opt.max_fire_iterations));
+    }
+  }
   NewtonOptions nopt;
   nopt.pressure_tol = opt.pressure_tol;
   nopt.shear_tol = opt.shear_tol;
