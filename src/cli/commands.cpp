@@ -1,8 +1,8 @@
 #include "commands.hpp"
 
+#include <fmt/format.h>
 #include <cmath>
 #include <cstdio>
-#include <fmt/format.h>
 #include <fstream>
 
 #include "jamrheo/core/error.hpp"
@@ -23,7 +23,9 @@ using T = protocol::OptionSpec::Type;
 void check_writable(const std::string& output) {
   const std::string probe = output + ".part";
   std::ofstream f(probe);
-  if (!f) throw FileError(fmt::format("{}: cannot write the output here (does the folder exist and is it writable?)", output));
+  if (!f)
+    throw FileError(
+        fmt::format("{}: cannot write the output here (does the folder exist and is it writable?)", output));
   f.close();
   std::remove(probe.c_str());
 }
@@ -41,13 +43,20 @@ Observables observe(const State& s, double alpha) {
   const physics::PowerLawContact law{alpha, 1.0};
   const auto f = physics::compute_forces(s, nl.list(), law);
   const Mat2 sigma = f.stress(s.box.area());
-  return {physics::pressure(sigma), sigma(0, 1), s.packing_fraction(), f.energy, f.max_force, f.mean_contact_force,
-          physics::analyze_contacts(s.size(), physics::contact_pairs(s, nl.list())), f.contacts};
+  return {physics::pressure(sigma),
+          sigma(0, 1),
+          s.packing_fraction(),
+          f.energy,
+          f.max_force,
+          f.mean_contact_force,
+          physics::analyze_contacts(s.size(), physics::contact_pairs(s, nl.list())),
+          f.contacts};
 }
 
 void print_observables(const State& s, const Observables& o) {
   fmt::print("  N                 {}\n", s.size());
-  fmt::print("  box               {:.10g} x {:.10g}, shear strain gamma = {:.10g}\n", s.box.Lx(), s.box.Ly(), s.box.gamma());
+  fmt::print("  box               {:.10g} x {:.10g}, shear strain gamma = {:.10g}\n", s.box.Lx(), s.box.Ly(),
+             s.box.gamma());
   fmt::print("  pressure p        {:.10e}\n", o.p);
   fmt::print("  shear stress      {:.3e}  (sigma_xy / p = {:.3e})\n", o.sigma_xy, o.p != 0 ? o.sigma_xy / o.p : 0.0);
   fmt::print("  packing fraction  {:.10f}\n", o.phi);
@@ -76,7 +85,8 @@ protocol::Options prepare_options() {
           {"max_fire_iterations", T::kInt, "50000000", 1, 1e12, "", "FIRE iteration budget"},
           {"skin", T::kReal, "0.3", 0, 1, "mean diameter", "neighbour-list skin", true},
           {"anneal_from", T::kReal, "1e-3", 0, 1, "k0",
-           "below this pressure, start jammed at anneal_from and lower the target a decade at a time (0: quench directly)"},
+           "below this pressure, start jammed at anneal_from and lower the target a decade at a time (0: quench "
+           "directly)"},
       });
 }
 
@@ -161,7 +171,8 @@ int run_modulus(const std::string& path, double dgamma) {
   if (st.contacts_changed)
     fmt::print("  note: the step made or broke a contact; the two need not agree (use a smaller --dgamma)\n");
   if (!st.converged) {
-    fmt::print(stderr, "error: re-minimisation after the strain step did not converge (max|F| = {:.3e})\n", st.max_force);
+    fmt::print(stderr, "error: re-minimisation after the strain step did not converge (max|F| = {:.3e})\n",
+               st.max_force);
     return kExitConvergence;
   }
   return kExitOk;

@@ -1,7 +1,7 @@
 // jamrheo: one command, one subcommand per protocol. main only wires subcommands to runners and
 // turns typed errors into one line on stderr and a distinct exit code.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <map>
 
@@ -48,7 +48,8 @@ int main(int argc, char** argv) {
   std::map<std::string, std::string> prep_store;
   std::string prep_file, prep_out = "packing.h5";
   std::vector<std::string> prep_sets;
-  auto* prep = app.add_subcommand("prepare", "random disks minimised to a shear-stabilised packing at a target pressure");
+  auto* prep =
+      app.add_subcommand("prepare", "random disks minimised to a shear-stabilised packing at a target pressure");
   prep->add_option("protocol", prep_file, "protocol file (TOML), e.g. protocols/prepare.toml");
   prep->add_option("-o,--output", prep_out, "output HDF5 file (default packing.h5)");
   prep->add_option("--set", prep_sets, "override a protocol key: --set key=value (repeatable)");
@@ -62,7 +63,8 @@ int main(int argc, char** argv) {
   double dgamma = 1e-7;
   auto* mod = app.add_subcommand("modulus", "G0 by strain step and re-minimisation, and from the Hessian");
   mod->add_option("file", mod_in, "packing HDF5 file")->required();
-  mod->add_option("--dgamma", dgamma, "strain step of the re-minimisation (default 1e-7)")->check(CLI::Range(1e-15, 1e-2));
+  mod->add_option("--dgamma", dgamma, "strain step of the re-minimisation (default 1e-7)")
+      ->check(CLI::Range(1e-15, 1e-2));
 
   std::string exp_in, exp_out;
   auto* exp = app.add_subcommand("export", "write a packing as plain text (x y radius per line)");

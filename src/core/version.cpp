@@ -1,10 +1,10 @@
 #include "jamrheo/core/version.hpp"
 
-#include <Eigen/Core>
 #include <fmt/format.h>
 #include <hdf5.h>
 #include <sundials/sundials_config.h>
 #include <toml++/toml.h>
+#include <Eigen/Core>
 
 namespace jamrheo {
 

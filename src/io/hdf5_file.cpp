@@ -111,7 +111,8 @@ Hdf5File::Hdf5File(const std::string& path, Mode mode) : path_(path) {
   silence_hdf5();
   if (mode == Mode::kCreate) {
     file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-    if (file_ < 0) throw FileError(fmt::format("{}: cannot create the file (does its folder exist and is it writable?)", path));
+    if (file_ < 0)
+      throw FileError(fmt::format("{}: cannot create the file (does its folder exist and is it writable?)", path));
   } else {
     if (H5Fis_hdf5(path.c_str()) <= 0)
       throw FileError(fmt::format("{}: not a readable HDF5 file (missing, truncated or of another format)", path));

@@ -1,9 +1,9 @@
 #include "jamrheo/io/packing_file.hpp"
 
+#include <fmt/format.h>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
-#include <fmt/format.h>
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/core/version.hpp"
@@ -100,7 +100,8 @@ PackingData read_packing(const std::string& path) {
     throw FileError(fmt::format("{}: /packing/position has the wrong shape (expected {} x 2)", path, n));
   d.state.radius = f.read_doubles("/packing/radius", &dims);
   if (dims.size() != 1 || dims[0] != static_cast<std::uint64_t>(n))
-    throw FileError(fmt::format("{}: /packing/radius has {} entries, /packing N = {}", path, dims.empty() ? 0 : dims[0], n));
+    throw FileError(
+        fmt::format("{}: /packing/radius has {} entries, /packing N = {}", path, dims.empty() ? 0 : dims[0], n));
   d.state.box = geometry::LeesEdwardsBox(f.attr_double("/packing", "Lx"), f.attr_double("/packing", "Ly"),
                                          f.attr_double("/packing", "gamma"));
   const auto un = static_cast<std::size_t>(n);

@@ -1,9 +1,9 @@
 #include "jamrheo/io/text_packing.hpp"
 
+#include <fmt/format.h>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fmt/format.h>
 #include <fstream>
 #include <sstream>
 

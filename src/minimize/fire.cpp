@@ -7,8 +7,8 @@
 
 namespace jamrheo::minimize {
 
-FireResult fire_minimize(State& s, neighbor::VerletCache& nl, const physics::PowerLawContact& law,
-                         const Target& target, const FireOptions& opt) {
+FireResult fire_minimize(State& s, neighbor::VerletCache& nl, const physics::PowerLawContact& law, const Target& target,
+                         const FireOptions& opt) {
   const std::vector<bool> none_fixed(s.size(), false);
   const auto dofs = physics::DofMap::make(none_fixed, target.box_volume, target.box_shear);
   const double box_scale = opt.box_scale * std::sqrt(static_cast<double>(s.size()));

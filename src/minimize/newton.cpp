@@ -1,11 +1,11 @@
 #include "jamrheo/minimize/newton.hpp"
 
+#include <fmt/format.h>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
-#include <limits>
 #include <cstdlib>
+#include <limits>
 
 #include "jamrheo/physics/hessian.hpp"
 #include "jamrheo/physics/interactions.hpp"
@@ -41,9 +41,9 @@ Merit measure(const State& s, neighbor::VerletCache& nl, const physics::PowerLaw
 }  // namespace
 
 bool same_pairs(const std::vector<neighbor::Pair>& a, const std::vector<neighbor::Pair>& b) {
-  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](const neighbor::Pair& x, const neighbor::Pair& y) {
-           return x.i == y.i && x.j == y.j;
-         });
+  return a.size() == b.size() &&
+         std::equal(a.begin(), a.end(), b.begin(),
+                    [](const neighbor::Pair& x, const neighbor::Pair& y) { return x.i == y.i && x.j == y.j; });
 }
 
 std::size_t free_rattlers(State& s, neighbor::VerletCache& nl, const std::vector<bool>& rattler, double margin) {
@@ -122,8 +122,8 @@ NewtonResult newton_polish(State& s, neighbor::VerletCache& nl, const physics::P
       // Rattlers are held fixed; the backbone moving towards one would count as a residual.
       free_rattlers(trial, nl, out.network.rattler, opt.rattler_margin);
       const Merit m = measure(trial, nl, law, target);
-      const bool network_changed =
-          lambda == 1.0 && forced_steps < opt.max_network_changes && !same_pairs(contacts_before, physics::contact_pairs(trial, nl.list()));
+      const bool network_changed = lambda == 1.0 && forced_steps < opt.max_network_changes &&
+                                   !same_pairs(contacts_before, physics::contact_pairs(trial, nl.list()));
       if (m.value < cur.value || network_changed) {
         forced_steps += (m.value < cur.value) ? 0 : 1;
         s = std::move(trial);
@@ -143,8 +143,8 @@ NewtonResult newton_polish(State& s, neighbor::VerletCache& nl, const physics::P
   out.mean_contact_force = cur.mean_force;
   out.converged = out.positive_definite && converged(cur);
   if (!out.converged && out.message.empty())
-    out.message = fmt::format("residual stalled at max|F| = {:.3e} (mean contact force {:.3e})",
-                              cur.residual.max_force, cur.mean_force);
+    out.message = fmt::format("residual stalled at max|F| = {:.3e} (mean contact force {:.3e})", cur.residual.max_force,
+                              cur.mean_force);
   return out;
 }
 

@@ -1,7 +1,7 @@
 #include "jamrheo/minimize/prepare.hpp"
 
-#include <chrono>
 #include <fmt/format.h>
+#include <chrono>
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/physics/interactions.hpp"
@@ -29,9 +29,10 @@ PrepareResult prepare_packing(const PrepareOptions& opt) {
       const auto fr = fire_minimize(out.state, nl, law, Target{pk, true, true}, fopt);
       out.fire_iterations += fr.iterations;
       if (!fr.converged)
-        throw ConvergenceError(fmt::format("prepare: N = {}, seed = {}: FIRE did not reach the annealing stage at pressure "
-                                           "{:.3g} within max_fire_iterations = {}; raise max_fire_iterations",
-                                           opt.N, opt.seed, pk, opt.max_fire_iterations));
+        throw ConvergenceError(
+            fmt::format("prepare: N = {}, seed = {}: FIRE did not reach the annealing stage at pressure "
+                        "{:.3g} within max_fire_iterations = {}; raise max_fire_iterations",
+                        opt.N, opt.seed, pk, opt.max_fire_iterations));
     }
   }
   NewtonOptions nopt;
@@ -46,9 +47,10 @@ PrepareResult prepare_packing(const PrepareOptions& opt) {
     throw ConvergenceError(fmt::format("prepare: N = {}, pressure = {:.3g}, seed = {}: {}; raise max_fire_iterations",
                                        opt.N, opt.pressure, opt.seed, r.newton.message));
   if (!out.newton.converged)
-    throw ConvergenceError(fmt::format("prepare: no stable shear-stabilised packing reached for N = {}, pressure = {:.3g}, "
-                                       "seed = {}: {}; try another seed or a higher pressure",
-                                       opt.N, opt.pressure, opt.seed, out.newton.message));
+    throw ConvergenceError(
+        fmt::format("prepare: no stable shear-stabilised packing reached for N = {}, pressure = {:.3g}, "
+                    "seed = {}: {}; try another seed or a higher pressure",
+                    opt.N, opt.pressure, opt.seed, out.newton.message));
   out.modulus = physics::shear_modulus_hessian(out.state, law);
   if (!(out.modulus.G0 > 0.0))
     throw ConvergenceError(fmt::format("prepare: packing is not stable against shear (G0 = {:.3e})", out.modulus.G0));

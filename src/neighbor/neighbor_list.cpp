@@ -9,8 +9,8 @@
 
 namespace jamrheo::neighbor {
 
-void NeighborList::build(const geometry::LeesEdwardsBox& box, const Vec2Array& pos,
-                         const std::vector<double>& radius, double skin) {
+void NeighborList::build(const geometry::LeesEdwardsBox& box, const Vec2Array& pos, const std::vector<double>& radius,
+                         double skin) {
   skin_ = skin;
   pairs_.clear();
   const auto n = static_cast<std::int32_t>(pos.size());
@@ -18,10 +18,10 @@ void NeighborList::build(const geometry::LeesEdwardsBox& box, const Vec2Array& p
   const double r_max = *std::max_element(radius.begin(), radius.end());
   const double rc = 2.0 * r_max + skin;
   if (rc >= box.max_cutoff()) {
-    throw InputError(fmt::format(
-        "box {:.6g} x {:.6g} (offset {:.6g}) is too small for the interaction range {:.6g}: "
-        "need range < {:.6g}; use more disks or a smaller neighbour skin",
-        box.Lx(), box.Ly(), box.offset(), rc, box.max_cutoff()));
+    throw InputError(
+        fmt::format("box {:.6g} x {:.6g} (offset {:.6g}) is too small for the interaction range {:.6g}: "
+                    "need range < {:.6g}; use more disks or a smaller neighbour skin",
+                    box.Lx(), box.Ly(), box.offset(), rc, box.max_cutoff()));
   }
   auto within = [&](std::int32_t i, std::int32_t j) {
     const double cut = radius[static_cast<std::size_t>(i)] + radius[static_cast<std::size_t>(j)] + skin;
@@ -71,9 +71,8 @@ void NeighborList::build(const geometry::LeesEdwardsBox& box, const Vec2Array& p
       }
     }
   }
-  std::sort(pairs_.begin(), pairs_.end(), [](const Pair& a, const Pair& b) {
-    return a.i != b.i ? a.i < b.i : a.j < b.j;
-  });
+  std::sort(pairs_.begin(), pairs_.end(),
+            [](const Pair& a, const Pair& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
 }
 
 }  // namespace jamrheo::neighbor

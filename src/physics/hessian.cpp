@@ -21,9 +21,8 @@ DofMap DofMap::make(const std::vector<bool>& fixed, bool with_eps, bool with_she
   return d;
 }
 
-EnthalpyDerivatives enthalpy_derivatives(const State& s, const neighbor::NeighborList& nl,
-                                         const PowerLawContact& law, const DofMap& dofs, double pressure,
-                                         bool want_hessian) {
+EnthalpyDerivatives enthalpy_derivatives(const State& s, const neighbor::NeighborList& nl, const PowerLawContact& law,
+                                         const DofMap& dofs, double pressure, bool want_hessian) {
   EnthalpyDerivatives out;
   out.gradient = Eigen::VectorXd::Zero(dofs.size);
   const double area = s.box.area();
@@ -33,14 +32,14 @@ EnthalpyDerivatives enthalpy_derivatives(const State& s, const neighbor::Neighbo
 
   for_each_contact(s, nl, [&](const Contact& c) {
     out.enthalpy += law.energy(c.delta, c.radius_sum);
-    const double u1 = -law.force(c.delta);              // U'(r)
+    const double u1 = -law.force(c.delta);                   // U'(r)
     const double u2 = law.curvature(c.delta, c.radius_sum);  // U''(r)
     const Vec2& e = c.rhat;
     // Local coordinates and dq/da for each: u_ix, u_iy, u_jx, u_jy, eps, g.
     const auto fi = dofs.first[static_cast<std::size_t>(c.i)];
     const auto fj = dofs.first[static_cast<std::size_t>(c.j)];
-    const std::array<Index, 6> idx = {fi < 0 ? -1 : fi, fi < 0 ? -1 : fi + 1, fj < 0 ? -1 : fj,
-                                      fj < 0 ? -1 : fj + 1, dofs.eps, dofs.shear};
+    const std::array<Index, 6> idx = {
+        fi < 0 ? -1 : fi, fi < 0 ? -1 : fi + 1, fj < 0 ? -1 : fj, fj < 0 ? -1 : fj + 1, dofs.eps, dofs.shear};
     const std::array<Vec2, 6> dq = {Vec2(-1, 0), Vec2(0, -1), Vec2(1, 0), Vec2(0, 1), c.dr, Vec2(c.dr.y(), 0)};
     for (std::size_t a = 0; a < 6; ++a)
       if (idx[a] >= 0) out.gradient[idx[a]] += u1 * e.dot(dq[a]);

@@ -1,12 +1,12 @@
 #include "jamrheo/protocol/options.hpp"
 
+#include <fmt/format.h>
+#include <toml++/toml.h>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <fmt/format.h>
 #include <fstream>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "jamrheo/core/error.hpp"
 
@@ -15,17 +15,23 @@ namespace {
 
 std::string type_name(OptionSpec::Type t) {
   switch (t) {
-    case OptionSpec::Type::kInt: return "an integer";
-    case OptionSpec::Type::kReal: return "a number";
-    case OptionSpec::Type::kBool: return "true or false";
-    case OptionSpec::Type::kString: return "a string";
+    case OptionSpec::Type::kInt:
+      return "an integer";
+    case OptionSpec::Type::kReal:
+      return "a number";
+    case OptionSpec::Type::kBool:
+      return "true or false";
+    case OptionSpec::Type::kString:
+      return "a string";
   }
   return "";
 }
 
 std::string range_text(const OptionSpec& s) {
   const bool lo = s.min > -1e308, hi = s.max < 1e308;
-  if (lo && hi) return fmt::format("{} {} ... {}", s.min_exclusive ? "allowed range (exclusive below)" : "allowed range", s.min, s.max);
+  if (lo && hi)
+    return fmt::format("{} {} ... {}", s.min_exclusive ? "allowed range (exclusive below)" : "allowed range", s.min,
+                       s.max);
   if (lo) return fmt::format("allowed: {} {}", s.min_exclusive ? ">" : ">=", s.min);
   if (hi) return fmt::format("allowed: <= {}", s.max);
   return "";
@@ -40,7 +46,8 @@ std::string flag_name(const std::string& key) {
   return f;
 }
 
-Options::Options(std::string protocol, std::vector<OptionSpec> specs) : protocol_(std::move(protocol)), specs_(std::move(specs)) {
+Options::Options(std::string protocol, std::vector<OptionSpec> specs)
+    : protocol_(std::move(protocol)), specs_(std::move(specs)) {
   for (const auto& s : specs_) {
     values_[s.key] = s.default_value;
     origins_[s.key] = "default";
@@ -67,7 +74,8 @@ void Options::set(const std::string& key, const std::string& value, const std::s
     const double x = std::strtod(value.c_str(), &end);
     if (value.empty() || end == nullptr || *end != '\0' || errno == ERANGE || !std::isfinite(x))
       throw fail("is not " + type_name(s.type));
-    if (s.type == OptionSpec::Type::kInt && (x != std::floor(x) || std::abs(x) > 9.0e15)) throw fail("is not an integer");
+    if (s.type == OptionSpec::Type::kInt && (x != std::floor(x) || std::abs(x) > 9.0e15))
+      throw fail("is not an integer");
     if (x < s.min || x > s.max || (s.min_exclusive && x == s.min)) throw fail("is out of range");
   } else if (s.type == OptionSpec::Type::kBool) {
     if (value != "true" && value != "false") throw fail("is not true or false");

@@ -1,8 +1,8 @@
 #include <doctest/doctest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "helpers.hpp"
 #include "jamrheo/core/error.hpp"
@@ -92,8 +92,9 @@ TEST_CASE("reading a missing, truncated, foreign or inconsistent file is a FileE
 }
 
 TEST_CASE("a failed write leaves nothing under the final name") {
-  CHECK_THROWS_AS(io::write_packing("/nonexistent-folder/p.h5", test::random_sheared_state(4, 0.5, 1, 0), 2, nullptr, {}),
-                  FileError);
+  CHECK_THROWS_AS(
+      io::write_packing("/nonexistent-folder/p.h5", test::random_sheared_state(4, 0.5, 1, 0), 2, nullptr, {}),
+      FileError);
   CHECK_FALSE(fs::exists("/nonexistent-folder/p.h5"));
 }
 

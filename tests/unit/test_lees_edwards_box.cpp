@@ -22,7 +22,8 @@ TEST_CASE("minimum image equals the nearest of the explicitly replicated images"
       const auto sep = box.separation(ri, rj);
       // Only the image used must be a real image (n boxes up, some m across).
       bool is_image = false;
-      for (int m = -3; m <= 3; ++m) is_image = is_image || ((box.image_position(rj, sep.n, m) - ri) - sep.dr).norm() < 1e-12;
+      for (int m = -3; m <= 3; ++m)
+        is_image = is_image || ((box.image_position(rj, sep.n, m) - ri) - sep.dr).norm() < 1e-12;
       CHECK(is_image);
       if (best < box.max_cutoff()) CHECK(sep.dr.norm() == doctest::Approx(best).epsilon(1e-12));
     }

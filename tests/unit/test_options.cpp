@@ -1,8 +1,8 @@
 #include <doctest/doctest.h>
 
 #include <cstdio>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <string>
 
 #include "jamrheo/core/error.hpp"

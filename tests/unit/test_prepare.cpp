@@ -71,7 +71,8 @@ TEST_CASE("G0 by strain step and re-minimisation equals G0 from the Hessian") {
     std::uint64_t seed;
   };
   int compared = 0;
-  for (const Case cs : {Case{64, 1e-2, 2.0, 1}, Case{128, 1e-3, 2.0, 2}, Case{64, 1e-3, 2.5, 4}, Case{64, 1e-4, 2.0, 5}}) {
+  for (const Case cs :
+       {Case{64, 1e-2, 2.0, 1}, Case{128, 1e-3, 2.0, 2}, Case{64, 1e-3, 2.5, 4}, Case{64, 1e-4, 2.0, 5}}) {
     CAPTURE(cs.n);
     CAPTURE(cs.p);
     const auto c = prepare_and_check(cs.n, cs.p, cs.alpha, cs.seed);

@@ -33,7 +33,8 @@ TEST_CASE("G0 of N = 256 harmonic packings grows as p^(1/2) within 0.1 in the ex
       sum2 += r.modulus.G0 * r.modulus.G0;
     }
     const double mean = sum / samples, sd = std::sqrt(std::max(0.0, sum2 / samples - mean * mean));
-    fmt::print("p = {:.0e}: <G0> = {:.5e} +/- {:.1e} (N = {}, {} packings)\n", p, mean, sd / std::sqrt(samples), n, samples);
+    fmt::print("p = {:.0e}: <G0> = {:.5e} +/- {:.1e} (N = {}, {} packings)\n", p, mean, sd / std::sqrt(samples), n,
+               samples);
   }
   // Least squares of log G0 on log p over all packings, with the slope's standard error.
   const double m = static_cast<double>(xs.size());

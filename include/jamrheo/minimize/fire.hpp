@@ -12,22 +12,22 @@ namespace jamrheo::minimize {
 
 /// What the minimiser may move, and the pressure it targets.
 struct Target {
-  double pressure = 0.0;     ///< P in H = U + P V (only enters with box_volume)
-  bool box_volume = false;   ///< box area is a coordinate (target pressure P)
-  bool box_shear = false;    ///< box shear strain is a coordinate (target sigma_xy = 0)
+  double pressure = 0.0;    ///< P in H = U + P V (only enters with box_volume)
+  bool box_volume = false;  ///< box area is a coordinate (target pressure P)
+  bool box_shear = false;   ///< box shear strain is a coordinate (target sigma_xy = 0)
 };
 
 /// Residuals of a state, in the units the tolerances use.
 struct Residual {
-  double max_force = 0.0;        ///< max_i |F_i| over free disks, units k0
-  double pressure = 0.0;         ///< p of the contact stress
-  double pressure_error = 0.0;   ///< |p - P| / P (box_volume only)
-  double sigma_xy = 0.0;         ///< shear stress
+  double max_force = 0.0;       ///< max_i |F_i| over free disks, units k0
+  double pressure = 0.0;        ///< p of the contact stress
+  double pressure_error = 0.0;  ///< |p - P| / P (box_volume only)
+  double sigma_xy = 0.0;        ///< shear stress
 };
 
 struct FireOptions {
-  double dt_start = 0.1;      ///< initial step, tau0-free units of FIRE (unit masses)
-  double dt_max_factor = 5;   ///< dt_max = factor * dt_start (larger is unstable for harmonic disks of unit mass)
+  double dt_start = 0.1;     ///< initial step, tau0-free units of FIRE (unit masses)
+  double dt_max_factor = 5;  ///< dt_max = factor * dt_start (larger is unstable for harmonic disks of unit mass)
   double dt_min_factor = 0.02;
   int n_delay = 20;
   double f_inc = 1.1;
@@ -49,7 +49,7 @@ struct FireResult {
   Residual residual;
 };
 
-FireResult fire_minimize(State& s, neighbor::VerletCache& nl, const physics::PowerLawContact& law,
-                         const Target& target, const FireOptions& opt);
+FireResult fire_minimize(State& s, neighbor::VerletCache& nl, const physics::PowerLawContact& law, const Target& target,
+                         const FireOptions& opt);
 
 }  // namespace jamrheo::minimize

@@ -19,7 +19,7 @@ struct PrepareOptions {
   double pressure_tol = 1e-9;  ///< final |p - P| / P
   double shear_tol = 1e-9;     ///< final |sigma_xy| / P
   std::size_t max_fire_iterations = 20'000'000;
-  double skin = 0.3;           ///< neighbour-list skin, units of the mean diameter
+  double skin = 0.3;  ///< neighbour-list skin, units of the mean diameter
   /// Below this pressure the packing is first made at anneal_from and the target is lowered a
   /// decade at a time (each stage starts jammed and near its minimum); 0 disables annealing.
   double anneal_from = 1e-3;

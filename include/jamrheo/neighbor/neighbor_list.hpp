@@ -19,8 +19,7 @@ class NeighborList {
  public:
   /// Every pair with |r_ij| < R_i + R_j + skin (skin in units of the mean diameter), i < j,
   /// sorted. Throws InputError if the box is too small for the cut-off to have a unique image.
-  void build(const geometry::LeesEdwardsBox& box, const Vec2Array& pos, const std::vector<double>& radius,
-             double skin);
+  void build(const geometry::LeesEdwardsBox& box, const Vec2Array& pos, const std::vector<double>& radius, double skin);
 
   const std::vector<Pair>& pairs() const { return pairs_; }
   double skin() const { return skin_; }

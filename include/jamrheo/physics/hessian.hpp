@@ -25,16 +25,15 @@ struct DofMap {
 };
 
 struct EnthalpyDerivatives {
-  double enthalpy = 0.0;           ///< U + P V
-  Eigen::VectorXd gradient;        ///< dH/dx at x = 0
+  double enthalpy = 0.0;                ///< U + P V
+  Eigen::VectorXd gradient;             ///< dH/dx at x = 0
   Eigen::SparseMatrix<double> hessian;  ///< d^2H/dx^2 at x = 0 (empty unless requested)
 };
 
 /// Gradient (and Hessian) of H = U + P V at the current state, in the coordinates of `dofs`.
 /// dH/du_i = -F_i; dH/deps = 2 V (P - p); dH/dg = V sigma_xy.
-EnthalpyDerivatives enthalpy_derivatives(const State& s, const neighbor::NeighborList& nl,
-                                         const PowerLawContact& law, const DofMap& dofs, double pressure,
-                                         bool want_hessian);
+EnthalpyDerivatives enthalpy_derivatives(const State& s, const neighbor::NeighborList& nl, const PowerLawContact& law,
+                                         const DofMap& dofs, double pressure, bool want_hessian);
 
 /// Apply x: add u to the free disks, then deform box and all disks by e^eps S(g).
 void apply_step(State& s, const DofMap& dofs, const Eigen::VectorXd& x);

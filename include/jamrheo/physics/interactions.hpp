@@ -37,20 +37,20 @@ void for_each_contact(const State& s, const neighbor::NeighborList& nl, F&& f) {
 
 /// What a scene includes in the force and stress evaluation.
 struct ForceOptions {
-  bool viscous = false;         ///< the viscous force of Eq. 4 (needs velocities)
-  bool spins = true;            ///< spin terms in the contact velocity and torques
-  bool kinetic_stress = true;   ///< the kinetic term of Eq. 5
+  bool viscous = false;        ///< the viscous force of Eq. 4 (needs velocities)
+  bool spins = true;           ///< spin terms in the contact velocity and torques
+  bool kinetic_stress = true;  ///< the kinetic term of Eq. 5
 };
 
 struct Forces {
-  Vec2Array force;              ///< total contact force on each disk
-  std::vector<double> torque;   ///< viscous torque on each disk (zero without spins)
-  double energy = 0.0;          ///< elastic energy, sum of U_ij
+  Vec2Array force;                     ///< total contact force on each disk
+  std::vector<double> torque;          ///< viscous torque on each disk (zero without spins)
+  double energy = 0.0;                 ///< elastic energy, sum of U_ij
   Mat2 virial_elastic = Mat2::Zero();  ///< sum over pairs of f_ij,a r_ij,b (elastic part)
   Mat2 virial_viscous = Mat2::Zero();  ///< same, viscous part
   Mat2 kinetic = Mat2::Zero();         ///< sum_i m_i v~_a v~_b, v~ relative to the affine flow
   std::size_t contacts = 0;
-  double max_force = 0.0;       ///< max_i |force_i|
+  double max_force = 0.0;           ///< max_i |force_i|
   double mean_contact_force = 0.0;  ///< mean magnitude of the elastic contact forces
 
   /// Stress tensor of Eq. 5 (tension positive): (virial_el + virial_visc - kinetic) / V.

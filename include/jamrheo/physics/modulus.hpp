@@ -18,12 +18,12 @@ struct HessianModulus {
 HessianModulus shear_modulus_hessian(const State& s, const PowerLawContact& law);
 
 struct StepModulus {
-  double G0 = 0.0;           ///< (sigma(+dgamma) - sigma(-dgamma)) / (2 dgamma)
+  double G0 = 0.0;  ///< (sigma(+dgamma) - sigma(-dgamma)) / (2 dgamma)
   double dgamma = 0.0;
   double sigma_plus = 0.0, sigma_minus = 0.0;
   bool contacts_changed = false;  ///< a contact was made or broken by either step
   int newton_iterations = 0;
-  double max_force = 0.0;    ///< worst residual of the two re-minimised states
+  double max_force = 0.0;  ///< worst residual of the two re-minimised states
   bool converged = false;
 };
 
