@@ -160,7 +160,9 @@ RelaxResult relax_to_minimum(State& s, neighbor::VerletCache& nl, const physics:
       scale = physics::compute_forces(s, nl.list(), law).mean_contact_force;
     }
     FireOptions fopt;
-    fopt.force_tol = tol * scale;
+    // Never below what FIRE can reach: the residual force has a floor of a few 1e-15 (round-off
+    // of absolute coordinates), and Newton finishes from well above it.
+    fopt.force_tol = std::max(tol * scale, 1e3 * nopt.force_tol_abs);
     fopt.pressure_tol = tol;
     fopt.shear_tol = tol;
     fopt.max_iterations = max_fire_iterations - out.fire_iterations;
