@@ -14,7 +14,7 @@ using namespace jamrheo;
 
 TEST_CASE("G0 of N = 256 harmonic packings grows as p^(1/2) within 0.1 in the exponent") {
   const std::size_t n = 256;
-  const int samples = std::getenv("JAMRHEO_G0_SAMPLES") ? std::atoi(std::getenv("JAMRHEO_G0_SAMPLES")) : 8;
+  const int samples = std::getenv("JAMRHEO_G0_SAMPLES") ? std::atoi(std::getenv("JAMRHEO_G0_SAMPLES")) : 16;
   const std::vector<double> pressures = {1e-2, 1e-3, 1e-4};
   std::vector<double> xs, ys;  // log10 p, log10 G0 per packing
   const auto t0 = std::chrono::steady_clock::now();
