@@ -4,8 +4,6 @@
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <limits>
 
 #include "jamrheo/physics/hessian.hpp"
 #include "jamrheo/physics/interactions.hpp"
@@ -21,7 +19,9 @@ struct Merit {
 
 Merit measure(const State& s, neighbor::VerletCache& nl, const physics::PowerLawContact& law, const Target& t) {
   nl.update(s);
-  const auto f = physics::compute_forces(s, nl.list(), law);
+  physics::ForceOptions elastic_only;
+  elastic_only.kinetic_stress = false;  // the enthalpy being minimised has no kinetic term
+  const auto f = physics::compute_forces(s, nl.list(), law, elastic_only);
   Merit m;
   m.mean_force = f.mean_contact_force;
   const Mat2 sigma = f.stress(s.box.area());
@@ -152,7 +152,7 @@ RelaxResult relax_to_minimum(State& s, neighbor::VerletCache& nl, const physics:
                              const Target& target, double fire_tol, std::size_t max_fire_iterations,
                              const NewtonOptions& nopt, int max_rounds) {
   RelaxResult out;
-  double tol = fire_tol;
+  double tol = fire_tol, last_force_tol = -1.0;
   for (out.rounds = 1; out.rounds <= max_rounds; ++out.rounds, tol *= 1e-2) {
     double scale = target.pressure;
     if (!target.box_volume) {
@@ -162,7 +162,9 @@ RelaxResult relax_to_minimum(State& s, neighbor::VerletCache& nl, const physics:
     FireOptions fopt;
     // Never below what FIRE can reach: the residual force has a floor of a few 1e-15 (round-off
     // of absolute coordinates), and Newton finishes from well above it.
-    fopt.force_tol = std::max(tol * scale, 1e3 * nopt.force_tol_abs);
+    fopt.force_tol = std::max(tol * scale, 10.0 * nopt.force_tol_abs);
+    if (fopt.force_tol == last_force_tol) break;  // at the floor already: another round would repeat this one
+    last_force_tol = fopt.force_tol;
     fopt.pressure_tol = tol;
     fopt.shear_tol = tol;
     fopt.max_iterations = max_fire_iterations - out.fire_iterations;
@@ -179,7 +181,7 @@ RelaxResult relax_to_minimum(State& s, neighbor::VerletCache& nl, const physics:
     out.newton_iterations += out.newton.iterations;
     if (out.newton.converged) return out;
   }
-  out.rounds = max_rounds;
+  out.rounds = std::min(out.rounds, max_rounds);
   return out;
 }
 
