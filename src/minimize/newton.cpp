@@ -162,7 +162,7 @@ RelaxResult relax_to_minimum(State& s, neighbor::VerletCache& nl, const physics:
     FireOptions fopt;
     // Never below what FIRE can reach: the residual force has a floor of a few 1e-15 (round-off
     // of absolute coordinates), and Newton finishes from well above it.
-    fopt.force_tol = std::max(tol * scale, 10.0 * nopt.force_tol_abs);
+    fopt.force_tol = std::max(tol * scale, 2.0 * nopt.force_tol_abs);
     if (fopt.force_tol == last_force_tol) break;  // at the floor already: another round would repeat this one
     last_force_tol = fopt.force_tol;
     fopt.pressure_tol = tol;
