@@ -93,3 +93,15 @@ TEST_CASE("a pressure the minimiser cannot reach within its budget is a clear er
   o.max_fire_iterations = 100;
   CHECK_THROWS_AS(minimize::prepare_packing(o), ConvergenceError);
 }
+
+TEST_CASE("the reported FIRE iterations are all the budget a preparation needs, annealing included") {
+  minimize::PrepareOptions o;
+  o.N = 32;
+  o.pressure = 1e-5;  // three annealing stages before the target
+  o.seed = 8;
+  const auto r = minimize::prepare_packing(o);
+  o.max_fire_iterations = r.fire_iterations;
+  CHECK(minimize::prepare_packing(o).fire_iterations == r.fire_iterations);
+  o.max_fire_iterations = r.fire_iterations - 1;
+  CHECK_THROWS_AS(minimize::prepare_packing(o), ConvergenceError);
+}
