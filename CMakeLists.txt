@@ -45,6 +45,9 @@ add_library(jamrheo
   src/io/packing_file.cpp
   src/io/text_packing.cpp
   src/protocol/options.cpp
+  src/integrate/dynamics.cpp
+  src/integrate/cvode_integrator.cpp
+  src/integrate/velocity_verlet.cpp
 )
 target_include_directories(jamrheo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(jamrheo SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})

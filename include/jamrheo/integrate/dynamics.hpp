@@ -1,0 +1,153 @@
+#pragma once
+// The particle equations of the Durian bubble model as a first-order ODE system (SPEC "Units
+// and model"), written in displacements from a reference configuration.
+//
+// Reference: the packing r0_i in its box, deformed affinely by the imposed strain gamma
+// (x -> x + gamma y, Lees–Edwards offset shifted by gamma Ly). Unknowns, per disk:
+//   u_i  displacement from the affinely strained reference (2),
+//   v_i  velocity (2),
+//   w_i  spin (1, absent when spins are off).
+// Pair vectors are r_ij = S(gamma) d0_ij + u_j - u_i with d0_ij the reference pair vector of the
+// image chosen when the pair list was built and S(gamma) = [[1, gamma], [0, 1]], so the imposed
+// strain enters exactly (not through rounded absolute positions) and a strain of 1e-9 is
+// resolved to the last digits of the displacements.
+//
+// Contacts are a hybrid system: each candidate pair carries a mode (in / out) that the
+// right-hand side reads instead of the sign of the overlap; root functions on the overlaps
+// locate the crossings, and the caller flips modes there and restarts the integrator.
+#include <Eigen/SparseCore>
+#include <cstdint>
+#include <vector>
+
+#include "jamrheo/core/state.hpp"
+#include "jamrheo/neighbor/neighbor_list.hpp"
+#include "jamrheo/physics/contact_law.hpp"
+
+namespace jamrheo::integrate {
+
+/// What the scene models. Everything not modelled is left out of the equations and reported.
+struct SceneOptions {
+  bool spins = true;           ///< disks rotate; the contact velocity has the spin term
+  bool kinetic_stress = true;  ///< kinetic term of the stress (Eq. 5)
+  bool events = true;          ///< contact modes switched at root-found crossings (else: sign of the overlap)
+  bool linearised = false;     ///< dynamics linearised about the strained reference (contacts frozen)
+  double skin = 0.3;           ///< neighbour-list skin, mean diameters
+};
+
+/// One candidate pair: disks i < j, the image n of j, reference pair vector d0 (unstrained).
+struct ReferencePair {
+  std::int32_t i;
+  std::int32_t j;
+  int n;
+  Vec2 d0;
+};
+
+struct Observation {
+  Mat2 sigma = Mat2::Zero();          ///< stress tensor of Eq. 5, tension positive
+  Mat2 sigma_viscous = Mat2::Zero();  ///< its viscous part
+  double energy = 0.0;                ///< elastic energy
+  double kinetic = 0.0;               ///< kinetic energy, translational plus rotational
+  std::size_t contacts = 0;           ///< pairs with positive overlap
+  double max_speed = 0.0;             ///< max_i |v_i|
+};
+
+class Dynamics {
+ public:
+  /// The packing (at rest or not) is the reference; `gamma` is the strain imposed on it.
+  Dynamics(const State& packing, const physics::PowerLawContact& law, double gamma, const SceneOptions& opt);
+
+  std::size_t particles() const { return n_; }
+  /// Number of unknowns: 4N, plus N with spins.
+  Index size() const { return size_; }
+  bool spins() const { return opt_.spins; }
+  const SceneOptions& options() const { return opt_; }
+  const physics::PowerLawContact& law() const { return law_; }
+  double gamma() const { return gamma_; }
+  double area() const { return box0_.area(); }
+  Index u_index(std::size_t i) const { return static_cast<Index>(2 * i); }
+  Index v_index(std::size_t i) const { return static_cast<Index>(2 * n_ + 2 * i); }
+  Index w_index(std::size_t i) const { return static_cast<Index>(4 * n_ + i); }
+
+  /// dy/dt = f(y): du/dt = v, m dv/dt = sum of contact forces, I dw/dt = sum of torques.
+  void rhs(const double* y, double* ydot) const;
+  /// The exact Jacobian df/dy (sparse, pattern of the pairs in contact).
+  Eigen::SparseMatrix<double> jacobian(const double* y) const;
+
+  /// The Newton matrix of an implicit step, I - c J, reduced to the velocities and spins by
+  /// eliminating du = b_u + c dv: K(c) = diag(M, I) + c B + c^2 diag(H, 0), with B the damping
+  /// matrix (from the dissipation function) and H the elastic Hessian. K is symmetric and
+  /// positive definite; it drops the velocity-dependent parts of the position derivatives
+  /// (exact at rest and for the linearised scene). Also returns H (2N x 2N).
+  void newton_blocks(const double* y, double c, Eigen::SparseMatrix<double>& K, Eigen::SparseMatrix<double>& H) const;
+  /// Unknowns of the reduced system: 2N velocities plus N spins (with spins).
+  Index reduced_size() const { return static_cast<Index>(opt_.spins ? 3 * n_ : 2 * n_); }
+  /// Mass of reduced unknown k (m_i for velocities, I_i for spins).
+  double reduced_mass(Index k) const;
+
+  /// Stress, energies and contacts at y.
+  Observation observe(const double* y) const;
+
+  /// Root functions: the overlap delta of every candidate pair (a pair that is sliding returns 1).
+  void overlaps(const double* y, double* g) const;
+  double overlap(std::size_t pair, const double* y) const;
+  /// d delta / dt of a pair.
+  double overlap_rate(std::size_t pair, const double* y) const;
+  /// Root directions by mode: a pair in contact waits for delta to fall (-1), one out for it to rise (+1).
+  std::vector<int> root_directions() const;
+
+  const std::vector<ReferencePair>& pairs() const { return pairs_; }
+  /// Contact mode of each candidate pair (1 in contact, 0 not).
+  const std::vector<std::uint8_t>& modes() const { return mode_; }
+  void set_mode(std::size_t pair, bool in_contact);
+  /// Give up root finding on a pair (grazing): its mode then follows the sign of delta.
+  void set_sliding(std::size_t pair);
+  bool sliding(std::size_t pair) const { return sliding_[pair] != 0; }
+  /// Set every mode from the sign of the overlap at y; returns how many changed.
+  std::size_t sync_modes(const double* y);
+  /// Incremented whenever the set of pairs in the Jacobian pattern may have changed.
+  std::uint64_t pattern_version() const { return pattern_version_; }
+
+  /// Rebuild the candidate pairs at y. Modes of persisting pairs are kept, new pairs start in
+  /// the mode of their sign; returns the number of candidate pairs.
+  std::size_t rebuild(const double* y);
+  /// max_i |u_i - u_i(at the last rebuild)|; the list is stale once this reaches skin / 2.
+  double max_displacement_since_build(const double* y) const;
+  std::size_t rebuilds() const { return rebuilds_; }
+
+  /// Absolute position of disk i (not wrapped).
+  Vec2 position(std::size_t i, const double* y) const;
+  /// The current configuration as a State (positions wrapped into the box).
+  State state(const double* y, double time) const;
+  /// Stress of the unstrained, unmoved reference (the pre-step stress of the packing).
+  Mat2 reference_stress() const;
+
+ private:
+  struct PairGeometry {
+    Vec2 dr, rhat;
+    double r, rs, delta;
+  };
+  PairGeometry geometry(const ReferencePair& p, const double* y, double gamma) const;
+  bool in_contact(std::size_t k, double delta) const;
+  void nonlinear_rhs(const double* y, double* ydot) const;
+  Eigen::SparseMatrix<double> nonlinear_jacobian(const double* y) const;
+
+  std::size_t n_ = 0;
+  Index size_ = 0;
+  physics::PowerLawContact law_;
+  double gamma_ = 0.0;
+  SceneOptions opt_;
+  geometry::LeesEdwardsBox box0_;  ///< box of the reference packing
+  geometry::LeesEdwardsBox box_;   ///< box strained by gamma
+  Vec2Array r0_;
+  std::vector<double> radius_, mass_, inertia_;
+  std::vector<ReferencePair> pairs_;
+  std::vector<std::uint8_t> mode_, sliding_;
+  Vec2Array u_build_;
+  std::uint64_t pattern_version_ = 0;
+  std::size_t rebuilds_ = 0;
+  // Linearised scene: f(y) = f0 + J0 y.
+  Eigen::VectorXd f0_;
+  Eigen::SparseMatrix<double> J0_;
+};
+
+}  // namespace jamrheo::integrate

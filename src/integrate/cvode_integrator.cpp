@@ -1,0 +1,302 @@
+#include "jamrheo/integrate/cvode_integrator.hpp"
+
+#include <cvode/cvode.h>
+#include <fmt/format.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sundials/sundials_linearsolver.h>
+
+#include <Eigen/SparseCholesky>
+#include <chrono>
+#include <cmath>
+
+#include "jamrheo/core/error.hpp"
+
+namespace jamrheo::integrate {
+
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+struct CvodeIntegrator::Impl {
+  Dynamics* dyn = nullptr;
+  CvodeOptions opt;
+  SUNContext ctx = nullptr;
+  void* mem = nullptr;
+  N_Vector y = nullptr;
+  N_Vector atol = nullptr;
+  SUNLinearSolver ls = nullptr;
+  bool initialised = false;
+  int nroots = 0;
+  std::string last_error;        ///< CVODE's last message
+  std::string callback_error;    ///< an exception caught inside a callback
+  CvodeStats total;              ///< counters of finished segments (CVodeReInit resets CVODE's)
+
+  // The reduced Newton system, factorised at each setup.
+  Eigen::SparseMatrix<double> K, H;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
+  std::uint64_t pattern = ~std::uint64_t{0};
+  double gamma_setup = 0.0;
+  Eigen::VectorXd rhs_reduced, x_reduced;
+  long factorisations = 0, analyses = 0;
+  double setup_seconds = 0.0, solve_seconds = 0.0;
+
+  ~Impl() {
+    if (mem) CVodeFree(&mem);
+    if (ls) SUNLinSolFreeEmpty(ls);
+    if (y) N_VDestroy(y);
+    if (atol) N_VDestroy(atol);
+    if (ctx) SUNContext_Free(&ctx);
+  }
+
+  void check(int flag, const char* what) const {
+    if (flag < 0) throw std::runtime_error(fmt::format("CVODE: {} failed (flag {}): {}", what, flag, last_error));
+  }
+
+  // Setup of the Newton matrix at the current gamma = h * beta and predicted state.
+  int setup() {
+    const auto t0 = std::chrono::steady_clock::now();
+    double c = 0.0;
+    N_Vector ycur = nullptr;
+    if (CVodeGetCurrentGamma(mem, &c) < 0 || CVodeGetCurrentState(mem, &ycur) < 0) return -1;
+    try {
+      dyn->newton_blocks(N_VGetArrayPointer(ycur), c, K, H);
+      if (dyn->pattern_version() != pattern) {
+        ldlt.analyzePattern(K);
+        pattern = dyn->pattern_version();
+        ++analyses;
+      }
+      ldlt.factorize(K);
+      ++factorisations;
+    } catch (const std::exception& e) {
+      callback_error = e.what();
+      return -1;
+    }
+    gamma_setup = c;
+    setup_seconds += seconds_since(t0);
+    // A failed factorisation is recoverable: CVODE retries with a smaller step.
+    return ldlt.info() == Eigen::Success ? 0 : 1;
+  }
+
+  // Solve (I - c J) x = b through K: x_v from K x_v = M b_v - c H b_u (spins: I b_w), then
+  // x_u = b_u + c x_v. A change of gamma since the setup is corrected as CVODE does for its own
+  // direct solvers, by the factor 2 / (1 + gamma / gamma_setup).
+  int solve(N_Vector x, N_Vector b) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Index n2 = static_cast<Index>(2 * dyn->particles());
+    const Index m = dyn->reduced_size();
+    const double* bb = N_VGetArrayPointer(b);
+    double* xx = N_VGetArrayPointer(x);
+    const Eigen::Map<const Eigen::VectorXd> bu(bb, n2);
+    rhs_reduced.resize(m);
+    for (Index k = 0; k < m; ++k) rhs_reduced[k] = dyn->reduced_mass(k) * bb[n2 + k];
+    const double c = gamma_setup;
+    rhs_reduced.head(n2) -= c * (H * bu);
+    x_reduced = ldlt.solve(rhs_reduced);
+    if (ldlt.info() != Eigen::Success) return 1;
+    double now = c;
+    CVodeGetCurrentGamma(mem, &now);
+    const double scale = (c != 0.0 && now != c) ? 2.0 / (1.0 + now / c) : 1.0;
+    for (Index k = 0; k < n2; ++k) xx[k] = scale * (bb[k] + c * x_reduced[k]);
+    for (Index k = 0; k < m; ++k) xx[n2 + k] = scale * x_reduced[k];
+    solve_seconds += seconds_since(t0);
+    return 0;
+  }
+
+  CvodeStats segment_stats() const {
+    CvodeStats s;
+    if (!initialised) return s;
+    CVodeGetNumSteps(mem, &s.steps);
+    CVodeGetNumRhsEvals(mem, &s.rhs_evals);
+    CVodeGetNumLinSolvSetups(mem, &s.linear_setups);
+    CVodeGetNumNonlinSolvIters(mem, &s.nonlinear_iterations);
+    CVodeGetNumNonlinSolvConvFails(mem, &s.nonlinear_failures);
+    CVodeGetNumErrTestFails(mem, &s.error_test_failures);
+    if (opt.stability_limit_detection) CVodeGetNumStabLimOrderReds(mem, &s.order_reductions);
+    if (nroots > 0) CVodeGetNumGEvals(mem, &s.root_evals);
+    return s;
+  }
+};
+
+namespace {
+
+CvodeIntegrator::Impl* impl_of(void* p) { return static_cast<CvodeIntegrator::Impl*>(p); }
+
+// dy/dt = f(y) of Dynamics::rhs (the system is autonomous).
+int rhs_fn(double, N_Vector y, N_Vector ydot, void* user) {
+  auto* im = impl_of(user);
+  try {
+    im->dyn->rhs(N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+  } catch (const std::exception& e) {
+    im->callback_error = e.what();
+    return -1;
+  }
+  return 0;
+}
+
+// g_k(y) = delta_k, the overlap of candidate pair k.
+int root_fn(double, N_Vector y, double* g, void* user) {
+  auto* im = impl_of(user);
+  im->dyn->overlaps(N_VGetArrayPointer(y), g);
+  return 0;
+}
+
+void err_fn(int, const char* module, const char* function, char* msg, void* user) {
+  impl_of(user)->last_error = fmt::format("{} ({}): {}", function, module, msg);
+}
+
+SUNLinearSolver_Type ls_type(SUNLinearSolver) { return SUNLINEARSOLVER_MATRIX_EMBEDDED; }
+SUNLinearSolver_ID ls_id(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
+int ls_initialize(SUNLinearSolver) { return 0; }
+int ls_setup(SUNLinearSolver s, SUNMatrix) { return impl_of(s->content)->setup(); }
+int ls_solve(SUNLinearSolver s, SUNMatrix, N_Vector x, N_Vector b, double) {
+  return impl_of(s->content)->solve(x, b);
+}
+
+}  // namespace
+
+CvodeIntegrator::CvodeIntegrator(Dynamics& dyn, const CvodeOptions& opt) : impl_(std::make_unique<Impl>()) {
+  auto& im = *impl_;
+  im.dyn = &dyn;
+  im.opt = opt;
+  if (SUNContext_Create(nullptr, &im.ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
+  const auto n = static_cast<sunindextype>(dyn.size());
+  im.y = N_VNew_Serial(n, im.ctx);
+  im.atol = N_VNew_Serial(n, im.ctx);
+  if (im.opt.atol.size() != dyn.size()) throw std::logic_error("CvodeOptions::atol has the wrong size");
+  for (Index k = 0; k < dyn.size(); ++k) NV_Ith_S(im.atol, k) = im.opt.atol[k];
+  y_ = Eigen::VectorXd::Zero(dyn.size());
+}
+
+CvodeIntegrator::~CvodeIntegrator() = default;
+
+void CvodeIntegrator::start(double t0, const Eigen::VectorXd& y0, double h0, double t_stop) {
+  auto& im = *impl_;
+  for (Index k = 0; k < y0.size(); ++k) NV_Ith_S(im.y, k) = y0[k];
+  if (!im.initialised) {
+    im.mem = CVodeCreate(CV_BDF, im.ctx);
+    if (!im.mem) throw std::runtime_error("CVodeCreate failed");
+    im.check(CVodeSetErrHandlerFn(im.mem, err_fn, &im), "CVodeSetErrHandlerFn");
+    im.check(CVodeInit(im.mem, rhs_fn, t0, im.y), "CVodeInit");
+    im.check(CVodeSetUserData(im.mem, &im), "CVodeSetUserData");
+    im.check(CVodeSVtolerances(im.mem, im.opt.rtol, im.atol), "CVodeSVtolerances");
+    im.ls = SUNLinSolNewEmpty(im.ctx);
+    im.ls->content = &im;
+    im.ls->ops->gettype = ls_type;
+    im.ls->ops->getid = ls_id;
+    im.ls->ops->initialize = ls_initialize;
+    im.ls->ops->setup = ls_setup;
+    im.ls->ops->solve = ls_solve;
+    im.check(CVodeSetLinearSolver(im.mem, im.ls, nullptr), "CVodeSetLinearSolver");
+    im.check(CVodeSetMaxOrd(im.mem, im.opt.max_order), "CVodeSetMaxOrd");
+    im.check(CVodeSetStabLimDet(im.mem, im.opt.stability_limit_detection ? SUNTRUE : SUNFALSE), "CVodeSetStabLimDet");
+    im.check(CVodeSetMaxNumSteps(im.mem, -1), "CVodeSetMaxNumSteps");
+    if (im.opt.max_step > 0) im.check(CVodeSetMaxStep(im.mem, im.opt.max_step), "CVodeSetMaxStep");
+    im.check(CVodeSetNoInactiveRootWarn(im.mem), "CVodeSetNoInactiveRootWarn");
+    im.initialised = true;
+  } else {
+    const auto s = im.segment_stats();
+    auto& T = im.total;
+    T.steps += s.steps;
+    T.rhs_evals += s.rhs_evals;
+    T.linear_setups += s.linear_setups;
+    T.nonlinear_iterations += s.nonlinear_iterations;
+    T.nonlinear_failures += s.nonlinear_failures;
+    T.error_test_failures += s.error_test_failures;
+    T.order_reductions += s.order_reductions;
+    T.root_evals += s.root_evals;
+    ++T.restarts;
+    im.check(CVodeReInit(im.mem, t0, im.y), "CVodeReInit");
+  }
+  im.check(CVodeSetInitStep(im.mem, h0), "CVodeSetInitStep");
+  if (t_stop > t0) im.check(CVodeSetStopTime(im.mem, t_stop), "CVodeSetStopTime");
+  im.nroots = 0;
+  if (im.opt.roots && im.dyn->options().events && !im.dyn->pairs().empty()) {
+    im.nroots = static_cast<int>(im.dyn->pairs().size());
+    im.check(CVodeRootInit(im.mem, im.nroots, root_fn), "CVodeRootInit");
+    auto dirs = im.dyn->root_directions();
+    im.check(CVodeSetRootDirection(im.mem, dirs.data()), "CVodeSetRootDirection");
+  } else {
+    im.check(CVodeRootInit(im.mem, 0, nullptr), "CVodeRootInit");
+  }
+  // Force a fresh symbolic analysis when the pattern changed during the restart.
+  t_ = t0;
+  y_ = y0;
+}
+
+CvodeIntegrator::Outcome CvodeIntegrator::step() {
+  auto& im = *impl_;
+  double tret = t_;
+  im.callback_error.clear();
+  const int flag = CVode(im.mem, t_ + 1e300, im.y, &tret, CV_ONE_STEP);
+  if (flag < 0) {
+    double h = 0.0;
+    CVodeGetCurrentStep(im.mem, &h);
+    std::string why = im.callback_error.empty() ? im.last_error : im.callback_error;
+    throw ConvergenceError(fmt::format(
+        "the CVODE integration failed at t = {:.6e} tau0 with step size {:.3e} (flag {}): {}. Try a looser "
+        "rtol, a larger atol_scale, or the Verlet integrator to check the scene",
+        tret, h, flag, why));
+  }
+  t_ = tret;
+  const double* p = N_VGetArrayPointer(im.y);
+  y_ = Eigen::Map<const Eigen::VectorXd>(p, y_.size());
+  if (flag == CV_ROOT_RETURN) return Outcome::kRoot;
+  if (flag == CV_TSTOP_RETURN) return Outcome::kStop;
+  return Outcome::kStep;
+}
+
+void CvodeIntegrator::interpolate(double t, Eigen::VectorXd& out) const {
+  auto& im = *impl_;
+  N_Vector tmp = N_VNew_Serial(static_cast<sunindextype>(y_.size()), im.ctx);
+  const int flag = CVodeGetDky(im.mem, t, 0, tmp);
+  if (flag < 0) {
+    N_VDestroy(tmp);
+    throw std::runtime_error(fmt::format("CVodeGetDky at t = {:.6e} failed: {}", t, im.last_error));
+  }
+  out = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(tmp), y_.size());
+  N_VDestroy(tmp);
+}
+
+std::vector<int> CvodeIntegrator::roots_found() const {
+  std::vector<int> r(static_cast<std::size_t>(impl_->nroots), 0);
+  if (impl_->nroots > 0) CVodeGetRootInfo(impl_->mem, r.data());
+  return r;
+}
+
+double CvodeIntegrator::last_step() const {
+  double h = 0.0;
+  CVodeGetLastStep(impl_->mem, &h);
+  return h;
+}
+
+int CvodeIntegrator::last_order() const {
+  int q = 0;
+  CVodeGetLastOrder(impl_->mem, &q);
+  return q;
+}
+
+CvodeStats CvodeIntegrator::stats() const {
+  const auto& im = *impl_;
+  CvodeStats s = im.segment_stats();
+  const auto& T = im.total;
+  s.steps += T.steps;
+  s.rhs_evals += T.rhs_evals;
+  s.linear_setups += T.linear_setups;
+  s.nonlinear_iterations += T.nonlinear_iterations;
+  s.nonlinear_failures += T.nonlinear_failures;
+  s.error_test_failures += T.error_test_failures;
+  s.order_reductions += T.order_reductions;
+  s.root_evals += T.root_evals;
+  s.restarts = T.restarts;
+  s.factorisations = im.factorisations;
+  s.analyses = im.analyses;
+  s.setup_seconds = im.setup_seconds;
+  s.solve_seconds = im.solve_seconds;
+  s.nonzeros = im.ldlt.rows() > 0 ? static_cast<long>(im.ldlt.matrixL().nestedExpression().nonZeros()) : 0;
+  return s;
+}
+
+}  // namespace jamrheo::integrate

@@ -1,0 +1,47 @@
+#include "jamrheo/integrate/velocity_verlet.hpp"
+
+#include <cmath>
+
+namespace jamrheo::integrate {
+
+VelocityVerlet::VelocityVerlet(Dynamics& dyn, double dt) : dyn_(&dyn), dt_(dt) {}
+
+void VelocityVerlet::start(double t0, const Eigen::VectorXd& y0) {
+  t_ = t0;
+  y_ = y0;
+  f_.resize(y_.size());
+  dyn_->rhs(y_.data(), f_.data());
+  ++rhs_evals_;
+}
+
+// u += h v + h^2/2 a;  v += h/2 a;  a' = a(u, v);  v += h/2 a'  (spins like velocities).
+void VelocityVerlet::step(double h) {
+  const Index n2 = static_cast<Index>(2 * dyn_->particles());
+  const Index nv = y_.size() - n2;  // velocities and spins
+  y_.head(n2) += h * y_.segment(n2, n2) + (0.5 * h * h) * f_.segment(n2, n2);
+  y_.tail(nv) += (0.5 * h) * f_.tail(nv);
+  dyn_->rhs(y_.data(), f_.data());
+  ++rhs_evals_;
+  y_.tail(nv) += (0.5 * h) * f_.tail(nv);
+  t_ += h;
+  ++steps_;
+  if (dyn_->max_displacement_since_build(y_.data()) > 0.25 * dyn_->options().skin) {
+    dyn_->rebuild(y_.data());
+    dyn_->rhs(y_.data(), f_.data());
+    ++rhs_evals_;
+  }
+}
+
+void VelocityVerlet::advance_to(double t_target) {
+  while (t_ < t_target) {
+    const double remaining = t_target - t_;
+    if (remaining <= dt_ * (1.0 + 1e-12)) {
+      step(remaining);
+      t_ = t_target;
+    } else {
+      step(dt_);
+    }
+  }
+}
+
+}  // namespace jamrheo::integrate

@@ -1,0 +1,132 @@
+#include <doctest/doctest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+
+#include "helpers.hpp"
+#include "jamrheo/integrate/dynamics.hpp"
+#include "jamrheo/neighbor/neighbor_list.hpp"
+#include "jamrheo/physics/interactions.hpp"
+
+using namespace jamrheo;
+using integrate::Dynamics;
+using integrate::SceneOptions;
+
+namespace {
+
+/// A displaced, moving configuration of a Dynamics built on a random sheared state.
+Eigen::VectorXd random_unknowns(const Dynamics& d, std::uint64_t seed, double du, double dv) {
+  physics::Rng rng(seed);
+  Eigen::VectorXd y(d.size());
+  const Index n2 = static_cast<Index>(2 * d.particles());
+  for (Index k = 0; k < y.size(); ++k) y[k] = (rng.uniform() - 0.5) * (k < n2 ? du : dv);
+  return y;
+}
+
+Eigen::MatrixXd fd_jacobian(const Dynamics& d, const Eigen::VectorXd& y, double h) {
+  const Index n = d.size();
+  Eigen::MatrixXd J(n, n);
+  Eigen::VectorXd fp(n), fm(n);
+  for (Index k = 0; k < n; ++k) {
+    Eigen::VectorXd yp = y, ym = y;
+    yp[k] += h;
+    ym[k] -= h;
+    d.rhs(yp.data(), fp.data());
+    d.rhs(ym.data(), fm.data());
+    J.col(k) = (fp - fm) / (2 * h);
+  }
+  return J;
+}
+
+}  // namespace
+
+TEST_CASE("the right-hand side equals the tested force code (images, viscous forces, spins)") {
+  // Dynamics at u = 0 reproduces compute_forces on the same configuration, strained by gamma.
+  const double gamma = 0.07;
+  State s = test::random_sheared_state(40, 0.9, 5, 0.23);
+  const physics::PowerLawContact law{2.0, 1.0};
+  Dynamics d(s, law, gamma, {});
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(d.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    y[d.v_index(i)] = s.vel[i].x();
+    y[d.v_index(i) + 1] = s.vel[i].y();
+    y[d.w_index(i)] = s.omega[i];
+  }
+  Eigen::VectorXd f(d.size());
+  d.rhs(y.data(), f.data());
+  // The same state with the strain applied by hand.
+  State t = s;
+  t.box.set_gamma(s.box.gamma() + gamma);
+  for (auto& p : t.pos) p.x() += gamma * p.y();
+  neighbor::NeighborList nl;
+  nl.build(t.box, t.pos, t.radius, 0.3);
+  const auto ref = physics::compute_forces(t, nl, law, {true, true, true});
+  double worst = 0.0, scale = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    worst = std::max(worst, std::abs(f[d.v_index(i)] * s.mass(i) - ref.force[i].x()));
+    worst = std::max(worst, std::abs(f[d.v_index(i) + 1] * s.mass(i) - ref.force[i].y()));
+    worst = std::max(worst, std::abs(f[d.w_index(i)] * s.inertia(i) - ref.torque[i]));
+    scale = std::max(scale, ref.force[i].norm());
+  }
+  CHECK(scale > 0.1);
+  CHECK(worst < 1e-12 * scale);
+  const auto o = d.observe(y.data());
+  const Mat2 sigma = ref.stress(t.box.area());
+  CHECK((o.sigma - sigma).norm() < 1e-12 * sigma.norm());
+}
+
+TEST_CASE("the analytic Jacobian matches finite differences of the right-hand side") {
+  for (double alpha : {2.0, 2.5}) {
+    for (bool spins : {true, false}) {
+      CAPTURE(alpha);
+      CAPTURE(spins);
+      // A sheared box: pairs across the Lees–Edwards boundary use images with offsets.
+      State s = test::random_sheared_state(30, 0.92, 11, 0.37);
+      SceneOptions opt;
+      opt.spins = spins;
+      Dynamics d(s, {alpha, 1.0}, 0.02, opt);
+      const Eigen::VectorXd y = random_unknowns(d, 3, 1e-3, 0.5);
+      const Eigen::MatrixXd J = Eigen::MatrixXd(d.jacobian(y.data()));
+      const Eigen::MatrixXd Jfd = fd_jacobian(d, y, 1e-7);
+      const double err = (J - Jfd).cwiseAbs().maxCoeff();
+      CHECK(J.cwiseAbs().maxCoeff() > 0.5);
+      CHECK(err < 1e-6 * J.cwiseAbs().maxCoeff());
+    }
+  }
+}
+
+TEST_CASE("the reduced Newton matrix reproduces the full implicit system at rest") {
+  // At rest (v = w = 0) K(c) = diag(M, I) + c B + c^2 H is the exact elimination of I - c J.
+  State s = test::random_sheared_state(24, 0.92, 2, 0.1);
+  Dynamics d(s, {2.0, 1.0}, 1e-3, {});
+  Eigen::VectorXd y = random_unknowns(d, 4, 1e-4, 0.0);
+  const double c = 0.37;
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Identity(d.size(), d.size()) - c * Eigen::MatrixXd(d.jacobian(y.data()));
+  physics::Rng rng(9);
+  Eigen::VectorXd b(d.size());
+  for (Index k = 0; k < b.size(); ++k) b[k] = rng.uniform() - 0.5;
+  const Eigen::VectorXd x = A.partialPivLu().solve(b);
+  Eigen::SparseMatrix<double> K, H;
+  d.newton_blocks(y.data(), c, K, H);
+  const Index n2 = static_cast<Index>(2 * d.particles());
+  Eigen::VectorXd r(d.reduced_size());
+  for (Index k = 0; k < r.size(); ++k) r[k] = d.reduced_mass(k) * b[n2 + k];
+  r.head(n2) -= c * (H * b.head(n2));
+  const Eigen::VectorXd xr = Eigen::MatrixXd(K).ldlt().solve(r);
+  CHECK((Eigen::MatrixXd(K) - Eigen::MatrixXd(K).transpose()).norm() < 1e-14 * Eigen::MatrixXd(K).norm());
+  CHECK((xr - x.tail(d.reduced_size())).norm() < 1e-10 * x.norm());
+  CHECK((b.head(n2) + c * xr.head(n2) - x.head(n2)).norm() < 1e-10 * x.norm());
+}
+
+TEST_CASE("rebuilding the pair list keeps the forces and the modes") {
+  State s = test::random_sheared_state(60, 0.9, 8, 0.2);
+  Dynamics d(s, {2.0, 1.0}, 0.05, {});
+  const Eigen::VectorXd y = random_unknowns(d, 5, 0.02, 0.1);
+  Eigen::VectorXd f1(d.size()), f2(d.size());
+  d.sync_modes(y.data());
+  d.rhs(y.data(), f1.data());
+  d.rebuild(y.data());
+  d.rhs(y.data(), f2.data());
+  CHECK((f1 - f2).cwiseAbs().maxCoeff() < 1e-13);
+  CHECK(d.max_displacement_since_build(y.data()) == 0.0);
+}
