@@ -48,6 +48,8 @@ add_library(jamrheo
   src/integrate/dynamics.cpp
   src/integrate/cvode_integrator.cpp
   src/integrate/velocity_verlet.cpp
+  src/protocol/relax.cpp
+  src/io/relax_file.cpp
 )
 target_include_directories(jamrheo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(jamrheo SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})

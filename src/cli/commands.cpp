@@ -3,10 +3,15 @@
 #include <fmt/format.h>
 #include <cmath>
 #include <cstdio>
+#include <csignal>
+#include <filesystem>
 #include <fstream>
+#include <unistd.h>
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/packing_file.hpp"
+#include "jamrheo/io/relax_file.hpp"
+#include "jamrheo/protocol/relax.hpp"
 #include "jamrheo/io/text_packing.hpp"
 #include "jamrheo/minimize/prepare.hpp"
 #include "jamrheo/neighbor/verlet_cache.hpp"
@@ -192,6 +197,215 @@ int run_import(const std::string& path, const std::string& output, const std::st
   meta.argv = argv;
   io::write_packing(output, d.state, d.alpha, nullptr, meta);
   fmt::print("imported {} disks from {} into {}\n", d.state.size(), path, output);
+  return kExitOk;
+}
+
+
+namespace {
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+protocol::RelaxOptions relax_values(const protocol::Options& opt, const std::string& origin) {
+  protocol::RelaxOptions r;
+  r.gamma0 = opt.get_real("gamma0");
+  r.t_min = opt.get_real("t_min");
+  r.t_end = opt.get_real("t_end");
+  if (r.t_end <= r.t_min)
+    throw InputError(fmt::format("{}: t_end = {} must be larger than t_min = {}", origin, r.t_end, r.t_min));
+  r.samples_per_decade = static_cast<int>(opt.get_int("samples_per_decade"));
+  r.integrator = opt.get_string("integrator");
+  if (r.integrator != "cvode" && r.integrator != "verlet")
+    throw InputError(fmt::format("{}: integrator = '{}' (allowed: cvode, verlet)", origin, r.integrator));
+  r.rtol = opt.get_real("rtol");
+  r.atol_scale = opt.get_real("atol_scale");
+  r.max_order = static_cast<int>(opt.get_int("max_order"));
+  r.stability_limit_detection = opt.get_bool("stability_limit_detection");
+  r.dt = opt.get_real("dt");
+  r.scene.spins = opt.get_bool("spins");
+  r.scene.kinetic_stress = opt.get_bool("kinetic_stress");
+  r.scene.events = opt.get_bool("events");
+  const auto dyn = opt.get_string("dynamics");
+  if (dyn != "full" && dyn != "linearised")
+    throw InputError(fmt::format("{}: dynamics = '{}' (allowed: full, linearised)", origin, dyn));
+  r.scene.linearised = dyn == "linearised";
+  r.scene.skin = opt.get_real("skin");
+  r.stop_when_relaxed = opt.get_bool("stop_when_relaxed");
+  r.relaxed_tol = opt.get_real("relaxed_tol");
+  r.max_pair_events = opt.get_int("max_pair_events");
+  r.checkpoint_interval = opt.get_real("checkpoint_interval");
+  return r;
+}
+
+void print_relax_summary(const std::string& output, const protocol::RelaxRun& r) {
+  fmt::print("{}: {} ({})\n", output, r.status, r.options.integrator);
+  if (!r.samples.empty()) {
+    const auto& first = r.samples.size() > 1 ? r.samples[1] : r.samples[0];
+    const auto& last = r.samples.back();
+    fmt::print("  gamma0            {:.3e}\n", r.options.gamma0);
+    fmt::print("  G_r(0)            {:.10e}   (affine modulus from the Hessian {:.10e})\n", r.samples[0].G_r,
+               r.G_affine);
+    fmt::print("  G_r({:.3g})       {:.10e}\n", first.t, first.G_r);
+    fmt::print("  G_r({:.3g})       {:.10e}\n", last.t, last.G_r);
+    fmt::print("  G0 (Hessian)      {:.10e}   G_r(t_end) / G0 - 1 = {:.3e}\n", r.G0, last.G_r / r.G0 - 1.0);
+    fmt::print("  pressure          {:.10e} (before the step {:.10e})\n", last.p, r.p_pre);
+  }
+  long makes = 0, breaks = 0;
+  for (const auto& e : r.events) (e.kind > 0 ? makes : breaks)++;
+  fmt::print("  contact events    {} ({} makes, {} breaks; {} pairs given up as grazing, {} crossings caught at "
+             "restarts)\n",
+             r.events.size(), makes, breaks, r.sliding_pairs, r.missed_crossings);
+  const auto& c = r.cvode;
+  if (r.options.integrator == "verlet")
+    fmt::print("  Verlet            {} steps of dt = {}\n", r.verlet_steps, r.options.dt);
+  else
+    fmt::print("  CVODE             {} steps, {} RHS, {} setups ({} symbolic), {} Newton iterations, {} error-test "
+               "and {} convergence failures, {} order reductions, {} restarts\n",
+               c.steps, c.rhs_evals, c.linear_setups, c.analyses, c.nonlinear_iterations, c.error_test_failures,
+               c.nonlinear_failures, c.order_reductions, c.restarts);
+  fmt::print("  wall time         {:.2f} s{}\n", r.wall,
+             r.events.empty() || r.wall <= 0 ? ""
+                                             : fmt::format(" ({:.0f} events per second)",
+                                                           static_cast<double>(r.events.size()) / r.wall));
+  if (!r.message.empty()) fmt::print("  note              {}\n", r.message);
+}
+
+}  // namespace
+
+protocol::Options relax_options() {
+  return protocol::Options(
+      "relax",
+      {
+          {"gamma0", T::kReal, "1e-6", 1e-12, 0.5, "", "step strain", false},
+          {"t_min", T::kReal, "0.01", 0, 1e6, "tau0", "first output time after t = 0", true},
+          {"t_end", T::kReal, "1e5", 0, 1e12, "tau0", "last output time", true},
+          {"samples_per_decade", T::kInt, "20", 1, 1000, "", "log-spaced outputs per decade of time"},
+          {"integrator", T::kString, "cvode", 0, 0, "", "cvode (BDF, adaptive) or verlet (reference, fixed dt)"},
+          {"rtol", T::kReal, "1e-8", 1e-14, 1e-2, "", "CVODE relative tolerance"},
+          {"atol_scale", T::kReal, "1", 0, 1e6, "", "absolute tolerance = atol_scale * rtol * gamma0", true},
+          {"max_order", T::kInt, "5", 1, 5, "", "highest BDF order"},
+          {"stability_limit_detection", T::kBool, "true", 0, 0, "", "CVODE's BDF stability-limit detection"},
+          {"dt", T::kReal, "0.01", 0, 1, "tau0", "Verlet time step (stable below ~0.034)", true},
+          {"spins", T::kBool, "true", 0, 0, "", "disks rotate (spin terms in the contact velocity)"},
+          {"kinetic_stress", T::kBool, "true", 0, 0, "", "kinetic term of the stress"},
+          {"events", T::kBool, "true", 0, 0, "", "locate contact changes by root finding and log them"},
+          {"dynamics", T::kString, "full", 0, 0, "", "full, or linearised about the strained packing"},
+          {"skin", T::kReal, "0.3", 0, 1, "mean diameter", "neighbour-list skin", true},
+          {"stop_when_relaxed", T::kBool, "false", 0, 0, "", "stop once G_r changes by < relaxed_tol per decade"},
+          {"relaxed_tol", T::kReal, "1e-7", 0, 1, "", "relative change of G_r over a decade that counts as relaxed",
+           true},
+          {"max_pair_events", T::kInt, "20", 1, 1e9, "",
+           "crossings of one pair within a decade of time before its root function is retired (grazing)"},
+          {"checkpoint_interval", T::kReal, "600", 0, 1e9, "s", "wall time between checkpoints (0: none)"},
+      });
+}
+
+int run_relax(const std::string& packing_path, protocol::Options opt, const std::string& output, bool resume,
+              const std::string& argv, const std::vector<std::string>& cli_overrides) {
+  State packing;
+  double alpha = 2.0;
+  protocol::RelaxRun run;
+  io::Meta meta;
+  if (resume) {
+    if (!std::filesystem::exists(output))
+      throw FileError(fmt::format("{}: --resume needs the output file of an earlier run, and there is none", output));
+    auto d = io::read_relax(output);
+    if (d.run.status == "finished" || d.run.status == "relaxed") {
+      fmt::print("{}: already {}; nothing to resume\n", output, d.run.status);
+      return kExitOk;
+    }
+    if (d.run.y.size() == 0) throw FileError(fmt::format("{}: has no /checkpoint to resume from", output));
+    opt.load_text(d.meta.protocol, output + ":/meta/protocol");
+    for (const auto& a : cli_overrides) opt.set_assignment(a, "command line");
+    packing = d.packing;
+    alpha = d.alpha;
+    run = std::move(d.run);
+    run.status = "running";
+    run.message.clear();
+    meta = d.meta;
+    meta.argv += " ; resumed: " + argv;
+  } else {
+    check_writable(output);
+    auto d = io::read_packing(packing_path);
+    packing = d.state;
+    alpha = d.alpha;
+    meta.argv = argv;
+    meta.seed = d.meta.seed;
+  }
+  const std::string origin = resume ? output : "relax options";
+  run.options = relax_values(opt, origin);
+  meta.protocol = opt.to_toml();
+  if (!resume) meta.protocol_file = opt.file_text();
+  if (run.options.integrator == "verlet" && run.options.dt > 0.034)
+    fmt::print(stderr, "warning: Verlet dt = {} is beyond its stability limit (~0.034 tau0)\n", run.options.dt);
+
+  g_stop_signal = 0;
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  protocol::RelaxCallbacks cb;
+  cb.should_stop = [] { return g_stop_signal != 0; };
+  cb.checkpoint = [&](const protocol::RelaxRun& r) { io::write_relax(output, packing, alpha, r, meta); };
+  if (tty) {
+    cb.progress = [&](const protocol::RelaxRun& r) {
+      const double lt = std::log10(std::max(r.t, r.options.t_min) / r.options.t_min);
+      const double lt_end = std::log10(r.options.t_end / r.options.t_min);
+      const double eta = lt > 0 ? r.wall * (lt_end - lt) / lt : 0.0;
+      fmt::print(stderr, "\rrelax: t = {:.3e} tau0 (decade {:.1f} of {:.1f}), {} events, {:.0f} s, ETA {:.0f} s   ",
+                 r.t, lt, lt_end, r.events.size(), r.wall, eta);
+    };
+  }
+  try {
+    protocol::relax(packing, alpha, run, cb);
+  } catch (const ConvergenceError&) {
+    if (tty) fmt::print(stderr, "\n");
+    fmt::print(stderr, "the data up to t = {:.6e} are in {} (status failed)\n", run.t, output);
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+    throw;
+  }
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  if (tty) fmt::print(stderr, "\n");
+  if (run.status == "interrupted") {
+    io::write_relax(output, packing, alpha, run, meta);
+    fmt::print(stderr, "jamrheo: interrupted at t = {:.6e}; {} holds everything so far; continue with --resume\n",
+               run.t, output);
+    return kExitInterrupted;
+  }
+  print_relax_summary(output, run);
+  return kExitOk;
+}
+
+int run_events(const std::string& path, const EventFilter& flt) {
+  const auto d = io::read_relax(path);
+  const auto& E = d.run.events;
+  if (flt.kind != "all" && flt.kind != "make" && flt.kind != "break")
+    throw InputError(fmt::format("--kind = '{}' (allowed: all, make, break)", flt.kind));
+  long makes = 0, breaks = 0, grazes = 0, shown = 0, matched = 0;
+  fmt::print("# {}: {} contact events (status {})\n", path, E.size(), d.run.status);
+  fmt::print("# {:>14} {:>12} {:>6} {:>6} {:>6} {:>12} {:>5}\n", "t", "gamma", "i", "j", "kind", "ddelta/dt", "graze");
+  for (const auto& e : E) {
+    (e.kind > 0 ? makes : breaks)++;
+    grazes += e.graze;
+    if (flt.kind == "make" && e.kind < 0) continue;
+    if (flt.kind == "break" && e.kind > 0) continue;
+    if (e.t < flt.t_min || e.t > flt.t_max) continue;
+    if (flt.particle >= 0 && e.i != flt.particle && e.j != flt.particle) continue;
+    ++matched;
+    if (flt.limit >= 0 && shown >= flt.limit) continue;
+    ++shown;
+    fmt::print("  {:>14.8e} {:>12.4e} {:>6} {:>6} {:>6} {:>12.4e} {:>5}\n", e.t, e.gamma, e.i, e.j,
+               e.kind > 0 ? "make" : "break", e.rate, e.graze);
+  }
+  if (matched > shown) fmt::print("# ... {} more matching events (raise --limit to see them)\n", matched - shown);
+  fmt::print("# summary: {} makes, {} breaks, {} re-crossings within a decade (grazing); {} match the filter\n", makes,
+             breaks, grazes, matched);
+  if (!E.empty())
+    fmt::print("# first contact change at t = {:.8e} tau0, strain {:.4e} ({} of pair {}-{})\n", E.front().t,
+               E.front().gamma, E.front().kind > 0 ? "make" : "break", E.front().i, E.front().j);
+  else
+    fmt::print("# no contact changed\n");
   return kExitOk;
 }
 

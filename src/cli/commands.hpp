@@ -14,6 +14,19 @@ int run_prepare(const protocol::Options& opt, const std::string& output, const s
 int run_info(const std::string& path);
 int run_modulus(const std::string& path, double dgamma);
 int run_export(const std::string& path, const std::string& output);
+/// The options of `jamrheo relax` (keys of protocols/relax.toml).
+protocol::Options relax_options();
+int run_relax(const std::string& packing, protocol::Options opt, const std::string& output, bool resume,
+              const std::string& argv, const std::vector<std::string>& cli_overrides);
+
+struct EventFilter {
+  std::string kind = "all";  ///< all, make, break
+  double t_min = 0.0, t_max = 1e300;
+  long particle = -1;
+  long limit = 50;
+};
+int run_events(const std::string& path, const EventFilter& filter);
+
 int run_import(const std::string& path, const std::string& output, const std::string& argv);
 
 }  // namespace jamrheo::cli

@@ -25,13 +25,23 @@ std::map<std::string, std::string>& add_protocol_flags(CLI::App* sub, const prot
   return store;
 }
 
-void apply_flags(CLI::App* sub, protocol::Options& opt, const std::map<std::string, std::string>& store,
-                 const std::vector<std::string>& sets) {
+/// Apply the --flags given and the --set assignments; returns them all as key=value.
+std::vector<std::string> apply_flags(CLI::App* sub, protocol::Options& opt,
+                                     const std::map<std::string, std::string>& store,
+                                     const std::vector<std::string>& sets) {
+  std::vector<std::string> given;
   for (const auto& s : opt.specs()) {
     const auto flag = protocol::flag_name(s.key);
-    if (sub->count(flag) > 0) opt.set(s.key, store.at(s.key), "command line " + flag);
+    if (sub->count(flag) > 0) {
+      opt.set(s.key, store.at(s.key), "command line " + flag);
+      given.push_back(s.key + "=" + store.at(s.key));
+    }
   }
-  for (const auto& a : sets) opt.set_assignment(a, "command line --set");
+  for (const auto& a : sets) {
+    opt.set_assignment(a, "command line --set");
+    given.push_back(a);
+  }
+  return given;
 }
 
 }  // namespace
@@ -76,6 +86,31 @@ int main(int argc, char** argv) {
   imp->add_option("file", imp_in, "text packing")->required();
   imp->add_option("-o,--output", imp_out, "output HDF5 file")->required();
 
+  auto relax_opts = cli::relax_options();
+  std::map<std::string, std::string> relax_store;
+  std::string relax_in, relax_file, relax_out = "relax.h5";
+  std::vector<std::string> relax_sets;
+  bool relax_resume = false;
+  auto* rel = app.add_subcommand(
+      "relax", "stress relaxation after a step strain (Hatano protocol): G_r(t) over many decades of time");
+  rel->add_option("packing", relax_in, "packing HDF5 file (from prepare or import)");
+  rel->add_option("protocol", relax_file, "protocol file (TOML), e.g. protocols/relax.toml");
+  rel->add_option("-o,--output", relax_out, "output HDF5 file (default relax.h5)");
+  rel->add_option("--set", relax_sets, "override a protocol key: --set key=value (repeatable)");
+  rel->add_flag("--resume", relax_resume,
+                "continue the interrupted run in the output file (its options, overridden by the flags given)");
+  add_protocol_flags(rel, relax_opts, relax_store);
+
+  std::string ev_in;
+  cli::EventFilter ev_filter;
+  auto* ev = app.add_subcommand("events", "print the contact-change log of a relaxation file, with a summary");
+  ev->add_option("file", ev_in, "relaxation HDF5 file")->required();
+  ev->add_option("--kind", ev_filter.kind, "all, make or break (default all)");
+  ev->add_option("--t-min", ev_filter.t_min, "earliest time shown [tau0]");
+  ev->add_option("--t-max", ev_filter.t_max, "latest time shown [tau0]");
+  ev->add_option("--particle", ev_filter.particle, "only events of this disk (index)");
+  ev->add_option("--limit", ev_filter.limit, "at most this many lines (default 50; -1: all)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -89,6 +124,13 @@ int main(int argc, char** argv) {
       apply_flags(prep, prep_opts, prep_store, prep_sets);
       return cli::run_prepare(prep_opts, prep_out, argline);
     }
+    if (rel->parsed()) {
+      if (!relax_file.empty() && !relax_resume) relax_opts.load_file(relax_file);
+      const auto given = apply_flags(rel, relax_opts, relax_store, relax_sets);
+      if (relax_in.empty() && !relax_resume) throw InputError("relax: give the packing file (or --resume)");
+      return cli::run_relax(relax_in, relax_resume ? cli::relax_options() : relax_opts, relax_out, relax_resume, argline, given);
+    }
+    if (ev->parsed()) return cli::run_events(ev_in, ev_filter);
     if (info->parsed()) return cli::run_info(info_in);
     if (mod->parsed()) return cli::run_modulus(mod_in, dgamma);
     if (exp->parsed()) return cli::run_export(exp_in, exp_out);

@@ -4,7 +4,9 @@
 #include <fmt/format.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
+#include <cvode/cvode_ls.h>
 #include <sundials/sundials_linearsolver.h>
+#include <sundials/sundials_matrix.h>
 
 #include <Eigen/SparseCholesky>
 #include <chrono>
@@ -15,6 +17,51 @@
 namespace jamrheo::integrate {
 
 namespace {
+
+// CVODE's matrix-based linear-solver interface stores "J", copies it, and forms A = I - gamma J
+// with SUNMatScaleAddI. The Jacobian is never formed: this matrix records the state y at which
+// J was evaluated and the coefficients of A = s J + d I, and the linear solver builds the reduced
+// matrix K(gamma) from them. CVODE's own heuristics (when to re-evaluate J, when to refactor,
+// the solution scaling after a change of gamma) then apply unchanged.
+struct JacobianImage {
+  Eigen::VectorXd y;
+  double s = 1.0, d = 0.0;
+};
+JacobianImage* image(SUNMatrix A) { return static_cast<JacobianImage*>(A->content); }
+SUNMatrix new_image_matrix(SUNContext ctx, Index n);
+SUNMatrix_ID mat_id(SUNMatrix) { return SUNMATRIX_CUSTOM; }
+SUNMatrix mat_clone(SUNMatrix A) { return new_image_matrix(A->sunctx, image(A)->y.size()); }
+void mat_destroy(SUNMatrix A) {
+  delete image(A);
+  A->content = nullptr;
+  SUNMatFreeEmpty(A);
+}
+int mat_zero(SUNMatrix A) {
+  image(A)->s = 0.0;
+  image(A)->d = 0.0;
+  return 0;
+}
+int mat_copy(SUNMatrix A, SUNMatrix B) {
+  *image(B) = *image(A);
+  return 0;
+}
+int mat_scaleaddi(double c, SUNMatrix A) {
+  image(A)->s *= c;
+  image(A)->d = c * image(A)->d + 1.0;
+  return 0;
+}
+SUNMatrix new_image_matrix(SUNContext ctx, Index n) {
+  SUNMatrix A = SUNMatNewEmpty(ctx);
+  A->content = new JacobianImage{Eigen::VectorXd::Zero(n)};
+  A->ops->getid = mat_id;
+  A->ops->clone = mat_clone;
+  A->ops->destroy = mat_destroy;
+  A->ops->zero = mat_zero;
+  A->ops->copy = mat_copy;
+  A->ops->scaleaddi = mat_scaleaddi;
+  return A;
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -28,6 +75,7 @@ struct CvodeIntegrator::Impl {
   N_Vector y = nullptr;
   N_Vector atol = nullptr;
   SUNLinearSolver ls = nullptr;
+  SUNMatrix A = nullptr;
   bool initialised = false;
   int nroots = 0;
   std::string last_error;        ///< CVODE's last message
@@ -46,6 +94,7 @@ struct CvodeIntegrator::Impl {
   ~Impl() {
     if (mem) CVodeFree(&mem);
     if (ls) SUNLinSolFreeEmpty(ls);
+    if (A) SUNMatDestroy(A);
     if (y) N_VDestroy(y);
     if (atol) N_VDestroy(atol);
     if (ctx) SUNContext_Free(&ctx);
@@ -55,14 +104,17 @@ struct CvodeIntegrator::Impl {
     if (flag < 0) throw std::runtime_error(fmt::format("CVODE: {} failed (flag {}): {}", what, flag, last_error));
   }
 
-  // Setup of the Newton matrix at the current gamma = h * beta and predicted state.
-  int setup() {
+  // Setup of the Newton matrix A = I - gamma J, J evaluated at the state recorded in A.
+  int setup(SUNMatrix Am) {
     const auto t0 = std::chrono::steady_clock::now();
-    double c = 0.0;
-    N_Vector ycur = nullptr;
-    if (CVodeGetCurrentGamma(mem, &c) < 0 || CVodeGetCurrentState(mem, &ycur) < 0) return -1;
+    const JacobianImage& J = *image(Am);
+    if (J.d != 1.0) {
+      callback_error = "linear solver setup: the matrix is not of the form I - gamma J";
+      return -1;
+    }
+    const double c = -J.s;
     try {
-      dyn->newton_blocks(N_VGetArrayPointer(ycur), c, K, H);
+      dyn->newton_blocks(J.y.data(), c, K, H);
       if (dyn->pattern_version() != pattern) {
         ldlt.analyzePattern(K);
         pattern = dyn->pattern_version();
@@ -81,8 +133,7 @@ struct CvodeIntegrator::Impl {
   }
 
   // Solve (I - c J) x = b through K: x_v from K x_v = M b_v - c H b_u (spins: I b_w), then
-  // x_u = b_u + c x_v. A change of gamma since the setup is corrected as CVODE does for its own
-  // direct solvers, by the factor 2 / (1 + gamma / gamma_setup).
+  // x_u = b_u + c x_v, with c the gamma of the last setup (CVODE corrects for a change of gamma).
   int solve(N_Vector x, N_Vector b) {
     const auto t0 = std::chrono::steady_clock::now();
     const Index n2 = static_cast<Index>(2 * dyn->particles());
@@ -96,11 +147,8 @@ struct CvodeIntegrator::Impl {
     rhs_reduced.head(n2) -= c * (H * bu);
     x_reduced = ldlt.solve(rhs_reduced);
     if (ldlt.info() != Eigen::Success) return 1;
-    double now = c;
-    CVodeGetCurrentGamma(mem, &now);
-    const double scale = (c != 0.0 && now != c) ? 2.0 / (1.0 + now / c) : 1.0;
-    for (Index k = 0; k < n2; ++k) xx[k] = scale * (bb[k] + c * x_reduced[k]);
-    for (Index k = 0; k < m; ++k) xx[n2 + k] = scale * x_reduced[k];
+    for (Index k = 0; k < n2; ++k) xx[k] = bb[k] + c * x_reduced[k];
+    for (Index k = 0; k < m; ++k) xx[n2 + k] = x_reduced[k];
     solve_seconds += seconds_since(t0);
     return 0;
   }
@@ -147,10 +195,19 @@ void err_fn(int, const char* module, const char* function, char* msg, void* user
   impl_of(user)->last_error = fmt::format("{} ({}): {}", function, module, msg);
 }
 
-SUNLinearSolver_Type ls_type(SUNLinearSolver) { return SUNLINEARSOLVER_MATRIX_EMBEDDED; }
+// The Jacobian callback only records the state: K is assembled at setup.
+int jac_fn(double, N_Vector y, N_Vector, SUNMatrix J, void*, N_Vector, N_Vector, N_Vector) {
+  auto* im = image(J);
+  im->y = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(y), im->y.size());
+  im->s = 1.0;
+  im->d = 0.0;
+  return 0;
+}
+
+SUNLinearSolver_Type ls_type(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
 SUNLinearSolver_ID ls_id(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
 int ls_initialize(SUNLinearSolver) { return 0; }
-int ls_setup(SUNLinearSolver s, SUNMatrix) { return impl_of(s->content)->setup(); }
+int ls_setup(SUNLinearSolver s, SUNMatrix A) { return impl_of(s->content)->setup(A); }
 int ls_solve(SUNLinearSolver s, SUNMatrix, N_Vector x, N_Vector b, double) {
   return impl_of(s->content)->solve(x, b);
 }
@@ -189,7 +246,9 @@ void CvodeIntegrator::start(double t0, const Eigen::VectorXd& y0, double h0, dou
     im.ls->ops->initialize = ls_initialize;
     im.ls->ops->setup = ls_setup;
     im.ls->ops->solve = ls_solve;
-    im.check(CVodeSetLinearSolver(im.mem, im.ls, nullptr), "CVodeSetLinearSolver");
+    im.A = new_image_matrix(im.ctx, im.dyn->size());
+    im.check(CVodeSetLinearSolver(im.mem, im.ls, im.A), "CVodeSetLinearSolver");
+    im.check(CVodeSetJacFn(im.mem, jac_fn), "CVodeSetJacFn");
     im.check(CVodeSetMaxOrd(im.mem, im.opt.max_order), "CVodeSetMaxOrd");
     im.check(CVodeSetStabLimDet(im.mem, im.opt.stability_limit_detection ? SUNTRUE : SUNFALSE), "CVodeSetStabLimDet");
     im.check(CVodeSetMaxNumSteps(im.mem, -1), "CVodeSetMaxNumSteps");

@@ -1,7 +1,10 @@
 #include "jamrheo/integrate/dynamics.hpp"
 
+#include "jamrheo/physics/rattlers.hpp"
+
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace jamrheo::integrate {
 namespace {
@@ -54,7 +57,17 @@ Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, do
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(size_);
   rebuild(zero.data());
   if (opt_.linearised) {
-    // Contacts frozen in their state at t = 0: the pattern is the pairs overlapping then.
+    // Contacts frozen in their state at t = 0: the pattern is the pairs overlapping then, less
+    // those of rattlers. A rattler touching a neighbour at vanishing force has a tangential
+    // stiffness -f/r < 0, an unstable mode of the linear system that the nonlinear dynamics
+    // resolve by separating; the linear response of the backbone leaves rattlers at rest.
+    std::vector<neighbor::Pair> in;
+    for (std::size_t k = 0; k < pairs_.size(); ++k)
+      if (mode_[k]) in.push_back({pairs_[k].i, pairs_[k].j});
+    const auto net = physics::analyze_contacts(n_, in);
+    for (std::size_t k = 0; k < pairs_.size(); ++k)
+      if (net.rattler[static_cast<std::size_t>(pairs_[k].i)] || net.rattler[static_cast<std::size_t>(pairs_[k].j)])
+        mode_[k] = 0;
     opt_.events = true;
     f0_.resize(size_);
     nonlinear_rhs(zero.data(), f0_.data());
@@ -139,6 +152,17 @@ double Dynamics::max_displacement_since_build(const double* y) const {
   for (std::size_t i = 0; i < n_; ++i)
     m = std::max(m, (Vec2(y[u_index(i)], y[u_index(i) + 1]) - u_build_[i]).norm());
   return m;
+}
+
+void Dynamics::restore_pairs(std::vector<ReferencePair> pairs, std::vector<std::uint8_t> modes,
+                             std::vector<std::uint8_t> sliding, Vec2Array u_build) {
+  if (modes.size() != pairs.size() || sliding.size() != pairs.size() || u_build.size() != n_)
+    throw std::invalid_argument("restore_pairs: inconsistent sizes");
+  pairs_ = std::move(pairs);
+  mode_ = std::move(modes);
+  sliding_ = std::move(sliding);
+  u_build_ = std::move(u_build);
+  ++pattern_version_;
 }
 
 void Dynamics::set_mode(std::size_t pair, bool in_contact) {

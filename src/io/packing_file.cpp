@@ -33,44 +33,59 @@ std::vector<double> flatten(const Vec2Array& v) {
 
 }  // namespace
 
+void write_meta(Hdf5File& f, const Meta& meta) {
+  f.create_group("/meta");
+  f.set_attr("/meta", "software_version", software_version());
+  f.set_attr("/meta", "library_versions", library_versions());
+  f.set_attr("/meta", "units", "contact stiffness k0 = 1, time tau0 = 1, mean particle diameter = 1");
+  f.set_attr("/meta", "seed", meta.seed);
+  f.set_attr("/meta", "argv", meta.argv);
+  f.set_attr("/meta", "protocol", meta.protocol);
+  f.set_attr("/meta", "protocol_file", meta.protocol_file);
+  f.set_attr("/meta", "created", utc_now());
+}
+
+void write_packing_group(Hdf5File& f, const std::string& group, const State& s, double alpha) {
+  const auto n = static_cast<std::uint64_t>(s.size());
+  f.create_group(group);
+  f.set_attr(group, "N", static_cast<std::int64_t>(n));
+  f.set_attr(group, "Lx", s.box.Lx());
+  f.set_attr(group, "Ly", s.box.Ly());
+  f.set_attr(group, "gamma", s.box.gamma());
+  f.set_attr(group, "alpha", alpha);
+  f.write(group + "/position", flatten(s.pos), {n, 2}, "mean diameter",
+          "disk centres in the primary box [0, Lx) x [0, Ly)");
+  f.write(group + "/radius", s.radius, {n}, "mean diameter", "disk radii");
+  Vec2Array vel = s.vel;
+  vel.resize(s.size(), Vec2::Zero());
+  std::vector<double> omega = s.omega;
+  omega.resize(s.size(), 0.0);
+  f.write(group + "/velocity", flatten(vel), {n, 2}, "mean diameter / tau0", "lab-frame velocities");
+  f.write(group + "/omega", omega, {n}, "1 / tau0", "spins");
+}
+
 void write_packing(const std::string& path, const State& s, double alpha, const Summary* summary, const Meta& meta) {
+  write_atomically(path, [&](Hdf5File& f) {
+    f.set_attr("/", "schema", "jamrheo/packing");
+    f.set_attr("/", "schema_version", kPackingSchemaVersion);
+    write_meta(f, meta);
+    write_packing_group(f, "/packing", s, alpha);
+    if (summary != nullptr) {
+      const auto n = static_cast<std::uint64_t>(s.size());
+      f.create_group("/summary");
+      for (const auto& [k, v] : summary->values) std::visit([&](auto x) { f.set_attr("/summary", k, x); }, v);
+      if (!summary->rattler.empty())
+        f.write("/summary/rattler", summary->rattler, {n}, "", "1 for rattlers (fewer than 3 contacts, recursively)");
+    }
+  });
+}
+
+void write_atomically(const std::string& path, const std::function<void(Hdf5File&)>& body) {
   const std::string tmp = path + ".part";
   try {
     {
       Hdf5File f(tmp, Hdf5File::Mode::kCreate);
-      f.set_attr("/", "schema", "jamrheo/packing");
-      f.set_attr("/", "schema_version", kPackingSchemaVersion);
-      f.create_group("/meta");
-      f.set_attr("/meta", "software_version", software_version());
-      f.set_attr("/meta", "library_versions", library_versions());
-      f.set_attr("/meta", "units", "contact stiffness k0 = 1, time tau0 = 1, mean particle diameter = 1");
-      f.set_attr("/meta", "seed", meta.seed);
-      f.set_attr("/meta", "argv", meta.argv);
-      f.set_attr("/meta", "protocol", meta.protocol);
-      f.set_attr("/meta", "protocol_file", meta.protocol_file);
-      f.set_attr("/meta", "created", utc_now());
-      const auto n = static_cast<std::uint64_t>(s.size());
-      f.create_group("/packing");
-      f.set_attr("/packing", "N", static_cast<std::int64_t>(n));
-      f.set_attr("/packing", "Lx", s.box.Lx());
-      f.set_attr("/packing", "Ly", s.box.Ly());
-      f.set_attr("/packing", "gamma", s.box.gamma());
-      f.set_attr("/packing", "alpha", alpha);
-      f.write("/packing/position", flatten(s.pos), {n, 2}, "mean diameter",
-              "disk centres in the primary box [0, Lx) x [0, Ly)");
-      f.write("/packing/radius", s.radius, {n}, "mean diameter", "disk radii");
-      Vec2Array vel = s.vel;
-      vel.resize(s.size(), Vec2::Zero());
-      std::vector<double> omega = s.omega;
-      omega.resize(s.size(), 0.0);
-      f.write("/packing/velocity", flatten(vel), {n, 2}, "mean diameter / tau0", "lab-frame velocities");
-      f.write("/packing/omega", omega, {n}, "1 / tau0", "spins");
-      if (summary != nullptr) {
-        f.create_group("/summary");
-        for (const auto& [k, v] : summary->values) std::visit([&](auto x) { f.set_attr("/summary", k, x); }, v);
-        if (!summary->rattler.empty())
-          f.write("/summary/rattler", summary->rattler, {n}, "", "1 for rattlers (fewer than 3 contacts, recursively)");
-      }
+      body(f);
     }
     std::filesystem::rename(tmp, path);
   } catch (const std::filesystem::filesystem_error& e) {
@@ -82,6 +97,48 @@ void write_packing(const std::string& path, const State& s, double alpha, const 
   }
 }
 
+State read_packing_group(const Hdf5File& f, const std::string& group, double* alpha) {
+  const std::string& path = f.path();
+  const auto n = f.attr_int(group, "N");
+  if (n < 2) throw FileError(fmt::format("{}: {} N = {} (need N >= 2)", path, group, n));
+  if (alpha) *alpha = f.attr_double(group, "alpha");
+  State st;
+  std::vector<std::uint64_t> dims;
+  const auto pos = f.read_doubles(group + "/position", &dims);
+  if (dims.size() != 2 || dims[0] != static_cast<std::uint64_t>(n) || dims[1] != 2)
+    throw FileError(fmt::format("{}: {}/position has the wrong shape (expected {} x 2)", path, group, n));
+  st.radius = f.read_doubles(group + "/radius", &dims);
+  if (dims.size() != 1 || dims[0] != static_cast<std::uint64_t>(n))
+    throw FileError(fmt::format("{}: {}/radius has {} entries, {} N = {}", path, group, dims.empty() ? 0 : dims[0],
+                                group, n));
+  st.box = geometry::LeesEdwardsBox(f.attr_double(group, "Lx"), f.attr_double(group, "Ly"), f.attr_double(group, "gamma"));
+  const auto un = static_cast<std::size_t>(n);
+  st.pos.resize(un);
+  for (std::size_t i = 0; i < un; ++i) st.pos[i] = Vec2(pos[2 * i], pos[2 * i + 1]);
+  st.set_at_rest();
+  if (f.exists(group + "/velocity")) {
+    const auto vel = f.read_doubles(group + "/velocity", &dims);
+    if (vel.size() != 2 * un) throw FileError(fmt::format("{}: {}/velocity has the wrong size", path, group));
+    for (std::size_t i = 0; i < un; ++i) st.vel[i] = Vec2(vel[2 * i], vel[2 * i + 1]);
+  }
+  if (f.exists(group + "/omega")) {
+    st.omega = f.read_doubles(group + "/omega", &dims);
+    if (st.omega.size() != un) throw FileError(fmt::format("{}: {}/omega has the wrong size", path, group));
+  }
+  return st;
+}
+
+Meta read_meta(const Hdf5File& f) {
+  Meta m;
+  if (f.exists("/meta")) {
+    if (f.has_attr("/meta", "argv")) m.argv = f.attr_string("/meta", "argv");
+    if (f.has_attr("/meta", "protocol")) m.protocol = f.attr_string("/meta", "protocol");
+    if (f.has_attr("/meta", "protocol_file")) m.protocol_file = f.attr_string("/meta", "protocol_file");
+    if (f.has_attr("/meta", "seed")) m.seed = f.attr_int("/meta", "seed");
+  }
+  return m;
+}
+
 PackingData read_packing(const std::string& path) {
   Hdf5File f(path, Hdf5File::Mode::kRead);
   if (!f.has_attr("/", "schema") || f.attr_string("/", "schema") != "jamrheo/packing")
@@ -91,37 +148,8 @@ PackingData read_packing(const std::string& path) {
     throw FileError(fmt::format("{}: packing schema version {} is not supported (this build reads version {})", path,
                                 version, kPackingSchemaVersion));
   PackingData d;
-  const auto n = f.attr_int("/packing", "N");
-  if (n < 2) throw FileError(fmt::format("{}: /packing N = {} (need N >= 2)", path, n));
-  d.alpha = f.attr_double("/packing", "alpha");
-  std::vector<std::uint64_t> dims;
-  const auto pos = f.read_doubles("/packing/position", &dims);
-  if (dims.size() != 2 || dims[0] != static_cast<std::uint64_t>(n) || dims[1] != 2)
-    throw FileError(fmt::format("{}: /packing/position has the wrong shape (expected {} x 2)", path, n));
-  d.state.radius = f.read_doubles("/packing/radius", &dims);
-  if (dims.size() != 1 || dims[0] != static_cast<std::uint64_t>(n))
-    throw FileError(
-        fmt::format("{}: /packing/radius has {} entries, /packing N = {}", path, dims.empty() ? 0 : dims[0], n));
-  d.state.box = geometry::LeesEdwardsBox(f.attr_double("/packing", "Lx"), f.attr_double("/packing", "Ly"),
-                                         f.attr_double("/packing", "gamma"));
-  const auto un = static_cast<std::size_t>(n);
-  d.state.pos.resize(un);
-  for (std::size_t i = 0; i < un; ++i) d.state.pos[i] = Vec2(pos[2 * i], pos[2 * i + 1]);
-  d.state.set_at_rest();
-  if (f.exists("/packing/velocity")) {
-    const auto vel = f.read_doubles("/packing/velocity", &dims);
-    if (vel.size() != 2 * un) throw FileError(fmt::format("{}: /packing/velocity has the wrong size", path));
-    for (std::size_t i = 0; i < un; ++i) d.state.vel[i] = Vec2(vel[2 * i], vel[2 * i + 1]);
-  }
-  if (f.exists("/packing/omega")) {
-    d.state.omega = f.read_doubles("/packing/omega", &dims);
-    if (d.state.omega.size() != un) throw FileError(fmt::format("{}: /packing/omega has the wrong size", path));
-  }
-  if (f.exists("/meta")) {
-    if (f.has_attr("/meta", "argv")) d.meta.argv = f.attr_string("/meta", "argv");
-    if (f.has_attr("/meta", "protocol")) d.meta.protocol = f.attr_string("/meta", "protocol");
-    if (f.has_attr("/meta", "seed")) d.meta.seed = f.attr_int("/meta", "seed");
-  }
+  d.state = read_packing_group(f, "/packing", &d.alpha);
+  d.meta = read_meta(f);
   if (f.exists("/summary")) {
     std::map<std::string, double> m;
     for (const char* key : {"pressure_target", "p", "phi", "z", "delta_z", "energy", "max_force", "max_force_rel",

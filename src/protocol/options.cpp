@@ -97,9 +97,13 @@ void Options::load_file(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   file_text_ = ss.str();
+  load_text(file_text_, path);
+}
+
+void Options::load_text(const std::string& document, const std::string& path) {
   toml::table tbl;
   try {
-    tbl = toml::parse(file_text_, path);
+    tbl = toml::parse(document, path);
   } catch (const toml::parse_error& e) {
     const auto& b = e.source().begin;
     throw InputError(fmt::format("{}:{}:{}: {}", path, b.line, b.column, e.description()));

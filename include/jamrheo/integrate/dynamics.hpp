@@ -113,6 +113,11 @@ class Dynamics {
   /// max_i |u_i - u_i(at the last rebuild)|; the list is stale once this reaches skin / 2.
   double max_displacement_since_build(const double* y) const;
   std::size_t rebuilds() const { return rebuilds_; }
+  /// Displacements at the last rebuild (for checkpoints).
+  const Vec2Array& u_at_build() const { return u_build_; }
+  /// Put back pairs, modes and build displacements saved by a checkpoint.
+  void restore_pairs(std::vector<ReferencePair> pairs, std::vector<std::uint8_t> modes,
+                     std::vector<std::uint8_t> sliding, Vec2Array u_build);
 
   /// Absolute position of disk i (not wrapped).
   Vec2 position(std::size_t i, const double* y) const;

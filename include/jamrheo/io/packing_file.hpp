@@ -9,6 +9,7 @@
 //                     energy, max_force, max_force_rel, sigma_xy, G0, G_affine, fire_iterations,
 //                     newton_iterations, seconds; dataset rattler (N, 0/1)
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -47,5 +48,14 @@ struct PackingData {
 /// Write atomically: the file appears under `path` only when complete.
 void write_packing(const std::string& path, const State& s, double alpha, const Summary* summary, const Meta& meta);
 PackingData read_packing(const std::string& path);
+
+class Hdf5File;
+/// Pieces shared by every output schema: /meta, a packing group, and atomic writing (the
+/// file appears under `path` only when `body` has written all of it).
+void write_meta(Hdf5File& f, const Meta& meta);
+Meta read_meta(const Hdf5File& f);
+void write_packing_group(Hdf5File& f, const std::string& group, const State& s, double alpha);
+State read_packing_group(const Hdf5File& f, const std::string& group, double* alpha);
+void write_atomically(const std::string& path, const std::function<void(Hdf5File&)>& body);
 
 }  // namespace jamrheo::io

@@ -32,6 +32,8 @@ class Options {
   /// Layer a TOML protocol file over the defaults. Unknown keys and wrong types are errors
   /// naming the file and key. A `[<protocol>]` table or top-level keys are both accepted.
   void load_file(const std::string& path);
+  /// The same for TOML text; `path` names its origin in messages.
+  void load_text(const std::string& text, const std::string& path);
   /// Set one value from text; `origin` says where it came from (for messages).
   void set(const std::string& key, const std::string& value, const std::string& origin);
   /// Parse "key=value".

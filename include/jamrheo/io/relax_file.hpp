@@ -1,0 +1,33 @@
+#pragma once
+// The HDF5 relaxation schema "jamrheo/relax" (version 1):
+//   /meta        as in packing files (argv, resolved protocol, versions, units, created)
+//   /packing     the reference packing (before the step)
+//   /relax       attrs gamma0, sigma_pre, p_pre, G0, G_affine, G_r_final, status, message,
+//                integrator, scene; datasets t, G_r, sigma_xy, sigma_xx, sigma_yy,
+//                sigma_xy_viscous, p, energy, kinetic, contacts, events, steps, wall
+//   /events      datasets t, gamma, i, j, kind (+1 make, -1 break), rate (d delta/dt), graze
+//   /solver      attrs: CVODE or Verlet statistics
+//   /checkpoint  what --resume needs: t, y, pair_i, pair_j, pair_n, pair_d0, mode, sliding,
+//                u_build, attrs next_sample, last_step
+#include <string>
+
+#include "jamrheo/io/packing_file.hpp"
+#include "jamrheo/protocol/relax.hpp"
+
+namespace jamrheo::io {
+
+inline constexpr std::int64_t kRelaxSchemaVersion = 1;
+
+/// Written atomically: an existing file is replaced only by a complete one.
+void write_relax(const std::string& path, const State& packing, double alpha, const protocol::RelaxRun& run,
+                 const Meta& meta);
+
+struct RelaxFile {
+  State packing;
+  double alpha = 2.0;
+  protocol::RelaxRun run;  ///< options are not read back: they are in meta.protocol
+  Meta meta;
+};
+RelaxFile read_relax(const std::string& path);
+
+}  // namespace jamrheo::io

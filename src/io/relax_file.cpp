@@ -1,0 +1,221 @@
+#include "jamrheo/io/relax_file.hpp"
+
+#include <fmt/format.h>
+
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/io/hdf5_file.hpp"
+
+namespace jamrheo::io {
+namespace {
+
+template <class T, class F>
+std::vector<double> column(const std::vector<T>& rows, F f) {
+  std::vector<double> out;
+  out.reserve(rows.size());
+  for (const auto& r : rows) out.push_back(static_cast<double>(f(r)));
+  return out;
+}
+template <class T, class F>
+std::vector<std::int64_t> icolumn(const std::vector<T>& rows, F f) {
+  std::vector<std::int64_t> out;
+  out.reserve(rows.size());
+  for (const auto& r : rows) out.push_back(static_cast<std::int64_t>(f(r)));
+  return out;
+}
+
+std::string scene_text(const protocol::RelaxOptions& o) {
+  const auto& s = o.scene;
+  return fmt::format("spins {}, kinetic stress {}, contact events {}, dynamics {}", s.spins ? "on" : "off",
+                     s.kinetic_stress ? "on" : "off",
+                     o.integrator == "verlet" ? "off (Verlet: contacts by the sign of the overlap)"
+                     : s.events && !s.linearised ? "on"
+                                                  : "off",
+                     s.linearised ? "linearised" : "full");
+}
+
+}  // namespace
+
+void write_relax(const std::string& path, const State& packing, double alpha, const protocol::RelaxRun& run,
+                 const Meta& meta) {
+  write_atomically(path, [&](Hdf5File& f) {
+    f.set_attr("/", "schema", "jamrheo/relax");
+    f.set_attr("/", "schema_version", kRelaxSchemaVersion);
+    write_meta(f, meta);
+    write_packing_group(f, "/packing", packing, alpha);
+    const auto& S = run.samples;
+    const auto ns = static_cast<std::uint64_t>(S.size());
+    f.create_group("/relax");
+    f.set_attr("/relax", "gamma0", run.options.gamma0);
+    f.set_attr("/relax", "sigma_pre", run.sigma_pre);
+    f.set_attr("/relax", "p_pre", run.p_pre);
+    f.set_attr("/relax", "G0", run.G0);
+    f.set_attr("/relax", "G_affine", run.G_affine);
+    f.set_attr("/relax", "G_r_final", S.empty() ? 0.0 : S.back().G_r);
+    f.set_attr("/relax", "status", run.status);
+    f.set_attr("/relax", "message", run.message);
+    f.set_attr("/relax", "integrator", run.options.integrator);
+    f.set_attr("/relax", "scene", scene_text(run.options));
+    f.set_attr("/relax", "wall_seconds", run.wall);
+    f.set_attr("/relax", "sliding_pairs", run.sliding_pairs);
+    f.set_attr("/relax", "missed_crossings", run.missed_crossings);
+    f.set_attr("/relax", "rebuilds", run.rebuilds);
+    auto w = [&](const char* name, const std::vector<double>& v, const char* units, const char* what) {
+      f.write(std::string("/relax/") + name, v, {ns}, units, what);
+    };
+    w("t", column(S, [](auto& s) { return s.t; }), "tau0", "time since the step strain");
+    w("G_r", column(S, [](auto& s) { return s.G_r; }), "k0", "relaxation modulus (sigma_xy - sigma_pre) / gamma0");
+    w("sigma_xy", column(S, [](auto& s) { return s.sigma_xy; }), "k0", "shear stress (Eq. 5), tension positive");
+    w("sigma_xx", column(S, [](auto& s) { return s.sigma_xx; }), "k0", "normal stress xx");
+    w("sigma_yy", column(S, [](auto& s) { return s.sigma_yy; }), "k0", "normal stress yy");
+    w("sigma_xy_viscous", column(S, [](auto& s) { return s.sigma_xy_viscous; }), "k0",
+      "viscous part of the shear stress");
+    w("p", column(S, [](auto& s) { return s.p; }), "k0", "pressure -(sigma_xx + sigma_yy) / 2");
+    w("energy", column(S, [](auto& s) { return s.energy; }), "k0 (mean diameter)^2", "elastic energy");
+    w("kinetic", column(S, [](auto& s) { return s.kinetic; }), "k0 (mean diameter)^2",
+      "kinetic energy, translational and rotational");
+    w("wall", column(S, [](auto& s) { return s.wall; }), "s", "wall time when the sample was taken");
+    f.write("/relax/contacts", icolumn(S, [](auto& s) { return s.contacts; }), {ns}, "", "pairs with positive overlap");
+    f.write("/relax/events", icolumn(S, [](auto& s) { return s.events; }), {ns}, "", "contact events so far");
+    f.write("/relax/steps", icolumn(S, [](auto& s) { return s.steps; }), {ns}, "", "integrator steps so far");
+
+    const auto& E = run.events;
+    const auto ne = static_cast<std::uint64_t>(E.size());
+    f.create_group("/events");
+    f.write("/events/t", column(E, [](auto& e) { return e.t; }), {ne}, "tau0", "time of the crossing");
+    f.write("/events/gamma", column(E, [](auto& e) { return e.gamma; }), {ne}, "", "strain at the crossing");
+    f.write("/events/i", icolumn(E, [](auto& e) { return e.i; }), {ne}, "", "first disk (index)");
+    f.write("/events/j", icolumn(E, [](auto& e) { return e.j; }), {ne}, "", "second disk (index)");
+    f.write("/events/kind", icolumn(E, [](auto& e) { return e.kind; }), {ne}, "", "+1 make, -1 break");
+    f.write("/events/rate", column(E, [](auto& e) { return e.rate; }), {ne}, "1 / tau0", "d delta / dt at the crossing");
+    f.write("/events/graze", icolumn(E, [](auto& e) { return e.graze; }), {ne}, "",
+            "1 if the pair had crossed earlier within a decade of time");
+
+    const auto& c = run.cvode;
+    f.create_group("/solver");
+    for (const auto& [k, v] : std::initializer_list<std::pair<const char*, long>>{
+             {"steps", c.steps},
+             {"rhs_evals", c.rhs_evals},
+             {"linear_setups", c.linear_setups},
+             {"factorisations", c.factorisations},
+             {"symbolic_analyses", c.analyses},
+             {"nonlinear_iterations", c.nonlinear_iterations},
+             {"nonlinear_failures", c.nonlinear_failures},
+             {"error_test_failures", c.error_test_failures},
+             {"order_reductions", c.order_reductions},
+             {"root_evals", c.root_evals},
+             {"restarts", c.restarts},
+             {"factor_nonzeros", c.nonzeros},
+             {"verlet_steps", run.verlet_steps}})
+      f.set_attr("/solver", k, static_cast<std::int64_t>(v));
+    f.set_attr("/solver", "setup_seconds", c.setup_seconds);
+    f.set_attr("/solver", "solve_seconds", c.solve_seconds);
+    f.set_attr("/solver", "rtol", run.options.rtol);
+    f.set_attr("/solver", "atol", run.options.atol_scale * run.options.rtol * std::abs(run.options.gamma0));
+    f.set_attr("/solver", "dt", run.options.dt);
+
+    if (run.y.size() > 0) {
+      f.create_group("/checkpoint");
+      f.set_attr("/checkpoint", "t", run.t);
+      f.set_attr("/checkpoint", "last_step", run.last_step);
+      f.set_attr("/checkpoint", "next_sample", static_cast<std::int64_t>(run.next_sample));
+      f.write("/checkpoint/y", std::vector<double>(run.y.data(), run.y.data() + run.y.size()),
+              {static_cast<std::uint64_t>(run.y.size())}, "", "unknowns u, v, w (see Dynamics)");
+      const auto& P = run.pairs;
+      const auto np = static_cast<std::uint64_t>(P.size());
+      f.write("/checkpoint/pair_i", icolumn(P, [](auto& p) { return p.i; }), {np});
+      f.write("/checkpoint/pair_j", icolumn(P, [](auto& p) { return p.j; }), {np});
+      f.write("/checkpoint/pair_n", icolumn(P, [](auto& p) { return p.n; }), {np});
+      std::vector<double> d0;
+      for (const auto& p : P) {
+        d0.push_back(p.d0.x());
+        d0.push_back(p.d0.y());
+      }
+      f.write("/checkpoint/pair_d0", d0, {np, 2});
+      f.write("/checkpoint/mode", icolumn(run.modes, [](auto m) { return m; }), {np});
+      f.write("/checkpoint/sliding", icolumn(run.sliding, [](auto m) { return m; }), {np});
+      std::vector<double> ub;
+      for (const auto& u : run.u_build) {
+        ub.push_back(u.x());
+        ub.push_back(u.y());
+      }
+      f.write("/checkpoint/u_build", ub, {static_cast<std::uint64_t>(run.u_build.size()), 2});
+    }
+  });
+}
+
+RelaxFile read_relax(const std::string& path) {
+  Hdf5File f(path, Hdf5File::Mode::kRead);
+  if (!f.has_attr("/", "schema") || f.attr_string("/", "schema") != "jamrheo/relax")
+    throw FileError(fmt::format("{}: not a jamrheo relaxation file (attribute /schema is not 'jamrheo/relax')", path));
+  if (f.attr_int("/", "schema_version") != kRelaxSchemaVersion)
+    throw FileError(fmt::format("{}: relax schema version {} is not supported (this build reads version {})", path,
+                                f.attr_int("/", "schema_version"), kRelaxSchemaVersion));
+  RelaxFile d;
+  d.meta = read_meta(f);
+  d.packing = read_packing_group(f, "/packing", &d.alpha);
+  auto& r = d.run;
+  r.options.gamma0 = f.attr_double("/relax", "gamma0");
+  r.sigma_pre = f.attr_double("/relax", "sigma_pre");
+  r.p_pre = f.attr_double("/relax", "p_pre");
+  r.G0 = f.attr_double("/relax", "G0");
+  r.G_affine = f.attr_double("/relax", "G_affine");
+  r.status = f.attr_string("/relax", "status");
+  r.message = f.attr_string("/relax", "message");
+  r.wall = f.attr_double("/relax", "wall_seconds");
+  r.sliding_pairs = f.attr_int("/relax", "sliding_pairs");
+  r.missed_crossings = f.attr_int("/relax", "missed_crossings");
+  r.rebuilds = f.attr_int("/relax", "rebuilds");
+  const auto t = f.read_doubles("/relax/t");
+  const auto G = f.read_doubles("/relax/G_r"), sxy = f.read_doubles("/relax/sigma_xy"),
+             sxx = f.read_doubles("/relax/sigma_xx"), syy = f.read_doubles("/relax/sigma_yy"),
+             sv = f.read_doubles("/relax/sigma_xy_viscous"), p = f.read_doubles("/relax/p"),
+             e = f.read_doubles("/relax/energy"), k = f.read_doubles("/relax/kinetic"), w = f.read_doubles("/relax/wall");
+  const auto c = f.read_ints("/relax/contacts"), ev = f.read_ints("/relax/events"), st = f.read_ints("/relax/steps");
+  for (std::size_t i = 0; i < t.size(); ++i)
+    r.samples.push_back({t[i], G[i], sxy[i], sxx[i], syy[i], sv[i], p[i], e[i], k[i], c[i], ev[i], st[i], w[i]});
+  const auto et = f.read_doubles("/events/t"), eg = f.read_doubles("/events/gamma"), er = f.read_doubles("/events/rate");
+  const auto ei = f.read_ints("/events/i"), ej = f.read_ints("/events/j"), ek = f.read_ints("/events/kind"),
+             ez = f.read_ints("/events/graze");
+  for (std::size_t i = 0; i < et.size(); ++i)
+    r.events.push_back({et[i], eg[i], static_cast<std::int32_t>(ei[i]), static_cast<std::int32_t>(ej[i]),
+                        static_cast<std::int32_t>(ek[i]), er[i], static_cast<std::int32_t>(ez[i])});
+  auto& cs = r.cvode;
+  cs.steps = f.attr_int("/solver", "steps");
+  cs.rhs_evals = f.attr_int("/solver", "rhs_evals");
+  cs.linear_setups = f.attr_int("/solver", "linear_setups");
+  cs.factorisations = f.attr_int("/solver", "factorisations");
+  cs.analyses = f.attr_int("/solver", "symbolic_analyses");
+  cs.nonlinear_iterations = f.attr_int("/solver", "nonlinear_iterations");
+  cs.nonlinear_failures = f.attr_int("/solver", "nonlinear_failures");
+  cs.error_test_failures = f.attr_int("/solver", "error_test_failures");
+  cs.order_reductions = f.attr_int("/solver", "order_reductions");
+  cs.root_evals = f.attr_int("/solver", "root_evals");
+  cs.restarts = f.attr_int("/solver", "restarts");
+  cs.setup_seconds = f.attr_double("/solver", "setup_seconds");
+  cs.solve_seconds = f.attr_double("/solver", "solve_seconds");
+  r.verlet_steps = f.attr_int("/solver", "verlet_steps");
+  if (f.exists("/checkpoint")) {
+    r.t = f.attr_double("/checkpoint", "t");
+    r.last_step = f.attr_double("/checkpoint", "last_step");
+    r.next_sample = static_cast<std::size_t>(f.attr_int("/checkpoint", "next_sample"));
+    const auto y = f.read_doubles("/checkpoint/y");
+    r.y = Eigen::Map<const Eigen::VectorXd>(y.data(), static_cast<Index>(y.size()));
+    const auto pi = f.read_ints("/checkpoint/pair_i"), pj = f.read_ints("/checkpoint/pair_j"),
+               pn = f.read_ints("/checkpoint/pair_n"), m = f.read_ints("/checkpoint/mode"),
+               sl = f.read_ints("/checkpoint/sliding");
+    const auto d0 = f.read_doubles("/checkpoint/pair_d0"), ub = f.read_doubles("/checkpoint/u_build");
+    if (pj.size() != pi.size() || pn.size() != pi.size() || m.size() != pi.size() || sl.size() != pi.size() ||
+        d0.size() != 2 * pi.size() || ub.size() != 2 * d.packing.size())
+      throw FileError(fmt::format("{}: /checkpoint is inconsistent (datasets of different lengths)", path));
+    for (std::size_t i = 0; i < pi.size(); ++i) {
+      r.pairs.push_back({static_cast<std::int32_t>(pi[i]), static_cast<std::int32_t>(pj[i]), static_cast<int>(pn[i]),
+                         Vec2(d0[2 * i], d0[2 * i + 1])});
+      r.modes.push_back(static_cast<std::uint8_t>(m[i]));
+      r.sliding.push_back(static_cast<std::uint8_t>(sl[i]));
+    }
+    for (std::size_t i = 0; i < d.packing.size(); ++i) r.u_build.emplace_back(ub[2 * i], ub[2 * i + 1]);
+  }
+  return d;
+}
+
+}  // namespace jamrheo::io

@@ -1,0 +1,266 @@
+#include "jamrheo/protocol/relax.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/integrate/velocity_verlet.hpp"
+#include "jamrheo/physics/interactions.hpp"
+#include "jamrheo/physics/modulus.hpp"
+
+namespace jamrheo::protocol {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+integrate::CvodeStats add(integrate::CvodeStats a, const integrate::CvodeStats& b) {
+  a.steps += b.steps;
+  a.rhs_evals += b.rhs_evals;
+  a.linear_setups += b.linear_setups;
+  a.factorisations += b.factorisations;
+  a.analyses += b.analyses;
+  a.nonlinear_iterations += b.nonlinear_iterations;
+  a.nonlinear_failures += b.nonlinear_failures;
+  a.error_test_failures += b.error_test_failures;
+  a.order_reductions += b.order_reductions;
+  a.root_evals += b.root_evals;
+  a.restarts += b.restarts;
+  a.setup_seconds += b.setup_seconds;
+  a.solve_seconds += b.solve_seconds;
+  a.nonzeros = b.nonzeros;
+  return a;
+}
+
+/// Crossings of one pair within the current decade of time: a pair that keeps crossing is
+/// grazing, and past `max_pair_events` its root function is retired.
+struct PairHistory {
+  double window_start = 0.0;
+  std::int64_t count = 0;
+};
+std::uint64_t key(std::int32_t i, std::int32_t j) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) | static_cast<std::uint32_t>(j);
+}
+
+}  // namespace
+
+std::vector<double> output_times(const RelaxOptions& opt) {
+  std::vector<double> t{0.0};
+  const double dec = std::log10(opt.t_end / opt.t_min);
+  const auto n = static_cast<long>(std::floor(dec * opt.samples_per_decade + 1e-9));
+  for (long k = 0; k <= n; ++k) t.push_back(opt.t_min * std::pow(10.0, static_cast<double>(k) / opt.samples_per_decade));
+  if (t.back() < opt.t_end * (1.0 - 1e-12)) t.push_back(opt.t_end);
+  return t;
+}
+
+void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbacks& cb) {
+  const auto wall0 = Clock::now();
+  const double wall_before = run.wall;
+  const RelaxOptions& opt = run.options;
+  const physics::PowerLawContact law{alpha, 1.0};
+  // Verlet has no root finding: its contacts follow the sign of the overlap.
+  integrate::SceneOptions scene = opt.scene;
+  if (opt.integrator == "verlet") scene.events = false;
+  integrate::Dynamics dyn(packing, law, opt.gamma0, scene);
+  const bool resuming = run.y.size() == dyn.size();
+  if (resuming) {
+    dyn.restore_pairs(run.pairs, run.modes, run.sliding, run.u_build);
+  } else {
+    const Mat2 s0 = dyn.reference_stress();
+    run.sigma_pre = s0(0, 1);
+    run.p_pre = physics::pressure(s0);
+    try {
+      const auto h = physics::shear_modulus_hessian(packing, law);
+      run.G0 = h.G0;
+      run.G_affine = h.G_affine;
+    } catch (const std::exception&) {
+      run.G0 = run.G_affine = std::numeric_limits<double>::quiet_NaN();
+    }
+    run.y = Eigen::VectorXd::Zero(dyn.size());
+    run.t = 0.0;
+    run.next_sample = 0;
+  }
+  const auto times = output_times(opt);
+  const integrate::CvodeStats base = run.cvode;
+  const long verlet_base = run.verlet_steps;
+  std::unordered_map<std::uint64_t, PairHistory> history;
+  bool relaxed = false;
+  std::int64_t steps_now = 0;
+
+  auto record = [&](double t, const Eigen::VectorXd& y) {
+    const auto o = dyn.observe(y.data());
+    RelaxSample s{};
+    s.t = t;
+    s.sigma_xy = o.sigma(0, 1);
+    s.sigma_xx = o.sigma(0, 0);
+    s.sigma_yy = o.sigma(1, 1);
+    s.sigma_xy_viscous = o.sigma_viscous(0, 1);
+    s.G_r = (s.sigma_xy - run.sigma_pre) / opt.gamma0;
+    s.p = physics::pressure(o.sigma);
+    s.energy = o.energy;
+    s.kinetic = o.kinetic;
+    s.contacts = static_cast<std::int64_t>(o.contacts);
+    s.events = static_cast<std::int64_t>(run.events.size());
+    s.steps = steps_now;
+    s.wall = wall_before + since(wall0);
+    run.samples.push_back(s);
+    const auto m = run.samples.size();
+    const auto spd = static_cast<std::size_t>(opt.samples_per_decade);
+    if (opt.stop_when_relaxed && m > spd + 1 && t >= 10.0 * opt.t_min) {
+      const double g_then = run.samples[m - 1 - spd].G_r;
+      if (std::abs(s.G_r - g_then) <= opt.relaxed_tol * std::abs(s.G_r)) relaxed = true;
+    }
+  };
+  auto snapshot = [&](double t, const Eigen::VectorXd& y, double h) {
+    run.t = t;
+    run.y = y;
+    run.pairs = dyn.pairs();
+    run.modes = dyn.modes();
+    run.sliding.resize(dyn.pairs().size());
+    for (std::size_t k = 0; k < dyn.pairs().size(); ++k) run.sliding[k] = dyn.sliding(k) ? 1 : 0;
+    run.u_build = dyn.u_at_build();
+    run.last_step = h;
+    run.wall = wall_before + since(wall0);
+  };
+  auto log_crossing = [&](std::size_t k, bool make, double t, const Eigen::VectorXd& y) {
+    const auto& p = dyn.pairs()[k];
+    auto& h = history[key(p.i, p.j)];
+    if (h.count == 0 || t > 10.0 * h.window_start) {
+      h.window_start = t;
+      h.count = 0;
+    }
+    ++h.count;
+    run.events.push_back({t, opt.gamma0, p.i, p.j, make ? 1 : -1, dyn.overlap_rate(k, y.data()), h.count > 1 ? 1 : 0});
+    dyn.set_mode(k, make);
+    if (h.count > opt.max_pair_events && !dyn.sliding(k)) {
+      dyn.set_sliding(k);
+      ++run.sliding_pairs;
+    }
+  };
+
+  auto wall_last_ckpt = Clock::now(), wall_last_progress = Clock::now();
+  auto housekeeping = [&](double t, const Eigen::VectorXd& y, double h) -> bool {
+    if (cb.progress && since(wall_last_progress) > 1.0) {
+      snapshot(t, y, h);
+      cb.progress(run);
+      wall_last_progress = Clock::now();
+    }
+    if (cb.should_stop && cb.should_stop()) {
+      snapshot(t, y, h);
+      run.status = "interrupted";
+      run.message = "stopped by a signal; continue with --resume";
+      return true;
+    }
+    if (cb.checkpoint && opt.checkpoint_interval > 0 && since(wall_last_ckpt) > opt.checkpoint_interval) {
+      snapshot(t, y, h);
+      cb.checkpoint(run);
+      wall_last_ckpt = Clock::now();
+    }
+    return false;
+  };
+  auto finish = [&](double t, const Eigen::VectorXd& y, double h) {
+    snapshot(t, y, h);
+    if (run.status == "running") run.status = relaxed ? "relaxed" : "finished";
+    run.rebuilds += static_cast<std::int64_t>(dyn.rebuilds()) - 1;
+    if (cb.checkpoint) cb.checkpoint(run);
+  };
+
+  if (run.next_sample == 0 && times[0] == 0.0 && run.t == 0.0) {
+    record(0.0, run.y);
+    run.next_sample = 1;
+  }
+
+  if (opt.integrator == "verlet") {
+    integrate::VelocityVerlet vv(dyn, opt.dt);
+    vv.start(run.t, run.y);
+    const double chunk = 2000.0 * opt.dt;
+    while (run.next_sample < times.size() && !relaxed) {
+      const double target = std::min(times[run.next_sample], vv.t() + chunk);
+      vv.advance_to(target);
+      steps_now = verlet_base + vv.steps();
+      run.verlet_steps = steps_now;
+      if (vv.t() >= times[run.next_sample]) {
+        record(vv.t(), vv.y());
+        ++run.next_sample;
+      }
+      if (housekeeping(vv.t(), vv.y(), opt.dt)) return;
+    }
+    run.rhs_evals += vv.rhs_evals();
+    finish(vv.t(), vv.y(), opt.dt);
+    return;
+  }
+
+  integrate::CvodeOptions co;
+  co.rtol = opt.rtol;
+  co.atol = Eigen::VectorXd::Constant(dyn.size(), opt.atol_scale * opt.rtol * std::abs(opt.gamma0));
+  co.max_order = opt.max_order;
+  co.stability_limit_detection = opt.stability_limit_detection;
+  co.roots = opt.scene.events && !opt.scene.linearised;
+  integrate::CvodeIntegrator cv(dyn, co);
+  const double t_stop = times.back();
+  cv.start(run.t, run.y, run.last_step, t_stop);
+  Eigen::VectorXd ytmp;
+  const double quarter_skin = 0.25 * opt.scene.skin;
+  while (true) {
+    integrate::CvodeIntegrator::Outcome out;
+    try {
+      out = cv.step();
+    } catch (const ConvergenceError& e) {
+      run.cvode = add(base, cv.stats());
+      snapshot(cv.t(), cv.y(), cv.last_step());
+      run.status = "failed";
+      run.message = e.what();
+      run.rebuilds += static_cast<std::int64_t>(dyn.rebuilds()) - 1;
+      if (cb.checkpoint) cb.checkpoint(run);
+      throw;
+    }
+    const double t = cv.t();
+    steps_now = base.steps + cv.stats().steps;
+    while (run.next_sample < times.size() && times[run.next_sample] <= t) {
+      cv.interpolate(times[run.next_sample], ytmp);
+      record(times[run.next_sample], ytmp);
+      ++run.next_sample;
+    }
+    if (relaxed || out == integrate::CvodeIntegrator::Outcome::kStop || run.next_sample >= times.size()) break;
+    bool restart = false;
+    const Eigen::VectorXd& y = cv.y();
+    if (out == integrate::CvodeIntegrator::Outcome::kRoot) {
+      const auto found = cv.roots_found();
+      for (std::size_t k = 0; k < found.size(); ++k) {
+        if (found[k] == 0) continue;
+        const bool make = found[k] > 0;
+        if (make == (dyn.modes()[k] != 0)) continue;
+        log_crossing(k, make, t, y);
+      }
+      restart = true;
+    }
+    if (dyn.max_displacement_since_build(y.data()) > quarter_skin) {
+      dyn.rebuild(y.data());
+      restart = true;
+    }
+    if (restart) {
+      // Crossings the root finder could not report (an overlap exactly zero at a restart)
+      // are caught here, so no mode disagrees with its overlap when the integrator restarts.
+      if (opt.scene.events) {
+        for (std::size_t k = 0; k < dyn.pairs().size(); ++k) {
+          if (dyn.sliding(k)) continue;
+          const double d = dyn.overlap(k, y.data());
+          const bool in = dyn.modes()[k] != 0;
+          if ((in && d < 0.0) || (!in && d > 0.0)) {
+            log_crossing(k, !in, t, y);
+            ++run.missed_crossings;
+          }
+        }
+      }
+      cv.start(t, y, cv.last_step(), t_stop);
+    }
+    run.cvode = add(base, cv.stats());
+    if (housekeeping(t, y, cv.last_step())) return;
+  }
+  run.cvode = add(base, cv.stats());
+  finish(cv.t(), cv.y(), cv.last_step());
+}
+
+}  // namespace jamrheo::protocol
