@@ -48,6 +48,7 @@ add_library(jamrheo
   src/integrate/dynamics.cpp
   src/integrate/cvode_integrator.cpp
   src/integrate/velocity_verlet.cpp
+  src/integrate/linear_response.cpp
   src/protocol/relax.cpp
   src/io/relax_file.cpp
 )

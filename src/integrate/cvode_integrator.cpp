@@ -270,6 +270,7 @@ void CvodeIntegrator::start(double t0, const Eigen::VectorXd& y0, double h0, dou
     im.check(CVodeReInit(im.mem, t0, im.y), "CVodeReInit");
   }
   im.check(CVodeSetInitStep(im.mem, h0), "CVodeSetInitStep");
+  t_stop_ = t_stop;
   if (t_stop > t0) im.check(CVodeSetStopTime(im.mem, t_stop), "CVodeSetStopTime");
   im.nroots = 0;
   if (im.opt.roots && im.dyn->options().events && !im.dyn->pairs().empty()) {
@@ -289,7 +290,9 @@ CvodeIntegrator::Outcome CvodeIntegrator::step() {
   auto& im = *impl_;
   double tret = t_;
   im.callback_error.clear();
-  const int flag = CVode(im.mem, t_ + 1e300, im.y, &tret, CV_ONE_STEP);
+  // In one-step mode tout only bounds CVODE's estimate of a first step: |h0| <= |tout - t| / 10.
+  const double tout = t_stop_ > t_ ? t_stop_ : t_ + 1e3 * std::max(1.0, std::abs(t_));
+  const int flag = CVode(im.mem, tout, im.y, &tret, CV_ONE_STEP);
   if (flag < 0) {
     double h = 0.0;
     CVodeGetCurrentStep(im.mem, &h);

@@ -86,16 +86,49 @@ Vec2 Dynamics::position(std::size_t i, const double* y) const {
   return {r0_[i].x() + gamma_ * r0_[i].y() + u[0], r0_[i].y() + u[1]};
 }
 
+void Dynamics::complete(ReferencePair& p) const {
+  p.r0 = p.d0.norm();
+  p.delta0 = 1.0 - p.r0 / (radius_[static_cast<std::size_t>(p.i)] + radius_[static_cast<std::size_t>(p.j)]);
+  p.f0 = -ExtendedLaw{law_}.force(p.delta0) * (p.d0 / p.r0);
+}
+
+// Everything is computed as the packing before the strain plus the change that the strain and
+// the displacements make, dr = d0 + D with D = (gamma d0_y, 0) + u_j - u_i:
+//   delta = delta0 - (r - r0) / S,  r - r0 = (2 d0 . D + D . D) / (r + r0).
+// Changes are then resolved to relative precision however small they are; computing
+// 1 - |dr| / S directly resolves them only to ~1e-16 absolute, a relative noise of 1e-7 on
+// the forces of a 1e-9 strain, which no integrator tolerance can get below.
 Dynamics::PairGeometry Dynamics::geometry(const ReferencePair& p, const double* y, double gamma) const {
   const double* ui = y + u_index(static_cast<std::size_t>(p.i));
   const double* uj = y + u_index(static_cast<std::size_t>(p.j));
   PairGeometry g;
-  g.dr = Vec2(p.d0.x() + gamma * p.d0.y() + (uj[0] - ui[0]), p.d0.y() + (uj[1] - ui[1]));
-  g.r = g.dr.norm();
-  g.rhat = g.dr / g.r;
   g.rs = radius_[static_cast<std::size_t>(p.i)] + radius_[static_cast<std::size_t>(p.j)];
-  g.delta = 1.0 - g.r / g.rs;
+  g.delta_pos = Vec2(gamma * p.d0.y() + (uj[0] - ui[0]), uj[1] - ui[1]);
+  g.dr = p.d0 + g.delta_pos;
+  g.r = g.dr.norm();
+  g.delta = p.delta0 - (2.0 * p.d0.dot(g.delta_pos) + g.delta_pos.squaredNorm()) / ((g.r + p.r0) * g.rs);
+  g.rhat = g.dr / g.r;
   return g;
+}
+
+/// Elastic force on i minus its value before the strain, f - f0, to relative precision:
+/// f - f0 = -(phi(delta) - phi(delta0)) rhat - phi(delta0) (rhat - rhat0),
+/// rhat - rhat0 = D / r - d0 (r - r0) / (r r0).
+Vec2 Dynamics::force_change(const ReferencePair& p, const PairGeometry& g) const {
+  const ExtendedLaw lw{law_};
+  const double dd = g.delta - p.delta0;
+  double dphi;
+  if (law_.alpha == 2.0) {
+    dphi = dd;
+  } else if (p.delta0 != 0.0 && (g.delta > 0) == (p.delta0 > 0) && std::abs(dd) < 0.5 * std::abs(p.delta0)) {
+    const double e = law_.alpha - 1.0;
+    dphi = lw.force(p.delta0) * std::expm1(e * std::log1p(dd / p.delta0));
+  } else {
+    dphi = lw.force(g.delta) - lw.force(p.delta0);
+  }
+  const double dr = p.delta0 - g.delta;  // (r - r0) / S
+  const Vec2 drhat = g.delta_pos / g.r - p.d0 * (dr * g.rs / (g.r * p.r0));
+  return -dphi * g.rhat - lw.force(p.delta0) * drhat;
 }
 
 bool Dynamics::in_contact(std::size_t k, double delta) const {
@@ -125,9 +158,11 @@ std::size_t Dynamics::rebuild(const double* y) {
     Vec2 d0 = ref.dr;
     if (ref.n != now.n) d0 += static_cast<double>(now.n - ref.n) * up0;
     ReferencePair rp{q.i, q.j, now.n, d0};
+    complete(rp);
     // Choose the x-image so that the reference vector reproduces the current separation.
     const PairGeometry g = geometry(rp, y, gamma_);
     rp.d0.x() += box0_.Lx() * std::nearbyint((now.dr.x() - g.dr.x()) / box0_.Lx());
+    complete(rp);
     pairs_.push_back(rp);
     // Keep the mode of a pair that persists (pairs are sorted by (i, j) in both lists).
     while (o < old_pairs.size() && (old_pairs[o].i < q.i || (old_pairs[o].i == q.i && old_pairs[o].j < q.j))) ++o;
@@ -159,6 +194,7 @@ void Dynamics::restore_pairs(std::vector<ReferencePair> pairs, std::vector<std::
   if (modes.size() != pairs.size() || sliding.size() != pairs.size() || u_build.size() != n_)
     throw std::invalid_argument("restore_pairs: inconsistent sizes");
   pairs_ = std::move(pairs);
+  for (auto& p : pairs_) complete(p);
   mode_ = std::move(modes);
   sliding_ = std::move(sliding);
   u_build_ = std::move(u_build);
@@ -228,6 +264,9 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
   for (Index k = 0; k < n2; ++k) ydot[k] = y[n2 + k];  // du/dt = v
   double* a = ydot + n2;
   double* alpha = opt_.spins ? ydot + 2 * n2 : nullptr;
+  // The forces of the packing before the strain (the same sum of the same numbers at every call
+  // while the contacts stand, so they add no noise) are kept apart from the changes.
+  base_.assign(static_cast<std::size_t>(n2), 0.0);
   std::fill(a, a + n2, 0.0);
   if (alpha) std::fill(alpha, alpha + n_, 0.0);
   const double* v = y + n2;
@@ -237,7 +276,11 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
     const auto g = geometry(p, y, gamma_);
     if (!in_contact(k, g.delta)) continue;
     const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
-    Vec2 f = -lw.force(g.delta) * g.rhat;
+    base_[2 * i] += p.f0.x();
+    base_[2 * i + 1] += p.f0.y();
+    base_[2 * j] -= p.f0.x();
+    base_[2 * j + 1] -= p.f0.y();
+    Vec2 f = force_change(p, g);
     if (law_.tau0 != 0.0) {
       const Vec2 t(-g.rhat.y(), g.rhat.x());
       Vec2 dv(v[2 * i] - v[2 * j], v[2 * i + 1] - v[2 * j + 1]);
@@ -256,8 +299,8 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
     a[2 * j + 1] -= f.y();
   }
   for (std::size_t i = 0; i < n_; ++i) {
-    a[2 * i] /= mass_[i];
-    a[2 * i + 1] /= mass_[i];
+    a[2 * i] = (a[2 * i] + base_[2 * i]) / mass_[i];
+    a[2 * i + 1] = (a[2 * i + 1] + base_[2 * i + 1]) / mass_[i];
     if (alpha) alpha[i] /= inertia_[i];
   }
 }
@@ -401,16 +444,25 @@ Observation Dynamics::observe(const double* y) const {
   const double* v = y + n2;
   const double* w = opt_.spins ? y + 2 * n2 : nullptr;
   Observation o;
-  Mat2 vir = Mat2::Zero(), virv = Mat2::Zero();
+  // vir: the full elastic virial; dvir: its change from the packing before the strain,
+  // f dr - f0 d0 = f0 D + (f - f0) dr summed over pairs in contact now, plus f0 d0 of pairs
+  // that were in contact before and are not now (with sign -), or the reverse.
+  Mat2 vir = Mat2::Zero(), dvir = Mat2::Zero(), virv = Mat2::Zero();
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const auto& p = pairs_[k];
     const auto g = geometry(p, y, gamma_);
     if (g.delta > 0.0) ++o.contacts;
     const bool in = opt_.linearised ? (mode_[k] != 0) : in_contact(k, g.delta);
-    if (!in) continue;
+    const bool before = p.delta0 > 0.0;
+    if (!in) {
+      if (before) dvir -= p.f0 * p.d0.transpose();
+      continue;
+    }
+    if (!before) dvir += p.f0 * p.d0.transpose();
     const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
-    const Vec2 f = -lw.force(g.delta) * g.rhat;
-    vir += f * g.dr.transpose();
+    const Vec2 df = force_change(p, g);
+    vir += (p.f0 + df) * g.dr.transpose();
+    dvir += p.f0 * g.delta_pos.transpose() + df * g.dr.transpose();
     o.energy += g.rs * std::pow(std::abs(g.delta), law_.alpha) / law_.alpha;
     if (law_.tau0 != 0.0) {
       const Vec2 t(-g.rhat.y(), g.rhat.x());
@@ -428,18 +480,17 @@ Observation Dynamics::observe(const double* y) const {
     o.max_speed = std::max(o.max_speed, vi.norm());
   }
   const double V = box0_.area();
-  o.sigma = (vir + virv - (opt_.kinetic_stress ? kin : Mat2::Zero())) / V;
+  const Mat2 rest = virv - (opt_.kinetic_stress ? kin : Mat2::Zero());
+  o.sigma = (vir + rest) / V;
+  o.dsigma = (dvir + rest) / V;
   o.sigma_viscous = virv / V;
   return o;
 }
 
 Mat2 Dynamics::reference_stress() const {
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(size_);
   Mat2 vir = Mat2::Zero();
-  for (const auto& p : pairs_) {
-    const auto g = geometry(p, zero.data(), 0.0);
-    if (g.delta > 0.0) vir += (-law_.force(g.delta) * g.rhat) * g.dr.transpose();
-  }
+  for (const auto& p : pairs_)
+    if (p.delta0 > 0.0) vir += p.f0 * p.d0.transpose();
   return vir / box0_.area();
 }
 

@@ -1,5 +1,7 @@
 #include "jamrheo/protocol/relax.hpp"
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -65,6 +67,8 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   if (opt.integrator == "verlet") scene.events = false;
   integrate::Dynamics dyn(packing, law, opt.gamma0, scene);
   const bool resuming = run.y.size() == dyn.size();
+  run.status = "running";
+  run.message.clear();
   if (resuming) {
     dyn.restore_pairs(run.pairs, run.modes, run.sliding, run.u_build);
   } else {
@@ -97,7 +101,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     s.sigma_xx = o.sigma(0, 0);
     s.sigma_yy = o.sigma(1, 1);
     s.sigma_xy_viscous = o.sigma_viscous(0, 1);
-    s.G_r = (s.sigma_xy - run.sigma_pre) / opt.gamma0;
+    s.G_r = o.dsigma(0, 1) / opt.gamma0;  // the change resolved pair by pair, not a difference of sums
     s.p = physics::pressure(o.sigma);
     s.energy = o.energy;
     s.kinetic = o.kinetic;
@@ -181,6 +185,14 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
       vv.advance_to(target);
       steps_now = verlet_base + vv.steps();
       run.verlet_steps = steps_now;
+      if (opt.max_steps > 0 && steps_now > opt.max_steps) {
+        snapshot(vv.t(), vv.y(), opt.dt);
+        run.status = "failed";
+        run.message = fmt::format("the step budget max_steps = {} is spent at t = {:.6e} tau0 (step size {})",
+                                  opt.max_steps, vv.t(), opt.dt);
+        if (cb.checkpoint) cb.checkpoint(run);
+        throw ConvergenceError(run.message);
+      }
       if (vv.t() >= times[run.next_sample]) {
         record(vv.t(), vv.y());
         ++run.next_sample;
@@ -207,6 +219,11 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     integrate::CvodeIntegrator::Outcome out;
     try {
       out = cv.step();
+      steps_now = base.steps + cv.stats().steps;
+      if (opt.max_steps > 0 && steps_now > opt.max_steps)
+        throw ConvergenceError(fmt::format("the step budget max_steps = {} is spent at t = {:.6e} tau0 (step size "
+                                           "{:.3e}); raise max_steps or loosen rtol",
+                                           opt.max_steps, cv.t(), cv.last_step()));
     } catch (const ConvergenceError& e) {
       run.cvode = add(base, cv.stats());
       snapshot(cv.t(), cv.y(), cv.last_step());
@@ -217,7 +234,6 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
       throw;
     }
     const double t = cv.t();
-    steps_now = base.steps + cv.stats().steps;
     while (run.next_sample < times.size() && times[run.next_sample] <= t) {
       cv.interpolate(times[run.next_sample], ytmp);
       record(times[run.next_sample], ytmp);

@@ -62,6 +62,7 @@ class CvodeIntegrator {
   std::unique_ptr<Impl> impl_;
   Eigen::VectorXd y_;
   double t_ = 0.0;
+  double t_stop_ = 0.0;
 };
 
 }  // namespace jamrheo::integrate

@@ -34,16 +34,22 @@ struct SceneOptions {
   double skin = 0.3;           ///< neighbour-list skin, mean diameters
 };
 
-/// One candidate pair: disks i < j, the image n of j, reference pair vector d0 (unstrained).
+/// One candidate pair: disks i < j, the image n of j, pair vector d0 in the packing before the
+/// strain. Its length r0, overlap delta0 and elastic force f0 (on i, law continued to delta < 0)
+/// are derived.
 struct ReferencePair {
   std::int32_t i;
   std::int32_t j;
   int n;
   Vec2 d0;
+  double r0 = 0.0;
+  double delta0 = 0.0;
+  Vec2 f0 = Vec2::Zero();
 };
 
 struct Observation {
   Mat2 sigma = Mat2::Zero();          ///< stress tensor of Eq. 5, tension positive
+  Mat2 dsigma = Mat2::Zero();         ///< sigma minus the stress of the packing before the strain
   Mat2 sigma_viscous = Mat2::Zero();  ///< its viscous part
   double energy = 0.0;                ///< elastic energy
   double kinetic = 0.0;               ///< kinetic energy, translational plus rotational
@@ -128,10 +134,12 @@ class Dynamics {
 
  private:
   struct PairGeometry {
-    Vec2 dr, rhat;
+    Vec2 dr, rhat, delta_pos;  ///< delta_pos: dr - d0, the affine plus non-affine change
     double r, rs, delta;
   };
   PairGeometry geometry(const ReferencePair& p, const double* y, double gamma) const;
+  void complete(ReferencePair& p) const;
+  Vec2 force_change(const ReferencePair& p, const PairGeometry& g) const;
   bool in_contact(std::size_t k, double delta) const;
   void nonlinear_rhs(const double* y, double* ydot) const;
   Eigen::SparseMatrix<double> nonlinear_jacobian(const double* y) const;
@@ -147,6 +155,7 @@ class Dynamics {
   std::vector<double> radius_, mass_, inertia_;
   std::vector<ReferencePair> pairs_;
   std::vector<std::uint8_t> mode_, sliding_;
+  mutable std::vector<double> base_;  ///< scratch of rhs: forces before the strain
   Vec2Array u_build_;
   std::uint64_t pattern_version_ = 0;
   std::size_t rebuilds_ = 0;

@@ -31,6 +31,7 @@ struct RelaxOptions {
   double relaxed_tol = 1e-7;
   std::int64_t max_pair_events = 20;  ///< events of one pair within a decade of time before it is declared grazing
   double checkpoint_interval = 600.0;  ///< wall seconds between checkpoints (0: none)
+  std::int64_t max_steps = 0;          ///< integrator step budget (0: none); exceeding it is a failure
 };
 
 struct RelaxSample {

@@ -1,0 +1,242 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "helpers.hpp"
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/integrate/cvode_integrator.hpp"
+#include "jamrheo/integrate/linear_response.hpp"
+#include "jamrheo/io/relax_file.hpp"
+#include "jamrheo/minimize/prepare.hpp"
+#include "jamrheo/protocol/relax.hpp"
+
+using namespace jamrheo;
+
+namespace {
+
+State packing(std::size_t n, double p, std::uint64_t seed, double alpha = 2.0) {
+  minimize::PrepareOptions o;
+  o.N = n;
+  o.pressure = p;
+  o.seed = seed;
+  o.alpha = alpha;
+  return minimize::prepare_packing(o).state;
+}
+
+const State& packing16() {
+  static const State s = packing(16, 1e-2, 3);
+  return s;
+}
+
+double max_rel_diff(const std::vector<protocol::RelaxSample>& a, const std::vector<protocol::RelaxSample>& b) {
+  REQUIRE(a.size() == b.size());
+  double m = 0.0;
+  for (std::size_t k = 1; k < a.size(); ++k) {
+    REQUIRE(a[k].t == b[k].t);
+    m = std::max(m, std::abs(a[k].G_r - b[k].G_r) / std::abs(b[k].G_r));
+  }
+  return m;
+}
+
+protocol::RelaxRun run_relax(const State& s, protocol::RelaxOptions o, const protocol::RelaxCallbacks& cb = {}) {
+  protocol::RelaxRun r;
+  r.options = o;
+  protocol::relax(s, 2.0, r, cb);
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("two disks in contact relax as the closed-form damped oscillator and part at the root") {
+  // Radii 0.5 and 0.7 side by side along x: x = r - S obeys mu x'' + tau0 x' + x / S = 0 while
+  // in contact (harmonic; no spin is excited), and the contact breaks where x first reaches 0.
+  State s;
+  s.box = geometry::LeesEdwardsBox(10.0, 10.0);
+  const double R1 = 0.5, R2 = 0.7, S = R1 + R2, delta0 = 0.01;
+  s.pos = {Vec2(3.0, 5.0), Vec2(3.0 + S * (1.0 - delta0), 5.0)};
+  s.radius = {R1, R2};
+  s.set_at_rest();
+  integrate::Dynamics d(s, {2.0, 1.0}, 0.0, {});
+  integrate::CvodeOptions co;
+  co.rtol = 1e-10;
+  co.atol = Eigen::VectorXd::Constant(d.size(), 1e-14);
+  integrate::CvodeIntegrator cv(d, co);
+  cv.start(0.0, Eigen::VectorXd::Zero(d.size()));
+  const double mu = s.mass(0) * s.mass(1) / (s.mass(0) + s.mass(1));
+  const double beta = 1.0 / (2.0 * mu), wd = std::sqrt(1.0 / (mu * S) - beta * beta);
+  auto x_exact = [&](double t) {
+    return -delta0 * S * std::exp(-beta * t) * (std::cos(wd * t) + beta / wd * std::sin(wd * t));
+  };
+  const double t_break = (kPi - std::atan(wd / beta)) / wd;
+  double worst = 0.0;
+  Eigen::VectorXd y;
+  while (true) {
+    const auto out = cv.step();
+    for (double t = 0.1; t < std::min(cv.t(), t_break); t += 0.1) {
+      if (t <= cv.t() - cv.last_step()) continue;
+      cv.interpolate(t, y);
+      const double x = (d.position(1, y.data()) - d.position(0, y.data())).norm() - S;
+      worst = std::max(worst, std::abs(x - x_exact(t)));
+    }
+    if (out == integrate::CvodeIntegrator::Outcome::kRoot) break;
+    REQUIRE(cv.t() < 2.0 * t_break);
+  }
+  const auto found = cv.roots_found();
+  REQUIRE(found.size() == 1);
+  CHECK(found[0] == -1);  // the overlap falls through zero: a break
+  CHECK(cv.t() == doctest::Approx(t_break).epsilon(1e-8));
+  CHECK(worst < 1e-8 * delta0 * S);
+}
+
+TEST_CASE("without damping the total energy is conserved through contact changes") {
+  State s = test::random_sheared_state(20, 0.8, 4, 0.1);
+  integrate::Dynamics d(s, {2.0, 0.0}, 0.0, {});
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(d.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    y[d.v_index(i)] = 0.1 * s.vel[i].x();
+    y[d.v_index(i) + 1] = 0.1 * s.vel[i].y();
+  }
+  integrate::CvodeOptions co;
+  co.rtol = 1e-10;
+  co.atol = Eigen::VectorXd::Constant(d.size(), 1e-12);
+  integrate::CvodeIntegrator cv(d, co);
+  cv.start(0.0, y);
+  auto energy = [&](const Eigen::VectorXd& yy) {
+    const auto o = d.observe(yy.data());
+    return o.energy + o.kinetic;
+  };
+  const double e0 = energy(y);
+  double worst = 0.0;
+  int events = 0;
+  while (cv.t() < 50.0) {
+    const auto out = cv.step();
+    worst = std::max(worst, std::abs(energy(cv.y()) - e0));
+    if (out == integrate::CvodeIntegrator::Outcome::kRoot) {
+      const auto f = cv.roots_found();
+      for (std::size_t k = 0; k < f.size(); ++k)
+        if (f[k] != 0) {
+          d.set_mode(k, f[k] > 0);
+          ++events;
+        }
+      cv.start(cv.t(), cv.y(), cv.last_step());
+    }
+    if (d.max_displacement_since_build(cv.y().data()) > 0.05) {
+      d.rebuild(cv.y().data());
+      cv.start(cv.t(), cv.y(), cv.last_step());
+    }
+  }
+  CHECK(events > 10);
+  CHECK(worst < 1e-6 * e0);
+}
+
+TEST_CASE("CVODE agrees with the converged velocity-Verlet reference, which converges at first order") {
+  protocol::RelaxOptions o;
+  o.gamma0 = 1e-4;
+  o.t_end = 20.0;
+  o.samples_per_decade = 10;
+  o.rtol = 1e-10;
+  const auto ref = run_relax(packing16(), o);
+  o.integrator = "verlet";
+  o.dt = 2e-3;
+  const double e2 = max_rel_diff(run_relax(packing16(), o).samples, ref.samples);
+  o.dt = 1e-3;
+  const double e1 = max_rel_diff(run_relax(packing16(), o).samples, ref.samples);
+  MESSAGE("Verlet error " << e2 << " at dt = 2e-3, " << e1 << " at dt = 1e-3");
+  CHECK(e1 < 1e-3);
+  CHECK(e2 / e1 > 1.7);
+  CHECK(e2 / e1 < 2.5);
+}
+
+TEST_CASE("CVODE reproduces the exact linear response from the normal modes") {
+  protocol::RelaxOptions o;
+  o.gamma0 = 1e-9;
+  o.t_end = 1e4;
+  o.samples_per_decade = 5;
+  o.rtol = 1e-10;
+  o.scene.linearised = true;
+  // The full dynamics at this strain resolve forces to ~1e-9 of their change: rtol 1e-8.
+  integrate::Dynamics lin(packing16(), {2.0, 1.0}, o.gamma0, o.scene);
+  const integrate::LinearResponse exact(lin);
+  const auto cvode_lin = run_relax(packing16(), o);
+  o.scene.linearised = false;
+  o.rtol = 1e-8;
+  const auto cvode_full = run_relax(packing16(), o);
+  double worst_lin = 0.0, worst_full = 0.0;
+  for (std::size_t k = 1; k < cvode_lin.samples.size(); ++k) {
+    const auto& s = cvode_lin.samples[k];
+    const Eigen::VectorXd y = exact.state(s.t);
+    const double G = lin.observe(y.data()).dsigma(0, 1) / o.gamma0;
+    worst_lin = std::max(worst_lin, std::abs(s.G_r - G) / std::abs(G));
+    worst_full = std::max(worst_full, std::abs(cvode_full.samples[k].G_r - G) / std::abs(G));
+  }
+  MESSAGE("linearised scene vs modes " << worst_lin << ", full dynamics vs modes " << worst_full);
+  CHECK(cvode_full.events.empty());
+  CHECK(worst_lin < 1e-7);
+  CHECK(worst_full < 1e-6);
+}
+
+TEST_CASE("G_r at long times equals G0 from the Hessian") {
+  protocol::RelaxOptions o;
+  o.gamma0 = 1e-8;
+  o.t_end = 1e7;
+  o.stop_when_relaxed = true;
+  o.relaxed_tol = 1e-9;
+  const auto r = run_relax(packing16(), o);
+  CHECK(r.status == "relaxed");
+  CHECK(r.samples.back().t < o.t_end);
+  CHECK(r.samples.back().G_r == doctest::Approx(r.G0).epsilon(1e-6));
+  // And G_r(0+) is the affine modulus.
+  CHECK(r.samples.front().G_r == doctest::Approx(r.G_affine).epsilon(1e-6));
+}
+
+TEST_CASE("a run interrupted, written, read back and resumed equals the uninterrupted run") {
+  const State s = packing(32, 1e-3, 5);
+  protocol::RelaxOptions o;
+  o.gamma0 = 1e-5;
+  o.t_end = 1e3;
+  o.rtol = 1e-9;
+  const auto whole = run_relax(s, o);
+  long steps = 0;
+  protocol::RelaxCallbacks cb;
+  cb.should_stop = [&] { return ++steps == 150; };
+  protocol::RelaxRun part;
+  part.options = o;
+  protocol::relax(s, 2.0, part, cb);
+  REQUIRE(part.status == "interrupted");
+  REQUIRE(part.samples.size() < whole.samples.size());
+  const std::string path = "test_resume_relax.h5";
+  io::write_relax(path, s, 2.0, part, {});
+  auto back = io::read_relax(path);
+  std::remove(path.c_str());
+  back.run.options = o;
+  CHECK(back.run.y == part.y);
+  protocol::relax(back.packing, back.alpha, back.run);
+  CHECK(back.run.status == "finished");
+  const double diff = max_rel_diff(back.run.samples, whole.samples);
+  MESSAGE("resumed vs uninterrupted: " << diff);
+  CHECK(diff < 1e-6);
+  CHECK(back.run.events.size() == whole.events.size());
+}
+
+TEST_CASE("a solver failure reports time and step size and keeps the data computed so far") {
+  protocol::RelaxOptions o;
+  o.gamma0 = 1e-6;
+  o.t_end = 1e3;
+  o.max_steps = 40;
+  protocol::RelaxRun r;
+  r.options = o;
+  bool saved = false;
+  protocol::RelaxCallbacks cb;
+  cb.checkpoint = [&](const protocol::RelaxRun& rr) { saved = rr.status == "failed" && !rr.samples.empty(); };
+  try {
+    protocol::relax(packing16(), 2.0, r, cb);
+    FAIL("expected a ConvergenceError");
+  } catch (const ConvergenceError& e) {
+    const std::string msg = e.what();
+    CHECK(msg.find("t = ") != std::string::npos);
+    CHECK(msg.find("step size") != std::string::npos);
+  }
+  CHECK(saved);
+  CHECK(r.status == "failed");
+  CHECK(r.samples.size() > 1);
+}
