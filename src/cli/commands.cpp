@@ -234,6 +234,7 @@ protocol::RelaxOptions relax_values(const protocol::Options& opt, const std::str
   r.relaxed_tol = opt.get_real("relaxed_tol");
   r.max_pair_events = opt.get_int("max_pair_events");
   r.checkpoint_interval = opt.get_real("checkpoint_interval");
+  r.max_steps = opt.get_int("max_steps");
   return r;
 }
 
@@ -297,6 +298,7 @@ protocol::Options relax_options() {
           {"max_pair_events", T::kInt, "20", 1, 1e9, "",
            "crossings of one pair within a decade of time before its root function is retired (grazing)"},
           {"checkpoint_interval", T::kReal, "600", 0, 1e9, "s", "wall time between checkpoints (0: none)"},
+          {"max_steps", T::kInt, "0", 0, 9e15, "", "integrator step budget (0: none); spending it is a failure"},
       });
 }
 

@@ -57,23 +57,47 @@ Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, do
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(size_);
   rebuild(zero.data());
   if (opt_.linearised) {
-    // Contacts frozen in their state at t = 0: the pattern is the pairs overlapping then, less
-    // those of rattlers. A rattler touching a neighbour at vanishing force has a tangential
-    // stiffness -f/r < 0, an unstable mode of the linear system that the nonlinear dynamics
-    // resolve by separating; the linear response of the backbone leaves rattlers at rest.
+    // Linear response about the packing before the strain: contacts frozen as they are there,
+    // less those of rattlers (a rattler touching a neighbour at vanishing force has a
+    // tangential stiffness -f/r < 0, an unstable mode of the linear system that the nonlinear
+    // dynamics resolve by separating), and f(y) = K (a + u) to first order, with
+    // a the affine displacement of each pair, (gamma d0_y, 0), and f(packing) = 0.
     std::vector<neighbor::Pair> in;
-    for (std::size_t k = 0; k < pairs_.size(); ++k)
+    for (std::size_t k = 0; k < pairs_.size(); ++k) {
+      mode_[k] = pairs_[k].delta0 > 0.0 ? 1 : 0;
       if (mode_[k]) in.push_back({pairs_[k].i, pairs_[k].j});
+    }
     const auto net = physics::analyze_contacts(n_, in);
     for (std::size_t k = 0; k < pairs_.size(); ++k)
       if (net.rattler[static_cast<std::size_t>(pairs_[k].i)] || net.rattler[static_cast<std::size_t>(pairs_[k].j)])
         mode_[k] = 0;
     opt_.events = true;
-    f0_.resize(size_);
-    nonlinear_rhs(zero.data(), f0_.data());
+    const double strain = gamma_;
+    gamma_ = 0.0;
+    // The packing's residual forces (~1e-15) are left out: this is the response to the strain alone.
+    f0_ = Eigen::VectorXd::Zero(size_);
     J0_ = nonlinear_jacobian(zero.data());
+    gamma_ = strain;
+    for (std::size_t k = 0; k < pairs_.size(); ++k) {
+      if (!mode_[k]) continue;
+      const auto& p = pairs_[k];
+      const Vec2 df = linear_stiffness(p) * Vec2(strain * p.d0.y(), 0.0);
+      const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
+      f0_[v_index(i)] += df.x() / mass_[i];
+      f0_[v_index(i) + 1] += df.y() / mass_[i];
+      f0_[v_index(j)] -= df.x() / mass_[j];
+      f0_[v_index(j) + 1] -= df.y() / mass_[j];
+    }
     opt_.events = false;
   }
+}
+
+Mat2 Dynamics::linear_stiffness(const ReferencePair& p) const {
+  const ExtendedLaw lw{law_};
+  const double rs = radius_[static_cast<std::size_t>(p.i)] + radius_[static_cast<std::size_t>(p.j)];
+  const Vec2 nh = p.d0 / p.r0;
+  const Mat2 nn = nh * nh.transpose();
+  return (lw.dforce(p.delta0) / rs) * nn - (lw.force(p.delta0) / p.r0) * (Mat2::Identity() - nn);
 }
 
 double Dynamics::reduced_mass(Index k) const {
@@ -439,6 +463,7 @@ void Dynamics::newton_blocks(const double* y_in, double c, Eigen::SparseMatrix<d
 }
 
 Observation Dynamics::observe(const double* y) const {
+  if (opt_.linearised) return observe_linear(y);
   const ExtendedLaw lw{law_};
   const auto n2 = static_cast<Index>(2 * n_);
   const double* v = y + n2;
@@ -483,6 +508,50 @@ Observation Dynamics::observe(const double* y) const {
   const Mat2 rest = virv - (opt_.kinetic_stress ? kin : Mat2::Zero());
   o.sigma = (vir + rest) / V;
   o.dsigma = (dvir + rest) / V;
+  o.sigma_viscous = virv / V;
+  return o;
+}
+
+// The stress to first order about the packing before the strain (linearised scene):
+// f dr - f0 d0 = f0 D + (K D) d0 over the frozen contacts, D = (gamma d0_y, 0) + u_j - u_i, with
+// the viscous stress at the packing's geometry.
+Observation Dynamics::observe_linear(const double* y) const {
+  const ExtendedLaw lw{law_};
+  const auto n2 = static_cast<Index>(2 * n_);
+  const double* v = y + n2;
+  const double* w = opt_.spins ? y + 2 * n2 : nullptr;
+  Observation o;
+  Mat2 vir = Mat2::Zero(), dvir = Mat2::Zero(), virv = Mat2::Zero();
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const auto& p = pairs_[k];
+    const auto g = geometry(p, y, gamma_);
+    if (g.delta > 0.0) ++o.contacts;
+    if (p.delta0 > 0.0) vir += p.f0 * p.d0.transpose();
+    if (!mode_[k]) {
+      if (p.delta0 > 0.0) dvir -= p.f0 * p.d0.transpose();
+      continue;
+    }
+    const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
+    const Vec2 df = linear_stiffness(p) * g.delta_pos;
+    dvir += p.f0 * g.delta_pos.transpose() + df * p.d0.transpose();
+    o.energy += g.rs * std::pow(std::abs(g.delta), law_.alpha) / law_.alpha;
+    if (law_.tau0 != 0.0) {
+      const Vec2 nh = p.d0 / p.r0;
+      const Vec2 t(-nh.y(), nh.x());
+      Vec2 dv(v[2 * i] - v[2 * j], v[2 * i + 1] - v[2 * j + 1]);
+      if (w) dv += (w[i] * radius_[i] + w[j] * radius_[j]) * t;
+      virv += (-law_.tau0 * lw.stiffness(p.delta0) * dv) * p.d0.transpose();
+    }
+  }
+  for (std::size_t i = 0; i < n_; ++i) {
+    const Vec2 vi(v[2 * i], v[2 * i + 1]);
+    o.kinetic += 0.5 * mass_[i] * vi.squaredNorm();
+    if (w) o.kinetic += 0.5 * inertia_[i] * w[i] * w[i];
+    o.max_speed = std::max(o.max_speed, vi.norm());
+  }
+  const double V = box0_.area();
+  o.dsigma = (dvir + virv) / V;
+  o.sigma = vir / V + o.dsigma;
   o.sigma_viscous = virv / V;
   return o;
 }

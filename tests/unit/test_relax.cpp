@@ -187,6 +187,12 @@ TEST_CASE("G_r at long times equals G0 from the Hessian") {
   CHECK(r.samples.back().G_r == doctest::Approx(r.G0).epsilon(1e-6));
   // And G_r(0+) is the affine modulus.
   CHECK(r.samples.front().G_r == doctest::Approx(r.G_affine).epsilon(1e-6));
+  // Linear response about the packing: both limits to the precision of the solvers.
+  o.scene.linearised = true;
+  o.gamma0 = 1e-6;
+  const auto l = run_relax(packing16(), o);
+  CHECK(std::abs(l.samples.back().G_r / l.G0 - 1.0) < 1e-9);
+  CHECK(std::abs(l.samples.front().G_r / l.G_affine - 1.0) < 1e-12);
 }
 
 TEST_CASE("a run interrupted, written, read back and resumed equals the uninterrupted run") {

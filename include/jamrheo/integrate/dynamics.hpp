@@ -30,7 +30,7 @@ struct SceneOptions {
   bool spins = true;           ///< disks rotate; the contact velocity has the spin term
   bool kinetic_stress = true;  ///< kinetic term of the stress (Eq. 5)
   bool events = true;          ///< contact modes switched at root-found crossings (else: sign of the overlap)
-  bool linearised = false;     ///< dynamics linearised about the strained reference (contacts frozen)
+  bool linearised = false;     ///< dynamics linearised about the packing before the strain (contacts frozen)
   double skin = 0.3;           ///< neighbour-list skin, mean diameters
 };
 
@@ -140,6 +140,9 @@ class Dynamics {
   PairGeometry geometry(const ReferencePair& p, const double* y, double gamma) const;
   void complete(ReferencePair& p) const;
   Vec2 force_change(const ReferencePair& p, const PairGeometry& g) const;
+  /// d f_i / d dr of a pair's elastic force at the packing before the strain.
+  Mat2 linear_stiffness(const ReferencePair& p) const;
+  Observation observe_linear(const double* y) const;
   bool in_contact(std::size_t k, double delta) const;
   void nonlinear_rhs(const double* y, double* ydot) const;
   Eigen::SparseMatrix<double> nonlinear_jacobian(const double* y) const;
