@@ -94,7 +94,7 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     f.create_group("/solver");
     for (const auto& [k, v] : std::initializer_list<std::pair<const char*, long>>{
              {"steps", c.steps},
-             {"rhs_evals", c.rhs_evals},
+             {"rhs_evals", c.rhs_evals + run.rhs_evals},
              {"linear_setups", c.linear_setups},
              {"factorisations", c.factorisations},
              {"symbolic_analyses", c.analyses},

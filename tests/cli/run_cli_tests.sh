@@ -56,5 +56,41 @@ expect_rc 3 "" -- "$J" info "$T/trunc.h5"
 printf '# box 5 5 0\n1 2 0.5\n3 4\n' >"$T/bad.txt"
 expect_rc 3 "bad.txt:3: expected three numbers" -- "$J" import "$T/bad.txt" -o "$T/y.h5"
 
+# Relaxation: a run, its event log, a plot, bad input, a failure that keeps the data, and
+# an interruption (SIGINT) resumed to the same G_r as an uninterrupted run.
+PY=/usr/bin/python3
+expect_rc 0 "finished \(cvode\)" -- "$J" relax "$T/p.h5" "$here/protocols/relax.toml" --gamma0 1e-3 --t-end 1e3 -o "$T/r.h5"
+expect_rc 0 "summary: [0-9]+ makes, [0-9]+ breaks" -- "$J" events "$T/r.h5" --kind break --limit 3
+expect_rc 0 "finished \(verlet\)" -- "$J" relax "$T/p.h5" --integrator verlet --dt 0.02 --t-end 20 -o "$T/v.h5"
+expect_rc 0 "wrote" -- $PY "$here/src/analysis/plot_relax.py" "$T/r.h5" "$T/v.h5" -o "$T/g.png"
+[ -s "$T/g.png" ] && ok || bad "no plot written"
+expect_rc 2 "gamma0 = '2' is out of range" -- "$J" relax "$T/p.h5" --gamma0 2 -o "$T/x.h5"
+expect_rc 2 "integrator = 'rk4' \(allowed: cvode, verlet\)" -- "$J" relax "$T/p.h5" --integrator rk4 -o "$T/x.h5"
+expect_rc 2 "t_end = 1 must be larger than t_min = 10" -- "$J" relax "$T/p.h5" --t-min 10 --t-end 1 -o "$T/x.h5"
+expect_rc 3 "not a jamrheo packing file" -- "$J" relax "$T/r.h5" -o "$T/x.h5"
+[ ! -e "$T/x.h5" ] && ok || bad "a refused relax run left $T/x.h5"
+expect_rc 4 "step budget max_steps = 30 is spent at t = " -- "$J" relax "$T/p.h5" --max-steps 30 -o "$T/f.h5"
+st=$($PY -c "import h5py,sys; f=h5py.File(sys.argv[1]); print(f['/relax'].attrs['status'], len(f['/relax/t'])>1)" "$T/f.h5")
+[ "$st" = "failed True" ] && ok || bad "a failed run should leave a valid file with status failed and its samples: '$st'"
+# Second order at rtol 1e-11 is slow enough (about a second) to be interrupted early.
+slow="--gamma0 1e-4 --t-end 1e3 --rtol 1e-11 --max-order 2"
+"$J" relax "$T/p.h5" $slow -o "$T/i.h5" >/dev/null 2>&1 &
+pid=$!
+sleep 0.3
+kill -INT $pid
+wait $pid
+rc=$?
+[ "$rc" -eq 5 ] && ok || bad "SIGINT should stop relax with exit code 5, got $rc"
+st=$($PY -c "import h5py,sys; print(h5py.File(sys.argv[1])['/relax'].attrs['status'])" "$T/i.h5")
+[ "$st" = "interrupted" ] && ok || bad "an interrupted run should leave status interrupted: '$st'"
+expect_rc 0 "finished \(cvode\)" -- "$J" relax --resume -o "$T/i.h5"
+expect_rc 0 "finished \(cvode\)" -- "$J" relax "$T/p.h5" $slow -o "$T/u.h5"
+d=$($PY -c "
+import h5py,sys,numpy as np
+a=h5py.File(sys.argv[1])['/relax/G_r'][1:]; b=h5py.File(sys.argv[2])['/relax/G_r'][1:]
+print('same' if len(a)==len(b) and np.max(np.abs(a-b)/np.abs(b)) < 1e-7 else 'differ %s' % np.max(np.abs(a-b)/np.abs(b)))" "$T/i.h5" "$T/u.h5")
+[ "$d" = "same" ] && ok || bad "resumed and uninterrupted G_r $d"
+expect_rc 0 "already finished" -- "$J" relax --resume -o "$T/u.h5"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
