@@ -215,8 +215,8 @@ protocol::RelaxOptions relax_values(const protocol::Options& opt, const std::str
     throw InputError(fmt::format("{}: t_end = {} must be larger than t_min = {}", origin, r.t_end, r.t_min));
   r.samples_per_decade = static_cast<int>(opt.get_int("samples_per_decade"));
   r.integrator = opt.get_string("integrator");
-  if (r.integrator != "cvode" && r.integrator != "verlet")
-    throw InputError(fmt::format("{}: integrator = '{}' (allowed: cvode, verlet)", origin, r.integrator));
+  if (r.integrator != "cvode" && r.integrator != "verlet" && r.integrator != "modes")
+    throw InputError(fmt::format("{}: integrator = '{}' (allowed: cvode, verlet, modes)", origin, r.integrator));
   r.rtol = opt.get_real("rtol");
   r.atol_scale = opt.get_real("atol_scale");
   r.max_order = static_cast<int>(opt.get_int("max_order"));
@@ -229,6 +229,10 @@ protocol::RelaxOptions relax_values(const protocol::Options& opt, const std::str
   if (dyn != "full" && dyn != "linearised")
     throw InputError(fmt::format("{}: dynamics = '{}' (allowed: full, linearised)", origin, dyn));
   r.scene.linearised = dyn == "linearised";
+  if (r.integrator == "modes" && !r.scene.linearised)
+    throw InputError(fmt::format("{}: integrator = 'modes' solves the linearised dynamics exactly; it needs "
+                                 "dynamics = 'linearised'",
+                                 origin));
   r.scene.skin = opt.get_real("skin");
   r.stop_when_relaxed = opt.get_bool("stop_when_relaxed");
   r.relaxed_tol = opt.get_real("relaxed_tol");
@@ -281,7 +285,9 @@ protocol::Options relax_options() {
           {"t_min", T::kReal, "0.01", 0, 1e6, "tau0", "first output time after t = 0", true},
           {"t_end", T::kReal, "1e5", 0, 1e12, "tau0", "last output time", true},
           {"samples_per_decade", T::kInt, "20", 1, 1000, "", "log-spaced outputs per decade of time"},
-          {"integrator", T::kString, "cvode", 0, 0, "", "cvode (BDF, adaptive) or verlet (reference, fixed dt)"},
+          {"integrator", T::kString, "cvode", 0, 0, "",
+           "cvode (BDF, adaptive), verlet (reference, fixed dt) or modes (exact linear response, "
+           "dense, N up to ~1000)"},
           {"rtol", T::kReal, "1e-8", 1e-14, 1e-2, "", "CVODE relative tolerance"},
           {"atol_scale", T::kReal, "1", 0, 1e6, "", "absolute tolerance = atol_scale * rtol * gamma0", true},
           {"max_order", T::kInt, "5", 1, 5, "", "highest BDF order"},
@@ -338,6 +344,10 @@ int run_relax(const std::string& packing_path, protocol::Options opt, const std:
   run.options = relax_values(opt, origin);
   meta.protocol = opt.to_toml();
   if (!resume) meta.protocol_file = opt.file_text();
+  if (run.options.integrator == "modes" && packing.size() > 1024)
+    throw InputError(fmt::format("integrator = 'modes' diagonalises a dense {0} x {0} matrix; N = {1} is beyond "
+                                 "its range (N <= 1024); use cvode with dynamics = 'linearised'",
+                                 5 * packing.size(), packing.size()));
   if (run.options.integrator == "verlet" && run.options.dt > 0.034)
     fmt::print(stderr, "warning: Verlet dt = {} is beyond its stability limit (~0.034 tau0)\n", run.options.dt);
 

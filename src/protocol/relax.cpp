@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/integrate/linear_response.hpp"
 #include "jamrheo/integrate/velocity_verlet.hpp"
 #include "jamrheo/physics/interactions.hpp"
 #include "jamrheo/physics/modulus.hpp"
@@ -174,6 +175,21 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   if (run.next_sample == 0 && times[0] == 0.0 && run.t == 0.0) {
     record(0.0, run.y);
     run.next_sample = 1;
+  }
+
+  if (opt.integrator == "modes") {
+    // The exact linear response of the linearised scene, from its eigenmodes.
+    if (!opt.scene.linearised)
+      throw InputError("integrator = \"modes\" is the exact solution of the linearised dynamics: set dynamics = "
+                       "\"linearised\"");
+    const integrate::LinearResponse modes(dyn);
+    for (; run.next_sample < times.size(); ++run.next_sample) {
+      const Eigen::VectorXd y = modes.state(times[run.next_sample]);
+      record(times[run.next_sample], y);
+      if (housekeeping(times[run.next_sample], y, 0.0)) return;
+    }
+    finish(times.back(), modes.state(times.back()), 0.0);
+    return;
   }
 
   if (opt.integrator == "verlet") {

@@ -62,10 +62,18 @@ PY=/usr/bin/python3
 expect_rc 0 "finished \(cvode\)" -- "$J" relax "$T/p.h5" "$here/protocols/relax.toml" --gamma0 1e-3 --t-end 1e3 -o "$T/r.h5"
 expect_rc 0 "summary: [0-9]+ makes, [0-9]+ breaks" -- "$J" events "$T/r.h5" --kind break --limit 3
 expect_rc 0 "finished \(verlet\)" -- "$J" relax "$T/p.h5" --integrator verlet --dt 0.02 --t-end 20 -o "$T/v.h5"
+expect_rc 0 "finished \\(modes\\)" -- "$J" relax "$T/p.h5" --integrator modes --dynamics linearised --t-end 1e3 -o "$T/m.h5"
+expect_rc 0 "finished \\(cvode\\)" -- "$J" relax "$T/p.h5" --dynamics linearised --t-end 1e3 --rtol 1e-10 -o "$T/l.h5"
+d=$($PY -c "
+import h5py,sys,numpy as np
+a=h5py.File(sys.argv[1])['/relax/G_r'][:]; b=h5py.File(sys.argv[2])['/relax/G_r'][:]
+print('same' if np.max(np.abs(a-b)/np.abs(b)) < 1e-7 else 'differ %s' % np.max(np.abs(a-b)/np.abs(b)))" "$T/l.h5" "$T/m.h5")
+[ "$d" = "same" ] && ok || bad "linearised CVODE and the normal modes $d"
+expect_rc 2 "needs dynamics = 'linearised'" -- "$J" relax "$T/p.h5" --integrator modes -o "$T/x.h5"
 expect_rc 0 "wrote" -- $PY "$here/src/analysis/plot_relax.py" "$T/r.h5" "$T/v.h5" -o "$T/g.png"
 [ -s "$T/g.png" ] && ok || bad "no plot written"
 expect_rc 2 "gamma0 = '2' is out of range" -- "$J" relax "$T/p.h5" --gamma0 2 -o "$T/x.h5"
-expect_rc 2 "integrator = 'rk4' \(allowed: cvode, verlet\)" -- "$J" relax "$T/p.h5" --integrator rk4 -o "$T/x.h5"
+expect_rc 2 "integrator = 'rk4' \(allowed: cvode, verlet, modes\)" -- "$J" relax "$T/p.h5" --integrator rk4 -o "$T/x.h5"
 expect_rc 2 "t_end = 1 must be larger than t_min = 10" -- "$J" relax "$T/p.h5" --t-min 10 --t-end 1 -o "$T/x.h5"
 expect_rc 3 "not a jamrheo packing file" -- "$J" relax "$T/r.h5" -o "$T/x.h5"
 [ ! -e "$T/x.h5" ] && ok || bad "a refused relax run left $T/x.h5"
