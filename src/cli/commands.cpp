@@ -234,6 +234,7 @@ protocol::RelaxOptions relax_values(const protocol::Options& opt, const std::str
                                  "dynamics = 'linearised'",
                                  origin));
   r.scene.skin = opt.get_real("skin");
+  r.scene.subtract_residual_forces = opt.get_bool("subtract_residual_forces");
   r.stop_when_relaxed = opt.get_bool("stop_when_relaxed");
   r.relaxed_tol = opt.get_real("relaxed_tol");
   r.max_pair_events = opt.get_int("max_pair_events");
@@ -298,6 +299,8 @@ protocol::Options relax_options() {
           {"events", T::kBool, "true", 0, 0, "", "locate contact changes by root finding and log them"},
           {"dynamics", T::kString, "full", 0, 0, "", "full, or linearised about the strained packing"},
           {"skin", T::kReal, "0.3", 0, 1, "mean diameter", "neighbour-list skin", true},
+          {"subtract_residual_forces", T::kBool, "false", 0, 0, "",
+           "treat the packing as an exact equilibrium (its residual forces drive no motion)"},
           {"stop_when_relaxed", T::kBool, "false", 0, 0, "", "stop once G_r changes by < relaxed_tol per decade"},
           {"relaxed_tol", T::kReal, "1e-7", 0, 1, "", "relative change of G_r over a decade that counts as relaxed",
            true},

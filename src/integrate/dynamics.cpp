@@ -300,10 +300,12 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
     const auto g = geometry(p, y, gamma_);
     if (!in_contact(k, g.delta)) continue;
     const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
-    base_[2 * i] += p.f0.x();
-    base_[2 * i + 1] += p.f0.y();
-    base_[2 * j] -= p.f0.x();
-    base_[2 * j + 1] -= p.f0.y();
+    if (!(opt_.subtract_residual_forces && p.delta0 > 0.0)) {
+      base_[2 * i] += p.f0.x();
+      base_[2 * i + 1] += p.f0.y();
+      base_[2 * j] -= p.f0.x();
+      base_[2 * j + 1] -= p.f0.y();
+    }
     Vec2 f = force_change(p, g);
     if (law_.tau0 != 0.0) {
       const Vec2 t(-g.rhat.y(), g.rhat.x());

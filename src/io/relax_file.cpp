@@ -25,12 +25,13 @@ std::vector<std::int64_t> icolumn(const std::vector<T>& rows, F f) {
 
 std::string scene_text(const protocol::RelaxOptions& o) {
   const auto& s = o.scene;
-  return fmt::format("spins {}, kinetic stress {}, contact events {}, dynamics {}", s.spins ? "on" : "off",
+  return fmt::format("spins {}, kinetic stress {}, contact events {}, dynamics {}{}", s.spins ? "on" : "off",
                      s.kinetic_stress ? "on" : "off",
                      o.integrator == "verlet" ? "off (Verlet: contacts by the sign of the overlap)"
                      : s.events && !s.linearised ? "on"
                                                   : "off",
-                     s.linearised ? "linearised" : "full");
+                     s.linearised ? "linearised" : "full",
+                     s.subtract_residual_forces ? ", residual forces of the packing subtracted" : "");
 }
 
 }  // namespace

@@ -195,6 +195,22 @@ TEST_CASE("G_r at long times equals G0 from the Hessian") {
   CHECK(std::abs(l.samples.front().G_r / l.G_affine - 1.0) < 1e-12);
 }
 
+TEST_CASE("at a strain of 1e-10 the full dynamics follow linear response once residual forces are subtracted") {
+  const State s = packing(64, 1e-3, 7);
+  protocol::RelaxOptions o;
+  o.gamma0 = 1e-10;
+  o.t_end = 1e5;
+  o.samples_per_decade = 4;
+  o.scene.subtract_residual_forces = true;
+  const auto full = run_relax(s, o);
+  o.scene.linearised = true;
+  const auto lin = run_relax(s, o);
+  const double d = max_rel_diff(full.samples, lin.samples);
+  MESSAGE("full (residual forces subtracted) vs linearised at gamma0 = 1e-10: " << d);
+  CHECK(full.events.empty());
+  CHECK(d < 1e-6);
+}
+
 TEST_CASE("a run interrupted, written, read back and resumed equals the uninterrupted run") {
   const State s = packing(32, 1e-3, 5);
   protocol::RelaxOptions o;

@@ -32,6 +32,9 @@ struct SceneOptions {
   bool events = true;          ///< contact modes switched at root-found crossings (else: sign of the overlap)
   bool linearised = false;     ///< dynamics linearised about the packing before the strain (contacts frozen)
   double skin = 0.3;           ///< neighbour-list skin, mean diameters
+  /// Leave out the forces of the packing's contacts before the strain, so that the packing is an
+  /// exact equilibrium: its residual forces (~1e-15 after preparation) then drive no motion.
+  bool subtract_residual_forces = false;
 };
 
 /// One candidate pair: disks i < j, the image n of j, pair vector d0 in the packing before the
