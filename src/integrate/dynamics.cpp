@@ -419,7 +419,8 @@ void Dynamics::newton_blocks(const double* y_in, double c, Eigen::SparseMatrix<d
   const double tau0 = law_.tau0;
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const auto& p = pairs_[k];
-    const auto g = geometry(p, y, gamma_);
+    // The linearised scene's Jacobian is that of the packing before the strain.
+    const auto g = geometry(p, y, frozen ? 0.0 : gamma_);
     // The pattern: pairs in contact by mode (events), or every candidate (sign-driven scenes).
     const bool pattern = frozen ? (mode_[k] != 0) : (!opt_.events || sliding_[k] || mode_[k]);
     if (!pattern) continue;
