@@ -256,17 +256,8 @@ void CvodeIntegrator::start(double t0, const Eigen::VectorXd& y0, double h0, dou
     im.check(CVodeSetNoInactiveRootWarn(im.mem), "CVodeSetNoInactiveRootWarn");
     im.initialised = true;
   } else {
-    const auto s = im.segment_stats();
-    auto& T = im.total;
-    T.steps += s.steps;
-    T.rhs_evals += s.rhs_evals;
-    T.linear_setups += s.linear_setups;
-    T.nonlinear_iterations += s.nonlinear_iterations;
-    T.nonlinear_failures += s.nonlinear_failures;
-    T.error_test_failures += s.error_test_failures;
-    T.order_reductions += s.order_reductions;
-    T.root_evals += s.root_evals;
-    ++T.restarts;
+    im.total += im.segment_stats();
+    ++im.total.restarts;
     im.check(CVodeReInit(im.mem, t0, im.y), "CVodeReInit");
   }
   im.check(CVodeSetInitStep(im.mem, h0), "CVodeSetInitStep");
@@ -342,17 +333,8 @@ int CvodeIntegrator::last_order() const {
 
 CvodeStats CvodeIntegrator::stats() const {
   const auto& im = *impl_;
-  CvodeStats s = im.segment_stats();
-  const auto& T = im.total;
-  s.steps += T.steps;
-  s.rhs_evals += T.rhs_evals;
-  s.linear_setups += T.linear_setups;
-  s.nonlinear_iterations += T.nonlinear_iterations;
-  s.nonlinear_failures += T.nonlinear_failures;
-  s.error_test_failures += T.error_test_failures;
-  s.order_reductions += T.order_reductions;
-  s.root_evals += T.root_evals;
-  s.restarts = T.restarts;
+  CvodeStats s = im.total;
+  s += im.segment_stats();
   s.factorisations = im.factorisations;
   s.analyses = im.analyses;
   s.setup_seconds = im.setup_seconds;

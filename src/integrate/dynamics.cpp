@@ -465,6 +465,18 @@ void Dynamics::newton_blocks(const double* y_in, double c, Eigen::SparseMatrix<d
   H.setFromTriplets(th.begin(), th.end());
 }
 
+Mat2 Dynamics::kinetic_part(const double* v, const double* w, Observation& o) const {
+  Mat2 kin = Mat2::Zero();
+  for (std::size_t i = 0; i < n_; ++i) {
+    const Vec2 vi(v[2 * i], v[2 * i + 1]);
+    kin += mass_[i] * vi * vi.transpose();
+    o.kinetic += 0.5 * mass_[i] * vi.squaredNorm();
+    if (w) o.kinetic += 0.5 * inertia_[i] * w[i] * w[i];
+    o.max_speed = std::max(o.max_speed, vi.norm());
+  }
+  return kin;
+}
+
 Observation Dynamics::observe(const double* y) const {
   if (opt_.linearised) return observe_linear(y);
   const ExtendedLaw lw{law_};
@@ -480,7 +492,7 @@ Observation Dynamics::observe(const double* y) const {
     const auto& p = pairs_[k];
     const auto g = geometry(p, y, gamma_);
     if (g.delta > 0.0) ++o.contacts;
-    const bool in = opt_.linearised ? (mode_[k] != 0) : in_contact(k, g.delta);
+    const bool in = in_contact(k, g.delta);
     const bool before = p.delta0 > 0.0;
     if (!in) {
       if (before) dvir -= p.f0 * p.d0.transpose();
@@ -499,14 +511,7 @@ Observation Dynamics::observe(const double* y) const {
       virv += (-law_.tau0 * lw.stiffness(g.delta) * dv) * g.dr.transpose();
     }
   }
-  Mat2 kin = Mat2::Zero();
-  for (std::size_t i = 0; i < n_; ++i) {
-    const Vec2 vi(v[2 * i], v[2 * i + 1]);
-    kin += mass_[i] * vi * vi.transpose();
-    o.kinetic += 0.5 * mass_[i] * vi.squaredNorm();
-    if (w) o.kinetic += 0.5 * inertia_[i] * w[i] * w[i];
-    o.max_speed = std::max(o.max_speed, vi.norm());
-  }
+  const Mat2 kin = kinetic_part(v, w, o);
   const double V = box0_.area();
   const Mat2 rest = virv - (opt_.kinetic_stress ? kin : Mat2::Zero());
   o.sigma = (vir + rest) / V;
@@ -546,12 +551,7 @@ Observation Dynamics::observe_linear(const double* y) const {
       virv += (-law_.tau0 * lw.stiffness(p.delta0) * dv) * p.d0.transpose();
     }
   }
-  for (std::size_t i = 0; i < n_; ++i) {
-    const Vec2 vi(v[2 * i], v[2 * i + 1]);
-    o.kinetic += 0.5 * mass_[i] * vi.squaredNorm();
-    if (w) o.kinetic += 0.5 * inertia_[i] * w[i] * w[i];
-    o.max_speed = std::max(o.max_speed, vi.norm());
-  }
+  kinetic_part(v, w, o);  // second order in the response: not in the linear stress
   const double V = box0_.area();
   o.dsigma = (dvir + virv) / V;
   o.sigma = vir / V + o.dsigma;

@@ -19,23 +19,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-integrate::CvodeStats add(integrate::CvodeStats a, const integrate::CvodeStats& b) {
-  a.steps += b.steps;
-  a.rhs_evals += b.rhs_evals;
-  a.linear_setups += b.linear_setups;
-  a.factorisations += b.factorisations;
-  a.analyses += b.analyses;
-  a.nonlinear_iterations += b.nonlinear_iterations;
-  a.nonlinear_failures += b.nonlinear_failures;
-  a.error_test_failures += b.error_test_failures;
-  a.order_reductions += b.order_reductions;
-  a.root_evals += b.root_evals;
-  a.restarts += b.restarts;
-  a.setup_seconds += b.setup_seconds;
-  a.solve_seconds += b.solve_seconds;
-  a.nonzeros = b.nonzeros;
-  return a;
-}
+integrate::CvodeStats add(integrate::CvodeStats a, const integrate::CvodeStats& b) { return a += b; }
 
 /// Crossings of one pair within the current decade of time: a pair that keeps crossing is
 /// grazing, and past `max_pair_events` its root function is retired.

@@ -28,6 +28,25 @@ struct CvodeStats {
   double setup_seconds = 0.0;  ///< building and factorising Newton matrices
   double solve_seconds = 0.0;  ///< triangular solves
   long nonzeros = 0;           ///< of the last factor
+
+  /// Sum of two segments' counters (nonzeros: the later segment's).
+  CvodeStats& operator+=(const CvodeStats& b) {
+    steps += b.steps;
+    rhs_evals += b.rhs_evals;
+    linear_setups += b.linear_setups;
+    factorisations += b.factorisations;
+    analyses += b.analyses;
+    nonlinear_iterations += b.nonlinear_iterations;
+    nonlinear_failures += b.nonlinear_failures;
+    error_test_failures += b.error_test_failures;
+    order_reductions += b.order_reductions;
+    root_evals += b.root_evals;
+    restarts += b.restarts;
+    setup_seconds += b.setup_seconds;
+    solve_seconds += b.solve_seconds;
+    nonzeros = b.nonzeros;
+    return *this;
+  }
 };
 
 class CvodeIntegrator {

@@ -146,6 +146,8 @@ class Dynamics {
   /// d f_i / d dr of a pair's elastic force at the packing before the strain.
   Mat2 linear_stiffness(const ReferencePair& p) const;
   Observation observe_linear(const double* y) const;
+  /// Kinetic energy and max speed into o; returns sum_i m_i v_i v_i^T.
+  Mat2 kinetic_part(const double* v, const double* w, Observation& o) const;
   bool in_contact(std::size_t k, double delta) const;
   void nonlinear_rhs(const double* y, double* ydot) const;
   Eigen::SparseMatrix<double> nonlinear_jacobian(const double* y) const;
