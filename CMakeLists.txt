@@ -50,6 +50,8 @@ add_library(jamrheo
   src/integrate/velocity_verlet.cpp
   src/integrate/linear_response.cpp
   src/protocol/relax.cpp
+  src/protocol/quasistatic.cpp
+  src/io/quasistatic_file.cpp
   src/io/relax_file.cpp
 )
 target_include_directories(jamrheo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -10,7 +10,9 @@
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/packing_file.hpp"
+#include "jamrheo/io/quasistatic_file.hpp"
 #include "jamrheo/io/relax_file.hpp"
+#include "jamrheo/protocol/quasistatic.hpp"
 #include "jamrheo/protocol/relax.hpp"
 #include "jamrheo/io/text_packing.hpp"
 #include "jamrheo/minimize/prepare.hpp"
@@ -421,6 +423,76 @@ int run_events(const std::string& path, const EventFilter& flt) {
                E.front().gamma, E.front().kind > 0 ? "make" : "break", E.front().i, E.front().j);
   else
     fmt::print("# no contact changed\n");
+  return kExitOk;
+}
+
+protocol::Options quasistatic_options() {
+  return protocol::Options(
+      "quasistatic",
+      {
+          {"schedule", T::kString, "log", 0, 0, "", "fixed (equal steps) or log (log-spaced strains)"},
+          {"gamma_step", T::kReal, "1e-3", 0, 1, "", "fixed schedule: strain step", true},
+          {"gamma_min", T::kReal, "1e-9", 0, 1, "", "log schedule: first strain", true},
+          {"gamma_max", T::kReal, "1e-2", 0, 10, "", "final strain", true},
+          {"steps", T::kInt, "600", 2, 1e8, "", "log schedule: number of strains"},
+          {"fire_tol", T::kReal, "1e-8", 0, 1, "", "FIRE hands over to Newton at max|F| < fire_tol x mean force",
+           true},
+          {"max_fire_iterations", T::kInt, "10000000", 1, 1e12, "", "FIRE budget per step"},
+          {"plastic_tol", T::kReal, "1e-12", 0, 1, "", "relative energy drop that counts as a plastic event"},
+      });
+}
+
+int run_quasistatic(const std::string& packing_path, const protocol::Options& opt, const std::string& output,
+                    const std::string& argv) {
+  check_writable(output);
+  const auto d = io::read_packing(packing_path);
+  protocol::QuasistaticRun run;
+  auto& o = run.options;
+  o.schedule = opt.get_string("schedule");
+  if (o.schedule != "fixed" && o.schedule != "log")
+    throw InputError(fmt::format("quasistatic options: schedule = '{}' (allowed: fixed, log)", o.schedule));
+  o.gamma_step = opt.get_real("gamma_step");
+  o.gamma_min = opt.get_real("gamma_min");
+  o.gamma_max = opt.get_real("gamma_max");
+  o.steps = opt.get_int("steps");
+  o.fire_tol = opt.get_real("fire_tol");
+  o.max_fire_iterations = opt.get_int("max_fire_iterations");
+  o.plastic_tol = opt.get_real("plastic_tol");
+  if (o.schedule == "log" && o.gamma_min >= o.gamma_max)
+    throw InputError(fmt::format("quasistatic options: gamma_min = {} must be below gamma_max = {}", o.gamma_min,
+                                 o.gamma_max));
+  io::Meta meta{argv, opt.to_toml(), opt.file_text(), d.meta.seed};
+  g_stop_signal = 0;
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  auto save = [&](const protocol::QuasistaticRun& r) { io::write_quasistatic(output, d.state, d.alpha, r, meta); };
+  protocol::quasistatic(d.state, d.alpha, run, save, [] { return g_stop_signal != 0; });
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  save(run);
+  if (run.status == "interrupted") {
+    fmt::print(stderr, "jamrheo: {}; {} holds the steps so far\n", run.message, output);
+    return kExitInterrupted;
+  }
+  const auto& last = run.steps.back();
+  long fire = 0, newton = 0;
+  for (const auto& st : run.steps) {
+    fire += st.fire_iterations;
+    newton += st.newton_iterations;
+  }
+  fmt::print("{}: {} ({} schedule, {} strains to gamma = {:.4g})\n", output, run.status, o.schedule,
+             run.steps.size() - 1, last.gamma);
+  fmt::print("  G0 (Hessian)            {:.10e}\n", run.G0);
+  if (run.steps.size() > 1)
+    fmt::print("  first step              gamma = {:.3e}: sigma / (G0 gamma) = {:.10f}\n", run.steps[1].gamma,
+               run.steps[1].dsigma_xy / (run.G0 * run.steps[1].gamma));
+  fmt::print("  final                   sigma_xy = {:.6e}, sigma / (G0 gamma) = {:.6f}, p = {:.6e}\n",
+             last.sigma_xy, last.dsigma_xy / (run.G0 * last.gamma), last.p);
+  fmt::print("  contact changes         n_cc = {:.4f} ({} made, {} broken against gamma = 0); first at gamma = "
+             "{:.4e}\n",
+             last.n_cc, last.n_make, last.n_break, run.first_change_gamma);
+  fmt::print("  plastic events          {}\n", run.plastic_events);
+  fmt::print("  minimiser               {} FIRE + {} Newton iterations, {:.2f} s\n", fire, newton, run.wall);
   return kExitOk;
 }
 

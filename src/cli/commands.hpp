@@ -19,6 +19,11 @@ protocol::Options relax_options();
 int run_relax(const std::string& packing, protocol::Options opt, const std::string& output, bool resume,
               const std::string& argv, const std::vector<std::string>& cli_overrides);
 
+/// The options of `jamrheo quasistatic` (keys of protocols/quasistatic.toml).
+protocol::Options quasistatic_options();
+int run_quasistatic(const std::string& packing, const protocol::Options& opt, const std::string& output,
+                    const std::string& argv);
+
 struct EventFilter {
   std::string kind = "all";  ///< all, make, break
   double t_min = 0.0, t_max = 1e300;

@@ -101,6 +101,18 @@ int main(int argc, char** argv) {
                 "continue the interrupted run in the output file (its options, overridden by the flags given)");
   add_protocol_flags(rel, relax_opts, relax_store);
 
+  auto qs_opts = cli::quasistatic_options();
+  std::map<std::string, std::string> qs_store;
+  std::string qs_in, qs_file, qs_out = "quasistatic.h5";
+  std::vector<std::string> qs_sets;
+  auto* qs = app.add_subcommand("quasistatic",
+                                "quasistatic shear: strain steps, each followed by re-minimisation; sigma, n_cc");
+  qs->add_option("packing", qs_in, "packing HDF5 file")->required();
+  qs->add_option("protocol", qs_file, "protocol file (TOML), e.g. protocols/quasistatic.toml");
+  qs->add_option("-o,--output", qs_out, "output HDF5 file (default quasistatic.h5)");
+  qs->add_option("--set", qs_sets, "override a protocol key: --set key=value (repeatable)");
+  add_protocol_flags(qs, qs_opts, qs_store);
+
   std::string ev_in;
   cli::EventFilter ev_filter;
   auto* ev = app.add_subcommand("events", "print the contact-change log of a relaxation file, with a summary");
@@ -131,6 +143,11 @@ int main(int argc, char** argv) {
       return cli::run_relax(relax_in, relax_resume ? cli::relax_options() : relax_opts, relax_out, relax_resume, argline, given);
     }
     if (ev->parsed()) return cli::run_events(ev_in, ev_filter);
+    if (qs->parsed()) {
+      if (!qs_file.empty()) qs_opts.load_file(qs_file);
+      apply_flags(qs, qs_opts, qs_store, qs_sets);
+      return cli::run_quasistatic(qs_in, qs_opts, qs_out, argline);
+    }
     if (info->parsed()) return cli::run_info(info_in);
     if (mod->parsed()) return cli::run_modulus(mod_in, dgamma);
     if (exp->parsed()) return cli::run_export(exp_in, exp_out);

@@ -100,5 +100,12 @@ print('same' if len(a)==len(b) and np.max(np.abs(a-b)/np.abs(b)) < 1e-7 else 'di
 [ "$d" = "same" ] && ok || bad "resumed and uninterrupted G_r $d"
 expect_rc 0 "already finished" -- "$J" relax --resume -o "$T/u.h5"
 
+# Quasistatic shear.
+expect_rc 0 "finished \\(log schedule, 40 strains" -- "$J" quasistatic "$T/p.h5" "$here/protocols/quasistatic.toml" --steps 40 -o "$T/q.h5"
+st=$($PY -c "import h5py,sys; f=h5py.File(sys.argv[1]); print(len(f['/quasistatic/gamma']), f['/quasistatic'].attrs['status'])" "$T/q.h5")
+[ "$st" = "41 finished" ] && ok || bad "quasistatic file: '$st'"
+expect_rc 2 "schedule = 'random' \\(allowed: fixed, log\\)" -- "$J" quasistatic "$T/p.h5" --schedule random -o "$T/x.h5"
+expect_rc 2 "gamma_min = 0.1 must be below gamma_max" -- "$J" quasistatic "$T/p.h5" --gamma-min 0.1 -o "$T/x.h5"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -1,0 +1,21 @@
+#pragma once
+// The HDF5 quasistatic-shear schema "jamrheo/quasistatic" (version 1):
+//   /meta, /packing   as in packing files (/packing: the packing at gamma = 0)
+//   /quasistatic      attrs G0 (Hessian), first_change_gamma, plastic_events, status, message,
+//                     wall_seconds, schedule; datasets gamma, sigma_xy, dsigma_xy (sigma_xy minus
+//                     its value at gamma = 0), sigma_over_G0_gamma, p, energy, z, contacts, n_make,
+//                     n_break, n_cc, changed, fire_iterations, newton_iterations, max_force, plastic
+//   /events           step, gamma, i, j, kind (+1 made, -1 broken since the previous step)
+#include <string>
+
+#include "jamrheo/io/packing_file.hpp"
+#include "jamrheo/protocol/quasistatic.hpp"
+
+namespace jamrheo::io {
+
+inline constexpr std::int64_t kQuasistaticSchemaVersion = 1;
+
+void write_quasistatic(const std::string& path, const State& packing, double alpha,
+                       const protocol::QuasistaticRun& run, const Meta& meta);
+
+}  // namespace jamrheo::io

@@ -1,0 +1,68 @@
+#pragma once
+// Quasistatic shear (SPEC protocol 5): strain steps, each an affine step x -> x + dgamma y with
+// the Lees–Edwards offset shifted by dgamma Ly, followed by re-minimisation of the disks at fixed
+// box (FIRE, then Newton on the Hessian). Contact changes (SPEC protocol 6) are counted against
+// the network at gamma = 0 and logged step by step.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "jamrheo/core/state.hpp"
+
+namespace jamrheo::protocol {
+
+struct QuasistaticOptions {
+  std::string schedule = "log";  ///< "fixed": equal steps gamma_step up to gamma_max; "log": steps log-spaced
+  double gamma_step = 1e-3;      ///< fixed schedule: step size
+  double gamma_min = 1e-9;       ///< log schedule: first strain
+  double gamma_max = 1e-2;       ///< final strain
+  std::int64_t steps = 600;      ///< log schedule: number of strains from gamma_min to gamma_max
+  double fire_tol = 1e-8;        ///< FIRE hands over to Newton at max|F| < fire_tol x mean contact force
+  std::int64_t max_fire_iterations = 10'000'000;  ///< per step
+  double plastic_tol = 1e-12;    ///< an energy drop larger than plastic_tol x energy counts as plastic
+};
+
+struct QuasistaticStep {
+  double gamma, sigma_xy, dsigma_xy, p, energy, z, max_force;
+  std::int64_t contacts, n_make, n_break, changed, fire_iterations, newton_iterations, plastic;
+  double n_cc;
+};
+
+/// A pair that is in contact at this step and was not at the previous one (kind +1), or the reverse.
+struct StepContactChange {
+  std::int64_t step;
+  double gamma;
+  std::int32_t i, j, kind;
+};
+
+struct QuasistaticRun {
+  QuasistaticOptions options;
+  std::vector<QuasistaticStep> steps;  ///< steps[0] is gamma = 0
+  std::vector<StepContactChange> changes;
+  double G0 = 0.0;               ///< Hessian, for sigma / (G0 gamma)
+  double first_change_gamma = -1.0;  ///< strain of the first contact change (-1: none)
+  std::int64_t plastic_events = 0;
+  double wall = 0.0;
+  std::string status = "running";
+  std::string message;
+};
+
+/// The strains of the schedule (gamma = 0 first).
+std::vector<double> quasistatic_strains(const QuasistaticOptions& opt);
+
+/// Shear `packing` quasistatically. `after_step` is called after every step (for checkpoints);
+/// `should_stop` is polled between steps. A minimisation that does not converge sets status
+/// "failed" and throws ConvergenceError after calling after_step.
+void quasistatic(const State& packing, double alpha, QuasistaticRun& run,
+                 const std::function<void(const QuasistaticRun&)>& after_step = {},
+                 const std::function<bool()>& should_stop = {});
+
+/// Made and broken pairs between two sorted contact lists.
+struct ContactDiff {
+  std::vector<std::pair<std::int32_t, std::int32_t>> made, broken;
+};
+ContactDiff diff_contacts(const std::vector<std::pair<std::int32_t, std::int32_t>>& before,
+                          const std::vector<std::pair<std::int32_t, std::int32_t>>& after);
+
+}  // namespace jamrheo::protocol

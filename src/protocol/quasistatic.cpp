@@ -1,0 +1,158 @@
+#include "jamrheo/protocol/quasistatic.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/minimize/newton.hpp"
+#include "jamrheo/neighbor/verlet_cache.hpp"
+#include "jamrheo/physics/hessian.hpp"
+#include "jamrheo/physics/interactions.hpp"
+#include "jamrheo/physics/modulus.hpp"
+#include "jamrheo/physics/rattlers.hpp"
+
+namespace jamrheo::protocol {
+namespace {
+
+using PairList = std::vector<std::pair<std::int32_t, std::int32_t>>;
+
+PairList contacts_of(const State& s, const neighbor::NeighborList& nl) {
+  PairList out;
+  for (const auto& p : physics::contact_pairs(s, nl)) out.emplace_back(p.i, p.j);
+  return out;
+}
+
+}  // namespace
+
+ContactDiff diff_contacts(const PairList& before, const PairList& after) {
+  ContactDiff d;
+  std::set_difference(after.begin(), after.end(), before.begin(), before.end(), std::back_inserter(d.made));
+  std::set_difference(before.begin(), before.end(), after.begin(), after.end(), std::back_inserter(d.broken));
+  return d;
+}
+
+std::vector<double> quasistatic_strains(const QuasistaticOptions& opt) {
+  std::vector<double> g{0.0};
+  if (opt.schedule == "fixed") {
+    const auto n = static_cast<long>(std::floor(opt.gamma_max / opt.gamma_step + 1e-9));
+    for (long k = 1; k <= n; ++k) g.push_back(static_cast<double>(k) * opt.gamma_step);
+    if (g.back() < opt.gamma_max * (1 - 1e-12)) g.push_back(opt.gamma_max);
+  } else {
+    const double r = std::log(opt.gamma_max / opt.gamma_min);
+    for (std::int64_t k = 0; k < opt.steps; ++k)
+      g.push_back(opt.gamma_min *
+                  std::exp(r * static_cast<double>(k) / static_cast<double>(std::max<std::int64_t>(opt.steps - 1, 1))));
+  }
+  return g;
+}
+
+void quasistatic(const State& packing, double alpha, QuasistaticRun& run,
+                 const std::function<void(const QuasistaticRun&)>& after_step,
+                 const std::function<bool()>& should_stop) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const auto& opt = run.options;
+  const physics::PowerLawContact law{alpha, 1.0};
+  try {
+    run.G0 = physics::shear_modulus_hessian(packing, law).G0;
+  } catch (const std::exception&) {
+    run.G0 = std::nan("");
+  }
+  const auto strains = quasistatic_strains(opt);
+  State s = packing;
+  s.set_at_rest();
+  neighbor::VerletCache nl;
+  nl.update(s);
+  const PairList initial = contacts_of(s, nl.list());
+  PairList previous = initial;
+  double sigma0 = 0.0, e_prev = 0.0;
+  const auto N = static_cast<double>(s.size());
+  for (std::size_t k = 0; k < strains.size(); ++k) {
+    QuasistaticStep st{};
+    st.gamma = strains[k];
+    if (k > 0) {
+      // Affine step plus offset shift, then re-minimisation at fixed box.
+      const double dg = strains[k] - strains[k - 1];
+      const std::vector<bool> all_fixed(s.size(), true);
+      const auto dofs = physics::DofMap::make(all_fixed, false, true);
+      Eigen::VectorXd x = Eigen::VectorXd::Zero(dofs.size);
+      x[dofs.shear] = dg;
+      physics::apply_step(s, dofs, x);
+      // The box strain is the accumulated strain itself, not a sum of rounded steps.
+      s.box.set_gamma(packing.box.gamma() + strains[k]);
+      auto r = minimize::newton_polish(s, nl, law, minimize::Target{});
+      st.newton_iterations = r.iterations;
+      if (!r.converged) {
+        const auto rr = minimize::relax_to_minimum(s, nl, law, minimize::Target{}, opt.fire_tol,
+                                                   static_cast<std::size_t>(opt.max_fire_iterations));
+        st.fire_iterations = static_cast<std::int64_t>(rr.fire_iterations);
+        st.newton_iterations += rr.newton_iterations;
+        r = rr.newton;
+        if (!r.converged && !rr.fire_exhausted) {
+          // Newton cycles across a contact at zero overlap (a degenerate minimum). FIRE alone
+          // reaches the floor of the residual force there; its state is the minimum.
+          minimize::FireOptions fo;
+          fo.force_tol = 2e-13;
+          fo.max_iterations = static_cast<std::size_t>(opt.max_fire_iterations);
+          const auto fr = minimize::fire_minimize(s, nl, law, minimize::Target{}, fo);
+          st.fire_iterations += static_cast<std::int64_t>(fr.iterations);
+          r.residual = fr.residual;
+          r.converged = fr.converged;
+          r.message = fr.converged ? "FIRE to the force floor (Newton cycled)" : "FIRE did not reach the force floor";
+        }
+      }
+      st.max_force = r.residual.max_force;
+      if (!r.converged) {
+        run.status = "failed";
+        run.message = fmt::format(
+            "the re-minimisation after the strain step to gamma = {:.6e} (step {}) did not converge: max|F| = "
+            "{:.3e} after {} FIRE and {} Newton iterations ({}); raise max_fire_iterations or use smaller steps",
+            st.gamma, k, r.residual.max_force, st.fire_iterations, st.newton_iterations, r.message);
+        run.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+        if (after_step) after_step(run);
+        throw ConvergenceError(run.message);
+      }
+    }
+    nl.update(s);
+    const auto f = physics::compute_forces(s, nl.list(), law);
+    const Mat2 sigma = f.stress(s.box.area());
+    st.sigma_xy = sigma(0, 1);
+    if (k == 0) sigma0 = st.sigma_xy;
+    st.dsigma_xy = st.sigma_xy - sigma0;
+    st.p = physics::pressure(sigma);
+    st.energy = f.energy;
+    if (k == 0) st.max_force = f.max_force;
+    const PairList now = contacts_of(s, nl.list());
+    st.contacts = static_cast<std::int64_t>(now.size());
+    std::vector<neighbor::Pair> np;
+    for (const auto& [i, j] : now) np.push_back({i, j});
+    st.z = physics::analyze_contacts(s.size(), np).z;
+    const auto d0 = diff_contacts(initial, now);
+    st.n_make = static_cast<std::int64_t>(d0.made.size());
+    st.n_break = static_cast<std::int64_t>(d0.broken.size());
+    st.n_cc = static_cast<double>(st.n_make + st.n_break) / N;
+    const auto dp = diff_contacts(previous, now);
+    st.changed = static_cast<std::int64_t>(dp.made.size() + dp.broken.size());
+    for (const auto& [i, j] : dp.made) run.changes.push_back({static_cast<std::int64_t>(k), st.gamma, i, j, 1});
+    for (const auto& [i, j] : dp.broken) run.changes.push_back({static_cast<std::int64_t>(k), st.gamma, i, j, -1});
+    if (st.changed > 0 && run.first_change_gamma < 0) run.first_change_gamma = st.gamma;
+    // Loading raises the energy; a drop is a plastic rearrangement.
+    st.plastic = (k > 0 && st.energy < e_prev - opt.plastic_tol * std::max(e_prev, 1e-300)) ? 1 : 0;
+    run.plastic_events += st.plastic;
+    e_prev = st.energy;
+    previous = now;
+    run.steps.push_back(st);
+    run.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    if (after_step) after_step(run);
+    if (should_stop && should_stop() && k + 1 < strains.size()) {
+      run.status = "interrupted";
+      run.message = fmt::format("stopped by a signal after step {} (gamma = {:.6e})", k, st.gamma);
+      return;
+    }
+  }
+  run.status = "finished";
+}
+
+}  // namespace jamrheo::protocol

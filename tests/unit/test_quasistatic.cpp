@@ -1,0 +1,93 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "jamrheo/minimize/prepare.hpp"
+#include "jamrheo/protocol/quasistatic.hpp"
+
+using namespace jamrheo;
+
+namespace {
+const State& packing64() {
+  static const State s = [] {
+    minimize::PrepareOptions o;
+    o.N = 64;
+    o.pressure = 1e-3;
+    o.seed = 11;
+    return minimize::prepare_packing(o).state;
+  }();
+  return s;
+}
+}  // namespace
+
+TEST_CASE("contact diffs: made and broken pairs of two sorted lists") {
+  using P = std::vector<std::pair<std::int32_t, std::int32_t>>;
+  const P before{{0, 1}, {0, 2}, {1, 3}, {2, 5}};
+  const P after{{0, 1}, {1, 2}, {1, 3}, {4, 5}};
+  const auto d = protocol::diff_contacts(before, after);
+  CHECK(d.made == P{{1, 2}, {4, 5}});
+  CHECK(d.broken == P{{0, 2}, {2, 5}});
+}
+
+TEST_CASE("the quasistatic initial slope is G0 from the Hessian") {
+  protocol::QuasistaticRun run;
+  run.options.schedule = "log";
+  run.options.gamma_min = 1e-9;
+  run.options.gamma_max = 1e-7;
+  run.options.steps = 3;
+  protocol::quasistatic(packing64(), 2.0, run);
+  REQUIRE(run.status == "finished");
+  REQUIRE(run.steps.size() == 4);
+  for (std::size_t k = 1; k < run.steps.size(); ++k) {
+    const auto& st = run.steps[k];
+    CAPTURE(st.gamma);
+    CHECK(st.changed == 0);
+    CHECK(st.dsigma_xy / (run.G0 * st.gamma) == doctest::Approx(1.0).epsilon(1e-5));
+  }
+}
+
+TEST_CASE("a quasistatic step of zero strain changes nothing") {
+  protocol::QuasistaticRun run;
+  run.options.schedule = "log";
+  run.options.gamma_min = 1e-6;
+  run.options.gamma_max = 1e-6;
+  run.options.steps = 3;  // strains 0, 1e-6, 1e-6, 1e-6
+  protocol::quasistatic(packing64(), 2.0, run);
+  REQUIRE(run.steps.size() == 4);
+  for (std::size_t k = 2; k < run.steps.size(); ++k) {
+    CHECK(run.steps[k].changed == 0);
+    CHECK(run.steps[k].plastic == 0);
+    CHECK(std::abs(run.steps[k].sigma_xy - run.steps[1].sigma_xy) < 1e-15);
+    CHECK(std::abs(run.steps[k].energy - run.steps[1].energy) < 1e-14 * run.steps[1].energy);
+  }
+}
+
+TEST_CASE("n_cc counts the contact changes against gamma = 0, consistently with the step log") {
+  protocol::QuasistaticRun run;
+  run.options.schedule = "fixed";
+  run.options.gamma_step = 5e-3;
+  run.options.gamma_max = 0.05;
+  protocol::quasistatic(packing64(), 2.0, run);
+  REQUIRE(run.status == "finished");
+  const auto c0 = run.steps[0].contacts;
+  std::int64_t net = 0;
+  std::size_t e = 0;
+  bool any = false;
+  for (std::size_t k = 1; k < run.steps.size(); ++k) {
+    const auto& st = run.steps[k];
+    // Made minus broken against gamma = 0 is the change in the number of contacts...
+    CHECK(st.n_make - st.n_break == st.contacts - c0);
+    CHECK(st.n_cc == doctest::Approx(static_cast<double>(st.n_make + st.n_break) / 64.0));
+    // ... and so is the sum of the step-by-step log.
+    std::int64_t changed = 0;
+    for (; e < run.changes.size() && run.changes[e].step == static_cast<std::int64_t>(k); ++e) {
+      net += run.changes[e].kind;
+      ++changed;
+    }
+    CHECK(changed == st.changed);
+    CHECK(net == st.contacts - c0);
+    any = any || st.changed > 0;
+  }
+  CHECK(any);
+  CHECK(run.first_change_gamma > 0.0);
+}
