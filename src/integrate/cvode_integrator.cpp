@@ -25,6 +25,7 @@ namespace {
 // the solution scaling after a change of gamma) then apply unchanged.
 struct JacobianImage {
   Eigen::VectorXd y;
+  double t = 0.0;
   double s = 1.0, d = 0.0;
 };
 JacobianImage* image(SUNMatrix A) { return static_cast<JacobianImage*>(A->content); }
@@ -114,6 +115,7 @@ struct CvodeIntegrator::Impl {
     }
     const double c = -J.s;
     try {
+      dyn->set_time(J.t);
       dyn->newton_blocks(J.y.data(), c, K, H);
       if (dyn->pattern_version() != pattern) {
         ldlt.analyzePattern(K);
@@ -172,10 +174,11 @@ namespace {
 
 CvodeIntegrator::Impl* impl_of(void* p) { return static_cast<CvodeIntegrator::Impl*>(p); }
 
-// dy/dt = f(y) of Dynamics::rhs (the system is autonomous).
-int rhs_fn(double, N_Vector y, N_Vector ydot, void* user) {
+// dy/dt = f(t, y) of Dynamics::rhs (t enters through the reference strain in start-up).
+int rhs_fn(double t, N_Vector y, N_Vector ydot, void* user) {
   auto* im = impl_of(user);
   try {
+    im->dyn->set_time(t);
     im->dyn->rhs(N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
   } catch (const std::exception& e) {
     im->callback_error = e.what();
@@ -185,8 +188,9 @@ int rhs_fn(double, N_Vector y, N_Vector ydot, void* user) {
 }
 
 // g_k(y) = delta_k, the overlap of candidate pair k.
-int root_fn(double, N_Vector y, double* g, void* user) {
+int root_fn(double t, N_Vector y, double* g, void* user) {
   auto* im = impl_of(user);
+  im->dyn->set_time(t);
   im->dyn->overlaps(N_VGetArrayPointer(y), g);
   return 0;
 }
@@ -196,9 +200,10 @@ void err_fn(int, const char* module, const char* function, char* msg, void* user
 }
 
 // The Jacobian callback only records the state: K is assembled at setup.
-int jac_fn(double, N_Vector y, N_Vector, SUNMatrix J, void*, N_Vector, N_Vector, N_Vector) {
+int jac_fn(double t, N_Vector y, N_Vector, SUNMatrix J, void*, N_Vector, N_Vector, N_Vector) {
   auto* im = image(J);
   im->y = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(y), im->y.size());
+  im->t = t;
   im->s = 1.0;
   im->d = 0.0;
   return 0;

@@ -41,7 +41,8 @@ void add_row(Triplets& t, Index r, Index c, const Vec2& a, double scale = 1.0) {
 }  // namespace
 
 Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, double gamma, const SceneOptions& opt)
-    : n_(packing.size()), law_(law), gamma_(gamma), opt_(opt), box0_(packing.box), box_(packing.box) {
+    : n_(packing.size()), law_(law), gamma_(gamma), gamma_start_(gamma), opt_(opt), box0_(packing.box),
+      box_(packing.box) {
   box_.set_gamma(box0_.gamma() + gamma);
   box_.set_gamma_dot(0.0);
   r0_ = packing.pos;
@@ -90,6 +91,12 @@ Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, do
     }
     opt_.events = false;
   }
+}
+
+void Dynamics::set_gamma_dot(double gamma_dot) {
+  if (opt_.linearised && gamma_dot != 0.0)
+    throw std::invalid_argument("the linearised scene is built for a fixed strain");
+  gamma_dot_ = gamma_dot;
 }
 
 Mat2 Dynamics::linear_stiffness(const ReferencePair& p) const {
@@ -161,6 +168,8 @@ bool Dynamics::in_contact(std::size_t k, double delta) const {
 }
 
 std::size_t Dynamics::rebuild(const double* y) {
+  box_.set_gamma(box0_.gamma() + gamma_);
+  gamma_build_ = gamma_;
   Vec2Array p(n_);
   for (std::size_t i = 0; i < n_; ++i) p[i] = position(i, y);
   neighbor::NeighborList nl;
@@ -210,7 +219,10 @@ double Dynamics::max_displacement_since_build(const double* y) const {
   double m = 0.0;
   for (std::size_t i = 0; i < n_; ++i)
     m = std::max(m, (Vec2(y[u_index(i)], y[u_index(i) + 1]) - u_build_[i]).norm());
-  return m;
+  // The reference shears too: across the largest candidate pair it moves by |dgamma| rc, which
+  // counts like the relative displacement of two disks (twice one disk's).
+  const double rc = 2.0 * *std::max_element(radius_.begin(), radius_.end()) + opt_.skin;
+  return m + 0.5 * std::abs(gamma_ - gamma_build_) * rc;
 }
 
 void Dynamics::restore_pairs(std::vector<ReferencePair> pairs, std::vector<std::uint8_t> modes,
@@ -255,8 +267,8 @@ double Dynamics::overlap_rate(std::size_t pair, const double* y) const {
   const auto g = geometry(p, y, gamma_);
   const Vec2 vi(y[v_index(static_cast<std::size_t>(p.i))], y[v_index(static_cast<std::size_t>(p.i)) + 1]);
   const Vec2 vj(y[v_index(static_cast<std::size_t>(p.j))], y[v_index(static_cast<std::size_t>(p.j)) + 1]);
-  // delta = 1 - r / (R_i + R_j), dr/dt = rhat . (v_j - v_i).
-  return -g.rhat.dot(vj - vi) / g.rs;
+  // delta = 1 - r / (R_i + R_j), dr/dt = rhat . (v_j - v_i + gamma_dot d0_y x).
+  return -g.rhat.dot(vj - vi + Vec2(gamma_dot_ * p.d0.y(), 0.0)) / g.rs;
 }
 
 void Dynamics::overlaps(const double* y, double* g) const {
@@ -309,7 +321,7 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
     Vec2 f = force_change(p, g);
     if (law_.tau0 != 0.0) {
       const Vec2 t(-g.rhat.y(), g.rhat.x());
-      Vec2 dv(v[2 * i] - v[2 * j], v[2 * i + 1] - v[2 * j + 1]);
+      Vec2 dv(v[2 * i] - v[2 * j] - gamma_dot_ * p.d0.y(), v[2 * i + 1] - v[2 * j + 1]);
       if (w) dv += (w[i] * radius_[i] + w[j] * radius_[j]) * t;
       const Vec2 fv = -law_.tau0 * lw.stiffness(g.delta) * dv;
       f += fv;
@@ -359,7 +371,7 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
     const double phi = lw.force(g.delta), kk = lw.stiffness(g.delta);
     // Elastic: df_i/d dr = (phi'/S) n n^T - (phi / r)(1 - n n^T).
     Mat2 A = (lw.dforce(g.delta) / g.rs) * nn - (phi / g.r) * (Mat2::Identity() - nn);
-    Vec2 dv(v[2 * i] - v[2 * j], v[2 * i + 1] - v[2 * j + 1]);
+    Vec2 dv(v[2 * i] - v[2 * j] - gamma_dot_ * p.d0.y(), v[2 * i + 1] - v[2 * j + 1]);
     const double W = w ? w[i] * radius_[i] + w[j] * radius_[j] : 0.0;
     if (w) dv += W * th;
     const double kp = lw.dstiffness(g.delta);
@@ -465,10 +477,13 @@ void Dynamics::newton_blocks(const double* y_in, double c, Eigen::SparseMatrix<d
   H.setFromTriplets(th.begin(), th.end());
 }
 
+// Velocities relative to the affine flow at the disk's position: v_lab - gamma_dot y x with
+// v_lab = gamma_dot y0 x + v, so v~ = v - gamma_dot u_y x.
 Mat2 Dynamics::kinetic_part(const double* v, const double* w, Observation& o) const {
   Mat2 kin = Mat2::Zero();
+  const double* u = v - 2 * static_cast<Index>(n_);
   for (std::size_t i = 0; i < n_; ++i) {
-    const Vec2 vi(v[2 * i], v[2 * i + 1]);
+    const Vec2 vi(v[2 * i] - gamma_dot_ * u[2 * i + 1], v[2 * i + 1]);
     kin += mass_[i] * vi * vi.transpose();
     o.kinetic += 0.5 * mass_[i] * vi.squaredNorm();
     if (w) o.kinetic += 0.5 * inertia_[i] * w[i] * w[i];
@@ -506,7 +521,7 @@ Observation Dynamics::observe(const double* y) const {
     o.energy += g.rs * std::pow(std::abs(g.delta), law_.alpha) / law_.alpha;
     if (law_.tau0 != 0.0) {
       const Vec2 t(-g.rhat.y(), g.rhat.x());
-      Vec2 dv(v[2 * i] - v[2 * j], v[2 * i + 1] - v[2 * j + 1]);
+      Vec2 dv(v[2 * i] - v[2 * j] - gamma_dot_ * p.d0.y(), v[2 * i + 1] - v[2 * j + 1]);
       if (w) dv += (w[i] * radius_[i] + w[j] * radius_[j]) * t;
       virv += (-law_.tau0 * lw.stiffness(g.delta) * dv) * g.dr.transpose();
     }
@@ -575,9 +590,11 @@ State Dynamics::state(const double* y, double time) const {
   s.vel.resize(n_);
   s.omega.assign(n_, 0.0);
   const auto n2 = static_cast<Index>(2 * n_);
+  s.box.set_gamma(box0_.gamma() + gamma_);
+  s.box.set_gamma_dot(gamma_dot_);
   for (std::size_t i = 0; i < n_; ++i) {
     s.pos[i] = position(i, y);
-    s.vel[i] = Vec2(y[n2 + static_cast<Index>(2 * i)], y[n2 + static_cast<Index>(2 * i) + 1]);
+    s.vel[i] = Vec2(y[n2 + static_cast<Index>(2 * i)] + gamma_dot_ * r0_[i].y(), y[n2 + static_cast<Index>(2 * i) + 1]);
     if (opt_.spins) s.omega[i] = y[2 * n2 + static_cast<Index>(i)];
     s.box.wrap(s.pos[i], &s.vel[i]);
   }

@@ -10,6 +10,7 @@ void VelocityVerlet::start(double t0, const Eigen::VectorXd& y0) {
   t_ = t0;
   y_ = y0;
   f_.resize(y_.size());
+  dyn_->set_time(t0);
   dyn_->rhs(y_.data(), f_.data());
   ++rhs_evals_;
 }
@@ -20,6 +21,7 @@ void VelocityVerlet::step(double h) {
   const Index nv = y_.size() - n2;  // velocities and spins
   y_.head(n2) += h * y_.segment(n2, n2) + (0.5 * h * h) * f_.segment(n2, n2);
   y_.tail(nv) += (0.5 * h) * f_.tail(nv);
+  dyn_->set_time(t_ + h);
   dyn_->rhs(y_.data(), f_.data());
   ++rhs_evals_;
   y_.tail(nv) += (0.5 * h) * f_.tail(nv);

@@ -39,32 +39,44 @@ std::string scene_text(const protocol::RelaxOptions& o) {
 void write_relax(const std::string& path, const State& packing, double alpha, const protocol::RelaxRun& run,
                  const Meta& meta) {
   write_atomically(path, [&](Hdf5File& f) {
-    f.set_attr("/", "schema", "jamrheo/relax");
+    const bool su = run.options.gamma_dot > 0.0;
+    const std::string G = su ? "/startup" : "/relax";
+    f.set_attr("/", "schema", su ? "jamrheo/startup" : "jamrheo/relax");
     f.set_attr("/", "schema_version", kRelaxSchemaVersion);
     write_meta(f, meta);
     write_packing_group(f, "/packing", packing, alpha);
     const auto& S = run.samples;
     const auto ns = static_cast<std::uint64_t>(S.size());
-    f.create_group("/relax");
-    f.set_attr("/relax", "gamma0", run.options.gamma0);
-    f.set_attr("/relax", "sigma_pre", run.sigma_pre);
-    f.set_attr("/relax", "p_pre", run.p_pre);
-    f.set_attr("/relax", "G0", run.G0);
-    f.set_attr("/relax", "G_affine", run.G_affine);
-    f.set_attr("/relax", "G_r_final", S.empty() ? 0.0 : S.back().G_r);
-    f.set_attr("/relax", "status", run.status);
-    f.set_attr("/relax", "message", run.message);
-    f.set_attr("/relax", "integrator", run.options.integrator);
-    f.set_attr("/relax", "scene", scene_text(run.options));
-    f.set_attr("/relax", "wall_seconds", run.wall);
-    f.set_attr("/relax", "sliding_pairs", run.sliding_pairs);
-    f.set_attr("/relax", "missed_crossings", run.missed_crossings);
-    f.set_attr("/relax", "rebuilds", run.rebuilds);
+    f.create_group(G);
+    f.set_attr(G, "gamma0", run.options.gamma0);
+    f.set_attr(G, "sigma_pre", run.sigma_pre);
+    f.set_attr(G, "p_pre", run.p_pre);
+    f.set_attr(G, "G0", run.G0);
+    f.set_attr(G, "G_affine", run.G_affine);
+    f.set_attr(G, "G_r_final", S.empty() ? 0.0 : S.back().G_r);
+    f.set_attr(G, "status", run.status);
+    f.set_attr(G, "message", run.message);
+    f.set_attr(G, "integrator", run.options.integrator);
+    f.set_attr(G, "scene", scene_text(run.options));
+    f.set_attr(G, "wall_seconds", run.wall);
+    f.set_attr(G, "sliding_pairs", run.sliding_pairs);
+    f.set_attr(G, "missed_crossings", run.missed_crossings);
+    f.set_attr(G, "rebuilds", run.rebuilds);
     auto w = [&](const char* name, const std::vector<double>& v, const char* units, const char* what) {
-      f.write(std::string("/relax/") + name, v, {ns}, units, what);
+      f.write(G + "/" + name, v, {ns}, units, what);
     };
-    w("t", column(S, [](auto& s) { return s.t; }), "tau0", "time since the step strain");
-    w("G_r", column(S, [](auto& s) { return s.G_r; }), "k0", "relaxation modulus (sigma_xy - sigma_pre) / gamma0");
+    w("t", column(S, [](auto& s) { return s.t; }), "tau0", su ? "time since the start of the flow" : "time since the step strain");
+    w("gamma", column(S, [](auto& s) { return s.gamma; }), "", "strain");
+    f.set_attr(G, "gamma_dot", run.options.gamma_dot);
+    const double G0v = run.G0;
+    w("sigma_over_G0_gamma", column(S, [G0v](auto& s) { return s.G_r / G0v; }), "",
+      "effective modulus (sigma_xy - sigma_pre) / (G0 gamma)");
+    const double N = static_cast<double>(packing.size());
+    w("n_cc", column(S, [N](auto& s) { return static_cast<double>(s.n_make + s.n_break) / N; }), "",
+      "(N_make + N_break) / N against the packing before t = 0");
+    f.write(G + "/n_make", icolumn(S, [](auto& s) { return s.n_make; }), {ns}, "", "contacts made against t = 0");
+    f.write(G + "/n_break", icolumn(S, [](auto& s) { return s.n_break; }), {ns}, "", "contacts broken against t = 0");
+    w("G_r", column(S, [](auto& s) { return s.G_r; }), "k0", su ? "(sigma_xy - sigma_pre) / gamma" : "relaxation modulus (sigma_xy - sigma_pre) / gamma0");
     w("sigma_xy", column(S, [](auto& s) { return s.sigma_xy; }), "k0", "shear stress (Eq. 5), tension positive");
     w("sigma_xx", column(S, [](auto& s) { return s.sigma_xx; }), "k0", "normal stress xx");
     w("sigma_yy", column(S, [](auto& s) { return s.sigma_yy; }), "k0", "normal stress yy");
@@ -75,9 +87,9 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     w("kinetic", column(S, [](auto& s) { return s.kinetic; }), "k0 (mean diameter)^2",
       "kinetic energy, translational and rotational");
     w("wall", column(S, [](auto& s) { return s.wall; }), "s", "wall time when the sample was taken");
-    f.write("/relax/contacts", icolumn(S, [](auto& s) { return s.contacts; }), {ns}, "", "pairs with positive overlap");
-    f.write("/relax/events", icolumn(S, [](auto& s) { return s.events; }), {ns}, "", "contact events so far");
-    f.write("/relax/steps", icolumn(S, [](auto& s) { return s.steps; }), {ns}, "", "integrator steps so far");
+    f.write(G + "/contacts", icolumn(S, [](auto& s) { return s.contacts; }), {ns}, "", "pairs with positive overlap");
+    f.write(G + "/events", icolumn(S, [](auto& s) { return s.events; }), {ns}, "", "contact events so far");
+    f.write(G + "/steps", icolumn(S, [](auto& s) { return s.steps; }), {ns}, "", "integrator steps so far");
 
     const auto& E = run.events;
     const auto ne = static_cast<std::uint64_t>(E.size());
@@ -146,8 +158,12 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
 
 RelaxFile read_relax(const std::string& path) {
   Hdf5File f(path, Hdf5File::Mode::kRead);
-  if (!f.has_attr("/", "schema") || f.attr_string("/", "schema") != "jamrheo/relax")
-    throw FileError(fmt::format("{}: not a jamrheo relaxation file (attribute /schema is not 'jamrheo/relax')", path));
+  const std::string schema = f.has_attr("/", "schema") ? f.attr_string("/", "schema") : "";
+  if (schema != "jamrheo/relax" && schema != "jamrheo/startup")
+    throw FileError(fmt::format(
+        "{}: not a jamrheo relaxation or start-up file (attribute /schema is not 'jamrheo/relax' or 'jamrheo/startup')",
+        path));
+  const std::string G = schema == "jamrheo/startup" ? "/startup" : "/relax";
   if (f.attr_int("/", "schema_version") != kRelaxSchemaVersion)
     throw FileError(fmt::format("{}: relax schema version {} is not supported (this build reads version {})", path,
                                 f.attr_int("/", "schema_version"), kRelaxSchemaVersion));
@@ -155,25 +171,29 @@ RelaxFile read_relax(const std::string& path) {
   d.meta = read_meta(f);
   d.packing = read_packing_group(f, "/packing", &d.alpha);
   auto& r = d.run;
-  r.options.gamma0 = f.attr_double("/relax", "gamma0");
-  r.sigma_pre = f.attr_double("/relax", "sigma_pre");
-  r.p_pre = f.attr_double("/relax", "p_pre");
-  r.G0 = f.attr_double("/relax", "G0");
-  r.G_affine = f.attr_double("/relax", "G_affine");
-  r.status = f.attr_string("/relax", "status");
-  r.message = f.attr_string("/relax", "message");
-  r.wall = f.attr_double("/relax", "wall_seconds");
-  r.sliding_pairs = f.attr_int("/relax", "sliding_pairs");
-  r.missed_crossings = f.attr_int("/relax", "missed_crossings");
-  r.rebuilds = f.attr_int("/relax", "rebuilds");
-  const auto t = f.read_doubles("/relax/t");
-  const auto G = f.read_doubles("/relax/G_r"), sxy = f.read_doubles("/relax/sigma_xy"),
-             sxx = f.read_doubles("/relax/sigma_xx"), syy = f.read_doubles("/relax/sigma_yy"),
-             sv = f.read_doubles("/relax/sigma_xy_viscous"), p = f.read_doubles("/relax/p"),
-             e = f.read_doubles("/relax/energy"), k = f.read_doubles("/relax/kinetic"), w = f.read_doubles("/relax/wall");
-  const auto c = f.read_ints("/relax/contacts"), ev = f.read_ints("/relax/events"), st = f.read_ints("/relax/steps");
+  r.options.gamma0 = f.attr_double(G, "gamma0");
+  r.options.gamma_dot = f.attr_double(G, "gamma_dot");
+  r.sigma_pre = f.attr_double(G, "sigma_pre");
+  r.p_pre = f.attr_double(G, "p_pre");
+  r.G0 = f.attr_double(G, "G0");
+  r.G_affine = f.attr_double(G, "G_affine");
+  r.status = f.attr_string(G, "status");
+  r.message = f.attr_string(G, "message");
+  r.wall = f.attr_double(G, "wall_seconds");
+  r.sliding_pairs = f.attr_int(G, "sliding_pairs");
+  r.missed_crossings = f.attr_int(G, "missed_crossings");
+  r.rebuilds = f.attr_int(G, "rebuilds");
+  const auto t = f.read_doubles(G + "/t");
+  const auto Gr = f.read_doubles(G + "/G_r"), sxy = f.read_doubles(G + "/sigma_xy"),
+             sxx = f.read_doubles(G + "/sigma_xx"), syy = f.read_doubles(G + "/sigma_yy"),
+             sv = f.read_doubles(G + "/sigma_xy_viscous"), p = f.read_doubles(G + "/p"),
+             e = f.read_doubles(G + "/energy"), k = f.read_doubles(G + "/kinetic"), w = f.read_doubles(G + "/wall"),
+             gm = f.read_doubles(G + "/gamma");
+  const auto nm = f.read_ints(G + "/n_make"), nb = f.read_ints(G + "/n_break");
+  const auto c = f.read_ints(G + "/contacts"), ev = f.read_ints(G + "/events"), st = f.read_ints(G + "/steps");
   for (std::size_t i = 0; i < t.size(); ++i)
-    r.samples.push_back({t[i], G[i], sxy[i], sxx[i], syy[i], sv[i], p[i], e[i], k[i], c[i], ev[i], st[i], w[i]});
+    r.samples.push_back(
+        {t[i], Gr[i], sxy[i], sxx[i], syy[i], sv[i], p[i], e[i], k[i], c[i], ev[i], st[i], w[i], gm[i], nm[i], nb[i]});
   const auto et = f.read_doubles("/events/t"), eg = f.read_doubles("/events/gamma"), er = f.read_doubles("/events/rate");
   const auto ei = f.read_ints("/events/i"), ej = f.read_ints("/events/j"), ek = f.read_ints("/events/kind"),
              ez = f.read_ints("/events/graze");

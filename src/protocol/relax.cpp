@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -12,6 +13,7 @@
 #include "jamrheo/integrate/velocity_verlet.hpp"
 #include "jamrheo/physics/interactions.hpp"
 #include "jamrheo/physics/modulus.hpp"
+#include "jamrheo/protocol/quasistatic.hpp"
 
 namespace jamrheo::protocol {
 namespace {
@@ -34,7 +36,8 @@ std::uint64_t key(std::int32_t i, std::int32_t j) {
 }  // namespace
 
 std::vector<double> output_times(const RelaxOptions& opt) {
-  std::vector<double> t{0.0};
+  std::vector<double> t;
+  if (opt.gamma_dot == 0.0) t.push_back(0.0);
   const double dec = std::log10(opt.t_end / opt.t_min);
   const auto n = static_cast<long>(std::floor(dec * opt.samples_per_decade + 1e-9));
   for (long k = 0; k <= n; ++k) t.push_back(opt.t_min * std::pow(10.0, static_cast<double>(k) / opt.samples_per_decade));
@@ -50,7 +53,9 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   // Verlet has no root finding: its contacts follow the sign of the overlap.
   integrate::SceneOptions scene = opt.scene;
   if (opt.integrator == "verlet") scene.events = false;
-  integrate::Dynamics dyn(packing, law, opt.gamma0, scene);
+  const bool startup = opt.gamma_dot > 0.0;
+  integrate::Dynamics dyn(packing, law, startup ? 0.0 : opt.gamma0, scene);
+  if (startup) dyn.set_gamma_dot(opt.gamma_dot);
   const bool resuming = run.y.size() == dyn.size();
   run.status = "running";
   run.message.clear();
@@ -78,15 +83,30 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   bool relaxed = false;
   std::int64_t steps_now = 0;
 
+  // The contacts of the packing before t = 0, for n_cc.
+  using PairList = std::vector<std::pair<std::int32_t, std::int32_t>>;
+  PairList initial;
+  for (const auto& p : dyn.pairs())
+    if (p.delta0 > 0.0) initial.emplace_back(p.i, p.j);
   auto record = [&](double t, const Eigen::VectorXd& y) {
+    dyn.set_time(t);
     const auto o = dyn.observe(y.data());
     RelaxSample s{};
     s.t = t;
+    s.gamma = startup ? opt.gamma_dot * t : opt.gamma0;
+    PairList now;
+    for (std::size_t k = 0; k < dyn.pairs().size(); ++k)
+      if (dyn.overlap(k, y.data()) > 0.0) now.emplace_back(dyn.pairs()[k].i, dyn.pairs()[k].j);
+    std::sort(now.begin(), now.end());
+    const auto d = diff_contacts(initial, now);
+    s.n_make = static_cast<std::int64_t>(d.made.size());
+    s.n_break = static_cast<std::int64_t>(d.broken.size());
     s.sigma_xy = o.sigma(0, 1);
     s.sigma_xx = o.sigma(0, 0);
     s.sigma_yy = o.sigma(1, 1);
     s.sigma_xy_viscous = o.sigma_viscous(0, 1);
-    s.G_r = o.dsigma(0, 1) / opt.gamma0;  // the change resolved pair by pair, not a difference of sums
+    // The change resolved pair by pair, not a difference of sums; start-up: sigma / gamma.
+    s.G_r = s.gamma > 0.0 ? o.dsigma(0, 1) / s.gamma : 0.0;
     s.p = physics::pressure(o.sigma);
     s.energy = o.energy;
     s.kinetic = o.kinetic;
@@ -121,7 +141,8 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
       h.count = 0;
     }
     ++h.count;
-    run.events.push_back({t, opt.gamma0, p.i, p.j, make ? 1 : -1, dyn.overlap_rate(k, y.data()), h.count > 1 ? 1 : 0});
+    run.events.push_back({t, startup ? opt.gamma_dot * t : opt.gamma0, p.i, p.j, make ? 1 : -1,
+                          dyn.overlap_rate(k, y.data()), h.count > 1 ? 1 : 0});
     dyn.set_mode(k, make);
     if (h.count > opt.max_pair_events && !dyn.sliding(k)) {
       dyn.set_sliding(k);
@@ -206,7 +227,9 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
 
   integrate::CvodeOptions co;
   co.rtol = opt.rtol;
-  co.atol = Eigen::VectorXd::Constant(dyn.size(), opt.atol_scale * opt.rtol * std::abs(opt.gamma0));
+  // Displacements and velocities scale with the imposed strain (start-up: its final value).
+  const double strain_scale = startup ? opt.gamma_dot * opt.t_end : std::abs(opt.gamma0);
+  co.atol = Eigen::VectorXd::Constant(dyn.size(), opt.atol_scale * opt.rtol * strain_scale);
   co.max_order = opt.max_order;
   co.stability_limit_detection = opt.stability_limit_detection;
   co.roots = opt.scene.events && !opt.scene.linearised;
@@ -239,6 +262,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
       record(times[run.next_sample], ytmp);
       ++run.next_sample;
     }
+    dyn.set_time(t);
     if (relaxed || out == integrate::CvodeIntegrator::Outcome::kStop || run.next_sample >= times.size()) break;
     bool restart = false;
     const Eigen::VectorXd& y = cv.y();

@@ -72,6 +72,13 @@ class Dynamics {
   const SceneOptions& options() const { return opt_; }
   const physics::PowerLawContact& law() const { return law_; }
   double gamma() const { return gamma_; }
+  /// Flow start-up: the reference strain grows as gamma(t) = gamma + gamma_dot t, images move
+  /// with gamma_dot Ly, and velocities are taken relative to the affine flow of the reference,
+  /// v_lab = gamma_dot y0 x + w. Zero (the default) is a fixed strain.
+  void set_gamma_dot(double gamma_dot);
+  double gamma_dot() const { return gamma_dot_; }
+  /// Move the reference to time t (start-up); every evaluation uses the reference of the last call.
+  void set_time(double t) const { gamma_ = gamma_start_ + gamma_dot_ * t; }
   double area() const { return box0_.area(); }
   Index u_index(std::size_t i) const { return static_cast<Index>(2 * i); }
   Index v_index(std::size_t i) const { return static_cast<Index>(2 * n_ + 2 * i); }
@@ -119,7 +126,8 @@ class Dynamics {
   /// Rebuild the candidate pairs at y. Modes of persisting pairs are kept, new pairs start in
   /// the mode of their sign; returns the number of candidate pairs.
   std::size_t rebuild(const double* y);
-  /// max_i |u_i - u_i(at the last rebuild)|; the list is stale once this reaches skin / 2.
+  /// max_i |u_i - u_i(at the last rebuild)| plus the affine displacement of the reference across
+  /// a pair since then; the list is stale once this reaches skin / 2.
   double max_displacement_since_build(const double* y) const;
   std::size_t rebuilds() const { return rebuilds_; }
   /// Displacements at the last rebuild (for checkpoints).
@@ -146,7 +154,7 @@ class Dynamics {
   /// d f_i / d dr of a pair's elastic force at the packing before the strain.
   Mat2 linear_stiffness(const ReferencePair& p) const;
   Observation observe_linear(const double* y) const;
-  /// Kinetic energy and max speed into o; returns sum_i m_i v_i v_i^T.
+  /// Kinetic energy and max speed into o; returns sum_i m_i v~_i v~_i^T (v, w point into y).
   Mat2 kinetic_part(const double* v, const double* w, Observation& o) const;
   bool in_contact(std::size_t k, double delta) const;
   void nonlinear_rhs(const double* y, double* ydot) const;
@@ -155,7 +163,10 @@ class Dynamics {
   std::size_t n_ = 0;
   Index size_ = 0;
   physics::PowerLawContact law_;
-  double gamma_ = 0.0;
+  mutable double gamma_ = 0.0;  ///< current strain of the reference
+  double gamma_start_ = 0.0;
+  double gamma_dot_ = 0.0;
+  double gamma_build_ = 0.0;  ///< reference strain at the last rebuild
   SceneOptions opt_;
   geometry::LeesEdwardsBox box0_;  ///< box of the reference packing
   geometry::LeesEdwardsBox box_;   ///< box strained by gamma

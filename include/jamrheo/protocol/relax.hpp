@@ -16,7 +16,10 @@
 namespace jamrheo::protocol {
 
 struct RelaxOptions {
-  double gamma0 = 1e-6;         ///< step strain
+  double gamma0 = 1e-6;         ///< step strain (relaxation)
+  /// Flow start-up instead (SPEC protocol 4) when > 0: the strain grows as gamma_dot t from 0,
+  /// every disk starting with the affine velocity; outputs are then log-spaced in strain.
+  double gamma_dot = 0.0;
   double t_min = 0.01;          ///< first output time after t = 0, tau0
   double t_end = 1e5;           ///< last output time, tau0
   int samples_per_decade = 20;  ///< log-spaced outputs
@@ -38,6 +41,8 @@ struct RelaxSample {
   double t, G_r, sigma_xy, sigma_xx, sigma_yy, sigma_xy_viscous, p, energy, kinetic;
   std::int64_t contacts, events, steps;
   double wall;
+  double gamma = 0.0;                   ///< strain at t (gamma0, or gamma_dot t)
+  std::int64_t n_make = 0, n_break = 0;  ///< contacts made and broken against the packing before t = 0
 };
 
 /// A contact that made (kind +1) or broke (kind -1), located by root finding.
@@ -74,7 +79,8 @@ struct RelaxRun {
   std::size_t next_sample = 0;
 };
 
-/// The output times: 0, then samples_per_decade per decade from t_min to t_end (t_end included).
+/// The output times: 0 (relaxation only), then samples_per_decade per decade from t_min to
+/// t_end (t_end included).
 std::vector<double> output_times(const RelaxOptions& opt);
 
 struct RelaxCallbacks {
