@@ -208,11 +208,28 @@ namespace {
 volatile std::sig_atomic_t g_stop_signal = 0;
 extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 
+bool has_key(const protocol::Options& opt, const std::string& key) {
+  for (const auto& s : opt.specs())
+    if (s.key == key) return true;
+  return false;
+}
+
 protocol::RelaxOptions relax_values(const protocol::Options& opt, const std::string& origin) {
   protocol::RelaxOptions r;
-  r.gamma0 = opt.get_real("gamma0");
-  r.t_min = opt.get_real("t_min");
-  r.t_end = opt.get_real("t_end");
+  if (has_key(opt, "gamma_dot")) {
+    // Start-up: outputs log-spaced in strain, gamma = gamma_dot t.
+    r.gamma_dot = opt.get_real("gamma_dot");
+    const double g_min = opt.get_real("gamma_min"), g_max = opt.get_real("gamma_max");
+    if (g_max <= g_min)
+      throw InputError(fmt::format("{}: gamma_max = {} must be larger than gamma_min = {}", origin, g_max, g_min));
+    r.t_min = g_min / r.gamma_dot;
+    r.t_end = g_max / r.gamma_dot;
+    r.gamma0 = g_max;
+  } else {
+    r.gamma0 = opt.get_real("gamma0");
+    r.t_min = opt.get_real("t_min");
+    r.t_end = opt.get_real("t_end");
+  }
   if (r.t_end <= r.t_min)
     throw InputError(fmt::format("{}: t_end = {} must be larger than t_min = {}", origin, r.t_end, r.t_min));
   r.samples_per_decade = static_cast<int>(opt.get_int("samples_per_decade"));
@@ -227,7 +244,7 @@ protocol::RelaxOptions relax_values(const protocol::Options& opt, const std::str
   r.scene.spins = opt.get_bool("spins");
   r.scene.kinetic_stress = opt.get_bool("kinetic_stress");
   r.scene.events = opt.get_bool("events");
-  const auto dyn = opt.get_string("dynamics");
+  const auto dyn = has_key(opt, "dynamics") ? opt.get_string("dynamics") : std::string("full");
   if (dyn != "full" && dyn != "linearised")
     throw InputError(fmt::format("{}: dynamics = '{}' (allowed: full, linearised)", origin, dyn));
   r.scene.linearised = dyn == "linearised";
@@ -237,8 +254,10 @@ protocol::RelaxOptions relax_values(const protocol::Options& opt, const std::str
                                  origin));
   r.scene.skin = opt.get_real("skin");
   r.scene.subtract_residual_forces = opt.get_bool("subtract_residual_forces");
-  r.stop_when_relaxed = opt.get_bool("stop_when_relaxed");
-  r.relaxed_tol = opt.get_real("relaxed_tol");
+  if (has_key(opt, "stop_when_relaxed")) {
+    r.stop_when_relaxed = opt.get_bool("stop_when_relaxed");
+    r.relaxed_tol = opt.get_real("relaxed_tol");
+  }
   r.max_pair_events = opt.get_int("max_pair_events");
   r.checkpoint_interval = opt.get_real("checkpoint_interval");
   r.max_steps = opt.get_int("max_steps");
@@ -247,7 +266,18 @@ protocol::RelaxOptions relax_values(const protocol::Options& opt, const std::str
 
 void print_relax_summary(const std::string& output, const protocol::RelaxRun& r) {
   fmt::print("{}: {} ({})\n", output, r.status, r.options.integrator);
-  if (!r.samples.empty()) {
+  if (r.options.gamma_dot > 0.0 && !r.samples.empty()) {
+    const auto& first = r.samples.front();
+    const auto& last = r.samples.back();
+    const double N = static_cast<double>(r.u_build.size());
+    fmt::print("  gamma_dot         {:.3e} / tau0, G0 (Hessian) {:.10e}\n", r.options.gamma_dot, r.G0);
+    fmt::print("  sigma/(G0 gamma)  {:.8f} at gamma = {:.3e};  {:.8f} at gamma = {:.3e}\n", first.G_r / r.G0,
+               first.gamma, last.G_r / r.G0, last.gamma);
+    fmt::print("  sigma_xy          {:.6e} (viscous part {:.3e}), p = {:.6e}\n", last.sigma_xy, last.sigma_xy_viscous,
+               last.p);
+    fmt::print("  n_cc              {:.4f} ({} made, {} broken against t = 0)\n",
+               static_cast<double>(last.n_make + last.n_break) / N, last.n_make, last.n_break);
+  } else if (!r.samples.empty()) {
     const auto& first = r.samples.size() > 1 ? r.samples[1] : r.samples[0];
     const auto& last = r.samples.back();
     fmt::print("  gamma0            {:.3e}\n", r.options.gamma0);
@@ -311,6 +341,20 @@ protocol::Options relax_options() {
           {"checkpoint_interval", T::kReal, "600", 0, 1e9, "s", "wall time between checkpoints (0: none)"},
           {"max_steps", T::kInt, "0", 0, 9e15, "", "integrator step budget (0: none); spending it is a failure"},
       });
+}
+
+protocol::Options startup_options() {
+  std::vector<protocol::OptionSpec> specs{
+      {"gamma_dot", T::kReal, "1e-6", 1e-14, 1, "1 / tau0", "imposed strain rate", false},
+      {"gamma_min", T::kReal, "1e-6", 0, 10, "", "first output strain", true},
+      {"gamma_max", T::kReal, "0.1", 0, 10, "", "final strain", true},
+  };
+  const auto relax = relax_options();
+  for (const auto& s : relax.specs())
+    if (s.key != "gamma0" && s.key != "t_min" && s.key != "t_end" && s.key != "stop_when_relaxed" &&
+        s.key != "relaxed_tol" && s.key != "dynamics")
+      specs.push_back(s);
+  return protocol::Options("startup", specs);
 }
 
 int run_relax(const std::string& packing_path, protocol::Options opt, const std::string& output, bool resume,

@@ -16,6 +16,9 @@ int run_modulus(const std::string& path, double dgamma);
 int run_export(const std::string& path, const std::string& output);
 /// The options of `jamrheo relax` (keys of protocols/relax.toml).
 protocol::Options relax_options();
+/// The options of `jamrheo startup` (keys of protocols/startup.toml): the relax keys for the
+/// integrator and scene, with gamma_dot, gamma_min and gamma_max in place of gamma0 and times.
+protocol::Options startup_options();
 int run_relax(const std::string& packing, protocol::Options opt, const std::string& output, bool resume,
               const std::string& argv, const std::vector<std::string>& cli_overrides);
 

@@ -101,6 +101,20 @@ int main(int argc, char** argv) {
                 "continue the interrupted run in the output file (its options, overridden by the flags given)");
   add_protocol_flags(rel, relax_opts, relax_store);
 
+  auto su_opts = cli::startup_options();
+  std::map<std::string, std::string> su_store;
+  std::string su_in, su_file, su_out = "startup.h5";
+  std::vector<std::string> su_sets;
+  bool su_resume = false;
+  auto* su = app.add_subcommand("startup",
+                                "flow start-up: constant strain rate from rest in the affine flow; sigma(gamma), n_cc");
+  su->add_option("packing", su_in, "packing HDF5 file (from prepare or import)");
+  su->add_option("protocol", su_file, "protocol file (TOML), e.g. protocols/startup.toml");
+  su->add_option("-o,--output", su_out, "output HDF5 file (default startup.h5)");
+  su->add_option("--set", su_sets, "override a protocol key: --set key=value (repeatable)");
+  su->add_flag("--resume", su_resume, "continue the interrupted run in the output file");
+  add_protocol_flags(su, su_opts, su_store);
+
   auto qs_opts = cli::quasistatic_options();
   std::map<std::string, std::string> qs_store;
   std::string qs_in, qs_file, qs_out = "quasistatic.h5";
@@ -143,6 +157,12 @@ int main(int argc, char** argv) {
       return cli::run_relax(relax_in, relax_resume ? cli::relax_options() : relax_opts, relax_out, relax_resume, argline, given);
     }
     if (ev->parsed()) return cli::run_events(ev_in, ev_filter);
+    if (su->parsed()) {
+      if (!su_file.empty() && !su_resume) su_opts.load_file(su_file);
+      const auto given = apply_flags(su, su_opts, su_store, su_sets);
+      if (su_in.empty() && !su_resume) throw InputError("startup: give the packing file (or --resume)");
+      return cli::run_relax(su_in, su_resume ? cli::startup_options() : su_opts, su_out, su_resume, argline, given);
+    }
     if (qs->parsed()) {
       if (!qs_file.empty()) qs_opts.load_file(qs_file);
       apply_flags(qs, qs_opts, qs_store, qs_sets);

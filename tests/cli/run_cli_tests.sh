@@ -100,6 +100,17 @@ print('same' if len(a)==len(b) and np.max(np.abs(a-b)/np.abs(b)) < 1e-7 else 'di
 [ "$d" = "same" ] && ok || bad "resumed and uninterrupted G_r $d"
 expect_rc 0 "already finished" -- "$J" relax --resume -o "$T/u.h5"
 
+# Flow start-up.
+expect_rc 0 "sigma/\\(G0 gamma\\)" -- "$J" startup "$T/p.h5" "$here/protocols/startup.toml" --gamma-dot 1e-3 --gamma-max 0.01 -o "$T/s.h5"
+st=$($PY -c "
+import h5py,sys,numpy as np
+f=h5py.File(sys.argv[1]); g=f['/startup/gamma'][:]; t=f['/startup/t'][:]
+print(f.attrs['schema'], f['/startup'].attrs['status'], np.allclose(g, 1e-3*t, rtol=1e-12), abs(g[-1]-0.01)<1e-12)" "$T/s.h5")
+[ "$st" = "jamrheo/startup finished True True" ] && ok || bad "start-up file: '$st'"
+expect_rc 0 "summary: [0-9]+ makes" -- "$J" events "$T/s.h5" --limit 2
+expect_rc 2 "gamma_max = 0.001 must be larger than gamma_min = 0.01" -- "$J" startup "$T/p.h5" --gamma-min 0.01 --gamma-max 0.001 -o "$T/x.h5"
+expect_rc 2 "gamma_dot = '0' is out of range" -- "$J" startup "$T/p.h5" --gamma-dot 0 -o "$T/x.h5"
+
 # Quasistatic shear.
 expect_rc 0 "finished \\(log schedule, 40 strains" -- "$J" quasistatic "$T/p.h5" "$here/protocols/quasistatic.toml" --steps 40 -o "$T/q.h5"
 st=$($PY -c "import h5py,sys; f=h5py.File(sys.argv[1]); print(len(f['/quasistatic/gamma']), f['/quasistatic'].attrs['status'])" "$T/q.h5")

@@ -130,3 +130,62 @@ TEST_CASE("rebuilding the pair list keeps the forces and the modes") {
   CHECK((f1 - f2).cwiseAbs().maxCoeff() < 1e-13);
   CHECK(d.max_displacement_since_build(y.data()) == 0.0);
 }
+
+TEST_CASE("start-up: forces in the moving reference equal the tested lab-frame forces with moving images") {
+  // Dynamics in flow start-up at time t versus compute_forces on the same configuration in the
+  // lab frame: velocities gamma_dot y0 + w, box strain gamma_dot t, images moving with gamma_dot Ly.
+  State s = test::random_sheared_state(40, 0.9, 12, 0.17);
+  Dynamics d(s, {2.0, 1.0}, 0.0, {});
+  d.set_gamma_dot(0.3);
+  const double t = 0.25;
+  d.set_time(t);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(d.size());
+  d.rebuild(zero.data());
+  const Eigen::VectorXd y = random_unknowns(d, 8, 1e-3, 0.2);
+  d.sync_modes(y.data());
+  Eigen::VectorXd f(d.size());
+  d.rhs(y.data(), f.data());
+  const State lab = d.state(y.data(), t);
+  CHECK(lab.box.gamma() == doctest::Approx(0.17 + 0.3 * t));
+  CHECK(lab.box.gamma_dot() == 0.3);
+  neighbor::NeighborList nl;
+  nl.build(lab.box, lab.pos, lab.radius, 0.3);
+  const auto ref = physics::compute_forces(lab, nl, {2.0, 1.0}, {true, true, true});
+  double worst = 0.0, scale = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    worst = std::max(worst, (Vec2(f[d.v_index(i)], f[d.v_index(i) + 1]) * s.mass(i) - ref.force[i]).norm());
+    worst = std::max(worst, std::abs(f[d.w_index(i)] * s.inertia(i) - ref.torque[i]));
+    scale = std::max(scale, ref.force[i].norm());
+  }
+  CHECK(scale > 0.1);
+  CHECK(worst < 1e-11 * scale);
+  // The stress, with the kinetic term relative to the affine flow at each disk's position.
+  const auto o = d.observe(y.data());
+  CHECK((o.sigma - ref.stress(lab.box.area())).norm() < 1e-11 * o.sigma.norm());
+}
+
+TEST_CASE("start-up: a contact-free gas follows the affine flow with zero force and zero stress") {
+  // A square lattice of spacing 2: gaps of at least 0.83 between neighbours, which an affine
+  // strain of 0.1 cannot close.
+  State s;
+  s.box = geometry::LeesEdwardsBox(10.0, 12.0, 0.05);
+  for (int a = 0; a < 5; ++a)
+    for (int b = 0; b < 6; ++b) {
+      s.pos.emplace_back(2.0 * a + 0.3 * b, 2.0 * b + 0.5);
+      s.radius.push_back((a + b) % 2 ? 2.8 / 4.8 : 2.0 / 4.8);
+    }
+  s.set_at_rest();
+  Dynamics d(s, {2.0, 1.0}, 0.0, {});
+  d.set_gamma_dot(1e-2);
+  const Eigen::VectorXd y = Eigen::VectorXd::Zero(d.size());
+  for (double t : {0.0, 3.0, 10.0}) {
+    d.set_time(t);
+    Eigen::VectorXd f(d.size());
+    d.rhs(y.data(), f.data());
+    CHECK(f.cwiseAbs().maxCoeff() == 0.0);
+    const auto o = d.observe(y.data());
+    CHECK(o.contacts == 0);
+    CHECK(o.sigma.norm() == 0.0);
+    CHECK(o.kinetic == 0.0);
+  }
+}
