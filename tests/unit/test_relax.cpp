@@ -211,6 +211,50 @@ TEST_CASE("at a strain of 1e-10 the full dynamics follow linear response once re
   CHECK(d < 1e-6);
 }
 
+TEST_CASE("start-up at small strain is the superposition of step responses (Eq. 17)") {
+  // Linear response: the elastic stress of start-up is gamma_dot int_0^t G_r(t') dt'. The
+  // viscous stress is not: start-up begins with affine velocities and no spins, which relax to
+  // the flow's own within ~tau0, while a step from rest has no such transient. It settles to a
+  // constant, so at t >> tau0 sigma / gamma -> (1/t) int_0^t G_r (Eq. 17).
+  protocol::RelaxOptions o;
+  o.gamma0 = 1e-9;
+  o.t_min = 0.01;
+  o.t_end = 100.0;
+  o.samples_per_decade = 400;
+  o.rtol = 1e-9;
+  const auto relax = run_relax(packing16(), o);
+  o.gamma_dot = 1e-9;
+  o.samples_per_decade = 10;
+  const auto start = run_relax(packing16(), o);
+  REQUIRE(start.status == "finished");
+  CHECK(relax.events.empty());
+  CHECK(start.events.empty());
+  auto integral = [&](double t1, double t2) {
+    double sum = 0.0;
+    for (std::size_t k = 1; k + 1 < relax.samples.size(); ++k) {
+      const auto& a = relax.samples[k];
+      const auto& b = relax.samples[k + 1];
+      if (a.t >= t1 - 1e-12 && b.t <= t2 + 1e-12) sum += 0.5 * (a.G_r + b.G_r) * (b.t - a.t);
+    }
+    return sum;
+  };
+  // Start-up samples lie on the relaxation grid (10 per decade divides 400).
+  const auto& S = start.samples;
+  auto elastic = [&](const protocol::RelaxSample& x) { return x.sigma_xy - x.sigma_xy_viscous; };
+  double worst = 0.0;
+  for (std::size_t k = 5; k < S.size(); k += 5) {
+    const double lhs = (elastic(S[k]) - elastic(S[0])) / o.gamma_dot;
+    const double rhs = integral(S[0].t, S[k].t);
+    worst = std::max(worst, std::abs(lhs - rhs) / std::abs(rhs));
+  }
+  MESSAGE("elastic stress of start-up vs gamma_dot * integral of G_r: " << worst);
+  CHECK(worst < 1e-5);
+  // The viscous stress has settled by t = 10 (changes < 2 % of the elastic growth after).
+  const auto& s10 = S[S.size() - 11];
+  REQUIRE(s10.t == doctest::Approx(10.0));
+  CHECK(std::abs(S.back().sigma_xy_viscous - s10.sigma_xy_viscous) < 0.02 * (elastic(S.back()) - elastic(s10)));
+}
+
 TEST_CASE("a run interrupted, written, read back and resumed equals the uninterrupted run") {
   const State s = packing(32, 1e-3, 5);
   protocol::RelaxOptions o;
