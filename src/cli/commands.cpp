@@ -1,25 +1,25 @@
 #include "commands.hpp"
 
 #include <fmt/format.h>
+#include <unistd.h>
 #include <cmath>
-#include <cstdio>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/io/quasistatic_file.hpp"
 #include "jamrheo/io/relax_file.hpp"
-#include "jamrheo/protocol/quasistatic.hpp"
-#include "jamrheo/protocol/relax.hpp"
 #include "jamrheo/io/text_packing.hpp"
 #include "jamrheo/minimize/prepare.hpp"
 #include "jamrheo/neighbor/verlet_cache.hpp"
 #include "jamrheo/physics/interactions.hpp"
 #include "jamrheo/physics/modulus.hpp"
 #include "jamrheo/physics/rattlers.hpp"
+#include "jamrheo/protocol/quasistatic.hpp"
+#include "jamrheo/protocol/relax.hpp"
 
 namespace jamrheo::cli {
 namespace {
@@ -202,7 +202,6 @@ int run_import(const std::string& path, const std::string& output, const std::st
   return kExitOk;
 }
 
-
 namespace {
 
 volatile std::sig_atomic_t g_stop_signal = 0;
@@ -249,9 +248,10 @@ protocol::RelaxOptions relax_values(const protocol::Options& opt, const std::str
     throw InputError(fmt::format("{}: dynamics = '{}' (allowed: full, linearised)", origin, dyn));
   r.scene.linearised = dyn == "linearised";
   if (r.integrator == "modes" && !r.scene.linearised)
-    throw InputError(fmt::format("{}: integrator = 'modes' solves the linearised dynamics exactly; it needs "
-                                 "dynamics = 'linearised'",
-                                 origin));
+    throw InputError(
+        fmt::format("{}: integrator = 'modes' solves the linearised dynamics exactly; it needs "
+                    "dynamics = 'linearised'",
+                    origin));
   r.scene.skin = opt.get_real("skin");
   r.scene.subtract_residual_forces = opt.get_bool("subtract_residual_forces");
   if (has_key(opt, "stop_when_relaxed")) {
@@ -290,21 +290,23 @@ void print_relax_summary(const std::string& output, const protocol::RelaxRun& r)
   }
   long makes = 0, breaks = 0;
   for (const auto& e : r.events) (e.kind > 0 ? makes : breaks)++;
-  fmt::print("  contact events    {} ({} makes, {} breaks; {} pairs given up as grazing, {} crossings caught at "
-             "restarts)\n",
-             r.events.size(), makes, breaks, r.sliding_pairs, r.missed_crossings);
+  fmt::print(
+      "  contact events    {} ({} makes, {} breaks; {} pairs given up as grazing, {} crossings caught at "
+      "restarts)\n",
+      r.events.size(), makes, breaks, r.sliding_pairs, r.missed_crossings);
   const auto& c = r.cvode;
   if (r.options.integrator == "verlet")
     fmt::print("  Verlet            {} steps of dt = {}\n", r.verlet_steps, r.options.dt);
   else
-    fmt::print("  CVODE             {} steps, {} RHS, {} setups ({} symbolic), {} Newton iterations, {} error-test "
-               "and {} convergence failures, {} order reductions, {} restarts\n",
-               c.steps, c.rhs_evals, c.linear_setups, c.analyses, c.nonlinear_iterations, c.error_test_failures,
-               c.nonlinear_failures, c.order_reductions, c.restarts);
+    fmt::print(
+        "  CVODE             {} steps, {} RHS, {} setups ({} symbolic), {} Newton iterations, {} error-test "
+        "and {} convergence failures, {} order reductions, {} restarts\n",
+        c.steps, c.rhs_evals, c.linear_setups, c.analyses, c.nonlinear_iterations, c.error_test_failures,
+        c.nonlinear_failures, c.order_reductions, c.restarts);
   fmt::print("  wall time         {:.2f} s{}\n", r.wall,
-             r.events.empty() || r.wall <= 0 ? ""
-                                             : fmt::format(" ({:.0f} events per second)",
-                                                           static_cast<double>(r.events.size()) / r.wall));
+             r.events.empty() || r.wall <= 0
+                 ? ""
+                 : fmt::format(" ({:.0f} events per second)", static_cast<double>(r.events.size()) / r.wall));
   if (!r.message.empty()) fmt::print("  note              {}\n", r.message);
 }
 
@@ -394,9 +396,10 @@ int run_relax(const std::string& packing_path, protocol::Options opt, const std:
   meta.protocol = opt.to_toml();
   if (!resume) meta.protocol_file = opt.file_text();
   if (run.options.integrator == "modes" && packing.size() > 1024)
-    throw InputError(fmt::format("integrator = 'modes' diagonalises a dense {0} x {0} matrix; N = {1} is beyond "
-                                 "its range (N <= 1024); use cvode with dynamics = 'linearised'",
-                                 5 * packing.size(), packing.size()));
+    throw InputError(
+        fmt::format("integrator = 'modes' diagonalises a dense {0} x {0} matrix; N = {1} is beyond "
+                    "its range (N <= 1024); use cvode with dynamics = 'linearised'",
+                    5 * packing.size(), packing.size()));
   if (run.options.integrator == "verlet" && run.options.dt > 0.034)
     fmt::print(stderr, "warning: Verlet dt = {} is beyond its stability limit (~0.034 tau0)\n", run.options.dt);
 
@@ -479,8 +482,7 @@ protocol::Options quasistatic_options() {
           {"gamma_min", T::kReal, "1e-9", 0, 1, "", "log schedule: first strain", true},
           {"gamma_max", T::kReal, "1e-2", 0, 10, "", "final strain", true},
           {"steps", T::kInt, "600", 2, 1e8, "", "log schedule: number of strains"},
-          {"fire_tol", T::kReal, "1e-8", 0, 1, "", "FIRE hands over to Newton at max|F| < fire_tol x mean force",
-           true},
+          {"fire_tol", T::kReal, "1e-8", 0, 1, "", "FIRE hands over to Newton at max|F| < fire_tol x mean force", true},
           {"max_fire_iterations", T::kInt, "10000000", 1, 1e12, "", "FIRE budget per step"},
           {"plastic_tol", T::kReal, "1e-12", 0, 1, "", "relative energy drop that counts as a plastic event"},
       });
@@ -503,8 +505,8 @@ int run_quasistatic(const std::string& packing_path, const protocol::Options& op
   o.max_fire_iterations = opt.get_int("max_fire_iterations");
   o.plastic_tol = opt.get_real("plastic_tol");
   if (o.schedule == "log" && o.gamma_min >= o.gamma_max)
-    throw InputError(fmt::format("quasistatic options: gamma_min = {} must be below gamma_max = {}", o.gamma_min,
-                                 o.gamma_max));
+    throw InputError(
+        fmt::format("quasistatic options: gamma_min = {} must be below gamma_max = {}", o.gamma_min, o.gamma_max));
   io::Meta meta{argv, opt.to_toml(), opt.file_text(), d.meta.seed};
   g_stop_signal = 0;
   std::signal(SIGINT, on_stop_signal);
@@ -530,11 +532,12 @@ int run_quasistatic(const std::string& packing_path, const protocol::Options& op
   if (run.steps.size() > 1)
     fmt::print("  first step              gamma = {:.3e}: sigma / (G0 gamma) = {:.10f}\n", run.steps[1].gamma,
                run.steps[1].dsigma_xy / (run.G0 * run.steps[1].gamma));
-  fmt::print("  final                   sigma_xy = {:.6e}, sigma / (G0 gamma) = {:.6f}, p = {:.6e}\n",
-             last.sigma_xy, last.dsigma_xy / (run.G0 * last.gamma), last.p);
-  fmt::print("  contact changes         n_cc = {:.4f} ({} made, {} broken against gamma = 0); first at gamma = "
-             "{:.4e}\n",
-             last.n_cc, last.n_make, last.n_break, run.first_change_gamma);
+  fmt::print("  final                   sigma_xy = {:.6e}, sigma / (G0 gamma) = {:.6f}, p = {:.6e}\n", last.sigma_xy,
+             last.dsigma_xy / (run.G0 * last.gamma), last.p);
+  fmt::print(
+      "  contact changes         n_cc = {:.4f} ({} made, {} broken against gamma = 0); first at gamma = "
+      "{:.4e}\n",
+      last.n_cc, last.n_make, last.n_break, run.first_change_gamma);
   fmt::print("  plastic events          {}\n", run.plastic_events);
   fmt::print("  minimiser               {} FIRE + {} Newton iterations, {:.2f} s\n", fire, newton, run.wall);
   return kExitOk;

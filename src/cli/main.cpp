@@ -154,7 +154,8 @@ int main(int argc, char** argv) {
       if (!relax_file.empty() && !relax_resume) relax_opts.load_file(relax_file);
       const auto given = apply_flags(rel, relax_opts, relax_store, relax_sets);
       if (relax_in.empty() && !relax_resume) throw InputError("relax: give the packing file (or --resume)");
-      return cli::run_relax(relax_in, relax_resume ? cli::relax_options() : relax_opts, relax_out, relax_resume, argline, given);
+      return cli::run_relax(relax_in, relax_resume ? cli::relax_options() : relax_opts, relax_out, relax_resume,
+                            argline, given);
     }
     if (ev->parsed()) return cli::run_events(ev_in, ev_filter);
     if (su->parsed()) {

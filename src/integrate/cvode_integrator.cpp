@@ -1,10 +1,10 @@
 #include "jamrheo/integrate/cvode_integrator.hpp"
 
 #include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
 #include <fmt/format.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <cvode/cvode_ls.h>
 #include <sundials/sundials_linearsolver.h>
 #include <sundials/sundials_matrix.h>
 
@@ -79,9 +79,9 @@ struct CvodeIntegrator::Impl {
   SUNMatrix A = nullptr;
   bool initialised = false;
   int nroots = 0;
-  std::string last_error;        ///< CVODE's last message
-  std::string callback_error;    ///< an exception caught inside a callback
-  CvodeStats total;              ///< counters of finished segments (CVodeReInit resets CVODE's)
+  std::string last_error;      ///< CVODE's last message
+  std::string callback_error;  ///< an exception caught inside a callback
+  CvodeStats total;            ///< counters of finished segments (CVodeReInit resets CVODE's)
 
   // The reduced Newton system, factorised at each setup.
   Eigen::SparseMatrix<double> K, H;
@@ -213,9 +213,7 @@ SUNLinearSolver_Type ls_type(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
 SUNLinearSolver_ID ls_id(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
 int ls_initialize(SUNLinearSolver) { return 0; }
 int ls_setup(SUNLinearSolver s, SUNMatrix A) { return impl_of(s->content)->setup(A); }
-int ls_solve(SUNLinearSolver s, SUNMatrix, N_Vector x, N_Vector b, double) {
-  return impl_of(s->content)->solve(x, b);
-}
+int ls_solve(SUNLinearSolver s, SUNMatrix, N_Vector x, N_Vector b, double) { return impl_of(s->content)->solve(x, b); }
 
 }  // namespace
 
@@ -293,10 +291,10 @@ CvodeIntegrator::Outcome CvodeIntegrator::step() {
     double h = 0.0;
     CVodeGetCurrentStep(im.mem, &h);
     std::string why = im.callback_error.empty() ? im.last_error : im.callback_error;
-    throw ConvergenceError(fmt::format(
-        "the CVODE integration failed at t = {:.6e} tau0 with step size {:.3e} (flag {}): {}. Try a looser "
-        "rtol, a larger atol_scale, or the Verlet integrator to check the scene",
-        tret, h, flag, why));
+    throw ConvergenceError(
+        fmt::format("the CVODE integration failed at t = {:.6e} tau0 with step size {:.3e} (flag {}): {}. Try a looser "
+                    "rtol, a larger atol_scale, or the Verlet integrator to check the scene",
+                    tret, h, flag, why));
   }
   t_ = tret;
   const double* p = N_VGetArrayPointer(im.y);

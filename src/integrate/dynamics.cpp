@@ -41,7 +41,12 @@ void add_row(Triplets& t, Index r, Index c, const Vec2& a, double scale = 1.0) {
 }  // namespace
 
 Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, double gamma, const SceneOptions& opt)
-    : n_(packing.size()), law_(law), gamma_(gamma), gamma_start_(gamma), opt_(opt), box0_(packing.box),
+    : n_(packing.size()),
+      law_(law),
+      gamma_(gamma),
+      gamma_start_(gamma),
+      opt_(opt),
+      box0_(packing.box),
       box_(packing.box) {
   box_.set_gamma(box0_.gamma() + gamma);
   box_.set_gamma_dot(0.0);
@@ -217,8 +222,7 @@ std::size_t Dynamics::rebuild(const double* y) {
 
 double Dynamics::max_displacement_since_build(const double* y) const {
   double m = 0.0;
-  for (std::size_t i = 0; i < n_; ++i)
-    m = std::max(m, (Vec2(y[u_index(i)], y[u_index(i) + 1]) - u_build_[i]).norm());
+  for (std::size_t i = 0; i < n_; ++i) m = std::max(m, (Vec2(y[u_index(i)], y[u_index(i) + 1]) - u_build_[i]).norm());
   // The reference shears too: across the largest candidate pair it moves by |dgamma| rc, which
   // counts like the relative displacement of two disks (twice one disk's).
   const double rc = 2.0 * *std::max_element(radius_.begin(), radius_.end()) + opt_.skin;

@@ -57,8 +57,8 @@ Eigen::VectorXd LinearResponse::state(double t) const {
   for (Index k = 0; k < z_.size(); ++k) {
     const std::complex<double> lt = lambda_[k] * t;
     // (e^(l t) - 1) / l, by its series where l t is small.
-    const std::complex<double> phi = std::abs(lt) < 1e-5 ? t * (1.0 + lt / 2.0 + lt * lt / 6.0)
-                                                          : (std::exp(lt) - 1.0) / lambda_[k];
+    const std::complex<double> phi =
+        std::abs(lt) < 1e-5 ? t * (1.0 + lt / 2.0 + lt * lt / 6.0) : (std::exp(lt) - 1.0) / lambda_[k];
     c[k] = phi * z_[k];
   }
   return (V_ * c).real();

@@ -109,9 +109,10 @@ State read_packing_group(const Hdf5File& f, const std::string& group, double* al
     throw FileError(fmt::format("{}: {}/position has the wrong shape (expected {} x 2)", path, group, n));
   st.radius = f.read_doubles(group + "/radius", &dims);
   if (dims.size() != 1 || dims[0] != static_cast<std::uint64_t>(n))
-    throw FileError(fmt::format("{}: {}/radius has {} entries, {} N = {}", path, group, dims.empty() ? 0 : dims[0],
-                                group, n));
-  st.box = geometry::LeesEdwardsBox(f.attr_double(group, "Lx"), f.attr_double(group, "Ly"), f.attr_double(group, "gamma"));
+    throw FileError(
+        fmt::format("{}: {}/radius has {} entries, {} N = {}", path, group, dims.empty() ? 0 : dims[0], group, n));
+  st.box =
+      geometry::LeesEdwardsBox(f.attr_double(group, "Lx"), f.attr_double(group, "Ly"), f.attr_double(group, "gamma"));
   const auto un = static_cast<std::size_t>(n);
   st.pos.resize(un);
   for (std::size_t i = 0; i < un; ++i) st.pos[i] = Vec2(pos[2 * i], pos[2 * i + 1]);

@@ -4,8 +4,8 @@
 
 namespace jamrheo::io {
 
-void write_quasistatic(const std::string& path, const State& packing, double alpha,
-                       const protocol::QuasistaticRun& run, const Meta& meta) {
+void write_quasistatic(const std::string& path, const State& packing, double alpha, const protocol::QuasistaticRun& run,
+                       const Meta& meta) {
   write_atomically(path, [&](Hdf5File& f) {
     f.set_attr("/", "schema", "jamrheo/quasistatic");
     f.set_attr("/", "schema_version", kQuasistaticSchemaVersion);
@@ -32,24 +32,40 @@ void write_quasistatic(const std::string& path, const State& packing, double alp
       for (const auto& s : S) v.push_back(get(s));
       f.write(g + "/" + name, v, {n}, "", what);
     };
-    real("gamma", [](auto& s) { return s.gamma; }, "", "accumulated shear strain");
-    real("sigma_xy", [](auto& s) { return s.sigma_xy; }, "k0", "shear stress (Eq. 5)");
-    real("dsigma_xy", [](auto& s) { return s.dsigma_xy; }, "k0", "shear stress minus its value at gamma = 0");
+    real(
+        "gamma", [](auto& s) { return s.gamma; }, "", "accumulated shear strain");
+    real(
+        "sigma_xy", [](auto& s) { return s.sigma_xy; }, "k0", "shear stress (Eq. 5)");
+    real(
+        "dsigma_xy", [](auto& s) { return s.dsigma_xy; }, "k0", "shear stress minus its value at gamma = 0");
     const double G0 = run.G0;
-    real("sigma_over_G0_gamma", [G0](auto& s) { return s.gamma > 0 ? s.dsigma_xy / (G0 * s.gamma) : 1.0; }, "",
-         "effective modulus (sigma - sigma(0)) / (G0 gamma)");
-    real("p", [](auto& s) { return s.p; }, "k0", "pressure");
-    real("energy", [](auto& s) { return s.energy; }, "k0 (mean diameter)^2", "elastic energy");
-    real("z", [](auto& s) { return s.z; }, "", "contact number without rattlers");
-    real("n_cc", [](auto& s) { return s.n_cc; }, "", "(N_make + N_break) / N against gamma = 0");
-    real("max_force", [](auto& s) { return s.max_force; }, "k0", "residual max|F| after re-minimisation");
-    integer("contacts", [](auto& s) { return s.contacts; }, "overlapping pairs");
-    integer("n_make", [](auto& s) { return s.n_make; }, "contacts present now and not at gamma = 0");
-    integer("n_break", [](auto& s) { return s.n_break; }, "contacts present at gamma = 0 and not now");
-    integer("changed", [](auto& s) { return s.changed; }, "contacts made or broken since the previous step");
-    integer("fire_iterations", [](auto& s) { return s.fire_iterations; }, "FIRE iterations of the step");
-    integer("newton_iterations", [](auto& s) { return s.newton_iterations; }, "Newton iterations of the step");
-    integer("plastic", [](auto& s) { return s.plastic; }, "1 if the elastic energy dropped in the step");
+    real(
+        "sigma_over_G0_gamma", [G0](auto& s) { return s.gamma > 0 ? s.dsigma_xy / (G0 * s.gamma) : 1.0; }, "",
+        "effective modulus (sigma - sigma(0)) / (G0 gamma)");
+    real(
+        "p", [](auto& s) { return s.p; }, "k0", "pressure");
+    real(
+        "energy", [](auto& s) { return s.energy; }, "k0 (mean diameter)^2", "elastic energy");
+    real(
+        "z", [](auto& s) { return s.z; }, "", "contact number without rattlers");
+    real(
+        "n_cc", [](auto& s) { return s.n_cc; }, "", "(N_make + N_break) / N against gamma = 0");
+    real(
+        "max_force", [](auto& s) { return s.max_force; }, "k0", "residual max|F| after re-minimisation");
+    integer(
+        "contacts", [](auto& s) { return s.contacts; }, "overlapping pairs");
+    integer(
+        "n_make", [](auto& s) { return s.n_make; }, "contacts present now and not at gamma = 0");
+    integer(
+        "n_break", [](auto& s) { return s.n_break; }, "contacts present at gamma = 0 and not now");
+    integer(
+        "changed", [](auto& s) { return s.changed; }, "contacts made or broken since the previous step");
+    integer(
+        "fire_iterations", [](auto& s) { return s.fire_iterations; }, "FIRE iterations of the step");
+    integer(
+        "newton_iterations", [](auto& s) { return s.newton_iterations; }, "Newton iterations of the step");
+    integer(
+        "plastic", [](auto& s) { return s.plastic; }, "1 if the elastic energy dropped in the step");
     const auto& E = run.changes;
     const auto ne = static_cast<std::uint64_t>(E.size());
     f.create_group("/events");

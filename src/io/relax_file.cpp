@@ -27,9 +27,9 @@ std::string scene_text(const protocol::RelaxOptions& o) {
   const auto& s = o.scene;
   return fmt::format("spins {}, kinetic stress {}, contact events {}, dynamics {}{}", s.spins ? "on" : "off",
                      s.kinetic_stress ? "on" : "off",
-                     o.integrator == "verlet" ? "off (Verlet: contacts by the sign of the overlap)"
+                     o.integrator == "verlet"    ? "off (Verlet: contacts by the sign of the overlap)"
                      : s.events && !s.linearised ? "on"
-                                                  : "off",
+                                                 : "off",
                      s.linearised ? "linearised" : "full",
                      s.subtract_residual_forces ? ", residual forces of the packing subtracted" : "");
 }
@@ -65,7 +65,8 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     auto w = [&](const char* name, const std::vector<double>& v, const char* units, const char* what) {
       f.write(G + "/" + name, v, {ns}, units, what);
     };
-    w("t", column(S, [](auto& s) { return s.t; }), "tau0", su ? "time since the start of the flow" : "time since the step strain");
+    w("t", column(S, [](auto& s) { return s.t; }), "tau0",
+      su ? "time since the start of the flow" : "time since the step strain");
     w("gamma", column(S, [](auto& s) { return s.gamma; }), "", "strain");
     f.set_attr(G, "gamma_dot", run.options.gamma_dot);
     const double G0v = run.G0;
@@ -76,7 +77,8 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
       "(N_make + N_break) / N against the packing before t = 0");
     f.write(G + "/n_make", icolumn(S, [](auto& s) { return s.n_make; }), {ns}, "", "contacts made against t = 0");
     f.write(G + "/n_break", icolumn(S, [](auto& s) { return s.n_break; }), {ns}, "", "contacts broken against t = 0");
-    w("G_r", column(S, [](auto& s) { return s.G_r; }), "k0", su ? "(sigma_xy - sigma_pre) / gamma" : "relaxation modulus (sigma_xy - sigma_pre) / gamma0");
+    w("G_r", column(S, [](auto& s) { return s.G_r; }), "k0",
+      su ? "(sigma_xy - sigma_pre) / gamma" : "relaxation modulus (sigma_xy - sigma_pre) / gamma0");
     w("sigma_xy", column(S, [](auto& s) { return s.sigma_xy; }), "k0", "shear stress (Eq. 5), tension positive");
     w("sigma_xx", column(S, [](auto& s) { return s.sigma_xx; }), "k0", "normal stress xx");
     w("sigma_yy", column(S, [](auto& s) { return s.sigma_yy; }), "k0", "normal stress yy");
@@ -99,26 +101,27 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     f.write("/events/i", icolumn(E, [](auto& e) { return e.i; }), {ne}, "", "first disk (index)");
     f.write("/events/j", icolumn(E, [](auto& e) { return e.j; }), {ne}, "", "second disk (index)");
     f.write("/events/kind", icolumn(E, [](auto& e) { return e.kind; }), {ne}, "", "+1 make, -1 break");
-    f.write("/events/rate", column(E, [](auto& e) { return e.rate; }), {ne}, "1 / tau0", "d delta / dt at the crossing");
+    f.write("/events/rate", column(E, [](auto& e) { return e.rate; }), {ne}, "1 / tau0",
+            "d delta / dt at the crossing");
     f.write("/events/graze", icolumn(E, [](auto& e) { return e.graze; }), {ne}, "",
             "1 if the pair had crossed earlier within a decade of time");
 
     const auto& c = run.cvode;
     f.create_group("/solver");
-    for (const auto& [k, v] : std::initializer_list<std::pair<const char*, long>>{
-             {"steps", c.steps},
-             {"rhs_evals", c.rhs_evals + run.rhs_evals},
-             {"linear_setups", c.linear_setups},
-             {"factorisations", c.factorisations},
-             {"symbolic_analyses", c.analyses},
-             {"nonlinear_iterations", c.nonlinear_iterations},
-             {"nonlinear_failures", c.nonlinear_failures},
-             {"error_test_failures", c.error_test_failures},
-             {"order_reductions", c.order_reductions},
-             {"root_evals", c.root_evals},
-             {"restarts", c.restarts},
-             {"factor_nonzeros", c.nonzeros},
-             {"verlet_steps", run.verlet_steps}})
+    for (const auto& [k, v] :
+         std::initializer_list<std::pair<const char*, long>>{{"steps", c.steps},
+                                                             {"rhs_evals", c.rhs_evals + run.rhs_evals},
+                                                             {"linear_setups", c.linear_setups},
+                                                             {"factorisations", c.factorisations},
+                                                             {"symbolic_analyses", c.analyses},
+                                                             {"nonlinear_iterations", c.nonlinear_iterations},
+                                                             {"nonlinear_failures", c.nonlinear_failures},
+                                                             {"error_test_failures", c.error_test_failures},
+                                                             {"order_reductions", c.order_reductions},
+                                                             {"root_evals", c.root_evals},
+                                                             {"restarts", c.restarts},
+                                                             {"factor_nonzeros", c.nonzeros},
+                                                             {"verlet_steps", run.verlet_steps}})
       f.set_attr("/solver", k, static_cast<std::int64_t>(v));
     f.set_attr("/solver", "setup_seconds", c.setup_seconds);
     f.set_attr("/solver", "solve_seconds", c.solve_seconds);
@@ -194,7 +197,8 @@ RelaxFile read_relax(const std::string& path) {
   for (std::size_t i = 0; i < t.size(); ++i)
     r.samples.push_back(
         {t[i], Gr[i], sxy[i], sxx[i], syy[i], sv[i], p[i], e[i], k[i], c[i], ev[i], st[i], w[i], gm[i], nm[i], nb[i]});
-  const auto et = f.read_doubles("/events/t"), eg = f.read_doubles("/events/gamma"), er = f.read_doubles("/events/rate");
+  const auto et = f.read_doubles("/events/t"), eg = f.read_doubles("/events/gamma"),
+             er = f.read_doubles("/events/rate");
   const auto ei = f.read_ints("/events/i"), ej = f.read_ints("/events/j"), ek = f.read_ints("/events/kind"),
              ez = f.read_ints("/events/graze");
   for (std::size_t i = 0; i < et.size(); ++i)

@@ -38,8 +38,8 @@ PrepareResult prepare_packing(const PrepareOptions& opt) {
   NewtonOptions nopt;
   nopt.pressure_tol = opt.pressure_tol;
   nopt.shear_tol = opt.shear_tol;
-  const auto r = relax_to_minimum(out.state, nl, law, target, opt.fire_tol,
-                                  opt.max_fire_iterations - out.fire_iterations, nopt);
+  const auto r =
+      relax_to_minimum(out.state, nl, law, target, opt.fire_tol, opt.max_fire_iterations - out.fire_iterations, nopt);
   out.fire_iterations += r.fire_iterations;  // annealing stages included
   out.newton_iterations = r.newton_iterations;
   out.attempts = r.rounds;

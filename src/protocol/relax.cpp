@@ -40,7 +40,8 @@ std::vector<double> output_times(const RelaxOptions& opt) {
   if (opt.gamma_dot == 0.0) t.push_back(0.0);
   const double dec = std::log10(opt.t_end / opt.t_min);
   const auto n = static_cast<long>(std::floor(dec * opt.samples_per_decade + 1e-9));
-  for (long k = 0; k <= n; ++k) t.push_back(opt.t_min * std::pow(10.0, static_cast<double>(k) / opt.samples_per_decade));
+  for (long k = 0; k <= n; ++k)
+    t.push_back(opt.t_min * std::pow(10.0, static_cast<double>(k) / opt.samples_per_decade));
   if (t.back() < opt.t_end * (1.0 - 1e-12)) t.push_back(opt.t_end);
   return t;
 }
@@ -185,8 +186,9 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   if (opt.integrator == "modes") {
     // The exact linear response of the linearised scene, from its eigenmodes.
     if (!opt.scene.linearised)
-      throw InputError("integrator = \"modes\" is the exact solution of the linearised dynamics: set dynamics = "
-                       "\"linearised\"");
+      throw InputError(
+          "integrator = \"modes\" is the exact solution of the linearised dynamics: set dynamics = "
+          "\"linearised\"");
     const integrate::LinearResponse modes(dyn);
     for (; run.next_sample < times.size(); ++run.next_sample) {
       const Eigen::VectorXd y = modes.state(times[run.next_sample]);
@@ -244,9 +246,10 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
       out = cv.step();
       steps_now = base.steps + cv.stats().steps;
       if (opt.max_steps > 0 && steps_now > opt.max_steps)
-        throw ConvergenceError(fmt::format("the step budget max_steps = {} is spent at t = {:.6e} tau0 (step size "
-                                           "{:.3e}); raise max_steps or loosen rtol",
-                                           opt.max_steps, cv.t(), cv.last_step()));
+        throw ConvergenceError(
+            fmt::format("the step budget max_steps = {} is spent at t = {:.6e} tau0 (step size "
+                        "{:.3e}); raise max_steps or loosen rtol",
+                        opt.max_steps, cv.t(), cv.last_step()));
     } catch (const ConvergenceError& e) {
       run.cvode = add(base, cv.stats());
       snapshot(cv.t(), cv.y(), cv.last_step());

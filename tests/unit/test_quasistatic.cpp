@@ -4,6 +4,7 @@
 
 #include "jamrheo/minimize/prepare.hpp"
 #include "jamrheo/protocol/quasistatic.hpp"
+#include "jamrheo/protocol/relax.hpp"
 
 using namespace jamrheo;
 
@@ -90,4 +91,63 @@ TEST_CASE("n_cc counts the contact changes against gamma = 0, consistently with 
   }
   CHECK(any);
   CHECK(run.first_change_gamma > 0.0);
+}
+
+TEST_CASE("start-up at a slow rate approaches the quasistatic stress-strain curve") {
+  protocol::QuasistaticRun qs;
+  qs.options.schedule = "log";
+  qs.options.gamma_min = 1e-5;
+  qs.options.gamma_max = 1e-3;
+  qs.options.steps = 21;
+  protocol::quasistatic(packing64(), 2.0, qs);
+  REQUIRE(qs.status == "finished");
+  double worst_slow = 0.0, worst_fast = 0.0;
+  for (double rate : {1e-9, 1e-4}) {
+    protocol::RelaxRun run;
+    run.options.gamma_dot = rate;
+    run.options.t_min = 1e-5 / rate;
+    run.options.t_end = 1e-3 / rate;
+    run.options.samples_per_decade = 10;
+    run.options.rtol = 1e-7;
+    protocol::relax(packing64(), 2.0, run);
+    REQUIRE(run.status == "finished");
+    REQUIRE(run.samples.size() == qs.steps.size() - 1);
+    double worst = 0.0;
+    // Once the strain is past gamma_dot tau* (tau* ~ 1e3 here) the slow start-up is quasistatic.
+    for (std::size_t k = 10; k < run.samples.size(); ++k) {
+      const auto& q = qs.steps[k + 1];
+      REQUIRE(run.samples[k].gamma == doctest::Approx(q.gamma).epsilon(1e-9));
+      worst = std::max(worst, std::abs(run.samples[k].G_r - q.dsigma_xy / q.gamma) / std::abs(q.dsigma_xy / q.gamma));
+    }
+    (rate < 1e-5 ? worst_slow : worst_fast) = worst;
+  }
+  MESSAGE("sigma/gamma of start-up vs quasistatic, gamma >= 1e-4: " << worst_slow << " at 1e-9, " << worst_fast
+                                                                    << " at 1e-4");
+  CHECK(worst_slow < 0.02);
+  CHECK(worst_fast > 10 * worst_slow);
+}
+
+TEST_CASE("Hertzian packings relax to G0 and shear quasistatically") {
+  minimize::PrepareOptions po;
+  po.N = 32;
+  po.pressure = 1e-3;
+  po.alpha = 2.5;
+  po.seed = 4;
+  const State s = minimize::prepare_packing(po).state;
+  protocol::RelaxRun r;
+  r.options.gamma0 = 1e-8;
+  r.options.t_end = 1e7;
+  r.options.stop_when_relaxed = true;
+  r.options.relaxed_tol = 1e-9;
+  r.options.scene.subtract_residual_forces = true;
+  protocol::relax(s, 2.5, r);
+  CHECK(r.samples.back().G_r == doctest::Approx(r.G0).epsilon(1e-5));
+  protocol::QuasistaticRun q;
+  q.options.schedule = "log";
+  q.options.gamma_min = 1e-9;
+  q.options.gamma_max = 1e-3;
+  q.options.steps = 7;
+  protocol::quasistatic(s, 2.5, q);
+  CHECK(q.status == "finished");
+  CHECK(q.steps[1].dsigma_xy / (q.G0 * q.steps[1].gamma) == doctest::Approx(1.0).epsilon(1e-5));
 }

@@ -14,11 +14,11 @@ namespace jamrheo::integrate {
 
 struct CvodeOptions {
   double rtol = 1e-8;
-  Eigen::VectorXd atol;              ///< absolute tolerance per unknown
-  int max_order = 5;                 ///< BDF order limit (1..5)
+  Eigen::VectorXd atol;  ///< absolute tolerance per unknown
+  int max_order = 5;     ///< BDF order limit (1..5)
   bool stability_limit_detection = true;
-  double max_step = 0.0;             ///< 0: no limit
-  bool roots = true;                 ///< root finding on the overlaps (needs Dynamics events)
+  double max_step = 0.0;  ///< 0: no limit
+  bool roots = true;      ///< root finding on the overlaps (needs Dynamics events)
 };
 
 /// Solver statistics, summed over restarts.

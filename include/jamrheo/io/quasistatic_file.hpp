@@ -15,7 +15,7 @@ namespace jamrheo::io {
 
 inline constexpr std::int64_t kQuasistaticSchemaVersion = 1;
 
-void write_quasistatic(const std::string& path, const State& packing, double alpha,
-                       const protocol::QuasistaticRun& run, const Meta& meta);
+void write_quasistatic(const std::string& path, const State& packing, double alpha, const protocol::QuasistaticRun& run,
+                       const Meta& meta);
 
 }  // namespace jamrheo::io

@@ -20,7 +20,7 @@ struct QuasistaticOptions {
   std::int64_t steps = 600;      ///< log schedule: number of strains from gamma_min to gamma_max
   double fire_tol = 1e-8;        ///< FIRE hands over to Newton at max|F| < fire_tol x mean contact force
   std::int64_t max_fire_iterations = 10'000'000;  ///< per step
-  double plastic_tol = 1e-12;    ///< an energy drop larger than plastic_tol x energy counts as plastic
+  double plastic_tol = 1e-12;                     ///< an energy drop larger than plastic_tol x energy counts as plastic
 };
 
 struct QuasistaticStep {
@@ -40,7 +40,7 @@ struct QuasistaticRun {
   QuasistaticOptions options;
   std::vector<QuasistaticStep> steps;  ///< steps[0] is gamma = 0
   std::vector<StepContactChange> changes;
-  double G0 = 0.0;               ///< Hessian, for sigma / (G0 gamma)
+  double G0 = 0.0;                   ///< Hessian, for sigma / (G0 gamma)
   double first_change_gamma = -1.0;  ///< strain of the first contact change (-1: none)
   std::int64_t plastic_events = 0;
   double wall = 0.0;

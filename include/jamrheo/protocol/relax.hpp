@@ -16,23 +16,23 @@
 namespace jamrheo::protocol {
 
 struct RelaxOptions {
-  double gamma0 = 1e-6;         ///< step strain (relaxation)
+  double gamma0 = 1e-6;  ///< step strain (relaxation)
   /// Flow start-up instead (SPEC protocol 4) when > 0: the strain grows as gamma_dot t from 0,
   /// every disk starting with the affine velocity; outputs are then log-spaced in strain.
   double gamma_dot = 0.0;
-  double t_min = 0.01;          ///< first output time after t = 0, tau0
-  double t_end = 1e5;           ///< last output time, tau0
-  int samples_per_decade = 20;  ///< log-spaced outputs
+  double t_min = 0.01;               ///< first output time after t = 0, tau0
+  double t_end = 1e5;                ///< last output time, tau0
+  int samples_per_decade = 20;       ///< log-spaced outputs
   std::string integrator = "cvode";  ///< "cvode" or "verlet"
-  double rtol = 1e-8;           ///< CVODE relative tolerance
-  double atol_scale = 1.0;      ///< absolute tolerance = atol_scale * rtol * gamma0 (displacements, velocities, spins)
+  double rtol = 1e-8;                ///< CVODE relative tolerance
+  double atol_scale = 1.0;  ///< absolute tolerance = atol_scale * rtol * gamma0 (displacements, velocities, spins)
   int max_order = 5;
   bool stability_limit_detection = true;
-  double dt = 0.01;             ///< Verlet time step, tau0
+  double dt = 0.01;  ///< Verlet time step, tau0
   integrate::SceneOptions scene;
   bool stop_when_relaxed = false;  ///< stop once G_r changed by less than relaxed_tol over a decade
   double relaxed_tol = 1e-7;
-  std::int64_t max_pair_events = 20;  ///< events of one pair within a decade of time before it is declared grazing
+  std::int64_t max_pair_events = 20;   ///< events of one pair within a decade of time before it is declared grazing
   double checkpoint_interval = 600.0;  ///< wall seconds between checkpoints (0: none)
   std::int64_t max_steps = 0;          ///< integrator step budget (0: none); exceeding it is a failure
 };
@@ -41,7 +41,7 @@ struct RelaxSample {
   double t, G_r, sigma_xy, sigma_xx, sigma_yy, sigma_xy_viscous, p, energy, kinetic;
   std::int64_t contacts, events, steps;
   double wall;
-  double gamma = 0.0;                   ///< strain at t (gamma0, or gamma_dot t)
+  double gamma = 0.0;                    ///< strain at t (gamma0, or gamma_dot t)
   std::int64_t n_make = 0, n_break = 0;  ///< contacts made and broken against the packing before t = 0
 };
 
@@ -66,8 +66,8 @@ struct RelaxRun {
   std::int64_t sliding_pairs = 0;       ///< pairs given up to grazing
   std::int64_t missed_crossings = 0;    ///< modes corrected at restarts
   std::int64_t rebuilds = 0;
-  double wall = 0.0;                    ///< seconds, summed over resumed segments
-  std::string status = "running";       ///< running, finished, relaxed, interrupted, failed
+  double wall = 0.0;               ///< seconds, summed over resumed segments
+  std::string status = "running";  ///< running, finished, relaxed, interrupted, failed
   std::string message;
   // Checkpoint: the state at time t, the pairs and modes, the last step size.
   double t = 0.0;
@@ -84,9 +84,9 @@ struct RelaxRun {
 std::vector<double> output_times(const RelaxOptions& opt);
 
 struct RelaxCallbacks {
-  std::function<bool()> should_stop;                 ///< polled after every step (signals)
-  std::function<void(const RelaxRun&)> checkpoint;   ///< called every checkpoint_interval, and at the end
-  std::function<void(const RelaxRun&)> progress;     ///< called about once a second
+  std::function<bool()> should_stop;                ///< polled after every step (signals)
+  std::function<void(const RelaxRun&)> checkpoint;  ///< called every checkpoint_interval, and at the end
+  std::function<void(const RelaxRun&)> progress;    ///< called about once a second
 };
 
 /// Run (or, when `run.y` is set, continue) a relaxation of `packing`. Returns normally when
