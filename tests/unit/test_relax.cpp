@@ -261,6 +261,12 @@ TEST_CASE("a run interrupted, written, read back and resumed equals the uninterr
   o.gamma0 = 1e-5;
   o.t_end = 1e3;
   o.rtol = 1e-9;
+  SUBCASE("relaxation") {}
+  SUBCASE("start-up") {
+    o.gamma_dot = 1e-6;
+    o.t_min = 1.0;
+  }
+  CAPTURE(o.gamma_dot);
   const auto whole = run_relax(s, o);
   long steps = 0;
   protocol::RelaxCallbacks cb;
@@ -274,6 +280,7 @@ TEST_CASE("a run interrupted, written, read back and resumed equals the uninterr
   io::write_relax(path, s, 2.0, part, {});
   auto back = io::read_relax(path);
   std::remove(path.c_str());
+  CHECK(back.run.options.gamma_dot == o.gamma_dot);
   back.run.options = o;
   CHECK(back.run.y == part.y);
   protocol::relax(back.packing, back.alpha, back.run);
