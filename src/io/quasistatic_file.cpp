@@ -47,6 +47,9 @@ void write_quasistatic(const std::string& path, const State& packing, double alp
     real(
         "energy", [](auto& s) { return s.energy; }, "k0 (mean diameter)^2", "elastic energy");
     real(
+        "energy_affine", [](auto& s) { return s.energy_affine; }, "k0 (mean diameter)^2",
+        "elastic energy right after the affine step, before re-minimisation");
+    real(
         "z", [](auto& s) { return s.z; }, "", "contact number without rattlers");
     real(
         "n_cc", [](auto& s) { return s.n_cc; }, "", "(N_make + N_break) / N against gamma = 0");

@@ -81,6 +81,7 @@ NewtonResult newton_polish(State& s, neighbor::VerletCache& nl, const physics::P
                            const Target& target, const NewtonOptions& opt) {
   NewtonResult out;
   int forced_steps = 0;
+  const State entry = opt.restore_on_failure ? s : State{};
   Merit cur = measure(s, nl, law, target);
   auto converged = [&](const Merit& m) {
     const bool force_ok = m.residual.max_force <= std::max(opt.force_tol_rel * m.mean_force, opt.force_tol_abs);
@@ -145,6 +146,10 @@ NewtonResult newton_polish(State& s, neighbor::VerletCache& nl, const physics::P
   if (!out.converged && out.message.empty())
     out.message = fmt::format("residual stalled at max|F| = {:.3e} (mean contact force {:.3e})", cur.residual.max_force,
                               cur.mean_force);
+  if (!out.converged && opt.restore_on_failure) {
+    s = entry;
+    nl.force_rebuild(s);
+  }
   return out;
 }
 

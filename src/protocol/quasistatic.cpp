@@ -82,11 +82,15 @@ void quasistatic(const State& packing, double alpha, QuasistaticRun& run,
       physics::apply_step(s, dofs, x);
       // The box strain is the accumulated strain itself, not a sum of rounded steps.
       s.box.set_gamma(packing.box.gamma() + strains[k]);
-      auto r = minimize::newton_polish(s, nl, law, minimize::Target{});
+      nl.update(s);
+      st.energy_affine = physics::elastic_energy(s, nl.list(), law);
+      minimize::NewtonOptions nopt;
+      nopt.restore_on_failure = true;
+      auto r = minimize::newton_polish(s, nl, law, minimize::Target{}, nopt);
       st.newton_iterations = r.iterations;
       if (!r.converged) {
         const auto rr = minimize::relax_to_minimum(s, nl, law, minimize::Target{}, opt.fire_tol,
-                                                   static_cast<std::size_t>(opt.max_fire_iterations));
+                                                   static_cast<std::size_t>(opt.max_fire_iterations), nopt);
         st.fire_iterations = static_cast<std::int64_t>(rr.fire_iterations);
         st.newton_iterations += rr.newton_iterations;
         r = rr.newton;
@@ -123,7 +127,10 @@ void quasistatic(const State& packing, double alpha, QuasistaticRun& run,
     st.dsigma_xy = st.sigma_xy - sigma0;
     st.p = physics::pressure(sigma);
     st.energy = f.energy;
-    if (k == 0) st.max_force = f.max_force;
+    if (k == 0) {
+      st.max_force = f.max_force;
+      st.energy_affine = f.energy;
+    }
     const PairList now = contacts_of(s, nl.list());
     st.contacts = static_cast<std::int64_t>(now.size());
     std::vector<neighbor::Pair> np;

@@ -91,6 +91,9 @@ TEST_CASE("n_cc counts the contact changes against gamma = 0, consistently with 
   }
   CHECK(any);
   CHECK(run.first_change_gamma > 0.0);
+  // Re-minimisation goes downhill from the affinely strained state, through plastic events too
+  // (a Newton step across a soft mode once threw the packing into a distant, higher minimum).
+  for (const auto& st : run.steps) CHECK(st.energy <= st.energy_affine * (1 + 1e-12));
 }
 
 TEST_CASE("start-up at a slow rate approaches the quasistatic stress-strain curve") {
@@ -150,4 +153,22 @@ TEST_CASE("Hertzian packings relax to G0 and shear quasistatically") {
   protocol::quasistatic(s, 2.5, q);
   CHECK(q.status == "finished");
   CHECK(q.steps[1].dsigma_xy / (q.G0 * q.steps[1].gamma) == doctest::Approx(1.0).epsilon(1e-5));
+}
+
+TEST_CASE("quasistatic shear through plastic events stays on its energy landscape (regression)") {
+  // On this packing the 292nd of 300 log steps once took a Newton step across a soft mode after a
+  // plastic event and ended in a distant minimum of 60x the energy and 6x the pressure.
+  minimize::PrepareOptions po;
+  po.N = 256;
+  po.pressure = 1e-3;
+  po.seed = 1;
+  const State s = minimize::prepare_packing(po).state;
+  protocol::QuasistaticRun run;
+  run.options.steps = 300;
+  protocol::quasistatic(s, 2.0, run);
+  REQUIRE(run.status == "finished");
+  for (const auto& st : run.steps) CHECK(st.energy <= st.energy_affine * (1 + 1e-12));
+  // A strain of 1e-2 changes the pressure by far less than 20 % (the failure multiplied it by 6).
+  for (const auto& st : run.steps) CHECK(std::abs(st.p / run.steps[0].p - 1.0) < 0.2);
+  CHECK(run.plastic_events > 0);
 }

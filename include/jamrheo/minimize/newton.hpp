@@ -24,6 +24,10 @@ struct NewtonOptions {
   /// Full steps that change the contact network are taken even when the residual grows, at most
   /// this many times.
   int max_network_changes = 6;
+  /// Give back the state as it came in when Newton does not converge. Semismooth steps across
+  /// contact changes can land far from the minimum (after a plastic event the Hessian has soft
+  /// modes), and a minimiser continuing from there may find another, distant minimum.
+  bool restore_on_failure = false;
 };
 
 struct NewtonResult {

@@ -25,6 +25,7 @@ struct QuasistaticOptions {
 
 struct QuasistaticStep {
   double gamma, sigma_xy, dsigma_xy, p, energy, z, max_force;
+  double energy_affine;  ///< energy right after the affine step, before re-minimisation
   std::int64_t contacts, n_make, n_break, changed, fire_iterations, newton_iterations, plastic;
   double n_cc;
 };
