@@ -167,6 +167,15 @@ Vec2 Dynamics::force_change(const ReferencePair& p, const PairGeometry& g) const
   return -dphi * g.rhat - lw.force(p.delta0) * drhat;
 }
 
+// The surface velocity of i relative to j at the contact (Eq. 4): v_i - v_j of the image, which
+// in start-up differs from w_i - w_j by the affine flow across the pair, plus the spin term.
+Vec2 Dynamics::contact_velocity(const ReferencePair& p, const Vec2& t, const double* v, const double* w) const {
+  const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
+  Vec2 dv(v[2 * i] - v[2 * j] - gamma_dot_ * p.d0.y(), v[2 * i + 1] - v[2 * j + 1]);
+  if (w) dv += (w[i] * radius_[i] + w[j] * radius_[j]) * t;
+  return dv;
+}
+
 bool Dynamics::in_contact(std::size_t k, double delta) const {
   if (!opt_.events || sliding_[k]) return delta > 0.0;
   return mode_[k] != 0;
@@ -325,8 +334,7 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
     Vec2 f = force_change(p, g);
     if (law_.tau0 != 0.0) {
       const Vec2 t(-g.rhat.y(), g.rhat.x());
-      Vec2 dv(v[2 * i] - v[2 * j] - gamma_dot_ * p.d0.y(), v[2 * i + 1] - v[2 * j + 1]);
-      if (w) dv += (w[i] * radius_[i] + w[j] * radius_[j]) * t;
+      const Vec2 dv = contact_velocity(p, t, v, w);
       const Vec2 fv = -law_.tau0 * lw.stiffness(g.delta) * dv;
       f += fv;
       if (alpha) {
@@ -375,9 +383,8 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
     const double phi = lw.force(g.delta), kk = lw.stiffness(g.delta);
     // Elastic: df_i/d dr = (phi'/S) n n^T - (phi / r)(1 - n n^T).
     Mat2 A = (lw.dforce(g.delta) / g.rs) * nn - (phi / g.r) * (Mat2::Identity() - nn);
-    Vec2 dv(v[2 * i] - v[2 * j] - gamma_dot_ * p.d0.y(), v[2 * i + 1] - v[2 * j + 1]);
+    const Vec2 dv = contact_velocity(p, th, v, w);
     const double W = w ? w[i] * radius_[i] + w[j] * radius_[j] : 0.0;
-    if (w) dv += W * th;
     const double kp = lw.dstiffness(g.delta);
     // Viscous: f^v = -tau0 k dv; d/d dr = tau0 k'/S dv n^T + tau0 k W n t^T / r.
     A += (tau0 * kp / g.rs) * dv * nh.transpose() + (tau0 * kk * W / g.r) * nh * th.transpose();
@@ -518,16 +525,13 @@ Observation Dynamics::observe(const double* y) const {
       continue;
     }
     if (!before) dvir += p.f0 * p.d0.transpose();
-    const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
     const Vec2 df = force_change(p, g);
     vir += (p.f0 + df) * g.dr.transpose();
     dvir += p.f0 * g.delta_pos.transpose() + df * g.dr.transpose();
     o.energy += g.rs * std::pow(std::abs(g.delta), law_.alpha) / law_.alpha;
     if (law_.tau0 != 0.0) {
       const Vec2 t(-g.rhat.y(), g.rhat.x());
-      Vec2 dv(v[2 * i] - v[2 * j] - gamma_dot_ * p.d0.y(), v[2 * i + 1] - v[2 * j + 1]);
-      if (w) dv += (w[i] * radius_[i] + w[j] * radius_[j]) * t;
-      virv += (-law_.tau0 * lw.stiffness(g.delta) * dv) * g.dr.transpose();
+      virv += (-law_.tau0 * lw.stiffness(g.delta) * contact_velocity(p, t, v, w)) * g.dr.transpose();
     }
   }
   const Mat2 kin = kinetic_part(v, w, o);
@@ -558,16 +562,13 @@ Observation Dynamics::observe_linear(const double* y) const {
       if (p.delta0 > 0.0) dvir -= p.f0 * p.d0.transpose();
       continue;
     }
-    const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
     const Vec2 df = linear_stiffness(p) * g.delta_pos;
     dvir += p.f0 * g.delta_pos.transpose() + df * p.d0.transpose();
     o.energy += g.rs * std::pow(std::abs(g.delta), law_.alpha) / law_.alpha;
     if (law_.tau0 != 0.0) {
       const Vec2 nh = p.d0 / p.r0;
       const Vec2 t(-nh.y(), nh.x());
-      Vec2 dv(v[2 * i] - v[2 * j], v[2 * i + 1] - v[2 * j + 1]);
-      if (w) dv += (w[i] * radius_[i] + w[j] * radius_[j]) * t;
-      virv += (-law_.tau0 * lw.stiffness(p.delta0) * dv) * p.d0.transpose();
+      virv += (-law_.tau0 * lw.stiffness(p.delta0) * contact_velocity(p, t, v, w)) * p.d0.transpose();
     }
   }
   kinetic_part(v, w, o);  // second order in the response: not in the linear stress

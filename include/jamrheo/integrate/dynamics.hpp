@@ -153,6 +153,8 @@ class Dynamics {
   Vec2 force_change(const ReferencePair& p, const PairGeometry& g) const;
   /// d f_i / d dr of a pair's elastic force at the packing before the strain.
   Mat2 linear_stiffness(const ReferencePair& p) const;
+  /// Relative surface velocity at the contact of pair p with tangent t (v, w point into y).
+  Vec2 contact_velocity(const ReferencePair& p, const Vec2& t, const double* v, const double* w) const;
   Observation observe_linear(const double* y) const;
   /// Kinetic energy and max speed into o; returns sum_i m_i v~_i v~_i^T (v, w point into y).
   Mat2 kinetic_part(const double* v, const double* w, Observation& o) const;
