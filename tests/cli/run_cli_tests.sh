@@ -118,5 +118,17 @@ st=$($PY -c "import h5py,sys; f=h5py.File(sys.argv[1]); print(len(f['/quasistati
 expect_rc 2 "schedule = 'random' \\(allowed: fixed, log\\)" -- "$J" quasistatic "$T/p.h5" --schedule random -o "$T/x.h5"
 expect_rc 2 "gamma_min = 0.1 must be below gamma_max" -- "$J" quasistatic "$T/p.h5" --gamma-min 0.1 -o "$T/x.h5"
 
+# Every protocol file shipped in protocols/ loads and runs (shortened).
+"$J" prepare --N 32 --pressure 1e-2 -o "$T/tiny.h5" >/dev/null
+for f in "$here"/protocols/*.toml; do
+  case $(basename "$f") in
+    prepare*) args=(prepare "$f" --N 16) ;;
+    *relax*) args=(relax "$T/tiny.h5" "$f" --t-end 1 --set t_min=0.1) ;;
+    *startup*) args=(startup "$T/tiny.h5" "$f" --set gamma_max=2e-6 --set gamma_min=1e-6) ;;
+    *) args=(quasistatic "$T/tiny.h5" "$f" --steps 3 --gamma-max 0.002) ;;
+  esac
+  expect_rc 0 "" -- "$J" "${args[@]}" -o "$T/proto.h5"
+done
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
