@@ -62,6 +62,7 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     f.set_attr(G, "sliding_pairs", run.sliding_pairs);
     f.set_attr(G, "missed_crossings", run.missed_crossings);
     f.set_attr(G, "rebuilds", run.rebuilds);
+    f.set_attr(G, "recoveries", run.recoveries);
     auto w = [&](const char* name, const std::vector<double>& v, const char* units, const char* what) {
       f.write(G + "/" + name, v, {ns}, units, what);
     };
@@ -186,6 +187,7 @@ RelaxFile read_relax(const std::string& path) {
   r.sliding_pairs = f.attr_int(G, "sliding_pairs");
   r.missed_crossings = f.attr_int(G, "missed_crossings");
   r.rebuilds = f.attr_int(G, "rebuilds");
+  if (f.has_attr(G, "recoveries")) r.recoveries = f.attr_int(G, "recoveries");
   const auto t = f.read_doubles(G + "/t");
   const auto Gr = f.read_doubles(G + "/G_r"), sxy = f.read_doubles(G + "/sigma_xy"),
              sxx = f.read_doubles(G + "/sigma_xx"), syy = f.read_doubles(G + "/sigma_yy"),

@@ -240,10 +240,24 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   cv.start(run.t, run.y, run.last_step, t_stop);
   Eigen::VectorXd ytmp;
   const double quarter_skin = 0.25 * opt.scene.skin;
+  int failures_in_row = 0;
   while (true) {
     integrate::CvodeIntegrator::Outcome out;
     try {
-      out = cv.step();
+      try {
+        out = cv.step();
+        failures_in_row = 0;
+      } catch (const ConvergenceError&) {
+        // A failed step leaves CVODE at its last good state. A discontinuity the root finder
+        // does not see (a pair retired as grazing, a mode out of step with its overlap) can make
+        // CVODE give up there; restart once the modes agree with the overlaps, a few times in a row.
+        if (++failures_in_row > 4) throw;
+        ++run.recoveries;
+        dyn.set_time(cv.t());
+        run.missed_crossings += static_cast<std::int64_t>(dyn.sync_modes(cv.y().data()));
+        cv.start(cv.t(), cv.y(), 0.0, times.back());
+        continue;
+      }
       steps_now = base.steps + cv.stats().steps;
       if (opt.max_steps > 0 && steps_now > opt.max_steps)
         throw ConvergenceError(

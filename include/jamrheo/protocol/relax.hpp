@@ -66,6 +66,7 @@ struct RelaxRun {
   std::int64_t sliding_pairs = 0;       ///< pairs given up to grazing
   std::int64_t missed_crossings = 0;    ///< modes corrected at restarts
   std::int64_t rebuilds = 0;
+  std::int64_t recoveries = 0;          ///< CVODE failures recovered by a restart with modes synced
   double wall = 0.0;               ///< seconds, summed over resumed segments
   std::string status = "running";  ///< running, finished, relaxed, interrupted, failed
   std::string message;
