@@ -19,6 +19,12 @@ struct ExtendedLaw {
   double force(double d) const { return std::copysign(law.pow_(std::abs(d), law.alpha - 1.0), d); }
   double dforce(double d) const { return (law.alpha - 1.0) * law.pow_(std::abs(d), law.alpha - 2.0); }
   double stiffness(double d) const { return law.pow_(std::abs(d), law.alpha - 2.0); }
+  /// d f_i / d dr of a pair's elastic force on i, f_i = -phi(delta) rhat, at overlap d, distance
+  /// r, radius sum rs: (phi'/rs) n n^T - (phi / r)(1 - n n^T).
+  Mat2 pair_stiffness(double d, double r, double rs, const Vec2& nh) const {
+    const Mat2 nn = nh * nh.transpose();
+    return (dforce(d) / rs) * nn - (force(d) / r) * (Mat2::Identity() - nn);
+  }
   double dstiffness(double d) const {
     if (law.alpha == 2.0 || d == 0.0) return 0.0;
     return std::copysign((law.alpha - 2.0) * law.pow_(std::abs(d), law.alpha - 3.0), d);
@@ -105,11 +111,8 @@ void Dynamics::set_gamma_dot(double gamma_dot) {
 }
 
 Mat2 Dynamics::linear_stiffness(const ReferencePair& p) const {
-  const ExtendedLaw lw{law_};
   const double rs = radius_[static_cast<std::size_t>(p.i)] + radius_[static_cast<std::size_t>(p.j)];
-  const Vec2 nh = p.d0 / p.r0;
-  const Mat2 nn = nh * nh.transpose();
-  return (lw.dforce(p.delta0) / rs) * nn - (lw.force(p.delta0) / p.r0) * (Mat2::Identity() - nn);
+  return ExtendedLaw{law_}.pair_stiffness(p.delta0, p.r0, rs, p.d0 / p.r0);
 }
 
 double Dynamics::reduced_mass(Index k) const {
@@ -379,10 +382,9 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
     const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
     const Vec2& nh = g.rhat;
     const Vec2 th(-nh.y(), nh.x());
-    const Mat2 nn = nh * nh.transpose();
-    const double phi = lw.force(g.delta), kk = lw.stiffness(g.delta);
+    const double kk = lw.stiffness(g.delta);
     // Elastic: df_i/d dr = (phi'/S) n n^T - (phi / r)(1 - n n^T).
-    Mat2 A = (lw.dforce(g.delta) / g.rs) * nn - (phi / g.r) * (Mat2::Identity() - nn);
+    Mat2 A = lw.pair_stiffness(g.delta, g.r, g.rs, nh);
     const Vec2 dv = contact_velocity(p, th, v, w);
     const double W = w ? w[i] * radius_[i] + w[j] * radius_[j] : 0.0;
     const double kp = lw.dstiffness(g.delta);
@@ -450,9 +452,7 @@ void Dynamics::newton_blocks(const double* y_in, double c, Eigen::SparseMatrix<d
     const bool in = frozen ? true : in_contact(k, g.delta);
     const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
     const Vec2& nh = g.rhat;
-    const Mat2 nn = nh * nh.transpose();
-    const Mat2 A = in ? Mat2((lw.dforce(g.delta) / g.rs) * nn - (lw.force(g.delta) / g.r) * (Mat2::Identity() - nn))
-                      : Mat2::Zero();
+    const Mat2 A = in ? lw.pair_stiffness(g.delta, g.r, g.rs, nh) : Mat2::Zero();
     const Index ui = static_cast<Index>(2 * i), uj = static_cast<Index>(2 * j);
     add_block(th, ui, ui, A);
     add_block(th, uj, uj, A);
@@ -498,7 +498,6 @@ Mat2 Dynamics::kinetic_part(const double* v, const double* w, Observation& o) co
     kin += mass_[i] * vi * vi.transpose();
     o.kinetic += 0.5 * mass_[i] * vi.squaredNorm();
     if (w) o.kinetic += 0.5 * inertia_[i] * w[i] * w[i];
-    o.max_speed = std::max(o.max_speed, vi.norm());
   }
   return kin;
 }

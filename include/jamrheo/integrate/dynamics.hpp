@@ -57,7 +57,6 @@ struct Observation {
   double energy = 0.0;                ///< elastic energy
   double kinetic = 0.0;               ///< kinetic energy, translational plus rotational
   std::size_t contacts = 0;           ///< pairs with positive overlap
-  double max_speed = 0.0;             ///< max_i |v_i|
 };
 
 class Dynamics {
@@ -156,7 +155,7 @@ class Dynamics {
   /// Relative surface velocity at the contact of pair p with tangent t (v, w point into y).
   Vec2 contact_velocity(const ReferencePair& p, const Vec2& t, const double* v, const double* w) const;
   Observation observe_linear(const double* y) const;
-  /// Kinetic energy and max speed into o; returns sum_i m_i v~_i v~_i^T (v, w point into y).
+  /// Kinetic energy into o; returns sum_i m_i v~_i v~_i^T (v, w point into y).
   Mat2 kinetic_part(const double* v, const double* w, Observation& o) const;
   bool in_contact(std::size_t k, double delta) const;
   void nonlinear_rhs(const double* y, double* ydot) const;
