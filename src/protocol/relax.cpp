@@ -21,8 +21,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-integrate::CvodeStats add(integrate::CvodeStats a, const integrate::CvodeStats& b) { return a += b; }
-
 /// Crossings of one pair within the current decade of time: a pair that keeps crossing is
 /// grazing, and past `max_pair_events` its root function is retired.
 struct PairHistory {
@@ -79,6 +77,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   }
   const auto times = output_times(opt);
   const integrate::CvodeStats base = run.cvode;
+  const std::int64_t rebuilds_base = run.rebuilds;
   const long verlet_base = run.verlet_steps;
   std::unordered_map<std::uint64_t, PairHistory> history;
   bool relaxed = false;
@@ -131,6 +130,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     run.sliding.resize(dyn.pairs().size());
     for (std::size_t k = 0; k < dyn.pairs().size(); ++k) run.sliding[k] = dyn.sliding(k) ? 1 : 0;
     run.u_build = dyn.u_at_build();
+    run.rebuilds = rebuilds_base + static_cast<std::int64_t>(dyn.rebuilds()) - 1;  // the first build is not a rebuild
     run.last_step = h;
     run.wall = wall_before + since(wall0);
   };
@@ -174,7 +174,6 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   auto finish = [&](double t, const Eigen::VectorXd& y, double h) {
     snapshot(t, y, h);
     if (run.status == "running") run.status = relaxed ? "relaxed" : "finished";
-    run.rebuilds += static_cast<std::int64_t>(dyn.rebuilds()) - 1;
     if (cb.checkpoint) cb.checkpoint(run);
   };
 
@@ -258,18 +257,20 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
         cv.start(cv.t(), cv.y(), 0.0, times.back());
         continue;
       }
-      steps_now = base.steps + cv.stats().steps;
+      run.cvode = base;
+      run.cvode += cv.stats();
+      steps_now = run.cvode.steps;
       if (opt.max_steps > 0 && steps_now > opt.max_steps)
         throw ConvergenceError(
             fmt::format("the step budget max_steps = {} is spent at t = {:.6e} tau0 (step size "
                         "{:.3e}); raise max_steps or loosen rtol",
                         opt.max_steps, cv.t(), cv.last_step()));
     } catch (const ConvergenceError& e) {
-      run.cvode = add(base, cv.stats());
+      run.cvode = base;
+      run.cvode += cv.stats();
       snapshot(cv.t(), cv.y(), cv.last_step());
       run.status = "failed";
       run.message = e.what();
-      run.rebuilds += static_cast<std::int64_t>(dyn.rebuilds()) - 1;
       if (cb.checkpoint) cb.checkpoint(run);
       throw;
     }
@@ -313,10 +314,10 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
       }
       cv.start(t, y, cv.last_step(), t_stop);
     }
-    run.cvode = add(base, cv.stats());
     if (housekeeping(t, y, cv.last_step())) return;
   }
-  run.cvode = add(base, cv.stats());
+  run.cvode = base;
+  run.cvode += cv.stats();
   finish(cv.t(), cv.y(), cv.last_step());
 }
 
