@@ -75,6 +75,7 @@ struct CvodeIntegrator::Impl {
   void* mem = nullptr;
   N_Vector y = nullptr;
   N_Vector atol = nullptr;
+  N_Vector dky = nullptr;  ///< scratch of interpolate
   SUNLinearSolver ls = nullptr;
   SUNMatrix A = nullptr;
   bool initialised = false;
@@ -98,6 +99,7 @@ struct CvodeIntegrator::Impl {
     if (A) SUNMatDestroy(A);
     if (y) N_VDestroy(y);
     if (atol) N_VDestroy(atol);
+    if (dky) N_VDestroy(dky);
     if (ctx) SUNContext_Free(&ctx);
   }
 
@@ -225,6 +227,7 @@ CvodeIntegrator::CvodeIntegrator(Dynamics& dyn, const CvodeOptions& opt) : impl_
   const auto n = static_cast<sunindextype>(dyn.size());
   im.y = N_VNew_Serial(n, im.ctx);
   im.atol = N_VNew_Serial(n, im.ctx);
+  im.dky = N_VNew_Serial(n, im.ctx);
   if (im.opt.atol.size() != dyn.size()) throw std::logic_error("CvodeOptions::atol has the wrong size");
   for (Index k = 0; k < dyn.size(); ++k) NV_Ith_S(im.atol, k) = im.opt.atol[k];
   y_ = Eigen::VectorXd::Zero(dyn.size());
@@ -306,14 +309,9 @@ CvodeIntegrator::Outcome CvodeIntegrator::step() {
 
 void CvodeIntegrator::interpolate(double t, Eigen::VectorXd& out) const {
   auto& im = *impl_;
-  N_Vector tmp = N_VNew_Serial(static_cast<sunindextype>(y_.size()), im.ctx);
-  const int flag = CVodeGetDky(im.mem, t, 0, tmp);
-  if (flag < 0) {
-    N_VDestroy(tmp);
-    throw std::runtime_error(fmt::format("CVodeGetDky at t = {:.6e} failed: {}", t, im.last_error));
-  }
-  out = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(tmp), y_.size());
-  N_VDestroy(tmp);
+  const int flag = CVodeGetDky(im.mem, t, 0, im.dky);
+  if (flag < 0) throw std::runtime_error(fmt::format("CVodeGetDky at t = {:.6e} failed: {}", t, im.last_error));
+  out = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(im.dky), y_.size());
 }
 
 std::vector<int> CvodeIntegrator::roots_found() const {
