@@ -10,6 +10,7 @@ endif()
 
 option(JAMRHEO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(JAMRHEO_BUILD_TESTS "Build the doctest suites" ON)
+option(JAMRHEO_MPI "Build `jamrheo ensemble` with MPI (OpenMPI) when it is found" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
@@ -51,6 +52,7 @@ add_library(jamrheo
   src/integrate/linear_response.cpp
   src/protocol/relax.cpp
   src/protocol/quasistatic.cpp
+  src/protocol/study.cpp
   src/io/quasistatic_file.cpp
   src/io/relax_file.cpp
 )
@@ -62,9 +64,19 @@ target_link_libraries(jamrheo
   PRIVATE ${HDF5_C_LIBRARIES} jamrheo_warnings jamrheo_sanitize)
 target_link_libraries(jamrheo INTERFACE jamrheo_sanitize)
 
-add_executable(jamrheo_cli src/cli/main.cpp src/cli/commands.cpp)
+add_executable(jamrheo_cli src/cli/main.cpp src/cli/commands.cpp src/cli/ensemble.cpp)
 set_target_properties(jamrheo_cli PROPERTIES OUTPUT_NAME jamrheo)
 target_link_libraries(jamrheo_cli PRIVATE jamrheo CLI11::CLI11 jamrheo_warnings jamrheo_sanitize)
+find_package(Threads REQUIRED)
+target_link_libraries(jamrheo_cli PRIVATE Threads::Threads)
+if(JAMRHEO_MPI)
+  find_package(MPI COMPONENTS C)
+  if(MPI_C_FOUND)
+    target_link_libraries(jamrheo_cli PRIVATE MPI::MPI_C)
+    target_compile_definitions(jamrheo_cli PRIVATE JAMRHEO_HAVE_MPI OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+  endif()
+endif()
+message(STATUS "jamrheo ensemble over MPI: ${MPI_C_FOUND}")
 
 if(JAMRHEO_BUILD_TESTS)
   find_package(doctest REQUIRED)

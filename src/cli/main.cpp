@@ -6,6 +6,7 @@
 #include <map>
 
 #include "commands.hpp"
+#include "ensemble.hpp"
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/core/version.hpp"
 
@@ -137,6 +138,16 @@ int main(int argc, char** argv) {
   ev->add_option("--particle", ev_filter.particle, "only events of this disk (index)");
   ev->add_option("--limit", ev_filter.limit, "at most this many lines (default 50; -1: all)");
 
+  cli::EnsembleOptions ens_opt;
+  bool ens_skip_failed = false;
+  auto* ens = app.add_subcommand(
+      "ensemble", "run a study (conditions x packings x protocols) over local worker processes or MPI ranks");
+  ens->add_option("study", ens_opt.study, "study file (TOML), e.g. protocols/smoke.toml")->required();
+  ens->add_option("-o,--output", ens_opt.output, "study folder (one folder per sample inside)")->required();
+  ens->add_option("--workers", ens_opt.workers, "local worker processes (default: all cores; ignored under mpirun)")
+      ->check(CLI::Range(0, 4096));
+  ens->add_flag("--skip-failed", ens_skip_failed, "do not retry samples that failed in an earlier run");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -168,6 +179,10 @@ int main(int argc, char** argv) {
       if (!qs_file.empty()) qs_opts.load_file(qs_file);
       apply_flags(qs, qs_opts, qs_store, qs_sets);
       return cli::run_quasistatic(qs_in, qs_opts, qs_out, argline);
+    }
+    if (ens->parsed()) {
+      ens_opt.retry_failed = !ens_skip_failed;
+      return cli::run_ensemble(ens_opt, argline);
     }
     if (info->parsed()) return cli::run_info(info_in);
     if (mod->parsed()) return cli::run_modulus(mod_in, dgamma);

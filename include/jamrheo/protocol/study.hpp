@@ -1,0 +1,65 @@
+#pragma once
+// A study: conditions (N, p, alpha), a number of packings per condition, and the protocols run
+// on each packing. Every sample (condition, index) is independent: its seed is derived from the
+// study seed, the condition and the index alone, so results do not depend on how the samples are
+// spread over workers or ranks.
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace jamrheo::protocol {
+
+struct Condition {
+  std::int64_t N = 256;
+  double pressure = 1e-3;  ///< target pressure [k0]
+  double alpha = 2.0;      ///< contact-law exponent
+  /// Folder name of the condition, e.g. "N256_p1.000e-03_a2".
+  std::string name() const;
+};
+
+/// Key-value pairs of one protocol table, values as text (the words a --set would take).
+using Assignments = std::vector<std::pair<std::string, std::string>>;
+
+struct Study {
+  std::string path;            ///< where it was read from (for messages)
+  std::string text;            ///< the file verbatim
+  std::string name = "study";  ///< [study] name
+  std::uint64_t seed = 1;      ///< [study] seed
+  std::int64_t packings = 1;   ///< packings per condition
+  int prepare_attempts = 3;    ///< seeds tried per sample before its preparation counts as failed
+  std::vector<Condition> conditions;
+  std::vector<std::string> protocols;  ///< subset of relax, startup, quasistatic, in this order
+  Assignments prepare, relax, startup, quasistatic;
+  std::vector<double> gamma_dots;  ///< [startup] gamma_dot: one start-up run per rate
+};
+
+/// One packing of one condition.
+struct Sample {
+  std::size_t condition = 0;  ///< index into Study::conditions
+  std::int64_t index = 0;     ///< 0 .. packings - 1
+  std::uint64_t seed = 0;     ///< seed of its preparation
+  /// Relative folder "<condition>/s<index>", e.g. "N256_p1.000e-03_a2/s0007".
+  std::string dir(const Study& s) const;
+};
+
+/// Parse a study file. Unknown keys, wrong types and out-of-range values are InputErrors naming
+/// the file, table and key; protocol keys are checked later against the protocols' own options.
+Study load_study(const std::string& path);
+Study parse_study(const std::string& text, const std::string& path);
+
+/// The seed of sample `index` of condition `c`: a hash of the study seed, N, p, alpha and the
+/// index (SplitMix64 rounds), below 2^53 so that it survives any text round trip.
+std::uint64_t sample_seed(std::uint64_t study_seed, const Condition& c, std::int64_t index);
+
+/// The seed tried after `seed` when a preparation does not converge.
+std::uint64_t retry_seed(std::uint64_t seed);
+
+/// All samples, the costliest conditions first (larger N, then lower p), so that the long ones
+/// start early and the short ones fill the gaps at the end.
+std::vector<Sample> study_samples(const Study& s);
+
+/// Start-up output file name of a rate, e.g. "startup_g1e-08.h5".
+std::string startup_file_name(double gamma_dot);
+
+}  // namespace jamrheo::protocol

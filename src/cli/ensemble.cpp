@@ -1,0 +1,536 @@
+#include "ensemble.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include <toml++/toml.h>
+
+#include "commands.hpp"
+#include "jamrheo/core/error.hpp"
+
+#ifdef JAMRHEO_HAVE_MPI
+#include <mpi.h>
+#endif
+
+namespace fs = std::filesystem;
+
+namespace jamrheo::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+volatile std::sig_atomic_t g_ensemble_stop = 0;
+extern "C" void on_ensemble_signal(int sig) { g_ensemble_stop = sig; }
+
+/// Without SA_RESTART, so that a signal wakes the wait for the workers.
+void catch_stop_signals(bool on) {
+  struct sigaction sa {};
+  sa.sa_handler = on ? on_ensemble_signal : SIG_DFL;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+/// Progress and the final report go to the terminal's stderr even while a sample running in
+/// this process has its output redirected to its log.
+int g_report_fd = 2;
+
+template <typename... Args>
+void report(fmt::format_string<Args...> f, Args&&... args) {
+  const std::string s = fmt::format(f, std::forward<Args>(args)...);
+  std::size_t off = 0;
+  while (off < s.size()) {
+    const auto n = ::write(g_report_fd, s.data() + off, s.size() - off);
+    if (n <= 0) break;
+    off += static_cast<std::size_t>(n);
+  }
+}
+
+void write_text_atomically(const fs::path& path, const std::string& text) {
+  const fs::path part = path.string() + ".part";
+  {
+    std::ofstream f(part);
+    if (!f) throw FileError(fmt::format("{}: cannot write", part.string()));
+    f << text;
+    if (!f.flush()) throw FileError(fmt::format("{}: cannot write", part.string()));
+  }
+  fs::rename(part, path);
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string toml_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+void apply(protocol::Options& opt, const protocol::Assignments& a, const std::string& origin) {
+  for (const auto& [k, v] : a) opt.set(k, v, origin);
+}
+
+/// The options of every protocol of a sample, resolved and checked.
+struct SampleOptions {
+  protocol::Options prepare = prepare_options();
+  protocol::Options relax = relax_options();
+  std::vector<protocol::Options> startup;
+  protocol::Options quasistatic = quasistatic_options();
+};
+
+SampleOptions sample_options(const protocol::Study& st, const protocol::Sample* smp) {
+  SampleOptions o;
+  apply(o.prepare, st.prepare, st.path + " [prepare]");
+  if (smp) {
+    const auto& c = st.conditions[smp->condition];
+    o.prepare.set("N", fmt::format("{}", c.N), st.path + " [study] N");
+    o.prepare.set("pressure", fmt::format("{}", c.pressure), st.path + " [study] pressure");
+    o.prepare.set("alpha", fmt::format("{}", c.alpha), st.path + " [study] alpha");
+    o.prepare.set("seed", fmt::format("{}", smp->seed), "the sample's seed");
+  } else {
+    for (const auto& c : st.conditions) {
+      auto probe = prepare_options();
+      probe.set("N", fmt::format("{}", c.N), st.path + " [study] N");
+      probe.set("pressure", fmt::format("{}", c.pressure), st.path + " [study] pressure");
+      probe.set("alpha", fmt::format("{}", c.alpha), st.path + " [study] alpha");
+    }
+  }
+  apply(o.relax, st.relax, st.path + " [relax]");
+  for (double g : st.gamma_dots) {
+    auto s = startup_options();
+    apply(s, st.startup, st.path + " [startup]");
+    s.set("gamma_dot", fmt::format("{}", g), st.path + " [startup] gamma_dot");
+    o.startup.push_back(std::move(s));
+  }
+  apply(o.quasistatic, st.quasistatic, st.path + " [quasistatic]");
+  return o;
+}
+
+struct SampleResult {
+  int rc = kExitOk;
+  std::string status;  ///< done, failed, interrupted
+  std::string message;
+  double seconds = 0.0;
+  std::uint64_t seed = 0;  ///< the seed of the packing used (after any retried preparation)
+  int attempts = 1;        ///< preparations tried
+};
+
+/// The result a sample folder's marker records; status "" if it has none.
+SampleResult read_marker(const fs::path& dir) {
+  SampleResult r;
+  r.status = sample_status(dir.string());
+  if (r.status.empty()) return r;
+  try {
+    const auto t = toml::parse_file((dir / r.status).string());
+    r.rc = static_cast<int>(t["exit_code"].value_or(std::int64_t{kExitInternal}));
+    r.message = t["message"].value_or(std::string());
+    r.seconds = t["seconds"].value_or(0.0);
+  } catch (const toml::parse_error&) {
+    r.status = "failed";
+    r.message = fmt::format("{}: unreadable marker", (dir / r.status).string());
+  }
+  return r;
+}
+
+/// Redirects stdout and stderr of this process to a file while it lives.
+class Redirect {
+ public:
+  explicit Redirect(const fs::path& log) {
+    std::fflush(stdout);
+    std::fflush(stderr);
+    fd_ = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd_ < 0) throw FileError(fmt::format("{}: cannot write the sample's log", log.string()));
+    out_ = ::dup(1);
+    err_ = ::dup(2);
+    ::dup2(fd_, 1);
+    ::dup2(fd_, 2);
+  }
+  ~Redirect() {
+    std::fflush(stdout);
+    std::fflush(stderr);
+    ::dup2(out_, 1);
+    ::dup2(err_, 2);
+    ::close(out_);
+    ::close(err_);
+    ::close(fd_);
+  }
+  Redirect(const Redirect&) = delete;
+  Redirect& operator=(const Redirect&) = delete;
+
+ private:
+  int fd_ = -1, out_ = -1, err_ = -1;
+};
+
+void write_marker(const fs::path& dir, const protocol::Study& st, const protocol::Sample& smp,
+                  const SampleResult& r) {
+  const auto& c = st.conditions[smp.condition];
+  std::string t;
+  t += fmt::format("status = {}\n", toml_string(r.status));
+  t += fmt::format("exit_code = {}\n", r.rc);
+  t += fmt::format("message = {}\n", toml_string(r.message));
+  t += fmt::format("condition = {}\nN = {}\npressure = {}\nalpha = {}\n", toml_string(c.name()), c.N, c.pressure,
+                   c.alpha);
+  t += fmt::format("index = {}\nseed = {}\nseed_used = {}\nprepare_attempts = {}\nseconds = {:.3f}\n", smp.index,
+                   smp.seed, r.seed, r.attempts, r.seconds);
+  write_text_atomically(dir / (r.status == "done" ? "done" : "failed"), t);
+}
+
+/// Run every protocol of one sample in this process; its output goes to <dir>/log.txt.
+SampleResult run_sample(const protocol::Study& st, const protocol::Sample& smp, const fs::path& dir) {
+  const auto t0 = Clock::now();
+  SampleResult r;
+  // A folder without a 'done' marker holds at most an unfinished earlier attempt.
+  if (fs::exists(dir)) fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    Redirect red(dir / "log.txt");
+    const std::string argv = fmt::format("jamrheo ensemble {} (sample {}, seed {})", st.path, smp.dir(st), smp.seed);
+    try {
+      auto o = sample_options(st, &smp);
+      const std::string packing = (dir / "packing.h5").string();
+      // A seed whose random start does not reach a stable packing is replaced by the next seed
+      // derived from it: deterministic, and the same whichever worker runs the sample.
+      r.seed = smp.seed;
+      for (r.attempts = 1;; ++r.attempts) {
+        try {
+          r.rc = run_prepare(o.prepare, packing, argv);
+          break;
+        } catch (const ConvergenceError& e) {
+          if (r.attempts >= st.prepare_attempts) throw;
+          fmt::print(stderr, "jamrheo: seed {} not prepared ({}); trying the next seed\n", r.seed, e.what());
+          r.seed = protocol::retry_seed(r.seed);
+          o.prepare.set("seed", fmt::format("{}", r.seed), "the sample's seed");
+        }
+      }
+      for (const auto& p : st.protocols) {
+        if (r.rc != kExitOk) break;
+        if (p == "relax") r.rc = run_relax(packing, o.relax, (dir / "relax.h5").string(), false, argv, {});
+        if (p == "startup")
+          for (std::size_t k = 0; k < o.startup.size() && r.rc == kExitOk; ++k)
+            r.rc = run_relax(packing, o.startup[k], (dir / protocol::startup_file_name(st.gamma_dots[k])).string(),
+                             false, argv, {});
+        if (p == "quasistatic")
+          r.rc = run_quasistatic(packing, o.quasistatic, (dir / "quasistatic.h5").string(), argv);
+      }
+      if (r.rc == kExitInterrupted) r.message = "interrupted by a signal";
+    } catch (const InputError& e) {
+      r.rc = kExitInput;
+      r.message = fmt::format("input error: {}", e.what());
+    } catch (const FileError& e) {
+      r.rc = kExitFile;
+      r.message = fmt::format("file error: {}", e.what());
+    } catch (const ConvergenceError& e) {
+      r.rc = kExitConvergence;
+      r.message = fmt::format("not converged: {}", e.what());
+    } catch (const std::exception& e) {
+      r.rc = kExitInternal;
+      r.message = fmt::format("internal error: {}", e.what());
+    }
+    if (!r.message.empty()) fmt::print(stderr, "jamrheo: {}\n", r.message);
+  }
+  r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  r.status = r.rc == kExitOk ? "done" : r.rc == kExitInterrupted ? "interrupted" : "failed";
+  if (r.status != "interrupted") write_marker(dir, st, smp, r);
+  return r;
+}
+
+/// Counts and the progress line.
+class Tally {
+ public:
+  Tally(std::size_t total, std::size_t skipped) : total_(total), skipped_(skipped), start_(Clock::now()) {}
+  void started() { ++running_; }
+  void finished(const std::string& name, const SampleResult& r) {
+    --running_;
+    if (r.status == "done") ++done_;
+    if (r.status == "failed") {
+      ++failed_;
+      failures_.emplace_back(name, r.message);
+    }
+    if (r.status == "interrupted") ++interrupted_;
+    const double el = std::chrono::duration<double>(Clock::now() - start_).count();
+    const std::size_t finished_now = done_ + failed_;
+    const std::size_t left = total_ - skipped_ - finished_now;
+    const double eta = finished_now > 0 ? el / static_cast<double>(finished_now) * static_cast<double>(left) : 0.0;
+    report("[{}/{}] {} {} in {:.1f} s{} | running {}, failed {}, elapsed {:.0f} s, ETA {:.0f} s\n",
+           skipped_ + finished_now, total_, name, r.status, r.seconds,
+           r.status == "failed" ? ": " + r.message : std::string(), running_, failed_, el, eta);
+  }
+  int summary(const std::string& out) const {
+    const double el = std::chrono::duration<double>(Clock::now() - start_).count();
+    report("{}: {} samples: {} done now, {} done before, {} failed, {} interrupted; {:.1f} s\n", out, total_, done_,
+           skipped_, failed_, interrupted_, el);
+    for (const auto& [n, m] : failures_) report("  failed {}: {}\n", n, m);
+    if (interrupted_ > 0 || g_ensemble_stop != 0) {
+      report("jamrheo: interrupted; rerun the same command to finish (completed samples are kept)\n");
+      return kExitInterrupted;
+    }
+    return failed_ > 0 ? kExitSamplesFailed : kExitOk;
+  }
+  std::size_t running() const { return running_; }
+
+ private:
+  std::size_t total_, skipped_, running_ = 0, done_ = 0, failed_ = 0, interrupted_ = 0;
+  std::vector<std::pair<std::string, std::string>> failures_;
+  Clock::time_point start_;
+};
+
+int run_local(const protocol::Study& st, const std::vector<protocol::Sample>& todo, const fs::path& out,
+              int workers, Tally& tally) {
+  std::map<pid_t, std::size_t> running;
+  std::size_t next = 0;
+  while (next < todo.size() || !running.empty()) {
+    while (g_ensemble_stop == 0 && next < todo.size() && static_cast<int>(running.size()) < workers) {
+      std::fflush(stdout);
+      std::fflush(stderr);
+      const pid_t pid = ::fork();
+      if (pid < 0) throw FileError("ensemble: cannot start a worker process (fork failed)");
+      if (pid == 0) {
+        catch_stop_signals(false);
+        int rc = kExitInternal;
+        try {
+          rc = run_sample(st, todo[next], out / todo[next].dir(st)).rc;
+        } catch (...) {
+        }
+        std::fflush(stdout);
+        std::fflush(stderr);
+        std::_Exit(rc);
+      }
+      running[pid] = next++;
+      tally.started();
+    }
+    if (running.empty()) break;
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, 0);
+    if (pid < 0) {
+      if (errno == EINTR) {
+        // Forward a stop to the workers (a terminal's Ctrl-C reaches them already).
+        for (const auto& [p, k] : running) ::kill(p, SIGTERM);
+        continue;
+      }
+      throw FileError("ensemble: lost track of the worker processes (waitpid failed)");
+    }
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    const auto& smp = todo[it->second];
+    const fs::path dir = out / smp.dir(st);
+    running.erase(it);
+    SampleResult r = read_marker(dir);
+    const std::string s = r.status;
+    if (WIFEXITED(status)) {
+      r.rc = WEXITSTATUS(status);
+      r.status = s.empty() ? (r.rc == kExitInterrupted ? "interrupted" : "failed") : s;
+    } else {
+      r.rc = kExitInternal;
+      r.status = g_ensemble_stop != 0 ? "interrupted" : "failed";
+    }
+    if (r.status == "failed") {
+      if (s != "failed") {
+        r.message = WIFSIGNALED(status) ? fmt::format("the worker was killed by signal {}", WTERMSIG(status))
+                                        : fmt::format("the worker exited with code {} and left no result", r.rc);
+        write_marker(dir, st, smp, r);
+      }
+    }
+    tally.finished(smp.dir(st), r);
+  }
+  return 0;
+}
+
+bool under_mpi() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE", "MPI_LOCALNRANKS"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+#ifdef JAMRHEO_HAVE_MPI
+constexpr int kTagRequest = 1, kTagWork = 2;
+
+/// Dynamic load balancing: rank 0 hands out one sample at a time, from a thread of its own so
+/// that rank 0 computes samples as well. Only that thread calls MPI between init and finalize.
+int run_mpi(const protocol::Study& st, const std::vector<protocol::Sample>& todo, const fs::path& out,
+            Tally& tally, int rank, int size) {
+  std::mutex mu;
+  std::size_t next = 0;
+  bool stop = false;
+  auto take = [&]() -> long {
+    std::lock_guard<std::mutex> lk(mu);
+    if (stop || g_ensemble_stop != 0 || next >= todo.size()) return -1;
+    tally.started();
+    return static_cast<long>(next++);
+  };
+  auto done = [&](long k, const SampleResult& r) {
+    std::lock_guard<std::mutex> lk(mu);
+    if (r.status == "interrupted") stop = true;
+    tally.finished(todo[static_cast<std::size_t>(k)].dir(st), r);
+  };
+  auto result_of = [&](long k, int rc) {
+    SampleResult r = read_marker(out / todo[static_cast<std::size_t>(k)].dir(st));
+    r.rc = rc;
+    if (r.status.empty()) r.status = "interrupted";
+    return r;
+  };
+  if (rank == 0) {
+    std::thread server([&] {
+      int active = size - 1;
+      while (active > 0) {
+        int flag = 0;
+        MPI_Status status;
+        MPI_Iprobe(MPI_ANY_SOURCE, kTagRequest, MPI_COMM_WORLD, &flag, &status);
+        if (!flag) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(5));
+          continue;
+        }
+        long msg[2];
+        MPI_Recv(msg, 2, MPI_LONG, status.MPI_SOURCE, kTagRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        if (msg[0] >= 0) done(msg[0], result_of(msg[0], static_cast<int>(msg[1])));
+        long k = take();
+        MPI_Send(&k, 1, MPI_LONG, status.MPI_SOURCE, kTagWork, MPI_COMM_WORLD);
+        if (k < 0) --active;
+      }
+    });
+    for (long k = take(); k >= 0; k = take()) {
+      const auto& smp = todo[static_cast<std::size_t>(k)];
+      const auto r = run_sample(st, smp, out / smp.dir(st));
+      done(k, r);
+    }
+    server.join();
+  } else {
+    long msg[2] = {-1, 0};
+    while (true) {
+      MPI_Send(msg, 2, MPI_LONG, 0, kTagRequest, MPI_COMM_WORLD);
+      long k = -1;
+      MPI_Recv(&k, 1, MPI_LONG, 0, kTagWork, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      if (k < 0) break;
+      const auto& smp = todo[static_cast<std::size_t>(k)];
+      const auto r = run_sample(st, smp, out / smp.dir(st));
+      msg[0] = k;
+      msg[1] = r.rc;
+    }
+  }
+  return 0;
+}
+#endif
+
+}  // namespace
+
+std::string sample_status(const std::string& dir) {
+  if (fs::exists(fs::path(dir) / "done")) return "done";
+  if (fs::exists(fs::path(dir) / "failed")) return "failed";
+  return "";
+}
+
+int run_ensemble(const EnsembleOptions& opt, const std::string& argv) {
+  const auto st = protocol::load_study(opt.study);
+  (void)sample_options(st, nullptr);  // every protocol key checked before any work starts
+  const fs::path out(opt.output);
+
+  const bool mpi = under_mpi();
+  int rank = 0, size = 1;
+#ifdef JAMRHEO_HAVE_MPI
+  if (mpi) {
+    int provided = 0;
+    MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SERIALIZED, &provided);
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    if (provided < MPI_THREAD_SERIALIZED && size > 1) {
+      if (rank == 0) report("jamrheo: this MPI library offers no MPI_THREAD_SERIALIZED; cannot balance the load\n");
+      MPI_Finalize();
+      return kExitInternal;
+    }
+  }
+#else
+  if (mpi)
+    throw InputError(
+        "ensemble: started under mpirun, but this jamrheo was built without MPI (install libopenmpi-dev and "
+        "rebuild); run it without mpirun to use local worker processes (--workers)");
+#endif
+
+  int rc = kExitOk;
+  try {
+    if (rank == 0) {
+      fs::create_directories(out);
+      const fs::path copy = out / "study.toml";
+      if (fs::exists(copy)) {
+        if (read_text(copy) != st.text)
+          throw InputError(fmt::format("{}: holds another study ({} differs from {}); choose another output folder",
+                                       out.string(), copy.string(), st.path));
+      } else {
+        write_text_atomically(copy, st.text);
+      }
+    }
+#ifdef JAMRHEO_HAVE_MPI
+    if (mpi) MPI_Barrier(MPI_COMM_WORLD);
+#endif
+    const auto all = protocol::study_samples(st);
+    std::vector<protocol::Sample> todo;
+    std::size_t skipped = 0;
+    for (const auto& s : all) {
+      const auto status = sample_status((out / s.dir(st)).string());
+      if (status == "done" || (status == "failed" && !opt.retry_failed))
+        ++skipped;
+      else
+        todo.push_back(s);
+    }
+    g_report_fd = ::dup(2);
+    Tally tally(all.size(), skipped);
+    g_ensemble_stop = 0;
+    catch_stop_signals(true);
+    int workers = 1;
+    if (rank == 0) {
+      workers = opt.workers > 0 ? opt.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+      report("{}: study '{}', {} conditions x {} packings = {} samples ({} done before); {} {}\n", out.string(),
+             st.name, st.conditions.size(), st.packings, all.size(), skipped, mpi ? size : workers,
+             mpi ? "MPI ranks" : "local workers");
+    }
+#ifdef JAMRHEO_HAVE_MPI
+    if (mpi) run_mpi(st, todo, out, tally, rank, size);
+#endif
+    if (!mpi) run_local(st, todo, out, workers, tally);
+    catch_stop_signals(false);
+    if (rank == 0) rc = tally.summary(out.string());
+    ::close(g_report_fd);
+    g_report_fd = 2;
+  } catch (...) {
+#ifdef JAMRHEO_HAVE_MPI
+    if (mpi) {
+      MPI_Abort(MPI_COMM_WORLD, kExitInput);
+    }
+#endif
+    throw;
+  }
+#ifdef JAMRHEO_HAVE_MPI
+  if (mpi) {
+    MPI_Bcast(&rc, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    MPI_Finalize();
+  }
+#endif
+  (void)argv;
+  return rc;
+}
+
+}  // namespace jamrheo::cli

@@ -1,0 +1,232 @@
+#include "jamrheo/protocol/study.hpp"
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "jamrheo/core/error.hpp"
+
+namespace jamrheo::protocol {
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+std::uint64_t bits(double x) {
+  std::uint64_t b = 0;
+  std::memcpy(&b, &x, sizeof b);
+  return b;
+}
+
+struct Reader {
+  const std::string& path;
+  std::string where(const std::string& table, const std::string& key, const toml::node* n) const {
+    const auto line = n ? n->source().begin.line : 0;
+    return line > 0 ? fmt::format("{}:{}: [{}] {}", path, line, table, key)
+                    : fmt::format("{}: [{}] {}", path, table, key);
+  }
+
+  /// A number or a list of numbers.
+  std::vector<double> reals(const toml::table& t, const std::string& table, const std::string& key, double lo,
+                            double hi, bool integer) const {
+    const toml::node* n = t.get(key);
+    if (!n) return {};
+    std::vector<double> out;
+    auto take = [&](const toml::node& v) {
+      std::optional<double> x;
+      if (auto i = v.value_exact<std::int64_t>()) x = static_cast<double>(*i);
+      if (!integer)
+        if (auto d = v.value_exact<double>()) x = *d;
+      if (!x)
+        throw InputError(fmt::format("{} must be {} or a list of them", where(table, key, n),
+                                     integer ? "an integer" : "a number"));
+      if (!(*x >= lo && *x <= hi))
+        throw InputError(fmt::format("{} = {} is out of range (allowed {} ... {})", where(table, key, n), *x, lo, hi));
+      out.push_back(*x);
+    };
+    if (auto* a = n->as_array()) {
+      if (a->empty()) throw InputError(fmt::format("{} is an empty list", where(table, key, n)));
+      for (const auto& v : *a) take(v);
+    } else {
+      take(*n);
+    }
+    return out;
+  }
+
+  /// Every key of a protocol table as text, exactly as a --set would give it.
+  Assignments assignments(const toml::table& t, const std::string& table,
+                          const std::vector<std::string>& reserved) const {
+    Assignments out;
+    for (const auto& [k, v] : t) {
+      const std::string key(k.str());
+      if (std::find(reserved.begin(), reserved.end(), key) != reserved.end())
+        throw InputError(fmt::format("{}: set by the study (the [study] table and the sample's seed), not here",
+                                     where(table, key, &v)));
+      std::string text;
+      if (auto s = v.value_exact<std::string>())
+        text = *s;
+      else if (auto b = v.value_exact<bool>())
+        text = *b ? "true" : "false";
+      else if (auto i = v.value_exact<std::int64_t>())
+        text = fmt::format("{}", *i);
+      else if (auto d = v.value_exact<double>())
+        text = fmt::format("{}", *d);
+      else
+        throw InputError(fmt::format("{} must be a number, a string or true/false", where(table, key, &v)));
+      out.emplace_back(key, text);
+    }
+    return out;
+  }
+};
+
+}  // namespace
+
+std::string Condition::name() const { return fmt::format("N{}_p{:.3e}_a{:g}", N, pressure, alpha); }
+
+std::string Sample::dir(const Study& s) const {
+  return fmt::format("{}/s{:04d}", s.conditions.at(condition).name(), index);
+}
+
+std::string startup_file_name(double gamma_dot) { return fmt::format("startup_g{:.3g}.h5", gamma_dot); }
+
+std::uint64_t sample_seed(std::uint64_t study_seed, const Condition& c, std::int64_t index) {
+  std::uint64_t h = splitmix64(study_seed);
+  h = splitmix64(h ^ static_cast<std::uint64_t>(c.N));
+  h = splitmix64(h ^ bits(c.pressure));
+  h = splitmix64(h ^ bits(c.alpha));
+  h = splitmix64(h ^ static_cast<std::uint64_t>(index));
+  return h >> 11;  // 53 bits
+}
+
+std::uint64_t retry_seed(std::uint64_t seed) { return splitmix64(seed ^ 0x5eedULL) >> 11; }
+
+Study load_study(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(fmt::format("{}: cannot open the study file", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_study(ss.str(), path);
+}
+
+Study parse_study(const std::string& text, const std::string& path) {
+  toml::table tbl;
+  try {
+    tbl = toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw InputError(fmt::format("{}:{}:{}: {}", path, b.line, b.column, e.description()));
+  }
+  const Reader r{path};
+  Study s;
+  s.path = path;
+  s.text = text;
+  static const std::set<std::string> tables{"study", "prepare", "relax", "startup", "quasistatic"};
+  for (const auto& [k, v] : tbl) {
+    if (!tables.count(std::string(k.str())) || !v.is_table())
+      throw InputError(fmt::format(
+          "{}:{}: '{}' is not a table of a study (allowed: [study], [prepare], [relax], [startup], [quasistatic])",
+          path, v.source().begin.line, k.str()));
+  }
+  const toml::table* st = tbl["study"].as_table();
+  if (!st) throw InputError(fmt::format("{}: a study needs a [study] table (name, seed, packings, N, pressure)", path));
+  static const std::set<std::string> study_keys{"name",     "seed",  "packings",        "N",
+                                                "pressure", "alpha", "prepare_attempts", "protocols"};
+  for (const auto& [k, v] : *st)
+    if (!study_keys.count(std::string(k.str())))
+      throw InputError(fmt::format("{}: unknown key (allowed: name, seed, packings, N, pressure, alpha, prepare_attempts, protocols)",
+                                   r.where("study", std::string(k.str()), &v)));
+  if (auto n = (*st)["name"].value<std::string>()) s.name = *n;
+  if (const auto v = r.reals(*st, "study", "seed", 0, 9.0e15, true); !v.empty()) {
+    if (v.size() > 1) throw InputError(fmt::format("{} must be one integer", r.where("study", "seed", st->get("seed"))));
+    s.seed = static_cast<std::uint64_t>(v[0]);
+  }
+  if (const auto v = r.reals(*st, "study", "packings", 1, 1e7, true); !v.empty()) {
+    if (v.size() > 1)
+      throw InputError(fmt::format("{} must be one integer", r.where("study", "packings", st->get("packings"))));
+    s.packings = static_cast<std::int64_t>(v[0]);
+  }
+  if (const auto v = r.reals(*st, "study", "prepare_attempts", 1, 100, true); !v.empty()) {
+    if (v.size() > 1)
+      throw InputError(
+          fmt::format("{} must be one integer", r.where("study", "prepare_attempts", st->get("prepare_attempts"))));
+    s.prepare_attempts = static_cast<int>(v[0]);
+  }
+  auto Ns = r.reals(*st, "study", "N", 2, 1e7, true);
+  auto ps = r.reals(*st, "study", "pressure", 1e-12, 1, false);
+  auto as = r.reals(*st, "study", "alpha", 2, 10, false);
+  if (Ns.empty() || ps.empty())
+    throw InputError(fmt::format("{}: [study] needs N and pressure (a value or a list each)", path));
+  if (as.empty()) as = {2.0};
+  std::set<std::string> names;
+  for (double a : as)
+    for (double N : Ns)
+      for (double p : ps) {
+        Condition c{static_cast<std::int64_t>(N), p, a};
+        if (!names.insert(c.name()).second)
+          throw InputError(fmt::format("{}: [study] condition {} is listed twice (pressures must differ in the "
+                                       "first four digits)",
+                                       path, c.name()));
+        s.conditions.push_back(c);
+      }
+
+  s.protocols = {"relax"};
+  if (const toml::node* n = st->get("protocols")) {
+    const auto* a = n->as_array();
+    if (!a) throw InputError(fmt::format("{} must be a list of strings", r.where("study", "protocols", n)));
+    std::set<std::string> want;
+    for (const auto& v : *a) {
+      auto w = v.value<std::string>();
+      if (!w || (*w != "relax" && *w != "startup" && *w != "quasistatic"))
+        throw InputError(fmt::format("{}: '{}' is not a protocol of a study (allowed: relax, startup, quasistatic; "
+                                     "prepare always runs)",
+                                     r.where("study", "protocols", n), w ? *w : std::string("?")));
+      want.insert(*w);
+    }
+    s.protocols.clear();
+    for (const char* p : {"relax", "startup", "quasistatic"})
+      if (want.count(p)) s.protocols.emplace_back(p);
+  }
+
+  auto table = [&](const char* name) -> const toml::table* { return tbl[name].as_table(); };
+  if (auto* t = table("prepare")) s.prepare = r.assignments(*t, "prepare", {"N", "pressure", "alpha", "seed"});
+  if (auto* t = table("relax")) s.relax = r.assignments(*t, "relax", {});
+  if (auto* t = table("quasistatic")) s.quasistatic = r.assignments(*t, "quasistatic", {});
+  if (auto* t = table("startup")) {
+    toml::table rest = *t;
+    s.gamma_dots = r.reals(*t, "startup", "gamma_dot", 1e-14, 1, false);
+    rest.erase("gamma_dot");
+    s.startup = r.assignments(rest, "startup", {});
+  }
+  if (s.gamma_dots.empty()) s.gamma_dots = {1e-6};
+  std::set<std::string> files;
+  for (double g : s.gamma_dots)
+    if (!files.insert(startup_file_name(g)).second)
+      throw InputError(fmt::format("{}: [startup] gamma_dot {} is listed twice", path, g));
+  return s;
+}
+
+std::vector<Sample> study_samples(const Study& s) {
+  std::vector<std::size_t> order(s.conditions.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const auto &ca = s.conditions[a], &cb = s.conditions[b];
+    if (ca.N != cb.N) return ca.N > cb.N;
+    return ca.pressure < cb.pressure;
+  });
+  std::vector<Sample> out;
+  for (std::size_t c : order)
+    for (std::int64_t i = 0; i < s.packings; ++i)
+      out.push_back({c, i, sample_seed(s.seed, s.conditions[c], i)});
+  return out;
+}
+
+}  // namespace jamrheo::protocol

@@ -1,0 +1,96 @@
+#include <doctest/doctest.h>
+
+#include <set>
+#include <string>
+
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/protocol/study.hpp"
+
+using namespace jamrheo;
+using protocol::parse_study;
+
+namespace {
+const char* kStudy = R"(
+[study]
+name = "t"
+seed = 5
+packings = 4
+N = [64, 256]
+pressure = [1e-2, 1e-4]
+alpha = [2, 2.5]
+protocols = ["quasistatic", "relax"]
+[relax]
+gamma0 = 1e-6
+stop_when_relaxed = true
+integrator = "cvode"
+[startup]
+gamma_dot = [1e-6, 1e-8]
+gamma_max = 0.01
+)";
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_study(text, "s.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("a study lists every condition, its protocols in order, and its protocol keys as text") {
+  const auto s = parse_study(kStudy, "s.toml");
+  CHECK(s.conditions.size() == 8);
+  CHECK(s.protocols == std::vector<std::string>{"relax", "quasistatic"});
+  CHECK(s.gamma_dots == std::vector<double>{1e-6, 1e-8});
+  REQUIRE(s.relax.size() == 3);
+  auto value = [&](const std::string& k) {
+    for (const auto& [key, v] : s.relax)
+      if (key == k) return v;
+    return std::string("(missing)");
+  };
+  CHECK(value("gamma0") == "1e-06");
+  CHECK(value("stop_when_relaxed") == "true");
+  CHECK(value("integrator") == "cvode");
+  const auto all = protocol::study_samples(s);
+  CHECK(all.size() == 32);
+  // The costliest first: the larger N, then the lower pressure.
+  CHECK(s.conditions[all.front().condition].N == 256);
+  CHECK(s.conditions[all.front().condition].pressure == 1e-4);
+}
+
+TEST_CASE("sample seeds depend on the study seed, the condition and the index only") {
+  const auto s = parse_study(kStudy, "s.toml");
+  std::set<std::uint64_t> seeds;
+  for (const auto& smp : protocol::study_samples(s)) {
+    seeds.insert(smp.seed);
+    CHECK(smp.seed < (std::uint64_t{1} << 53));
+    CHECK(smp.seed == protocol::sample_seed(5, s.conditions[smp.condition], smp.index));
+  }
+  CHECK(seeds.size() == 32);
+  // Another condition list leaves the seeds of a shared condition as they were.
+  std::string other = kStudy;
+  other.replace(other.find("N = [64, 256]"), 13, "N = [256]");
+  const auto s2 = parse_study(other, "s.toml");
+  const protocol::Condition c{256, 1e-4, 2.5};
+  CHECK(protocol::sample_seed(s2.seed, c, 3) == protocol::sample_seed(s.seed, c, 3));
+  CHECK(protocol::sample_seed(6, c, 3) != protocol::sample_seed(5, c, 3));
+  CHECK(protocol::retry_seed(17) != 17);
+}
+
+TEST_CASE("bad studies name the file, the table and the key") {
+  CHECK(error_of("[study]\nN = 64\n").find("needs N and pressure") != std::string::npos);
+  CHECK(error_of("[study]\nN = 64\npressure = 2\n").find("s.toml:3: [study] pressure = 2 is out of range") !=
+        std::string::npos);
+  CHECK(error_of("[study]\nN = 64.5\npressure = 1e-3\n").find("[study] N must be an integer") != std::string::npos);
+  CHECK(error_of("[study]\nN = 64\npressure = 1e-3\nsamples = 3\n").find("[study] samples: unknown key") !=
+        std::string::npos);
+  CHECK(error_of("[study]\nN = 64\npressure = 1e-3\nprotocols = [\"flow\"]\n").find("'flow' is not a protocol") !=
+        std::string::npos);
+  CHECK(error_of("[study]\nN = 64\npressure = 1e-3\n[prepare]\nseed = 3\n").find("[prepare] seed: set by the study") !=
+        std::string::npos);
+  CHECK(error_of("[study]\nN = 64\npressure = [1e-3, 1e-3]\n").find("listed twice") != std::string::npos);
+  CHECK(error_of("[study]\nN = 64\npressure = 1e-3\n[flow]\nx = 1\n").find("'flow' is not a table") !=
+        std::string::npos);
+  CHECK(error_of("[study\n").find("s.toml:1:") != std::string::npos);
+}
