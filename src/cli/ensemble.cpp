@@ -448,6 +448,29 @@ int run_ensemble(const EnsembleOptions& opt, const std::string& argv) {
   const auto st = protocol::load_study(opt.study);
   (void)sample_options(st, nullptr);  // every protocol key checked before any work starts
   const fs::path out(opt.output);
+  if (opt.dry_run) {
+    const auto all = protocol::study_samples(st);
+    std::size_t done = 0, failed = 0;
+    for (const auto& s : all) {
+      const auto status = sample_status((out / s.dir(st)).string());
+      done += status == "done";
+      failed += status == "failed";
+    }
+    fmt::print("study '{}' ({}): {} conditions x {} packings = {} samples; {} done, {} failed in {}\n", st.name,
+               st.path, st.conditions.size(), st.packings, all.size(), done, failed, out.string());
+    fmt::print("  protocols: prepare");
+    for (const auto& p : st.protocols) {
+      fmt::print(", {}", p);
+      if (p == "startup") {
+        std::string rates;
+        for (double g : st.gamma_dots) rates += fmt::format("{}{:g}", rates.empty() ? "" : ", ", g);
+        fmt::print(" (gamma_dot {})", rates);
+      }
+    }
+    fmt::print("\n");
+    for (const auto& c : st.conditions) fmt::print("  {}: N = {}, p = {:g}, alpha = {:g}\n", c.name(), c.N, c.pressure, c.alpha);
+    return kExitOk;
+  }
 
   const bool mpi = under_mpi();
   int rank = 0, size = 1;

@@ -12,6 +12,7 @@ struct EnsembleOptions {
   std::string output;  ///< study folder
   int workers = 0;     ///< local worker processes (0: all cores); ignored under MPI
   bool retry_failed = true;
+  bool dry_run = false;  ///< check the study and list its samples; run nothing
 };
 
 /// Exit code of a study in which some samples failed (the others are complete).

@@ -146,6 +146,7 @@ int main(int argc, char** argv) {
   ens->add_option("-o,--output", ens_opt.output, "study folder (one folder per sample inside)")->required();
   ens->add_option("--workers", ens_opt.workers, "local worker processes (default: all cores; ignored under mpirun)")
       ->check(CLI::Range(0, 4096));
+  ens->add_flag("--dry-run", ens_opt.dry_run, "check the study, list its conditions and what is done; run nothing");
   ens->add_flag("--skip-failed", ens_skip_failed, "do not retry samples that failed in an earlier run");
 
   try {

@@ -118,9 +118,13 @@ st=$($PY -c "import h5py,sys; f=h5py.File(sys.argv[1]); print(len(f['/quasistati
 expect_rc 2 "schedule = 'random' \\(allowed: fixed, log\\)" -- "$J" quasistatic "$T/p.h5" --schedule random -o "$T/x.h5"
 expect_rc 2 "gamma_min = 0.1 must be below gamma_max" -- "$J" quasistatic "$T/p.h5" --gamma-min 0.1 -o "$T/x.h5"
 
-# Every protocol file shipped in protocols/ loads and runs (shortened).
+# Every protocol file shipped in protocols/ loads and runs (shortened); studies are checked.
 "$J" prepare --N 32 --pressure 1e-2 -o "$T/tiny.h5" >/dev/null
 for f in "$here"/protocols/*.toml; do
+  if grep -q '^\[study\]' "$f"; then
+    expect_rc 0 "samples; 0 done" -- "$J" ensemble "$f" -o "$T/dry" --dry-run
+    continue
+  fi
   case $(basename "$f") in
     prepare*) args=(prepare "$f" --N 16) ;;
     *relax*) args=(relax "$T/tiny.h5" "$f" --t-end 1 --set t_min=0.1) ;;
@@ -129,6 +133,79 @@ for f in "$here"/protocols/*.toml; do
   esac
   expect_rc 0 "" -- "$J" "${args[@]}" -o "$T/proto.h5"
 done
+
+# Ensembles: the same per-sample results with 1 and 2 workers and with 1 and 2 MPI ranks; a study
+# stopped midway resumes without redoing finished samples; a failing sample is reported and the
+# rest finish.
+cat >"$T/study.toml" <<'EOS'
+[study]
+name = "cli"
+seed = 3
+packings = 3
+N = [16, 32]
+pressure = 1e-2
+protocols = ["relax", "startup", "quasistatic"]
+[relax]
+t_end = 1e3
+[startup]
+gamma_dot = [1e-3]
+gamma_min = 1e-4
+gamma_max = 1e-2
+[quasistatic]
+steps = 20
+gamma_min = 1e-6
+EOS
+expect_rc 0 "6 samples: 6 done now" -- "$J" ensemble "$T/study.toml" -o "$T/e1" --workers 1
+expect_rc 0 "6 samples: 6 done now" -- "$J" ensemble "$T/study.toml" -o "$T/e2" --workers 2
+expect_rc 0 "compared 24 files: 0 differences" -- "$here/tests/cli/compare_study.py" "$T/e1" "$T/e2"
+expect_rc 0 "6 done before" -- "$J" ensemble "$T/study.toml" -o "$T/e2"
+sed 's/seed = 3/seed = 4/' "$T/study.toml" >"$T/study4.toml"
+expect_rc 2 "holds another study" -- "$J" ensemble "$T/study4.toml" -o "$T/e2"
+printf '[study]\nN = 16\npressure = 1e-2\n[relax]\nt_ned = 5\n' >"$T/badstudy.toml"
+expect_rc 2 "badstudy.toml \[relax\]: unknown key 't_ned'" -- "$J" ensemble "$T/badstudy.toml" -o "$T/e3"
+if "$J" --version >/dev/null && command -v mpirun >/dev/null && ldd "$J" | grep -q libmpi; then
+  export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+  expect_rc 0 "6 samples: 6 done now" -- mpirun -np 1 "$J" ensemble "$T/study.toml" -o "$T/m1"
+  expect_rc 0 "2 MPI ranks" -- mpirun -np 2 "$J" ensemble "$T/study.toml" -o "$T/m2"
+  expect_rc 0 "compared 24 files: 0 differences" -- "$here/tests/cli/compare_study.py" "$T/e1" "$T/m1"
+  expect_rc 0 "compared 24 files: 0 differences" -- "$here/tests/cli/compare_study.py" "$T/e1" "$T/m2"
+else
+  bad "jamrheo was built without MPI, or mpirun is missing: the MPI equivalence is untested"
+fi
+# Stopped midway: SIGINT once two samples are done.
+sed 's/packings = 3/packings = 8/' "$T/study.toml" >"$T/study8.toml"
+"$J" ensemble "$T/study8.toml" -o "$T/k" --workers 1 >"$T/k.log" 2>&1 &
+pid=$!
+for _ in $(seq 1 300); do
+  [ "$(ls "$T"/k/*/s*/done 2>/dev/null | wc -l)" -ge 2 ] && break
+  sleep 0.05
+done
+kill -INT $pid
+wait $pid
+rc=$?
+[ "$rc" -eq 5 ] && ok || bad "SIGINT should stop an ensemble with exit code 5, got $rc"; 
+ndone=$(ls "$T"/k/*/s*/done | wc -l)
+[ "$ndone" -ge 2 ] && [ "$ndone" -lt 16 ] && ok || bad "stopped study has $ndone finished samples"
+stamp=$(stat -c %Y.%n "$T"/k/*/s*/done | sort)
+expect_rc 0 "16 samples: $((16 - ndone)) done now, $ndone done before, 0 failed" -- "$J" ensemble "$T/study8.toml" -o "$T/k"
+[ "$stamp" = "$(stat -c %Y.%n $(sed 's/^[0-9]*\.//' <<<"$stamp") | sort)" ] && ok || bad "a finished sample was redone"
+"$J" ensemble "$T/study8.toml" -o "$T/k8" --workers 2 >/dev/null 2>&1
+expect_rc 0 "compared 64 files: 0 differences" -- "$here/tests/cli/compare_study.py" "$T/k8" "$T/k"
+# A failing sample: the low pressure cannot be prepared within this budget; the others finish.
+cat >"$T/fail.toml" <<'EOS'
+[study]
+packings = 2
+N = 16
+pressure = [1e-1, 1e-5]
+prepare_attempts = 1
+[prepare]
+max_fire_iterations = 1500
+[relax]
+t_end = 10
+EOS
+expect_rc 6 "2 done now, 0 done before, 2 failed" -- "$J" ensemble "$T/fail.toml" -o "$T/f"
+grep -q "max_fire_iterations" "$T"/f/N16_p1.000e-05_a2/s0000/failed && ok || bad "the failed marker lacks the error"
+[ -e "$T"/f/N16_p1.000e-01_a2/s0001/relax.h5 ] && ok || bad "the samples that can run did not"
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
