@@ -53,7 +53,11 @@ add_library(jamrheo
   src/protocol/relax.cpp
   src/protocol/quasistatic.cpp
   src/protocol/study.cpp
+  src/analysis/statistics.cpp
+  src/analysis/collapse.cpp
+  src/analysis/study_analysis.cpp
   src/io/quasistatic_file.cpp
+  src/io/study_files.cpp
   src/io/relax_file.cpp
 )
 target_include_directories(jamrheo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -64,10 +68,11 @@ target_link_libraries(jamrheo
   PRIVATE ${HDF5_C_LIBRARIES} jamrheo_warnings jamrheo_sanitize)
 target_link_libraries(jamrheo INTERFACE jamrheo_sanitize)
 
-add_executable(jamrheo_cli src/cli/main.cpp src/cli/commands.cpp src/cli/ensemble.cpp)
+add_executable(jamrheo_cli src/cli/main.cpp src/cli/commands.cpp src/cli/ensemble.cpp src/cli/analyze.cpp)
 set_target_properties(jamrheo_cli PROPERTIES OUTPUT_NAME jamrheo)
 target_link_libraries(jamrheo_cli PRIVATE jamrheo CLI11::CLI11 jamrheo_warnings jamrheo_sanitize)
 find_package(Threads REQUIRED)
+target_compile_definitions(jamrheo_cli PRIVATE JAMRHEO_PYTHON_DIR="${CMAKE_CURRENT_SOURCE_DIR}/src/analysis")
 target_link_libraries(jamrheo_cli PRIVATE Threads::Threads)
 if(JAMRHEO_MPI)
   find_package(MPI COMPONENTS C)

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "commands.hpp"
+#include "analyze.hpp"
 #include "ensemble.hpp"
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/core/version.hpp"
@@ -149,6 +150,25 @@ int main(int argc, char** argv) {
   ens->add_flag("--dry-run", ens_opt.dry_run, "check the study, list its conditions and what is done; run nothing");
   ens->add_flag("--skip-failed", ens_skip_failed, "do not retry samples that failed in an earlier run");
 
+  cli::AnalyzeOptions an_opt;
+  bool an_no_plots = false;
+  auto* an = app.add_subcommand("analyze", "ensemble averages, crossovers, scaling collapses and exponents of a study");
+  an->add_option("study_dir", an_opt.study_dir, "study folder written by `jamrheo ensemble`")->required();
+  an->add_option("-o,--output", an_opt.output, "output folder (default <study_dir>/analysis)");
+  an->add_option("--bootstrap", an_opt.analysis.bootstrap, "bootstrap replicates for the error bars (default 200)")
+      ->check(CLI::Range(0, 100000));
+  an->add_option("--delta-tau", an_opt.analysis.delta_tau, "tau*: G_r(tau*) = (1 + delta) G0 (default 1/e)")
+      ->check(CLI::Range(1e-6, 100.0));
+  an->add_option("--deltas", an_opt.analysis.deltas, "gamma-dagger(Delta) for these Delta (default 0.05 0.1 0.2)")
+      ->check(CLI::Range(1e-6, 0.999));
+  an->add_option("--delta-star", an_opt.analysis.delta_star,
+                 "gamma*: start-up sigma/(G0 gamma) down to 1 + delta (default 0.1)")
+      ->check(CLI::Range(1e-6, 100.0));
+  an->add_option("--bins-per-decade", an_opt.analysis.bins_per_decade, "log bins of the averages (default 20)")
+      ->check(CLI::Range(1, 1000));
+  an->add_option("--seed", an_opt.analysis.seed, "seed of the bootstrap (default 1)");
+  an->add_flag("--no-plots", an_no_plots, "write the analysis file and the report only");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -180,6 +200,10 @@ int main(int argc, char** argv) {
       if (!qs_file.empty()) qs_opts.load_file(qs_file);
       apply_flags(qs, qs_opts, qs_store, qs_sets);
       return cli::run_quasistatic(qs_in, qs_opts, qs_out, argline);
+    }
+    if (an->parsed()) {
+      an_opt.plots = !an_no_plots;
+      return cli::run_analyze(an_opt);
     }
     if (ens->parsed()) {
       ens_opt.retry_failed = !ens_skip_failed;

@@ -131,9 +131,10 @@ Study parse_study(const std::string& text, const std::string& path) {
   s.text = text;
   static const std::set<std::string> tables{"study", "prepare", "relax", "startup", "quasistatic"};
   for (const auto& [k, v] : tbl) {
+    if (k.str() == "conditions") continue;
     if (!tables.count(std::string(k.str())) || !v.is_table())
       throw InputError(fmt::format(
-          "{}:{}: '{}' is not a table of a study (allowed: [study], [prepare], [relax], [startup], [quasistatic])",
+          "{}:{}: '{}' is not a table of a study (allowed: [study], [[conditions]], [prepare], [relax], [startup], [quasistatic])",
           path, v.source().begin.line, k.str()));
   }
   const toml::table* st = tbl["study"].as_table();
@@ -160,23 +161,46 @@ Study parse_study(const std::string& text, const std::string& path) {
           fmt::format("{} must be one integer", r.where("study", "prepare_attempts", st->get("prepare_attempts"))));
     s.prepare_attempts = static_cast<int>(v[0]);
   }
-  auto Ns = r.reals(*st, "study", "N", 2, 1e7, true);
-  auto ps = r.reals(*st, "study", "pressure", 1e-12, 1, false);
-  auto as = r.reals(*st, "study", "alpha", 2, 10, false);
-  if (Ns.empty() || ps.empty())
-    throw InputError(fmt::format("{}: [study] needs N and pressure (a value or a list each)", path));
-  if (as.empty()) as = {2.0};
+  // Conditions: the product of [study] N x pressure x alpha, and of each [[conditions]] entry.
   std::set<std::string> names;
-  for (double a : as)
-    for (double N : Ns)
-      for (double p : ps) {
-        Condition c{static_cast<std::int64_t>(N), p, a};
-        if (!names.insert(c.name()).second)
-          throw InputError(fmt::format("{}: [study] condition {} is listed twice (pressures must differ in the "
-                                       "first four digits)",
-                                       path, c.name()));
-        s.conditions.push_back(c);
-      }
+  auto product = [&](const toml::table& t, const std::string& table) {
+    auto Ns = r.reals(t, table, "N", 2, 1e7, true);
+    auto ps = r.reals(t, table, "pressure", 1e-12, 1, false);
+    auto as = r.reals(t, table, "alpha", 2, 10, false);
+    if (Ns.empty() != ps.empty())
+      throw InputError(fmt::format("{}: [{}] needs both N and pressure (a value or a list each)", path, table));
+    if (as.empty()) as = {2.0};
+    for (double a : as)
+      for (double N : Ns)
+        for (double p : ps) {
+          Condition c{static_cast<std::int64_t>(N), p, a};
+          if (!names.insert(c.name()).second)
+            throw InputError(fmt::format("{}: condition {} is listed twice (pressures must differ in the first four "
+                                         "digits)",
+                                         path, c.name()));
+          s.conditions.push_back(c);
+        }
+  };
+  product(*st, "study");
+  if (const toml::node* n = tbl.get("conditions")) {
+    const auto* arr = n->as_array();
+    if (!arr || !arr->is_array_of_tables())
+      throw InputError(fmt::format("{}:{}: conditions must be [[conditions]] tables (N, pressure, alpha)", path,
+                                   n->source().begin.line));
+    for (const auto& e : *arr) {
+      const auto& t = *e.as_table();
+      for (const auto& [k, v] : t)
+        if (k.str() != "N" && k.str() != "pressure" && k.str() != "alpha")
+          throw InputError(fmt::format("{}: unknown key (allowed: N, pressure, alpha)",
+                                       r.where("conditions", std::string(k.str()), &v)));
+      if (!t.get("N") || !t.get("pressure"))
+        throw InputError(fmt::format("{}:{}: [[conditions]] needs N and pressure", path, e.source().begin.line));
+      product(t, "conditions");
+    }
+  }
+  if (s.conditions.empty())
+    throw InputError(
+        fmt::format("{}: [study] needs N and pressure (a value or a list each), or [[conditions]] tables", path));
 
   s.protocols = {"relax"};
   if (const toml::node* n = st->get("protocols")) {

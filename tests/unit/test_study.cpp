@@ -59,6 +59,18 @@ TEST_CASE("a study lists every condition, its protocols in order, and its protoc
   CHECK(s.conditions[all.front().condition].pressure == 1e-4);
 }
 
+TEST_CASE("[[conditions]] tables add their own products of N, pressure and alpha") {
+  const auto s = parse_study(
+      "[study]\npackings = 2\nN = [64, 128]\npressure = 1e-3\n[[conditions]]\nN = 256\npressure = [1e-2, 1e-3]\n"
+      "alpha = 2.5\n",
+      "s.toml");
+  REQUIRE(s.conditions.size() == 4);
+  CHECK(s.conditions[2].N == 256);
+  CHECK(s.conditions[2].alpha == 2.5);
+  CHECK(s.conditions[3].pressure == 1e-3);
+  CHECK(protocol::study_samples(s).size() == 8);
+}
+
 TEST_CASE("sample seeds depend on the study seed, the condition and the index only") {
   const auto s = parse_study(kStudy, "s.toml");
   std::set<std::uint64_t> seeds;
@@ -79,7 +91,10 @@ TEST_CASE("sample seeds depend on the study seed, the condition and the index on
 }
 
 TEST_CASE("bad studies name the file, the table and the key") {
-  CHECK(error_of("[study]\nN = 64\n").find("needs N and pressure") != std::string::npos);
+  CHECK(error_of("[study]\nN = 64\n").find("[study] needs both N and pressure") != std::string::npos);
+  CHECK(error_of("[study]\nname = \"x\"\n").find("or [[conditions]] tables") != std::string::npos);
+  CHECK(error_of("[study]\n[[conditions]]\nN = 64\npressure = 1e-3\nz = 1\n").find("[conditions] z: unknown key") !=
+        std::string::npos);
   CHECK(error_of("[study]\nN = 64\npressure = 2\n").find("s.toml:3: [study] pressure = 2 is out of range") !=
         std::string::npos);
   CHECK(error_of("[study]\nN = 64.5\npressure = 1e-3\n").find("[study] N must be an integer") != std::string::npos);

@@ -1,0 +1,64 @@
+#pragma once
+// Ensemble statistics: log-binned averages with standard errors, crossings of a level, power-law
+// fits and the bootstrap over packings. Missing values are NaN and are skipped, never zero.
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace jamrheo::analysis {
+
+/// One packing's series y(x) (x > 0; points with x <= 0 or non-finite y are ignored).
+struct Curve {
+  std::vector<double> x, y;
+};
+
+/// An ensemble average: at each bin the geometric-mean x of the points in it, the mean over
+/// packings of each packing's bin mean, its standard error (standard deviation / sqrt(n); NaN
+/// for n < 2) and the number n of packings that have points in the bin.
+struct Averaged {
+  std::vector<double> x, mean, se;
+  std::vector<std::int64_t> n;
+};
+
+/// Average curves over packings in bins of equal width in log10 x, `bins_per_decade` per
+/// decade, bin centres at 10^(k / bins_per_decade): curves sampled on that grid (the default
+/// output grids) are averaged point by point, other grids are binned.
+Averaged log_bin_average(const std::vector<Curve>& curves, int bins_per_decade);
+
+/// The first x at which y falls to `level` or below, after being above it, interpolated linearly
+/// in (log x, y); NaN if y starts at or below the level or never reaches it.
+double crossing_down(const std::vector<double>& x, const std::vector<double>& y, double level);
+
+/// y = A x^b by least squares in log-log coordinates (points with x, y <= 0 or NaN skipped).
+struct PowerLaw {
+  double exponent = 0.0, prefactor = 0.0;
+  std::size_t points = 0;
+};
+PowerLaw fit_power_law(const std::vector<double>& x, const std::vector<double>& y);
+
+/// log y = c + sum_k b_k log x_k by least squares (one row per point, NaN rows skipped); returns
+/// (b_1 ... b_m), or NaNs if the rows do not determine them.
+std::vector<double> fit_log_linear(const std::vector<std::vector<double>>& xs, const std::vector<double>& y);
+
+/// Mean and standard error (sd / sqrt(n)) of the finite values; NaN where undefined.
+struct MeanSe {
+  double mean = 0.0, se = 0.0;
+  std::size_t n = 0;
+};
+MeanSe mean_se(const std::vector<double>& v);
+/// Standard deviation of the finite values (n - 1 in the denominator); NaN for fewer than 2.
+double std_dev(const std::vector<double>& v);
+
+/// Resampling of packings with replacement, reproducible from a seed: draw(n) gives n indices
+/// in [0, n).
+class Resampler {
+ public:
+  explicit Resampler(std::uint64_t seed) : state_(seed) {}
+  std::vector<std::size_t> draw(std::size_t n);
+
+ private:
+  std::uint64_t next();
+  std::uint64_t state_;
+};
+
+}  // namespace jamrheo::analysis

@@ -1,0 +1,82 @@
+#pragma once
+// The analysis of a study: per condition, ensemble averages and the crossovers G0, tau*,
+// gamma-dagger(Delta), gamma*, gamma-dot-dagger and the first contact change; across conditions,
+// the paper's scaling collapses and power-law exponents. Error bars come from the bootstrap over
+// packings: every replicate resamples the packings of every condition and repeats everything.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "jamrheo/analysis/statistics.hpp"
+
+namespace jamrheo::analysis {
+
+/// What one packing contributes (NaN / empty where its protocol was not run).
+struct SampleData {
+  double G0 = 0.0, p = 0.0, z = 0.0, delta_z = 0.0;
+  Curve relax;                          ///< G_r(t)
+  Curve qs;                             ///< (sigma - sigma(0)) / gamma against gamma, quasistatic
+  Curve qs_ncc, qs_make, qs_break;      ///< n_cc, N_make / N, N_break / N against gamma, quasistatic
+  double first_change = 0.0;            ///< strain of the first contact change, quasistatic (NaN: none)
+  std::map<double, Curve> startup;      ///< rate -> (sigma - sigma(0)) / gamma against gamma
+  std::map<double, Curve> startup_t;    ///< rate -> the same against t
+  std::map<double, Curve> startup_ncc;  ///< rate -> n_cc against gamma
+};
+
+struct ConditionData {
+  std::int64_t N = 0;
+  double pressure = 0.0, alpha = 2.0;
+  std::string name;
+  std::vector<SampleData> samples;
+};
+
+struct AnalysisOptions {
+  int bins_per_decade = 20;                  ///< log bins of the averages (the default output grid)
+  double delta_tau = 0.36787944117144233;    ///< G_r(tau*) = (1 + delta_tau) G0 (paper: 1/e)
+  std::vector<double> deltas{0.05, 0.1, 0.2};  ///< gamma-dagger(Delta): sigma/(G0 gamma) down by Delta
+  double delta_star = 0.1;                   ///< gamma*: start-up sigma/(G0 gamma) down to 1 + delta_star
+  double theta_t_min = 10.0;                 ///< master-curve fit of theta: t >= theta_t_min tau0 ...
+  double theta_s_max = 0.1;                  ///< ... and t / tau* <= theta_s_max (paper: affine regime t < 10 excluded)
+  int bootstrap = 200;                       ///< bootstrap replicates (0: no error bars)
+  std::uint64_t seed = 1;                    ///< of the bootstrap
+};
+
+/// The crossovers and averages of one condition (one set of packings).
+struct ConditionResult {
+  std::size_t samples = 0;
+  double G0 = 0.0, z = 0.0, delta_z = 0.0;
+  Averaged relax;                             ///< G_r(t)
+  Averaged qs, qs_ncc, qs_make, qs_break;     ///< <sigma - sigma(0)>/gamma; n_cc; makes; breaks
+  std::map<double, Averaged> startup;         ///< rate -> <sigma - sigma(0)>/gamma against gamma
+  std::map<double, Averaged> startup_t;       ///< rate -> the same against t
+  double tau_star = 0.0;                      ///< NaN: not resolved
+  std::vector<double> gamma_dagger;           ///< one per AnalysisOptions::deltas
+  double gamma_cc = 0.0;                      ///< mean strain of the first contact change
+  std::map<double, double> gamma_star;        ///< rate -> gamma*
+  double gamma_dot_dagger = 0.0;              ///< rate where gamma* = gamma-dagger (measured; NaN: not bracketed)
+  double gamma_dot_dagger_est = 0.0;          ///< gamma-dagger / tau* (Eq. 19 with gamma* = gamma-dot tau*)
+};
+
+ConditionResult analyse_condition(const ConditionData& c, const std::vector<std::size_t>& idx,
+                                  const AnalysisOptions& opt);
+
+/// An exponent, its bootstrap standard error, the paper's value and how it was obtained.
+struct Exponent {
+  std::string name, symbol, method, paper;
+  double value = 0.0, se = 0.0;
+  std::size_t replicates = 0;  ///< finite bootstrap replicates behind se
+};
+
+/// Every exponent the conditions determine (NaN where they do not: too few conditions).
+std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const std::vector<ConditionResult>& res,
+                                const AnalysisOptions& opt);
+
+struct StudyAnalysis {
+  std::vector<ConditionResult> conditions;  ///< all packings
+  std::vector<ConditionResult> se;          ///< bootstrap standard errors of the scalar crossovers
+  std::vector<Exponent> exponents;
+};
+
+StudyAnalysis analyse_study(const std::vector<ConditionData>& conds, const AnalysisOptions& opt);
+
+}  // namespace jamrheo::analysis

@@ -1,0 +1,286 @@
+#include "jamrheo/analysis/study_analysis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+
+#include "jamrheo/analysis/collapse.hpp"
+
+namespace jamrheo::analysis {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::vector<double> scaled(const std::vector<double>& v, double f) {
+  std::vector<double> out(v);
+  for (auto& x : out) x *= f;
+  return out;
+}
+
+/// The index of the Delta closest to 0.1: the one gamma-dot-dagger is measured with.
+std::size_t reference_delta(const AnalysisOptions& opt) {
+  std::size_t best = 0;
+  for (std::size_t k = 0; k < opt.deltas.size(); ++k)
+    if (std::abs(opt.deltas[k] - 0.1) < std::abs(opt.deltas[best] - 0.1)) best = k;
+  return best;
+}
+
+bool harmonic(const ConditionData& c) { return c.alpha == 2.0; }
+
+}  // namespace
+
+ConditionResult analyse_condition(const ConditionData& c, const std::vector<std::size_t>& idx,
+                                  const AnalysisOptions& opt) {
+  ConditionResult r;
+  r.samples = idx.size();
+  std::vector<double> g0, z, dz, first;
+  std::vector<Curve> relax, qs, ncc, mk, br;
+  std::map<double, std::vector<Curve>> su, su_t;
+  for (std::size_t i : idx) {
+    const auto& s = c.samples[i];
+    g0.push_back(s.G0);
+    z.push_back(s.z);
+    dz.push_back(s.delta_z);
+    first.push_back(s.first_change);
+    if (!s.relax.x.empty()) relax.push_back(s.relax);
+    if (!s.qs.x.empty()) {
+      qs.push_back(s.qs);
+      ncc.push_back(s.qs_ncc);
+      mk.push_back(s.qs_make);
+      br.push_back(s.qs_break);
+    }
+    for (const auto& [rate, cv] : s.startup) su[rate].push_back(cv);
+    for (const auto& [rate, cv] : s.startup_t) su_t[rate].push_back(cv);
+  }
+  r.G0 = mean_se(g0).mean;
+  r.z = mean_se(z).mean;
+  r.delta_z = mean_se(dz).mean;
+  r.gamma_cc = mean_se(first).mean;
+  const int b = opt.bins_per_decade;
+  r.relax = log_bin_average(relax, b);
+  r.tau_star = relax.empty() ? kNaN : crossing_down(r.relax.x, scaled(r.relax.mean, 1.0 / r.G0), 1.0 + opt.delta_tau);
+  r.gamma_dagger.assign(opt.deltas.size(), kNaN);
+  if (!qs.empty()) {
+    r.qs = log_bin_average(qs, b);
+    r.qs_ncc = log_bin_average(ncc, b);
+    r.qs_make = log_bin_average(mk, b);
+    r.qs_break = log_bin_average(br, b);
+    const auto ratio = scaled(r.qs.mean, 1.0 / r.G0);
+    const double plateau = ratio.empty() ? kNaN : ratio.front();
+    for (std::size_t k = 0; k < opt.deltas.size(); ++k)
+      r.gamma_dagger[k] = crossing_down(r.qs.x, ratio, (1.0 - opt.deltas[k]) * plateau);
+  }
+  for (const auto& [rate, cvs] : su) {
+    r.startup[rate] = log_bin_average(cvs, b);
+    r.gamma_star[rate] = crossing_down(r.startup[rate].x, scaled(r.startup[rate].mean, 1.0 / r.G0), 1.0 + opt.delta_star);
+  }
+  for (const auto& [rate, cvs] : su_t) r.startup_t[rate] = log_bin_average(cvs, b);
+
+  const double gd = opt.deltas.empty() ? kNaN : r.gamma_dagger[reference_delta(opt)];
+  r.gamma_dot_dagger_est = gd / r.tau_star;
+  r.gamma_dot_dagger = kNaN;
+  // The linear window gamma* < gamma < gamma-dagger closes where log(gamma* / gamma-dagger)
+  // changes sign between two rates; interpolate in log rate.
+  double prev_rate = kNaN, prev_q = kNaN;
+  for (const auto& [rate, gs] : r.gamma_star) {
+    const double q = std::log(gs / gd);
+    if (std::isfinite(q)) {
+      if (std::isfinite(prev_q) && prev_q <= 0.0 && q > 0.0) {
+        const double f = -prev_q / (q - prev_q);
+        r.gamma_dot_dagger = std::exp(std::log(prev_rate) + f * (std::log(rate) - std::log(prev_rate)));
+        break;
+      }
+      prev_rate = rate;
+      prev_q = q;
+    }
+  }
+  return r;
+}
+
+std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const std::vector<ConditionResult>& res,
+                                const AnalysisOptions& opt) {
+  std::vector<Exponent> out;
+  std::int64_t n_max = 0;
+  std::set<std::int64_t> Ns;
+  std::set<double> alphas;
+  for (const auto& c : conds) {
+    alphas.insert(c.alpha);
+    if (harmonic(c)) {
+      n_max = std::max(n_max, c.N);
+      Ns.insert(c.N);
+    }
+  }
+  // Harmonic curves grouped by N: x = p N^2.
+  auto by_N = [&](auto value, double w_power) {
+    std::vector<CollapseCurve> curves;
+    for (std::int64_t N : Ns) {
+      CollapseCurve cc;
+      cc.w = std::pow(static_cast<double>(N), w_power);
+      for (std::size_t k = 0; k < conds.size(); ++k)
+        if (harmonic(conds[k]) && conds[k].N == N) {
+          cc.x.push_back(conds[k].pressure * static_cast<double>(N * N));
+          cc.y.push_back(value(res[k]));
+        }
+      curves.push_back(cc);
+    }
+    return curves;
+  };
+  auto at_largest_N = [&](auto value, double alpha) {
+    std::vector<double> p, y;
+    std::int64_t nm = 0;
+    for (const auto& c : conds)
+      if (c.alpha == alpha) nm = std::max(nm, c.N);
+    for (std::size_t k = 0; k < conds.size(); ++k)
+      if (conds[k].alpha == alpha && conds[k].N == nm) {
+        p.push_back(conds[k].pressure);
+        y.push_back(value(res[k]));
+      }
+    return std::make_pair(p, y);
+  };
+  auto add = [&](std::string name, std::string symbol, double v, std::string method, std::string paper) {
+    Exponent e;
+    e.name = std::move(name);
+    e.symbol = std::move(symbol);
+    e.value = v;
+    e.method = std::move(method);
+    e.paper = std::move(paper);
+    out.push_back(e);
+  };
+
+  const auto mu_c = fit_collapse(by_N([](const ConditionResult& r) { return r.G0; }, 2.0), 0.0, 1.5);
+  add("G0 finite-size collapse", "mu", mu_c.exponent, "G0 N^(2 mu) against p N^2, harmonic", "1/2");
+  const auto [pg, g0] = at_largest_N([](const ConditionResult& r) { return r.G0; }, 2.0);
+  add("G0 against p at the largest N", "mu", fit_power_law(pg, g0).exponent,
+      "power-law fit G0 ~ p^mu, harmonic, N = " + std::to_string(n_max), "1/2 (large pN^2)");
+  const auto lam_c = fit_collapse(by_N([](const ConditionResult& r) { return r.tau_star; }, -2.0), 0.0, 3.0);
+  add("tau* finite-size collapse", "lambda", lam_c.exponent, "tau* / N^(2 lambda) against p N^2, harmonic",
+      "1.13 (theory 1)");
+  const auto [pt, ts] = at_largest_N([](const ConditionResult& r) { return r.tau_star; }, 2.0);
+  add("tau* against p at the largest N", "lambda", -fit_power_law(pt, ts).exponent,
+      "power-law fit tau* ~ p^-lambda, harmonic, N = " + std::to_string(n_max), "1.13");
+
+  // Master curve G_r / G0 against t / tau*, short-time power law.
+  {
+    std::vector<double> s, R;
+    for (std::size_t k = 0; k < conds.size(); ++k) {
+      if (!harmonic(conds[k]) || !std::isfinite(res[k].tau_star)) continue;
+      const auto& a = res[k].relax;
+      for (std::size_t i = 0; i < a.x.size(); ++i) {
+        const double si = a.x[i] / res[k].tau_star;
+        if (a.x[i] >= opt.theta_t_min && si <= opt.theta_s_max) {
+          s.push_back(si);
+          R.push_back(a.mean[i] / res[k].G0);
+        }
+      }
+    }
+    add("G_r / G0 against t / tau* at short times", "theta", -fit_power_law(s, R).exponent,
+        "power-law fit of the master curve, t >= 10 tau0, t <= 0.1 tau*, harmonic", "0.44 (= mu / lambda)");
+    add("mu / lambda from the collapses", "theta", mu_c.exponent / lam_c.exponent, "ratio of the two collapse exponents",
+        "0.44");
+  }
+  for (double alpha : alphas) {
+    for (std::size_t d = 0; d < opt.deltas.size(); ++d) {
+      const auto [pp, gd] = at_largest_N([d](const ConditionResult& r) { return r.gamma_dagger[d]; }, alpha);
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%g", opt.deltas[d]);
+      add(std::string("softening strain gamma-dagger(") + buf + ") against p" +
+              (alpha == 2.0 ? ", harmonic" : ", alpha = " + std::to_string(alpha).substr(0, 4)),
+          "nu", fit_power_law(pp, gd).exponent, std::string("power-law fit gamma-dagger ~ p^nu at the largest N"),
+          alpha == 2.0 ? "0.87 ... 1.06" : (alpha == 2.5 ? "0.63 ... 0.74 (theory 2/3)" : "1 / (alpha - 1)"));
+    }
+  }
+  {
+    std::vector<CollapseCurve> curves;
+    for (std::size_t k = 0; k < conds.size(); ++k) {
+      if (!harmonic(conds[k]) || res[k].qs_ncc.x.empty()) continue;
+      CollapseCurve cc;
+      cc.w = 1.0 / conds[k].pressure;
+      for (std::size_t i = 0; i < res[k].qs_ncc.x.size(); ++i) {
+        cc.x.push_back(res[k].qs_ncc.x[i] / conds[k].pressure);
+        cc.y.push_back(res[k].qs_ncc.mean[i]);
+      }
+      curves.push_back(cc);
+    }
+    add("contact-change density collapse", "tau", fit_collapse(curves, 0.0, 1.5).exponent,
+        "n_cc / p^tau against gamma / p, quasistatic, harmonic", "1/2");
+  }
+  {
+    const auto [pm, gm] = at_largest_N([](const ConditionResult& r) { return r.gamma_dot_dagger; }, 2.0);
+    add("closing rate gamma-dot-dagger against p", "1 + lambda", fit_power_law(pm, gm).exponent,
+        "power-law fit, gamma-dot-dagger where gamma*(rate) = gamma-dagger(0.1), harmonic, largest N", "2.1");
+    const auto [pe, ge] = at_largest_N([](const ConditionResult& r) { return r.gamma_dot_dagger_est; }, 2.0);
+    add("gamma-dagger / tau* against p", "1 + lambda", fit_power_law(pe, ge).exponent,
+        "power-law fit of the estimate gamma-dagger(0.1) / tau*, harmonic, largest N", "2.1");
+  }
+  {
+    std::vector<double> p, N, g;
+    for (std::size_t k = 0; k < conds.size(); ++k)
+      if (harmonic(conds[k])) {
+        p.push_back(conds[k].pressure);
+        N.push_back(static_cast<double>(conds[k].N));
+        g.push_back(res[k].gamma_cc);
+      }
+    const auto ab = fit_log_linear({p, N}, g);
+    add("first contact change against p", "a", ab[0], "fit gamma_cc ~ p^a N^b, harmonic, quasistatic", "1/2");
+    add("first contact change against N", "b", ab[1], "same fit", "-1");
+  }
+  return out;
+}
+
+StudyAnalysis analyse_study(const std::vector<ConditionData>& conds, const AnalysisOptions& opt) {
+  StudyAnalysis a;
+  for (const auto& c : conds) {
+    std::vector<std::size_t> all(c.samples.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    a.conditions.push_back(analyse_condition(c, all, opt));
+  }
+  a.exponents = exponents(conds, a.conditions, opt);
+
+  // Bootstrap: resample the packings of every condition, repeat everything.
+  const std::size_t nc = conds.size();
+  std::vector<std::vector<ConditionResult>> reps;
+  std::vector<std::vector<double>> exps(a.exponents.size());
+  for (int rep = 0; rep < opt.bootstrap; ++rep) {
+    Resampler rs(opt.seed * 0x100000001b3ULL + static_cast<std::uint64_t>(rep));
+    std::vector<ConditionResult> rr;
+    for (const auto& c : conds) rr.push_back(analyse_condition(c, rs.draw(c.samples.size()), opt));
+    const auto ex = exponents(conds, rr, opt);
+    for (std::size_t k = 0; k < ex.size(); ++k) exps[k].push_back(ex[k].value);
+    reps.push_back(std::move(rr));
+  }
+  for (std::size_t k = 0; k < a.exponents.size(); ++k) {
+    a.exponents[k].se = std_dev(exps[k]);
+    a.exponents[k].replicates = mean_se(exps[k]).n;
+  }
+  a.se.resize(nc);
+  for (std::size_t c = 0; c < nc; ++c) {
+    auto sd = [&](auto get) {
+      std::vector<double> v;
+      for (const auto& rr : reps) v.push_back(get(rr[c]));
+      return std_dev(v);
+    };
+    auto& s = a.se[c];
+    s.samples = a.conditions[c].samples;
+    s.G0 = sd([](const ConditionResult& r) { return r.G0; });
+    s.z = sd([](const ConditionResult& r) { return r.z; });
+    s.delta_z = sd([](const ConditionResult& r) { return r.delta_z; });
+    s.tau_star = sd([](const ConditionResult& r) { return r.tau_star; });
+    s.gamma_cc = sd([](const ConditionResult& r) { return r.gamma_cc; });
+    s.gamma_dot_dagger = sd([](const ConditionResult& r) { return r.gamma_dot_dagger; });
+    s.gamma_dot_dagger_est = sd([](const ConditionResult& r) { return r.gamma_dot_dagger_est; });
+    s.gamma_dagger.resize(opt.deltas.size());
+    for (std::size_t d = 0; d < opt.deltas.size(); ++d)
+      s.gamma_dagger[d] = sd([d](const ConditionResult& r) { return r.gamma_dagger[d]; });
+    for (const auto& [rate, g] : a.conditions[c].gamma_star) {
+      (void)g;
+      s.gamma_star[rate] = sd([rate = rate](const ConditionResult& r) {
+        const auto it = r.gamma_star.find(rate);
+        return it == r.gamma_star.end() ? kNaN : it->second;
+      });
+    }
+  }
+  return a;
+}
+
+}  // namespace jamrheo::analysis

@@ -1,0 +1,227 @@
+#include "jamrheo/io/study_files.hpp"
+
+#include <fmt/format.h>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/io/hdf5_file.hpp"
+#include "jamrheo/io/packing_file.hpp"
+
+namespace fs = std::filesystem;
+
+namespace jamrheo::io {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+analysis::Curve curve(const std::vector<double>& x, const std::vector<double>& y) { return {x, y}; }
+
+std::vector<double> ratio(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> r(a.size(), kNaN);
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i)
+    if (b[i] != 0.0) r[i] = a[i] / b[i];
+  return r;
+}
+
+std::vector<double> per_N(const std::vector<std::int64_t>& v, double N) {
+  std::vector<double> r;
+  for (auto x : v) r.push_back(static_cast<double>(x) / N);
+  return r;
+}
+
+analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st) {
+  analysis::SampleData s;
+  {
+    Hdf5File f((dir / "packing.h5").string(), Hdf5File::Mode::kRead);
+    s.G0 = f.attr_double("/summary", "G0");
+    s.p = f.attr_double("/summary", "p");
+    s.z = f.attr_double("/summary", "z");
+    s.delta_z = f.attr_double("/summary", "delta_z");
+  }
+  for (const auto& p : st.protocols) {
+    if (p == "relax") {
+      Hdf5File f((dir / "relax.h5").string(), Hdf5File::Mode::kRead);
+      s.relax = curve(f.read_doubles("/relax/t"), f.read_doubles("/relax/G_r"));
+    }
+    if (p == "quasistatic") {
+      Hdf5File f((dir / "quasistatic.h5").string(), Hdf5File::Mode::kRead);
+      const auto g = f.read_doubles("/quasistatic/gamma");
+      const double N = static_cast<double>(f.attr_int("/packing", "N"));
+      s.qs = curve(g, ratio(f.read_doubles("/quasistatic/dsigma_xy"), g));
+      s.qs_ncc = curve(g, f.read_doubles("/quasistatic/n_cc"));
+      s.qs_make = curve(g, per_N(f.read_ints("/quasistatic/n_make"), N));
+      s.qs_break = curve(g, per_N(f.read_ints("/quasistatic/n_break"), N));
+      const double fc = f.attr_double("/quasistatic", "first_change_gamma");
+      s.first_change = fc > 0.0 ? fc : kNaN;
+    } else {
+      s.first_change = kNaN;
+    }
+    if (p == "startup")
+      for (double rate : st.gamma_dots) {
+        Hdf5File f((dir / protocol::startup_file_name(rate)).string(), Hdf5File::Mode::kRead);
+        const auto g = f.read_doubles("/startup/gamma"), t = f.read_doubles("/startup/t"),
+                   G = f.read_doubles("/startup/G_r");
+        s.startup[rate] = curve(g, G);
+        s.startup_t[rate] = curve(t, G);
+        s.startup_ncc[rate] = curve(g, f.read_doubles("/startup/n_cc"));
+      }
+  }
+  if (std::find(st.protocols.begin(), st.protocols.end(), "quasistatic") == st.protocols.end())
+    s.first_change = kNaN;
+  return s;
+}
+
+}  // namespace
+
+StudyData read_study_data(const std::string& dir) {
+  const fs::path d(dir);
+  const fs::path study_file = d / "study.toml";
+  if (!fs::exists(study_file))
+    throw FileError(fmt::format("{}: not a study folder (no study.toml; run `jamrheo ensemble` first)", dir));
+  StudyData data;
+  data.study = protocol::load_study(study_file.string());
+  for (const auto& c : data.study.conditions) {
+    analysis::ConditionData cd;
+    cd.N = c.N;
+    cd.pressure = c.pressure;
+    cd.alpha = c.alpha;
+    cd.name = c.name();
+    std::size_t failed = 0, missing = 0;
+    for (std::int64_t i = 0; i < data.study.packings; ++i) {
+      const protocol::Sample smp{0, i, 0};
+      const fs::path sd = d / c.name() / fmt::format("s{:04d}", smp.index);
+      if (fs::exists(sd / "done")) {
+        cd.samples.push_back(read_sample(sd, data.study));
+      } else if (fs::exists(sd / "failed")) {
+        ++failed;
+      } else {
+        ++missing;
+      }
+    }
+    data.conditions.push_back(std::move(cd));
+    data.failed.push_back(failed);
+    data.missing.push_back(missing);
+  }
+  return data;
+}
+
+void write_analysis(const std::string& path, const StudyData& data, const analysis::StudyAnalysis& a,
+                    const analysis::AnalysisOptions& opt) {
+  write_atomically(path, [&](Hdf5File& f) {
+    f.set_attr("/", "schema", "jamrheo/analysis");
+    f.set_attr("/", "schema_version", kAnalysisSchemaVersion);
+    f.set_attr("/", "study", data.study.name);
+    f.set_attr("/", "study_text", data.study.text);
+    f.set_attr("/", "options",
+               fmt::format("bins_per_decade = {}\ndelta_tau = {}\ndelta_star = {}\nbootstrap = {}\nseed = {}\n",
+                           opt.bins_per_decade, opt.delta_tau, opt.delta_star, opt.bootstrap, opt.seed));
+    const auto nc = static_cast<std::uint64_t>(data.conditions.size());
+    f.create_group("/conditions");
+    auto col = [&](const std::string& name, auto get, const char* units, const char* what) {
+      std::vector<double> v, e;
+      for (std::size_t k = 0; k < nc; ++k) {
+        v.push_back(get(a.conditions[k]));
+        e.push_back(get(a.se[k]));
+      }
+      f.write("/conditions/" + name, v, {nc}, units, what);
+      f.write("/conditions/" + name + "_se", e, {nc}, units, "bootstrap standard error");
+    };
+    std::vector<double> N, p, al;
+    std::vector<std::int64_t> ns, nf;
+    for (std::size_t k = 0; k < nc; ++k) {
+      N.push_back(static_cast<double>(data.conditions[k].N));
+      p.push_back(data.conditions[k].pressure);
+      al.push_back(data.conditions[k].alpha);
+      ns.push_back(static_cast<std::int64_t>(data.conditions[k].samples.size()));
+      nf.push_back(static_cast<std::int64_t>(data.failed[k]));
+    }
+    f.write("/conditions/N", N, {nc}, "", "number of disks");
+    f.write("/conditions/pressure", p, {nc}, "k0", "target pressure");
+    f.write("/conditions/alpha", al, {nc}, "", "contact-law exponent");
+    f.write("/conditions/samples", ns, {nc}, "", "finished packings");
+    f.write("/conditions/failed", nf, {nc}, "", "failed packings (left out)");
+    col("G0", [](const auto& r) { return r.G0; }, "k0", "mean linear modulus (Hessian)");
+    col("z", [](const auto& r) { return r.z; }, "", "mean contact number without rattlers");
+    col("delta_z", [](const auto& r) { return r.delta_z; }, "", "mean z - 4");
+    col("tau_star", [](const auto& r) { return r.tau_star; }, "tau0", "G_r(tau*) = (1 + delta_tau) G0");
+    col("gamma_cc", [](const auto& r) { return r.gamma_cc; }, "", "mean strain of the first contact change");
+    col("gamma_dot_dagger", [](const auto& r) { return r.gamma_dot_dagger; }, "1/tau0",
+        "rate where gamma* = gamma-dagger");
+    col("gamma_dot_dagger_est", [](const auto& r) { return r.gamma_dot_dagger_est; }, "1/tau0",
+        "gamma-dagger / tau*");
+    const auto nd = static_cast<std::uint64_t>(opt.deltas.size());
+    std::vector<double> gd, gde;
+    for (std::size_t k = 0; k < nc; ++k)
+      for (std::size_t d = 0; d < nd; ++d) {
+        gd.push_back(a.conditions[k].gamma_dagger[d]);
+        gde.push_back(a.se[k].gamma_dagger[d]);
+      }
+    f.write("/conditions/deltas", opt.deltas, {nd}, "", "Delta of gamma-dagger(Delta)");
+    f.write("/conditions/gamma_dagger", gd, {nc, nd}, "", "strain where sigma/(G0 gamma) fell by Delta");
+    f.write("/conditions/gamma_dagger_se", gde, {nc, nd}, "", "bootstrap standard error");
+
+    f.create_group("/condition");
+    auto averaged = [&](const std::string& g, const analysis::Averaged& av, const char* xname, const char* yname,
+                        const char* xunits, const char* yunits) {
+      const auto n = static_cast<std::uint64_t>(av.x.size());
+      f.write(g + "/" + xname, av.x, {n}, xunits, "bin centre (geometric mean)");
+      f.write(g + "/" + yname, av.mean, {n}, yunits, "mean over packings");
+      f.write(g + "/" + yname + "_se", av.se, {n}, yunits, "standard error of the mean");
+      f.write(g + "/n", av.n, {n}, "", "packings in the bin");
+    };
+    for (std::size_t k = 0; k < nc; ++k) {
+      const auto& r = a.conditions[k];
+      const std::string g = "/condition/" + data.conditions[k].name;
+      f.create_group(g);
+      if (!r.relax.x.empty()) {
+        f.create_group(g + "/relax");
+        averaged(g + "/relax", r.relax, "t", "G_r", "tau0", "k0");
+      }
+      if (!r.qs.x.empty()) {
+        f.create_group(g + "/quasistatic");
+        averaged(g + "/quasistatic", r.qs, "gamma", "sigma_over_gamma", "", "k0");
+        const auto n = static_cast<std::uint64_t>(r.qs_ncc.x.size());
+        f.write(g + "/quasistatic/n_cc_gamma", r.qs_ncc.x, {n}, "", "strain of the n_cc bins");
+        f.write(g + "/quasistatic/n_cc", r.qs_ncc.mean, {n}, "", "mean contact-change density");
+        f.write(g + "/quasistatic/n_cc_se", r.qs_ncc.se, {n}, "", "standard error");
+        f.write(g + "/quasistatic/n_make", r.qs_make.mean, {n}, "", "mean N_make / N");
+        f.write(g + "/quasistatic/n_break", r.qs_break.mean, {n}, "", "mean N_break / N");
+      }
+      if (!r.startup.empty()) {
+        f.create_group(g + "/startup");
+        for (const auto& [rate, av] : r.startup) {
+          const std::string s = fmt::format("{}/startup/g{:.3g}", g, rate);
+          f.create_group(s);
+          averaged(s, av, "gamma", "sigma_over_gamma", "", "k0");
+          const auto& at = r.startup_t.at(rate);
+          f.write(s + "/t", at.x, {static_cast<std::uint64_t>(at.x.size())}, "tau0", "bin centre in time");
+          f.set_attr(s, "gamma_dot", rate);
+          f.set_attr(s, "gamma_star", r.gamma_star.at(rate));
+          const auto it = a.se[k].gamma_star.find(rate);
+          f.set_attr(s, "gamma_star_se", it == a.se[k].gamma_star.end() ? kNaN : it->second);
+        }
+      }
+    }
+    f.create_group("/exponents");
+    const auto ne = static_cast<std::uint64_t>(a.exponents.size());
+    std::vector<double> v, e;
+    std::vector<std::int64_t> reps;
+    for (std::size_t k = 0; k < a.exponents.size(); ++k) {
+      const auto& x = a.exponents[k];
+      v.push_back(x.value);
+      e.push_back(x.se);
+      reps.push_back(static_cast<std::int64_t>(x.replicates));
+      f.set_attr("/exponents", fmt::format("e{}_name", k), x.name);
+      f.set_attr("/exponents", fmt::format("e{}_symbol", k), x.symbol);
+      f.set_attr("/exponents", fmt::format("e{}_method", k), x.method);
+      f.set_attr("/exponents", fmt::format("e{}_paper", k), x.paper);
+    }
+    f.write("/exponents/value", v, {ne}, "", "fitted exponent");
+    f.write("/exponents/se", e, {ne}, "", "bootstrap standard error over packings");
+    f.write("/exponents/replicates", reps, {ne}, "", "finite bootstrap replicates");
+  });
+}
+
+}  // namespace jamrheo::io
