@@ -53,6 +53,27 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
     for (const auto& [rate, cv] : s.startup) su[rate].push_back(cv);
     for (const auto& [rate, cv] : s.startup_t) su_t[rate].push_back(cv);
   }
+  // A relaxation stopped once G_r had settled holds its last value up to the longest run, so
+  // that the late-time average does not switch between subsets of packings.
+  {
+    const Curve* longest = nullptr;
+    for (std::size_t i : idx) {
+      const auto& cv = c.samples[i].relax;
+      if (!cv.x.empty() && (!longest || cv.x.back() > longest->x.back())) longest = &cv;
+    }
+    std::size_t k = 0;
+    for (std::size_t i : idx) {
+      const auto& s = c.samples[i];
+      if (s.relax.x.empty()) continue;
+      if (s.relax_settled && longest)
+        for (std::size_t j = 0; j < longest->x.size(); ++j)
+          if (longest->x[j] > s.relax.x.back()) {
+            relax[k].x.push_back(longest->x[j]);
+            relax[k].y.push_back(s.relax.y.back());
+          }
+      ++k;
+    }
+  }
   r.G0 = mean_se(g0).mean;
   r.z = mean_se(z).mean;
   r.delta_z = mean_se(dz).mean;
@@ -71,9 +92,17 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
     for (std::size_t k = 0; k < opt.deltas.size(); ++k)
       r.gamma_dagger[k] = crossing_down(r.qs.x, ratio, (1.0 - opt.deltas[k]) * plateau);
   }
+  // gamma* beyond the last strain of a run (the curve never came down to 1 + delta_star) is NaN
+  // in the table; for the closing rate it counts as that last strain, a lower bound.
+  std::map<double, double> gamma_star_bound;
   for (const auto& [rate, cvs] : su) {
-    r.startup[rate] = log_bin_average(cvs, b);
-    r.gamma_star[rate] = crossing_down(r.startup[rate].x, scaled(r.startup[rate].mean, 1.0 / r.G0), 1.0 + opt.delta_star);
+    const auto& av = r.startup[rate] = log_bin_average(cvs, b);
+    const auto ratio = scaled(av.mean, 1.0 / r.G0);
+    r.gamma_star[rate] = crossing_down(av.x, ratio, 1.0 + opt.delta_star);
+    gamma_star_bound[rate] = r.gamma_star[rate];
+    if (!std::isfinite(r.gamma_star[rate]) && !ratio.empty() && ratio.back() > 1.0 + opt.delta_star &&
+        ratio.front() > 1.0 + opt.delta_star)
+      gamma_star_bound[rate] = av.x.back();
   }
   for (const auto& [rate, cvs] : su_t) r.startup_t[rate] = log_bin_average(cvs, b);
 
@@ -83,7 +112,7 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
   // The linear window gamma* < gamma < gamma-dagger closes where log(gamma* / gamma-dagger)
   // changes sign between two rates; interpolate in log rate.
   double prev_rate = kNaN, prev_q = kNaN;
-  for (const auto& [rate, gs] : r.gamma_star) {
+  for (const auto& [rate, gs] : gamma_star_bound) {
     const double q = std::log(gs / gd);
     if (std::isfinite(q)) {
       if (std::isfinite(prev_q) && prev_q <= 0.0 && q > 0.0) {
@@ -170,12 +199,12 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
         const double si = a.x[i] / res[k].tau_star;
         if (a.x[i] >= opt.theta_t_min && si <= opt.theta_s_max) {
           s.push_back(si);
-          R.push_back(a.mean[i] / res[k].G0);
+          R.push_back(a.mean[i] / res[k].G0 - 1.0);
         }
       }
     }
     add("G_r / G0 against t / tau* at short times", "theta", -fit_power_law(s, R).exponent,
-        "power-law fit of the master curve, t >= 10 tau0, t <= 0.1 tau*, harmonic", "0.44 (= mu / lambda)");
+        "power-law fit of (G_r - G0)/G0 against t/tau*, t >= 10 tau0, t <= 0.1 tau*, harmonic", "0.44 (= mu / lambda)");
     add("mu / lambda from the collapses", "theta", mu_c.exponent / lam_c.exponent, "ratio of the two collapse exponents",
         "0.44");
   }
@@ -215,13 +244,21 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
   }
   {
     std::vector<double> p, N, g;
+    std::set<double> ps;
     for (std::size_t k = 0; k < conds.size(); ++k)
       if (harmonic(conds[k])) {
         p.push_back(conds[k].pressure);
         N.push_back(static_cast<double>(conds[k].N));
         g.push_back(res[k].gamma_cc);
+        ps.insert(conds[k].pressure);
       }
-    const auto ab = fit_log_linear({p, N}, g);
+    std::vector<double> ab{kNaN, kNaN};
+    if (Ns.size() >= 2 && ps.size() >= 2)
+      ab = fit_log_linear({p, N}, g);
+    else if (ps.size() >= 2)
+      ab[0] = fit_power_law(p, g).exponent;
+    else if (Ns.size() >= 2)
+      ab[1] = fit_power_law(N, g).exponent;
     add("first contact change against p", "a", ab[0], "fit gamma_cc ~ p^a N^b, harmonic, quasistatic", "1/2");
     add("first contact change against N", "b", ab[1], "same fit", "-1");
   }

@@ -44,6 +44,7 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st)
     if (p == "relax") {
       Hdf5File f((dir / "relax.h5").string(), Hdf5File::Mode::kRead);
       s.relax = curve(f.read_doubles("/relax/t"), f.read_doubles("/relax/G_r"));
+      s.relax_settled = f.attr_string("/relax", "status") == "relaxed";
     }
     if (p == "quasistatic") {
       Hdf5File f((dir / "quasistatic.h5").string(), Hdf5File::Mode::kRead);

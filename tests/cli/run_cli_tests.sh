@@ -207,5 +207,19 @@ expect_rc 6 "2 done now, 0 done before, 2 failed" -- "$J" ensemble "$T/fail.toml
 grep -q "max_fire_iterations" "$T"/f/N16_p1.000e-05_a2/s0000/failed && ok || bad "the failed marker lacks the error"
 [ -e "$T"/f/N16_p1.000e-01_a2/s0001/relax.h5 ] && ok || bad "the samples that can run did not"
 
+# The smoke study end to end: ensemble, analysis file, report and the paper's figures.
+expect_rc 0 "12 samples: 12 done now" -- "$J" ensemble "$here/protocols/smoke.toml" -o "$T/smoke"
+expect_rc 0 "## Exponents" -- "$J" analyze "$T/smoke" --bootstrap 20
+for fig in fig2_relaxation fig3_collapses fig4_quasistatic fig5_softening fig7_contact_changes fig8_startup; do
+  [ -s "$T/smoke/analysis/$fig.png" ] && [ -s "$T/smoke/analysis/$fig.pdf" ] && ok || bad "analyze did not plot $fig"
+done
+st=$($PY -c "
+import h5py,sys; f=h5py.File(sys.argv[1]); c=f['/conditions']
+print(f.attrs['schema'], list(c['samples'][:]), c['gamma_dagger'].shape, len(f['/exponents/value']))" "$T/smoke/analysis/analysis.h5")
+[ "$st" = "jamrheo/analysis [3, 3, 3, 3] (4, 3) 14" ] && ok || bad "analysis file: '$st'"
+grep -q "| 64 | 0.001 | 2 | 3 |" "$T/smoke/analysis/report.md" && ok || bad "report lacks the N = 64, p = 1e-3 row"
+mkdir -p "$T/empty"
+expect_rc 3 "not a study folder" -- "$J" analyze "$T/empty" --no-plots
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

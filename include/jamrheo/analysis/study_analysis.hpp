@@ -15,6 +15,7 @@ namespace jamrheo::analysis {
 struct SampleData {
   double G0 = 0.0, p = 0.0, z = 0.0, delta_z = 0.0;
   Curve relax;                          ///< G_r(t)
+  bool relax_settled = false;           ///< stopped once G_r settled: continued at its last value
   Curve qs;                             ///< (sigma - sigma(0)) / gamma against gamma, quasistatic
   Curve qs_ncc, qs_make, qs_break;      ///< n_cc, N_make / N, N_break / N against gamma, quasistatic
   double first_change = 0.0;            ///< strain of the first contact change, quasistatic (NaN: none)

@@ -1,0 +1,178 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+
+#include "jamrheo/analysis/collapse.hpp"
+#include "jamrheo/analysis/statistics.hpp"
+#include "jamrheo/analysis/study_analysis.hpp"
+
+using namespace jamrheo::analysis;
+
+namespace {
+std::vector<double> log_grid(double lo, double hi, int per_decade) {
+  std::vector<double> x;
+  const int k0 = static_cast<int>(std::lround(std::log10(lo) * per_decade));
+  const int k1 = static_cast<int>(std::lround(std::log10(hi) * per_decade));
+  for (int k = k0; k <= k1; ++k) x.push_back(std::pow(10.0, static_cast<double>(k) / per_decade));
+  return x;
+}
+}  // namespace
+
+TEST_CASE("log-binned averages: point by point on the output grid, standard errors over packings") {
+  const auto x = log_grid(1e-2, 1e2, 20);
+  Curve a{x, std::vector<double>(x.size(), 1.0)}, b{x, std::vector<double>(x.size(), 3.0)};
+  const auto av = log_bin_average({a, b}, 20);
+  REQUIRE(av.x.size() == x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    CHECK(av.x[i] == doctest::Approx(x[i]).epsilon(1e-12));
+    CHECK(av.mean[i] == doctest::Approx(2.0));
+    CHECK(av.se[i] == doctest::Approx(1.0));  // sd sqrt(2) over sqrt(2)
+    CHECK(av.n[i] == 2);
+  }
+  // A finer grid is binned: each packing's points in a bin are averaged first.
+  const auto fine = log_grid(1.0, 10.0, 40);
+  Curve c{fine, std::vector<double>(fine.size(), 5.0)};
+  const auto avc = log_bin_average({c, a}, 10);
+  CHECK(avc.n[avc.n.size() / 2] == 2);
+  CHECK(avc.mean[avc.mean.size() / 2] == doctest::Approx(3.0));
+  // Points at x <= 0 and NaN are skipped.
+  Curve d{{0.0, 1.0}, {7.0, NAN}};
+  CHECK(log_bin_average({d}, 10).x.empty());
+}
+
+TEST_CASE("crossings, power laws and log-linear fits recover planted values") {
+  const auto x = log_grid(1e-3, 1e3, 20);
+  std::vector<double> y;
+  for (double v : x) y.push_back(-std::log10(v));  // linear in log x: the interpolation is exact
+  CHECK(crossing_down(x, y, 0.37) == doctest::Approx(std::pow(10.0, -0.37)).epsilon(1e-12));
+  CHECK(std::isnan(crossing_down(x, y, 5.0)));    // starts below
+  CHECK(std::isnan(crossing_down(x, y, -5.0)));   // never reached
+  std::vector<double> pw;
+  for (double v : x) pw.push_back(3.0 * std::pow(v, 0.7));
+  const auto f = fit_power_law(x, pw);
+  CHECK(f.exponent == doctest::Approx(0.7).epsilon(1e-12));
+  CHECK(f.prefactor == doctest::Approx(3.0).epsilon(1e-10));
+  std::vector<double> p, N, g;
+  for (double pp : {1e-2, 1e-3, 1e-4})
+    for (double nn : {64.0, 256.0, 1024.0}) {
+      p.push_back(pp);
+      N.push_back(nn);
+      g.push_back(0.8 * std::sqrt(pp) / nn);
+    }
+  const auto ab = fit_log_linear({p, N}, g);
+  CHECK(ab[0] == doctest::Approx(0.5).epsilon(1e-10));
+  CHECK(ab[1] == doctest::Approx(-1.0).epsilon(1e-10));
+  CHECK(std::isnan(fit_log_linear({p, p}, g)[0]));  // degenerate columns determine nothing
+}
+
+TEST_CASE("collapse fits recover planted exponents from noisy finite-size data") {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  // G0 = N^(-2 mu) F(p N^2) with F(x) = x^mu / (1 + x^-mu)... a crossover like Fig. 3a.
+  const double mu = 0.5, lambda = 1.13;
+  std::vector<CollapseCurve> g0, tau;
+  for (double N : {64.0, 128.0, 256.0, 512.0}) {
+    CollapseCurve a, b;
+    a.w = N * N;
+    b.w = 1.0 / (N * N);
+    for (double lp = -5.0; lp <= -2.0; lp += 0.5) {
+      const double p = std::pow(10.0, lp), x = p * N * N;
+      a.x.push_back(x);
+      a.y.push_back(std::pow(N, -2 * mu) * x / (1.0 + std::pow(x, 1.0 - mu)) * std::exp(noise(rng)));
+      b.x.push_back(x);
+      b.y.push_back(std::pow(N, 2 * lambda) / (std::pow(x, lambda) + 3.0) * std::exp(noise(rng)));
+    }
+    g0.push_back(a);
+    tau.push_back(b);
+  }
+  const auto fm = fit_collapse(g0, 0.0, 1.5);
+  CHECK(fm.exponent == doctest::Approx(mu).epsilon(0.04));
+  const auto fl = fit_collapse(tau, 0.0, 3.0);
+  CHECK(fl.exponent == doctest::Approx(lambda).epsilon(0.04));
+  // The residual is smallest there: the wrong exponent collapses worse.
+  CHECK(collapse_residual(g0, 0.3) > 4.0 * fm.residual);
+  // n_cc = p^tau f(gamma / p), f(y) = y / sqrt(1 + y): slopes 1 and 1/2 (Fig. 7c).
+  std::vector<CollapseCurve> ncc;
+  for (double p : {1e-2, 1e-3, 1e-4}) {
+    CollapseCurve c;
+    c.w = 1.0 / p;
+    for (double g : log_grid(1e-7, 1e-1, 10)) {
+      const double yy = g / p;
+      c.x.push_back(yy);
+      c.y.push_back(std::sqrt(p) * yy / std::sqrt(1.0 + yy) * std::exp(noise(rng)));
+    }
+    ncc.push_back(c);
+  }
+  CHECK(fit_collapse(ncc, 0.0, 1.5).exponent == doctest::Approx(0.5).epsilon(0.04));
+  // Curves that do not overlap determine nothing.
+  CHECK(std::isnan(fit_collapse({CollapseCurve{{1, 2}, {1, 2}, 2.0}, CollapseCurve{{5, 6}, {1, 2}, 3.0}}, 0, 1).exponent));
+}
+
+TEST_CASE("a synthetic ensemble gives back its planted crossovers, with bootstrap errors of the right size") {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const auto t = log_grid(1e-2, 1e8, 20), g = log_grid(1e-8, 1e-1, 20);
+  std::vector<ConditionData> conds;
+  const double theta = 0.44;
+  for (double p : {1e-2, 1e-3, 1e-4}) {
+    ConditionData c;
+    c.N = 256;
+    c.pressure = p;
+    const double tau1 = 2.0 / p;               // G_r/G0 = 1 + (t/tau1)^-theta: tau* = tau1 e^(1/theta)
+    const double g_soft = 0.5 * std::pow(p, 0.9);  // sigma/(G0 gamma) = 1 / (1 + (gamma/g_soft)^2)
+    for (int k = 0; k < 40; ++k) {
+      SampleData s;
+      s.G0 = std::sqrt(p) * (1.0 + 0.1 * noise(rng));
+      s.first_change = 0.8 * std::sqrt(p) / 256.0 * (1.0 + 0.2 * noise(rng));
+      for (double tt : t) {
+        s.relax.x.push_back(tt);
+        s.relax.y.push_back(s.G0 * (1.0 + std::pow(tt / tau1, -theta)));
+      }
+      for (double gg : g) {
+        s.qs.x.push_back(gg);
+        s.qs.y.push_back(s.G0 / (1.0 + std::pow(gg / g_soft, 2)));
+        s.qs_ncc.x.push_back(gg);
+        s.qs_ncc.y.push_back(std::sqrt(p) * (gg / p) / std::sqrt(1.0 + gg / p));
+      }
+      s.qs_make = s.qs_break = s.qs_ncc;
+      c.samples.push_back(s);
+    }
+    conds.push_back(c);
+  }
+  AnalysisOptions opt;
+  opt.bootstrap = 100;
+  const auto a = analyse_study(conds, opt);
+  for (std::size_t k = 0; k < conds.size(); ++k) {
+    const double p = conds[k].pressure;
+    const auto& r = a.conditions[k];
+    // <G_r>/<G0> = 1 + (t/tau1)^-theta exactly, since every packing shares the shape.
+    CHECK(r.tau_star == doctest::Approx(2.0 / p * std::exp(1.0 / theta)).epsilon(2e-3));
+    for (std::size_t d = 0; d < opt.deltas.size(); ++d) {
+      const double D = opt.deltas[d];
+      CHECK(r.gamma_dagger[d] == doctest::Approx(0.5 * std::pow(p, 0.9) * std::sqrt(D / (1.0 - D))).epsilon(2e-2));
+    }
+    // Bootstrap standard error of G0 against sd / sqrt(n).
+    std::vector<double> g0;
+    for (const auto& s : conds[k].samples) g0.push_back(s.G0);
+    const double se = std_dev(g0) / std::sqrt(40.0);
+    CHECK(a.se[k].G0 == doctest::Approx(se).epsilon(0.3));
+    CHECK(r.G0 == doctest::Approx(std::sqrt(p)).epsilon(5 * se / std::sqrt(p)));
+  }
+  auto find = [&](const std::string& name) {
+    for (const auto& e : a.exponents)
+      if (e.name == name) return e;
+    FAIL("no exponent " << name);
+    return Exponent{};
+  };
+  CHECK(find("G0 against p at the largest N").value == doctest::Approx(0.5).epsilon(0.05));
+  CHECK(find("tau* against p at the largest N").value == doctest::Approx(1.0).epsilon(1e-3));
+  CHECK(find("G_r / G0 against t / tau* at short times").value == doctest::Approx(theta).epsilon(0.05));
+  CHECK(find("softening strain gamma-dagger(0.1) against p, harmonic").value == doctest::Approx(0.9).epsilon(0.02));
+  CHECK(find("contact-change density collapse").value == doctest::Approx(0.5).epsilon(0.02));
+  const auto a_p = find("first contact change against p");
+  CHECK(a_p.value == doctest::Approx(0.5).epsilon(0.1));
+  CHECK(a_p.se > 0.0);
+  CHECK(a_p.replicates == 100);
+  CHECK(std::isnan(find("first contact change against N").value));  // one N: not determined
+}
