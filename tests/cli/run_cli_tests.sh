@@ -165,8 +165,10 @@ printf '[study]\nN = 16\npressure = 1e-2\n[relax]\nt_ned = 5\n' >"$T/badstudy.to
 expect_rc 2 "badstudy.toml \[relax\]: unknown key 't_ned'" -- "$J" ensemble "$T/badstudy.toml" -o "$T/e3"
 if "$J" --version >/dev/null && command -v mpirun >/dev/null && ldd "$J" | grep -q libmpi; then
   export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
-  expect_rc 0 "6 samples: 6 done now" -- mpirun -np 1 "$J" ensemble "$T/study.toml" -o "$T/m1"
-  expect_rc 0 "2 MPI ranks" -- mpirun -np 2 "$J" ensemble "$T/study.toml" -o "$T/m2"
+  # OpenMPI keeps allocations until exit: leak reports of a sanitizer build would be its own.
+  mpi_asan="${ASAN_OPTIONS:-}:detect_leaks=0"
+  expect_rc 0 "6 samples: 6 done now" -- env ASAN_OPTIONS="$mpi_asan" mpirun -np 1 "$J" ensemble "$T/study.toml" -o "$T/m1"
+  expect_rc 0 "2 MPI ranks" -- env ASAN_OPTIONS="$mpi_asan" mpirun -np 2 "$J" ensemble "$T/study.toml" -o "$T/m2"
   expect_rc 0 "compared 24 files: 0 differences" -- "$here/tests/cli/compare_study.py" "$T/e1" "$T/m1"
   expect_rc 0 "compared 24 files: 0 differences" -- "$here/tests/cli/compare_study.py" "$T/e1" "$T/m2"
 else
@@ -191,6 +193,20 @@ expect_rc 0 "16 samples: $((16 - ndone)) done now, $ndone done before, 0 failed"
 [ "$stamp" = "$(stat -c %Y.%n $(sed 's/^[0-9]*\.//' <<<"$stamp") | sort)" ] && ok || bad "a finished sample was redone"
 "$J" ensemble "$T/study8.toml" -o "$T/k8" --workers 2 >/dev/null 2>&1
 expect_rc 0 "compared 64 files: 0 differences" -- "$here/tests/cli/compare_study.py" "$T/k8" "$T/k"
+# Killed outright (SIGKILL to the driver and its workers): the samples in flight are redone.
+"$J" ensemble "$T/study8.toml" -o "$T/kk" --workers 2 >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 300); do
+  [ "$(ls "$T"/kk/*/s*/done 2>/dev/null | wc -l)" -ge 3 ] && break
+  sleep 0.05
+done
+pkill -KILL -P $pid
+kill -KILL $pid
+wait $pid 2>/dev/null
+ndone=$(ls "$T"/kk/*/s*/done | wc -l)
+[ "$ndone" -lt 16 ] && ok || bad "the study finished before it could be killed"
+expect_rc 0 "$ndone done before, 0 failed" -- "$J" ensemble "$T/study8.toml" -o "$T/kk"
+expect_rc 0 "compared 64 files: 0 differences" -- "$here/tests/cli/compare_study.py" "$T/k8" "$T/kk"
 # A failing sample: the low pressure cannot be prepared within this budget; the others finish.
 cat >"$T/fail.toml" <<'EOS'
 [study]
