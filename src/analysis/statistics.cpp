@@ -67,6 +67,19 @@ double crossing_down(const std::vector<double>& x, const std::vector<double>& y,
   return kNaN;
 }
 
+double crossing_down_last(const std::vector<double>& x, const std::vector<double>& y, double level) {
+  std::vector<std::size_t> good;
+  for (std::size_t i = 0; i < std::min(x.size(), y.size()); ++i)
+    if (x[i] > 0.0 && std::isfinite(y[i])) good.push_back(i);
+  if (good.empty() || y[good.front()] <= level || y[good.back()] > level) return kNaN;
+  std::size_t k = good.size() - 1;
+  while (y[good[k - 1]] <= level) --k;  // y[good[0]] > level ends the loop
+  const std::size_t a = good[k - 1], b = good[k];
+  const double l0 = std::log(x[a]), l1 = std::log(x[b]);
+  const double f = (y[a] - level) / (y[a] - y[b]);
+  return std::exp(l0 + f * (l1 - l0));
+}
+
 PowerLaw fit_power_law(const std::vector<double>& x, const std::vector<double>& y) {
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   std::size_t n = 0;

@@ -90,7 +90,7 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
     const auto ratio = scaled(r.qs.mean, 1.0 / r.G0);
     const double plateau = ratio.empty() ? kNaN : ratio.front();
     for (std::size_t k = 0; k < opt.deltas.size(); ++k)
-      r.gamma_dagger[k] = crossing_down(r.qs.x, ratio, (1.0 - opt.deltas[k]) * plateau);
+      r.gamma_dagger[k] = crossing_down_last(r.qs.x, ratio, (1.0 - opt.deltas[k]) * plateau);
   }
   // gamma* beyond the last strain of a run (the curve never came down to 1 + delta_star) is NaN
   // in the table; for the closing rate it counts as that last strain, a lower bound.
@@ -98,7 +98,7 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
   for (const auto& [rate, cvs] : su) {
     const auto& av = r.startup[rate] = log_bin_average(cvs, b);
     const auto ratio = scaled(av.mean, 1.0 / r.G0);
-    r.gamma_star[rate] = crossing_down(av.x, ratio, 1.0 + opt.delta_star);
+    r.gamma_star[rate] = crossing_down_last(av.x, ratio, 1.0 + opt.delta_star);
     gamma_star_bound[rate] = r.gamma_star[rate];
     if (!std::isfinite(r.gamma_star[rate]) && !ratio.empty() && ratio.back() > 1.0 + opt.delta_star &&
         ratio.front() > 1.0 + opt.delta_star)

@@ -48,6 +48,13 @@ TEST_CASE("crossings, power laws and log-linear fits recover planted values") {
   CHECK(crossing_down(x, y, 0.37) == doctest::Approx(std::pow(10.0, -0.37)).epsilon(1e-12));
   CHECK(std::isnan(crossing_down(x, y, 5.0)));    // starts below
   CHECK(std::isnan(crossing_down(x, y, -5.0)));   // never reached
+  // The last crossing ignores an early dip that recovers; the first does not.
+  std::vector<double> dip(y);
+  dip[10] = -9.0;
+  CHECK(crossing_down(x, dip, 0.37) < 1e-2);
+  CHECK(crossing_down_last(x, dip, 0.37) == doctest::Approx(std::pow(10.0, -0.37)).epsilon(1e-12));
+  CHECK(std::isnan(crossing_down_last(x, y, -5.0)));  // ends above
+  CHECK(std::isnan(crossing_down_last(x, y, 5.0)));   // starts below
   std::vector<double> pw;
   for (double v : x) pw.push_back(3.0 * std::pow(v, 0.7));
   const auto f = fit_power_law(x, pw);

@@ -29,6 +29,11 @@ Averaged log_bin_average(const std::vector<Curve>& curves, int bins_per_decade);
 /// in (log x, y); NaN if y starts at or below the level or never reaches it.
 double crossing_down(const std::vector<double>& x, const std::vector<double>& y, double level);
 
+/// The x after which y stays at or below `level`: the last downward crossing, interpolated as
+/// above; NaN if y starts at or below the level or ends above it. An early dip that recovers (one
+/// packing's plastic event in a small ensemble) does not count.
+double crossing_down_last(const std::vector<double>& x, const std::vector<double>& y, double level);
+
 /// y = A x^b by least squares in log-log coordinates (points with x, y <= 0 or NaN skipped).
 struct PowerLaw {
   double exponent = 0.0, prefactor = 0.0;
