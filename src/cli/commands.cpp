@@ -84,7 +84,7 @@ protocol::Options prepare_options() {
           {"N", T::kInt, "256", 2, 1e7, "", "number of disks (50:50 bidisperse, diameter ratio 1.4)"},
           {"pressure", T::kReal, "1e-3", 0, 1, "k0", "target pressure p", true},
           {"alpha", T::kReal, "2", 2, 10, "", "contact-law exponent: 2 harmonic, 2.5 Hertzian"},
-          {"seed", T::kInt, "1", 0, 9.0e15, "", "seed of the random initial positions"},
+          {"seed", T::kInt, "1", 0, 9007199254740991.0, "", "seed of the random initial positions (below 2^53)"},
           {"phi_init", T::kReal, "0.86", 0.05, 0.95, "", "area fraction of the random initial state"},
           {"fire_tol", T::kReal, "1e-4", 1e-14, 1, "", "FIRE hands over to Newton at max|F| < fire_tol p", true},
           {"pressure_tol", T::kReal, "1e-9", 1e-15, 1e-6, "", "final |p - P| / P"},

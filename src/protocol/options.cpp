@@ -74,7 +74,7 @@ void Options::set(const std::string& key, const std::string& value, const std::s
     const double x = std::strtod(value.c_str(), &end);
     if (value.empty() || end == nullptr || *end != '\0' || errno == ERANGE || !std::isfinite(x))
       throw fail("is not " + type_name(s.type));
-    if (s.type == OptionSpec::Type::kInt && (x != std::floor(x) || std::abs(x) > 9.0e15))
+    if (s.type == OptionSpec::Type::kInt && (x != std::floor(x) || std::abs(x) > 9007199254740992.0))
       throw fail("is not an integer");
     if (x < s.min || x > s.max || (s.min_exclusive && x == s.min)) throw fail("is out of range");
   } else if (s.type == OptionSpec::Type::kBool) {

@@ -24,6 +24,9 @@ expect_rc() {  # expect_rc RC PATTERN -- command...
 here=$(cd "$(dirname "$0")/../.." && pwd)
 expect_rc 0 "prepared" -- "$J" prepare "$here/protocols/prepare.toml" --set N=64 --pressure 1e-2 -o "$T/p.h5"
 expect_rc 0 "G0 \(Hessian\)" -- "$J" info "$T/p.h5"
+# Seeds up to 2^53 (those the ensemble derives) are taken exactly.
+expect_rc 0 "seed = 9003728644973410" -- "$J" prepare --N 16 --pressure 1e-2 --seed 9003728644973410 -o "$T/seed.h5"
+expect_rc 2 "seed = '9007199254740993' is" -- "$J" prepare --N 16 --seed 9007199254740993 -o "$T/x.h5"
 expect_rc 0 "relative difference" -- "$J" modulus "$T/p.h5" --dgamma 1e-8
 expect_rc 0 "wrote 64" -- "$J" export "$T/p.h5" -o "$T/p.txt"
 expect_rc 0 "imported 64" -- "$J" import "$T/p.txt" -o "$T/q.h5"

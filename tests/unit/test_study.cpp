@@ -88,6 +88,7 @@ TEST_CASE("sample seeds depend on the study seed, the condition and the index on
   CHECK(protocol::sample_seed(s2.seed, c, 3) == protocol::sample_seed(s.seed, c, 3));
   CHECK(protocol::sample_seed(6, c, 3) != protocol::sample_seed(5, c, 3));
   CHECK(protocol::retry_seed(17) != 17);
+  CHECK(protocol::retry_seed(17) < (std::uint64_t{1} << 53));
 }
 
 TEST_CASE("bad studies name the file, the table and the key") {
