@@ -148,6 +148,14 @@ MeanSe mean_se(const std::vector<double>& v) {
   return r;
 }
 
+double median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 double std_dev(const std::vector<double>& v) {
   double s = 0.0;
   std::size_t n = 0;

@@ -92,6 +92,27 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
     for (std::size_t k = 0; k < opt.deltas.size(); ++k)
       r.gamma_dagger[k] = crossing_down_last(r.qs.x, ratio, (1.0 - opt.deltas[k]) * plateau);
   }
+  r.gamma_dagger_median.assign(opt.deltas.size(), kNaN);
+  if (!qs.empty())
+    for (std::size_t k = 0; k < opt.deltas.size(); ++k) {
+      std::vector<double> own;
+      for (std::size_t i : idx) {
+        const auto& s = c.samples[i];
+        if (s.qs.x.empty()) continue;
+        const auto ratio = scaled(s.qs.y, 1.0 / s.G0);
+        double start = kNaN, last_x = kNaN, last_y = kNaN;
+        for (std::size_t j = 0; j < ratio.size(); ++j)
+          if (s.qs.x[j] > 0.0 && std::isfinite(ratio[j])) {
+            if (!std::isfinite(start)) start = ratio[j];
+            last_x = s.qs.x[j];
+            last_y = ratio[j];
+          }
+        const double level = (1.0 - opt.deltas[k]) * start;
+        const double g = crossing_down_last(s.qs.x, ratio, level);
+        own.push_back(std::isfinite(g) ? g : (last_y > level ? last_x : kNaN));
+      }
+      r.gamma_dagger_median[k] = median(own);
+    }
   // gamma* beyond the last strain of a run (the curve never came down to 1 + delta_star) is NaN
   // in the table; for the closing rate it counts as that last strain, a lower bound.
   std::map<double, double> gamma_star_bound;
@@ -219,6 +240,17 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
           alpha == 2.0 ? "0.87 ... 1.06" : (alpha == 2.5 ? "0.63 ... 0.74 (theory 2/3)" : "1 / (alpha - 1)"));
     }
   }
+  for (double alpha : alphas) {
+    const std::size_t d = reference_delta(opt);
+    const auto [pp, gd] = at_largest_N([d](const ConditionResult& r) { return r.gamma_dagger_median[d]; }, alpha);
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", opt.deltas.empty() ? 0.0 : opt.deltas[d]);
+    add(std::string("median of the packings' gamma-dagger(") + buf + ") against p" +
+            (alpha == 2.0 ? ", harmonic" : ", alpha = " + std::to_string(alpha).substr(0, 4)),
+        "nu", opt.deltas.empty() ? kNaN : fit_power_law(pp, gd).exponent,
+        "power-law fit at the largest N; each packing's own crossing",
+        alpha == 2.0 ? "0.87 ... 1.06" : (alpha == 2.5 ? "0.63 ... 0.74 (theory 2/3)" : "1 / (alpha - 1)"));
+  }
   {
     std::vector<CollapseCurve> curves;
     for (std::size_t k = 0; k < conds.size(); ++k) {
@@ -307,8 +339,11 @@ StudyAnalysis analyse_study(const std::vector<ConditionData>& conds, const Analy
     s.gamma_dot_dagger = sd([](const ConditionResult& r) { return r.gamma_dot_dagger; });
     s.gamma_dot_dagger_est = sd([](const ConditionResult& r) { return r.gamma_dot_dagger_est; });
     s.gamma_dagger.resize(opt.deltas.size());
-    for (std::size_t d = 0; d < opt.deltas.size(); ++d)
+    s.gamma_dagger_median.resize(opt.deltas.size());
+    for (std::size_t d = 0; d < opt.deltas.size(); ++d) {
       s.gamma_dagger[d] = sd([d](const ConditionResult& r) { return r.gamma_dagger[d]; });
+      s.gamma_dagger_median[d] = sd([d](const ConditionResult& r) { return r.gamma_dagger_median[d]; });
+    }
     for (const auto& [rate, g] : a.conditions[c].gamma_star) {
       (void)g;
       s.gamma_star[rate] = sd([rate = rate](const ConditionResult& r) {

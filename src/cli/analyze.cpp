@@ -48,8 +48,8 @@ std::string report(const io::StudyData& d, const analysis::StudyAnalysis& a, con
       o.deltas.empty() ? 0.0 : o.deltas[std::min<std::size_t>(1, o.deltas.size() - 1)]);
   r += "## Conditions\n\n| N | p | alpha | packings | G0 | Δz | τ* | ";
   for (double dl : o.deltas) r += fmt::format("γ†({:g}) | ", dl);
-  r += "γ_cc | γ̇† | γ†/τ* |\n|";
-  for (std::size_t k = 0; k < 10 + o.deltas.size(); ++k) r += " --- |";
+  r += "γ† median of packings | γ_cc | γ̇† | γ†/τ* |\n|";
+  for (std::size_t k = 0; k < 11 + o.deltas.size(); ++k) r += " --- |";
   r += "\n";
   for (std::size_t k = 0; k < d.conditions.size(); ++k) {
     const auto& c = d.conditions[k];
@@ -59,6 +59,10 @@ std::string report(const io::StudyData& d, const analysis::StudyAnalysis& a, con
                      d.failed[k] ? fmt::format(" ({} failed)", d.failed[k]) : "", pm(v.G0, e.G0),
                      pm(v.delta_z, e.delta_z), pm(v.tau_star, e.tau_star));
     for (std::size_t dl = 0; dl < o.deltas.size(); ++dl) r += pm(v.gamma_dagger[dl], e.gamma_dagger[dl]) + " | ";
+    std::size_t ref = 0;
+    for (std::size_t dl = 0; dl < o.deltas.size(); ++dl)
+      if (std::abs(o.deltas[dl] - 0.1) < std::abs(o.deltas[ref] - 0.1)) ref = dl;
+    r += (o.deltas.empty() ? std::string("–") : pm(v.gamma_dagger_median[ref], e.gamma_dagger_median[ref])) + " | ";
     r += fmt::format("{} | {} | {} |\n", pm(v.gamma_cc, e.gamma_cc), pm(v.gamma_dot_dagger, e.gamma_dot_dagger),
                      pm(v.gamma_dot_dagger_est, e.gamma_dot_dagger_est));
   }

@@ -162,6 +162,14 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
     f.write("/conditions/deltas", opt.deltas, {nd}, "", "Delta of gamma-dagger(Delta)");
     f.write("/conditions/gamma_dagger", gd, {nc, nd}, "", "strain where sigma/(G0 gamma) fell by Delta");
     f.write("/conditions/gamma_dagger_se", gde, {nc, nd}, "", "bootstrap standard error");
+    std::vector<double> gm, gme;
+    for (std::size_t k = 0; k < nc; ++k)
+      for (std::size_t d = 0; d < nd; ++d) {
+        gm.push_back(a.conditions[k].gamma_dagger_median[d]);
+        gme.push_back(a.se[k].gamma_dagger_median[d]);
+      }
+    f.write("/conditions/gamma_dagger_median", gm, {nc, nd}, "", "median of the packings' own gamma-dagger(Delta)");
+    f.write("/conditions/gamma_dagger_median_se", gme, {nc, nd}, "", "bootstrap standard error");
 
     f.create_group("/condition");
     auto averaged = [&](const std::string& g, const analysis::Averaged& av, const char* xname, const char* yname,

@@ -158,6 +158,8 @@ TEST_CASE("a synthetic ensemble gives back its planted crossovers, with bootstra
     for (std::size_t d = 0; d < opt.deltas.size(); ++d) {
       const double D = opt.deltas[d];
       CHECK(r.gamma_dagger[d] == doctest::Approx(0.5 * std::pow(p, 0.9) * std::sqrt(D / (1.0 - D))).epsilon(2e-2));
+      CHECK(r.gamma_dagger_median[d] ==
+            doctest::Approx(0.5 * std::pow(p, 0.9) * std::sqrt(D / (1.0 - D))).epsilon(2e-2));
     }
     // Bootstrap standard error of G0 against sd / sqrt(n).
     std::vector<double> g0;
@@ -176,6 +178,7 @@ TEST_CASE("a synthetic ensemble gives back its planted crossovers, with bootstra
   CHECK(find("tau* against p at the largest N").value == doctest::Approx(1.0).epsilon(1e-3));
   CHECK(find("G_r / G0 against t / tau* at short times").value == doctest::Approx(theta).epsilon(0.05));
   CHECK(find("softening strain gamma-dagger(0.1) against p, harmonic").value == doctest::Approx(0.9).epsilon(0.02));
+  CHECK(find("median of the packings' gamma-dagger(0.1) against p, harmonic").value == doctest::Approx(0.9).epsilon(0.02));
   CHECK(find("contact-change density collapse").value == doctest::Approx(0.5).epsilon(0.02));
   const auto a_p = find("first contact change against p");
   CHECK(a_p.value == doctest::Approx(0.5).epsilon(0.1));

@@ -51,6 +51,8 @@ struct MeanSe {
   std::size_t n = 0;
 };
 MeanSe mean_se(const std::vector<double>& v);
+/// Median of the finite values; NaN if none.
+double median(std::vector<double> v);
 /// Standard deviation of the finite values (n - 1 in the denominator); NaN for fewer than 2.
 double std_dev(const std::vector<double>& v);
 

@@ -52,6 +52,10 @@ struct ConditionResult {
   std::map<double, Averaged> startup_t;       ///< rate -> the same against t
   double tau_star = 0.0;                      ///< NaN: not resolved
   std::vector<double> gamma_dagger;           ///< one per AnalysisOptions::deltas
+  /// The median over packings of each packing's own gamma-dagger(Delta) (its sigma/(G0 gamma)
+  /// against its own G0; a packing that has not softened by its last strain counts with that
+  /// strain): robust where one packing's plastic event dominates the ensemble mean.
+  std::vector<double> gamma_dagger_median;
   double gamma_cc = 0.0;                      ///< mean strain of the first contact change
   std::map<double, double> gamma_star;        ///< rate -> gamma*
   double gamma_dot_dagger = 0.0;              ///< rate where gamma* = gamma-dagger (measured; NaN: not bracketed)
