@@ -223,6 +223,11 @@ def fig7(conds, ex, out):
         axs[2].plot(y2, 0.3 * y2 ** 0.5, "k-.", lw=0.8, label="slope 1/2")
     axs[2].set(xscale="log", yscale="log", xlabel=r"$\gamma/p$", ylabel=fr"$n_{{cc}}/p^\tau$, $\tau$ = {tau:.3f}",
                title="(c) collapse (cf. Fig. 7c)")
+    # Below one change in the whole ensemble the mean is a single packing's step.
+    floor = 0.5 / max(c["N"] * max(1, int(c["g"]["quasistatic"]["n"][:].max())) for c in cs)
+    axs[0].set_ylim(bottom=floor)
+    axs[1].set_ylim(bottom=floor)
+    axs[2].set_ylim(bottom=floor / min(c["p"] for c in cs) ** tau)
     for a in axs:
         a.legend(fontsize=6)
     save(fig, out, "fig7_contact_changes")
