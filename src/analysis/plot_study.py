@@ -71,8 +71,13 @@ def harmonic_largest_N(conds, alpha=2.0):
     return sorted([c for c in cs if c["N"] == n], key=lambda c: -c["p"])
 
 
+def with_data(conds, group, alpha=2.0):
+    """The conditions at the largest N of this alpha that have averages of `group`."""
+    return [c for c in harmonic_largest_N(conds, alpha) if c["g"] is not None and group in c["g"]]
+
+
 def fig2(conds, out):
-    cs = [c for c in harmonic_largest_N(conds) if c["g"] is not None and "relax" in c["g"]]
+    cs = with_data(conds, "relax")
     if not cs:
         return print("fig2: no relaxation data; skipped")
     fig, ax = plt.subplots(figsize=(5, 4))
@@ -157,7 +162,7 @@ def softening_inset(ax, cs, deltas, power):
 
 
 def fig4_5(conds, deltas, out):
-    cs = [c for c in harmonic_largest_N(conds) if c["g"] is not None and "quasistatic" in c["g"]]
+    cs = with_data(conds, "quasistatic")
     if not cs:
         return print("fig4/5: no quasistatic data; skipped")
     fig, ax = plt.subplots(figsize=(5, 4))
@@ -178,7 +183,7 @@ def fig4_5(conds, deltas, out):
 
 
 def fig6(conds, deltas, out):
-    cs = [c for c in harmonic_largest_N(conds, 2.5) if c["g"] is not None and "quasistatic" in c["g"]]
+    cs = with_data(conds, "quasistatic", 2.5)
     if not cs:
         return print("fig6: no Hertzian quasistatic data; skipped")
     fig, ax = plt.subplots(figsize=(6, 4.5))
@@ -234,7 +239,7 @@ def fig7(conds, ex, out):
 
 
 def fig8(conds, out):
-    cs = [c for c in harmonic_largest_N(conds) if c["g"] is not None and "startup" in c["g"]]
+    cs = with_data(conds, "startup")
     if not cs:
         return print("fig8: no start-up data; skipped")
     c = min(cs, key=lambda c: c["p"])
