@@ -300,8 +300,8 @@ class Tally {
   Clock::time_point start_;
 };
 
-int run_local(const protocol::Study& st, const std::vector<protocol::Sample>& todo, const fs::path& out,
-              int workers, Tally& tally) {
+void run_local(const protocol::Study& st, const std::vector<protocol::Sample>& todo, const fs::path& out,
+               int workers, Tally& tally) {
   std::map<pid_t, std::size_t> running;
   std::size_t next = 0;
   while (next < todo.size() || !running.empty()) {
@@ -358,7 +358,6 @@ int run_local(const protocol::Study& st, const std::vector<protocol::Sample>& to
     }
     tally.finished(smp.dir(st), r);
   }
-  return 0;
 }
 
 bool under_mpi() {
@@ -372,8 +371,8 @@ constexpr int kTagRequest = 1, kTagWork = 2;
 
 /// Dynamic load balancing: rank 0 hands out one sample at a time, from a thread of its own so
 /// that rank 0 computes samples as well. Only that thread calls MPI between init and finalize.
-int run_mpi(const protocol::Study& st, const std::vector<protocol::Sample>& todo, const fs::path& out,
-            Tally& tally, int rank, int size) {
+void run_mpi(const protocol::Study& st, const std::vector<protocol::Sample>& todo, const fs::path& out,
+             Tally& tally, int rank, int size) {
   std::mutex mu;
   std::size_t next = 0;
   bool stop = false;
@@ -432,7 +431,6 @@ int run_mpi(const protocol::Study& st, const std::vector<protocol::Sample>& todo
       msg[1] = r.rc;
     }
   }
-  return 0;
 }
 #endif
 
@@ -444,7 +442,7 @@ std::string sample_status(const std::string& dir) {
   return "";
 }
 
-int run_ensemble(const EnsembleOptions& opt, const std::string& argv) {
+int run_ensemble(const EnsembleOptions& opt) {
   const auto st = protocol::load_study(opt.study);
   (void)sample_options(st, nullptr);  // every protocol key checked before any work starts
   const fs::path out(opt.output);
@@ -538,10 +536,12 @@ int run_ensemble(const EnsembleOptions& opt, const std::string& argv) {
     if (rank == 0) rc = tally.summary(out.string());
     ::close(g_report_fd);
     g_report_fd = 2;
-  } catch (...) {
+  } catch (const std::exception& e) {
 #ifdef JAMRHEO_HAVE_MPI
     if (mpi) {
-      MPI_Abort(MPI_COMM_WORLD, kExitInput);
+      // One rank cannot go on alone: say why, then stop the others.
+      report("jamrheo: rank {}: {}\n", rank, e.what());
+      MPI_Abort(MPI_COMM_WORLD, dynamic_cast<const InputError*>(&e) ? kExitInput : kExitFile);
     }
 #endif
     throw;
@@ -552,7 +552,6 @@ int run_ensemble(const EnsembleOptions& opt, const std::string& argv) {
     MPI_Finalize();
   }
 #endif
-  (void)argv;
   return rc;
 }
 

@@ -18,7 +18,7 @@ struct EnsembleOptions {
 /// Exit code of a study in which some samples failed (the others are complete).
 inline constexpr int kExitSamplesFailed = 6;
 
-int run_ensemble(const EnsembleOptions& opt, const std::string& argv);
+int run_ensemble(const EnsembleOptions& opt);
 
 /// What a sample folder says about its sample: "done", "failed" or "" (not run or not finished).
 std::string sample_status(const std::string& dir);

@@ -207,7 +207,7 @@ int main(int argc, char** argv) {
     }
     if (ens->parsed()) {
       ens_opt.retry_failed = !ens_skip_failed;
-      return cli::run_ensemble(ens_opt, argline);
+      return cli::run_ensemble(ens_opt);
     }
     if (info->parsed()) return cli::run_info(info_in);
     if (mod->parsed()) return cli::run_modulus(mod_in, dgamma);
