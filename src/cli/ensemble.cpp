@@ -1,6 +1,7 @@
 #include "ensemble.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <fmt/format.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -360,6 +361,15 @@ void run_local(const protocol::Study& st, const std::vector<protocol::Sample>& t
   }
 }
 
+/// The cores this process may run on (its affinity mask: a batch allocation, taskset), not the
+/// machine's.
+int usable_cores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
 bool under_mpi() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE", "MPI_LOCALNRANKS"})
     if (std::getenv(v)) return true;
@@ -523,10 +533,10 @@ int run_ensemble(const EnsembleOptions& opt) {
     catch_stop_signals(true);
     int workers = 1;
     if (rank == 0) {
-      workers = opt.workers > 0 ? opt.workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+      workers = opt.workers > 0 ? opt.workers : usable_cores();
       report("{}: study '{}', {} conditions x {} packings = {} samples ({} done before); {} {}\n", out.string(),
              st.name, st.conditions.size(), st.packings, all.size(), skipped, mpi ? size : workers,
-             mpi ? "MPI ranks" : "local workers");
+             fmt::format("{}{}", mpi ? "MPI rank" : "local worker", (mpi ? size : workers) == 1 ? "" : "s"));
     }
 #ifdef JAMRHEO_HAVE_MPI
     if (mpi) run_mpi(st, todo, out, tally, rank, size);

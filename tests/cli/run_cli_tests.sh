@@ -162,6 +162,9 @@ expect_rc 0 "6 samples: 6 done now" -- "$J" ensemble "$T/study.toml" -o "$T/e1" 
 expect_rc 0 "6 samples: 6 done now" -- "$J" ensemble "$T/study.toml" -o "$T/e2" --workers 2
 expect_rc 0 "compared 24 files: 0 differences" -- "$here/tests/cli/compare_study.py" "$T/e1" "$T/e2"
 expect_rc 0 "6 done before" -- "$J" ensemble "$T/study.toml" -o "$T/e2"
+if command -v taskset >/dev/null; then
+  expect_rc 0 "; 1 local worker$" -- taskset -c 0 "$J" ensemble "$T/study.toml" -o "$T/e2"
+fi
 sed 's/seed = 3/seed = 4/' "$T/study.toml" >"$T/study4.toml"
 expect_rc 2 "holds another study" -- "$J" ensemble "$T/study4.toml" -o "$T/e2"
 printf '[study]\nN = 16\npressure = 1e-2\n[relax]\nt_ned = 5\n' >"$T/badstudy.toml"
