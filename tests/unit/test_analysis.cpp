@@ -73,6 +73,17 @@ TEST_CASE("crossings, power laws and log-linear fits recover planted values") {
   CHECK(std::isnan(fit_log_linear({p, p}, g)[0]));  // degenerate columns determine nothing
 }
 
+TEST_CASE("medians, and a bootstrap that is the same for the same seed") {
+  CHECK(median({3.0, NAN, 1.0, 2.0}) == 2.0);
+  CHECK(median({4.0, 1.0, 3.0, 2.0}) == 2.5);
+  CHECK(std::isnan(median({NAN})));
+  Resampler a(7), b(7), c(8);
+  const auto da = a.draw(50), db = b.draw(50), dc = c.draw(50);
+  CHECK(da == db);
+  CHECK(da != dc);
+  for (auto i : da) CHECK(i < 50);
+}
+
 TEST_CASE("collapse fits recover planted exponents from noisy finite-size data") {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> noise(0.0, 0.02);
