@@ -5,8 +5,8 @@
 
 #include <map>
 
-#include "commands.hpp"
 #include "analyze.hpp"
+#include "commands.hpp"
 #include "ensemble.hpp"
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/core/version.hpp"
@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
       "ensemble", "run a study (conditions x packings x protocols) over local worker processes or MPI ranks");
   ens->add_option("study", ens_opt.study, "study file (TOML), e.g. protocols/smoke.toml")->required();
   ens->add_option("-o,--output", ens_opt.output, "study folder (one folder per sample inside)")->required();
-  ens->add_option("--workers", ens_opt.workers, "local worker processes (default: all cores; ignored under mpirun)")
+  ens->add_option("--workers", ens_opt.workers, "local worker processes (default: the cores this process may run on; ignored under mpirun)")
       ->check(CLI::Range(0, 4096));
   ens->add_flag("--dry-run", ens_opt.dry_run, "check the study, list its conditions and what is done; run nothing");
   ens->add_flag("--skip-failed", ens_skip_failed, "do not retry samples that failed in an earlier run");
