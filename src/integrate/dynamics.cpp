@@ -179,6 +179,12 @@ Vec2 Dynamics::contact_velocity(const ReferencePair& p, const Vec2& t, const dou
   return dv;
 }
 
+Vec2 Dynamics::viscous_force(const ReferencePair& p, const Vec2& nhat, double delta, const double* v,
+                             const double* w) const {
+  const Vec2 t(-nhat.y(), nhat.x());
+  return -law_.tau0 * ExtendedLaw{law_}.stiffness(delta) * contact_velocity(p, t, v, w);
+}
+
 bool Dynamics::in_contact(std::size_t k, double delta) const {
   if (!opt_.events || sliding_[k]) return delta > 0.0;
   return mode_[k] != 0;
@@ -311,7 +317,6 @@ void Dynamics::rhs(const double* y, double* ydot) const {
 // f^el = -k(delta) delta rhat (Eq. 2), f^visc = -tau0 k(delta) dv^c (Eq. 4),
 // dv^c = v_i - v_j + (w_i R_i + w_j R_j) t, t = z x rhat, T_i = R_i t . f^visc.
 void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
-  const ExtendedLaw lw{law_};
   const auto n2 = static_cast<Index>(2 * n_);
   for (Index k = 0; k < n2; ++k) ydot[k] = y[n2 + k];  // du/dt = v
   double* a = ydot + n2;
@@ -337,8 +342,7 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
     Vec2 f = force_change(p, g);
     if (law_.tau0 != 0.0) {
       const Vec2 t(-g.rhat.y(), g.rhat.x());
-      const Vec2 dv = contact_velocity(p, t, v, w);
-      const Vec2 fv = -law_.tau0 * lw.stiffness(g.delta) * dv;
+      const Vec2 fv = viscous_force(p, g.rhat, g.delta, v, w);
       f += fv;
       if (alpha) {
         const double tq = t.dot(fv);
@@ -504,7 +508,6 @@ Mat2 Dynamics::kinetic_part(const double* v, const double* w, Observation& o) co
 
 Observation Dynamics::observe(const double* y) const {
   if (opt_.linearised) return observe_linear(y);
-  const ExtendedLaw lw{law_};
   const auto n2 = static_cast<Index>(2 * n_);
   const double* v = y + n2;
   const double* w = opt_.spins ? y + 2 * n2 : nullptr;
@@ -528,10 +531,7 @@ Observation Dynamics::observe(const double* y) const {
     vir += (p.f0 + df) * g.dr.transpose();
     dvir += p.f0 * g.delta_pos.transpose() + df * g.dr.transpose();
     o.energy += g.rs * std::pow(std::abs(g.delta), law_.alpha) / law_.alpha;
-    if (law_.tau0 != 0.0) {
-      const Vec2 t(-g.rhat.y(), g.rhat.x());
-      virv += (-law_.tau0 * lw.stiffness(g.delta) * contact_velocity(p, t, v, w)) * g.dr.transpose();
-    }
+    if (law_.tau0 != 0.0) virv += viscous_force(p, g.rhat, g.delta, v, w) * g.dr.transpose();
   }
   const Mat2 kin = kinetic_part(v, w, o);
   const double V = box0_.area();
@@ -546,7 +546,6 @@ Observation Dynamics::observe(const double* y) const {
 // f dr - f0 d0 = f0 D + (K D) d0 over the frozen contacts, D = (gamma d0_y, 0) + u_j - u_i, with
 // the viscous stress at the packing's geometry.
 Observation Dynamics::observe_linear(const double* y) const {
-  const ExtendedLaw lw{law_};
   const auto n2 = static_cast<Index>(2 * n_);
   const double* v = y + n2;
   const double* w = opt_.spins ? y + 2 * n2 : nullptr;
@@ -564,11 +563,7 @@ Observation Dynamics::observe_linear(const double* y) const {
     const Vec2 df = linear_stiffness(p) * g.delta_pos;
     dvir += p.f0 * g.delta_pos.transpose() + df * p.d0.transpose();
     o.energy += g.rs * std::pow(std::abs(g.delta), law_.alpha) / law_.alpha;
-    if (law_.tau0 != 0.0) {
-      const Vec2 nh = p.d0 / p.r0;
-      const Vec2 t(-nh.y(), nh.x());
-      virv += (-law_.tau0 * lw.stiffness(p.delta0) * contact_velocity(p, t, v, w)) * p.d0.transpose();
-    }
+    if (law_.tau0 != 0.0) virv += viscous_force(p, p.d0 / p.r0, p.delta0, v, w) * p.d0.transpose();
   }
   kinetic_part(v, w, o);  // second order in the response: not in the linear stress
   const double V = box0_.area();

@@ -154,6 +154,9 @@ class Dynamics {
   Mat2 linear_stiffness(const ReferencePair& p) const;
   /// Relative surface velocity at the contact of pair p with tangent t (v, w point into y).
   Vec2 contact_velocity(const ReferencePair& p, const Vec2& t, const double* v, const double* w) const;
+  /// Viscous force on disk i of pair p, f^v = -tau0 k(delta) dv^c (Eq. 4), for contact normal
+  /// nhat (tangent its left perpendicular) and overlap delta.
+  Vec2 viscous_force(const ReferencePair& p, const Vec2& nhat, double delta, const double* v, const double* w) const;
   Observation observe_linear(const double* y) const;
   /// Kinetic energy into o; returns sum_i m_i v~_i v~_i^T (v, w point into y).
   Mat2 kinetic_part(const double* v, const double* w, Observation& o) const;
