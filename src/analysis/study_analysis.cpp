@@ -18,17 +18,16 @@ std::vector<double> scaled(const std::vector<double>& v, double f) {
   return out;
 }
 
-/// The index of the Delta closest to 0.1: the one gamma-dot-dagger is measured with.
+bool harmonic(const ConditionData& c) { return c.alpha == 2.0; }
+
+}  // namespace
+
 std::size_t reference_delta(const AnalysisOptions& opt) {
   std::size_t best = 0;
   for (std::size_t k = 0; k < opt.deltas.size(); ++k)
     if (std::abs(opt.deltas[k] - 0.1) < std::abs(opt.deltas[best] - 0.1)) best = k;
   return best;
 }
-
-bool harmonic(const ConditionData& c) { return c.alpha == 2.0; }
-
-}  // namespace
 
 ConditionResult analyse_condition(const ConditionData& c, const std::vector<std::size_t>& idx,
                                   const AnalysisOptions& opt) {

@@ -45,7 +45,7 @@ std::string report(const io::StudyData& d, const analysis::StudyAnalysis& a, con
       "the smallest strain; gamma*: the start-up curve has come down to 1 + {:.3g}; gamma-dot-dagger: the rate at "
       "which gamma* reaches gamma-dagger({:.3g}).\n\n",
       d.conditions.size(), total, failed, missing, o.bootstrap, o.delta_tau, o.delta_star,
-      o.deltas.empty() ? 0.0 : o.deltas[std::min<std::size_t>(1, o.deltas.size() - 1)]);
+      o.deltas.empty() ? 0.0 : o.deltas[analysis::reference_delta(o)]);
   r += "## Conditions\n\n| N | p | alpha | packings | G0 | Δz | τ* | ";
   for (double dl : o.deltas) r += fmt::format("γ†({:g}) | ", dl);
   r += "γ† median of packings | γ_cc | γ̇† | γ†/τ* |\n|";
@@ -59,9 +59,7 @@ std::string report(const io::StudyData& d, const analysis::StudyAnalysis& a, con
                      d.failed[k] ? fmt::format(" ({} failed)", d.failed[k]) : "", pm(v.G0, e.G0),
                      pm(v.delta_z, e.delta_z), pm(v.tau_star, e.tau_star));
     for (std::size_t dl = 0; dl < o.deltas.size(); ++dl) r += pm(v.gamma_dagger[dl], e.gamma_dagger[dl]) + " | ";
-    std::size_t ref = 0;
-    for (std::size_t dl = 0; dl < o.deltas.size(); ++dl)
-      if (std::abs(o.deltas[dl] - 0.1) < std::abs(o.deltas[ref] - 0.1)) ref = dl;
+    const std::size_t ref = analysis::reference_delta(o);
     r += (o.deltas.empty() ? std::string("–") : pm(v.gamma_dagger_median[ref], e.gamma_dagger_median[ref])) + " | ";
     r += fmt::format("{} | {} | {} |\n", pm(v.gamma_cc, e.gamma_cc), pm(v.gamma_dot_dagger, e.gamma_dot_dagger),
                      pm(v.gamma_dot_dagger_est, e.gamma_dot_dagger_est));

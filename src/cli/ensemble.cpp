@@ -293,7 +293,6 @@ class Tally {
     }
     return failed_ > 0 ? kExitSamplesFailed : kExitOk;
   }
-  std::size_t running() const { return running_; }
 
  private:
   std::size_t total_, skipped_, running_ = 0, done_ = 0, failed_ = 0, interrupted_ = 0;

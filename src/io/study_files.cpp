@@ -55,9 +55,7 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st)
       s.qs_make = curve(g, per_N(f.read_ints("/quasistatic/n_make"), N));
       s.qs_break = curve(g, per_N(f.read_ints("/quasistatic/n_break"), N));
       const double fc = f.attr_double("/quasistatic", "first_change_gamma");
-      s.first_change = fc > 0.0 ? fc : kNaN;
-    } else {
-      s.first_change = kNaN;
+      if (fc > 0.0) s.first_change = fc;
     }
     if (p == "startup")
       for (double rate : st.gamma_dots) {
@@ -66,11 +64,8 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st)
                    G = f.read_doubles("/startup/G_r");
         s.startup[rate] = curve(g, G);
         s.startup_t[rate] = curve(t, G);
-        s.startup_ncc[rate] = curve(g, f.read_doubles("/startup/n_cc"));
       }
   }
-  if (std::find(st.protocols.begin(), st.protocols.end(), "quasistatic") == st.protocols.end())
-    s.first_change = kNaN;
   return s;
 }
 
@@ -83,7 +78,8 @@ StudyData read_study_data(const std::string& dir) {
     throw FileError(fmt::format("{}: not a study folder (no study.toml; run `jamrheo ensemble` first)", dir));
   StudyData data;
   data.study = protocol::load_study(study_file.string());
-  for (const auto& c : data.study.conditions) {
+  for (std::size_t ci = 0; ci < data.study.conditions.size(); ++ci) {
+    const auto& c = data.study.conditions[ci];
     analysis::ConditionData cd;
     cd.N = c.N;
     cd.pressure = c.pressure;
@@ -91,8 +87,7 @@ StudyData read_study_data(const std::string& dir) {
     cd.name = c.name();
     std::size_t failed = 0, missing = 0;
     for (std::int64_t i = 0; i < data.study.packings; ++i) {
-      const protocol::Sample smp{0, i, 0};
-      const fs::path sd = d / c.name() / fmt::format("s{:04d}", smp.index);
+      const fs::path sd = d / protocol::Sample{ci, i, 0}.dir(data.study);
       if (fs::exists(sd / "done")) {
         cd.samples.push_back(read_sample(sd, data.study));
       } else if (fs::exists(sd / "failed")) {

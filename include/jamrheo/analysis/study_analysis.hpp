@@ -3,6 +3,7 @@
 // gamma-dagger(Delta), gamma*, gamma-dot-dagger and the first contact change; across conditions,
 // the paper's scaling collapses and power-law exponents. Error bars come from the bootstrap over
 // packings: every replicate resamples the packings of every condition and repeats everything.
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -18,10 +19,10 @@ struct SampleData {
   bool relax_settled = false;           ///< stopped once G_r settled: continued at its last value
   Curve qs;                             ///< (sigma - sigma(0)) / gamma against gamma, quasistatic
   Curve qs_ncc, qs_make, qs_break;      ///< n_cc, N_make / N, N_break / N against gamma, quasistatic
-  double first_change = 0.0;            ///< strain of the first contact change, quasistatic (NaN: none)
+  /// Strain of the first contact change in quasistatic shear (NaN: none, or not run).
+  double first_change = std::numeric_limits<double>::quiet_NaN();
   std::map<double, Curve> startup;      ///< rate -> (sigma - sigma(0)) / gamma against gamma
   std::map<double, Curve> startup_t;    ///< rate -> the same against t
-  std::map<double, Curve> startup_ncc;  ///< rate -> n_cc against gamma
 };
 
 struct ConditionData {
@@ -61,6 +62,10 @@ struct ConditionResult {
   double gamma_dot_dagger = 0.0;              ///< rate where gamma* = gamma-dagger (measured; NaN: not bracketed)
   double gamma_dot_dagger_est = 0.0;          ///< gamma-dagger / tau* (Eq. 19 with gamma* = gamma-dot tau*)
 };
+
+/// The index of the Delta closest to 0.1: the gamma-dagger the closing rate and the median are
+/// taken with.
+std::size_t reference_delta(const AnalysisOptions& opt);
 
 ConditionResult analyse_condition(const ConditionData& c, const std::vector<std::size_t>& idx,
                                   const AnalysisOptions& opt);
