@@ -19,6 +19,17 @@ const State& packing64() {
   }();
   return s;
 }
+
+/// Quasistatic shear on the log schedule: strain 0, then `steps` strains from g_min to g_max.
+protocol::QuasistaticRun log_shear(const State& s, double alpha, double g_min, double g_max, std::int64_t steps) {
+  protocol::QuasistaticRun run;
+  run.options.schedule = "log";
+  run.options.gamma_min = g_min;
+  run.options.gamma_max = g_max;
+  run.options.steps = steps;
+  protocol::quasistatic(s, alpha, run);
+  return run;
+}
 }  // namespace
 
 TEST_CASE("contact diffs: made and broken pairs of two sorted lists") {
@@ -31,12 +42,7 @@ TEST_CASE("contact diffs: made and broken pairs of two sorted lists") {
 }
 
 TEST_CASE("the quasistatic initial slope is G0 from the Hessian") {
-  protocol::QuasistaticRun run;
-  run.options.schedule = "log";
-  run.options.gamma_min = 1e-9;
-  run.options.gamma_max = 1e-7;
-  run.options.steps = 3;
-  protocol::quasistatic(packing64(), 2.0, run);
+  const auto run = log_shear(packing64(), 2.0, 1e-9, 1e-7, 3);
   REQUIRE(run.status == "finished");
   REQUIRE(run.steps.size() == 4);
   for (std::size_t k = 1; k < run.steps.size(); ++k) {
@@ -48,12 +54,7 @@ TEST_CASE("the quasistatic initial slope is G0 from the Hessian") {
 }
 
 TEST_CASE("a quasistatic step of zero strain changes nothing") {
-  protocol::QuasistaticRun run;
-  run.options.schedule = "log";
-  run.options.gamma_min = 1e-6;
-  run.options.gamma_max = 1e-6;
-  run.options.steps = 3;  // strains 0, 1e-6, 1e-6, 1e-6
-  protocol::quasistatic(packing64(), 2.0, run);
+  const auto run = log_shear(packing64(), 2.0, 1e-6, 1e-6, 3);  // strains 0, 1e-6, 1e-6, 1e-6
   REQUIRE(run.steps.size() == 4);
   for (std::size_t k = 2; k < run.steps.size(); ++k) {
     CHECK(run.steps[k].changed == 0);
@@ -97,12 +98,7 @@ TEST_CASE("n_cc counts the contact changes against gamma = 0, consistently with 
 }
 
 TEST_CASE("start-up at a slow rate approaches the quasistatic stress-strain curve") {
-  protocol::QuasistaticRun qs;
-  qs.options.schedule = "log";
-  qs.options.gamma_min = 1e-5;
-  qs.options.gamma_max = 1e-3;
-  qs.options.steps = 21;
-  protocol::quasistatic(packing64(), 2.0, qs);
+  const auto qs = log_shear(packing64(), 2.0, 1e-5, 1e-3, 21);
   REQUIRE(qs.status == "finished");
   double worst_slow = 0.0, worst_fast = 0.0;
   for (double rate : {1e-9, 1e-4}) {
@@ -145,12 +141,7 @@ TEST_CASE("Hertzian packings relax to G0 and shear quasistatically") {
   r.options.scene.subtract_residual_forces = true;
   protocol::relax(s, 2.5, r);
   CHECK(r.samples.back().G_r == doctest::Approx(r.G0).epsilon(1e-5));
-  protocol::QuasistaticRun q;
-  q.options.schedule = "log";
-  q.options.gamma_min = 1e-9;
-  q.options.gamma_max = 1e-3;
-  q.options.steps = 7;
-  protocol::quasistatic(s, 2.5, q);
+  const auto q = log_shear(s, 2.5, 1e-9, 1e-3, 7);
   CHECK(q.status == "finished");
   CHECK(q.steps[1].dsigma_xy / (q.G0 * q.steps[1].gamma) == doctest::Approx(1.0).epsilon(1e-5));
 }
