@@ -105,6 +105,8 @@ struct SampleOptions {
   protocol::Options quasistatic = quasistatic_options();
 };
 
+/// The options of sample `smp`; with none, the study's protocol tables alone (every key checked;
+/// N, pressure and alpha are range-checked by the study parser).
 SampleOptions sample_options(const protocol::Study& st, const protocol::Sample* smp) {
   SampleOptions o;
   apply(o.prepare, st.prepare, st.path + " [prepare]");
@@ -114,13 +116,6 @@ SampleOptions sample_options(const protocol::Study& st, const protocol::Sample* 
     o.prepare.set("pressure", fmt::format("{}", c.pressure), st.path + " [study] pressure");
     o.prepare.set("alpha", fmt::format("{}", c.alpha), st.path + " [study] alpha");
     o.prepare.set("seed", fmt::format("{}", smp->seed), "the sample's seed");
-  } else {
-    for (const auto& c : st.conditions) {
-      auto probe = prepare_options();
-      probe.set("N", fmt::format("{}", c.N), st.path + " [study] N");
-      probe.set("pressure", fmt::format("{}", c.pressure), st.path + " [study] pressure");
-      probe.set("alpha", fmt::format("{}", c.alpha), st.path + " [study] alpha");
-    }
   }
   apply(o.relax, st.relax, st.path + " [relax]");
   for (double g : st.gamma_dots) {
