@@ -1,8 +1,8 @@
 #include "ensemble.hpp"
 
 #include <fcntl.h>
-#include <sched.h>
 #include <fmt/format.h>
+#include <sched.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <algorithm>
@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -22,6 +23,7 @@
 
 #include "commands.hpp"
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/io/folder_lock.hpp"
 
 #ifdef JAMRHEO_HAVE_MPI
 #include <mpi.h>
@@ -183,8 +185,7 @@ class Redirect {
   int fd_ = -1, out_ = -1, err_ = -1;
 };
 
-void write_marker(const fs::path& dir, const protocol::Study& st, const protocol::Sample& smp,
-                  const SampleResult& r) {
+void write_marker(const fs::path& dir, const protocol::Study& st, const protocol::Sample& smp, const SampleResult& r) {
   const auto& c = st.conditions[smp.condition];
   std::string t;
   t += fmt::format("status = {}\n", toml_string(r.status));
@@ -231,8 +232,7 @@ SampleResult run_sample(const protocol::Study& st, const protocol::Sample& smp, 
           for (std::size_t k = 0; k < o.startup.size() && r.rc == kExitOk; ++k)
             r.rc = run_relax(packing, o.startup[k], (dir / protocol::startup_file_name(st.gamma_dots[k])).string(),
                              false, argv, {});
-        if (p == "quasistatic")
-          r.rc = run_quasistatic(packing, o.quasistatic, (dir / "quasistatic.h5").string(), argv);
+        if (p == "quasistatic") r.rc = run_quasistatic(packing, o.quasistatic, (dir / "quasistatic.h5").string(), argv);
       }
       if (r.rc == kExitInterrupted) r.message = "interrupted by a signal";
     } catch (const InputError& e) {
@@ -295,8 +295,8 @@ class Tally {
   Clock::time_point start_;
 };
 
-void run_local(const protocol::Study& st, const std::vector<protocol::Sample>& todo, const fs::path& out,
-               int workers, Tally& tally) {
+void run_local(const protocol::Study& st, const std::vector<protocol::Sample>& todo, const fs::path& out, int workers,
+               Tally& tally) {
   std::map<pid_t, std::size_t> running;
   std::size_t next = 0;
   while (next < todo.size() || !running.empty()) {
@@ -375,8 +375,8 @@ constexpr int kTagRequest = 1, kTagWork = 2;
 
 /// Dynamic load balancing: rank 0 hands out one sample at a time, from a thread of its own so
 /// that rank 0 computes samples as well. Only that thread calls MPI between init and finalize.
-void run_mpi(const protocol::Study& st, const std::vector<protocol::Sample>& todo, const fs::path& out,
-             Tally& tally, int rank, int size) {
+void run_mpi(const protocol::Study& st, const std::vector<protocol::Sample>& todo, const fs::path& out, Tally& tally,
+             int rank, int size) {
   std::mutex mu;
   std::size_t next = 0;
   bool stop = false;
@@ -470,7 +470,8 @@ int run_ensemble(const EnsembleOptions& opt) {
       }
     }
     fmt::print("\n");
-    for (const auto& c : st.conditions) fmt::print("  {}: N = {}, p = {:g}, alpha = {:g}\n", c.name(), c.N, c.pressure, c.alpha);
+    for (const auto& c : st.conditions)
+      fmt::print("  {}: N = {}, p = {:g}, alpha = {:g}\n", c.name(), c.N, c.pressure, c.alpha);
     return kExitOk;
   }
 
@@ -496,9 +497,11 @@ int run_ensemble(const EnsembleOptions& opt) {
 #endif
 
   int rc = kExitOk;
+  std::unique_ptr<io::FolderLock> lock;
   try {
     if (rank == 0) {
       fs::create_directories(out);
+      lock = std::make_unique<io::FolderLock>(out.string());
       const fs::path copy = out / "study.toml";
       if (fs::exists(copy)) {
         if (read_text(copy) != st.text)

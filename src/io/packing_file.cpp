@@ -1,6 +1,7 @@
 #include "jamrheo/io/packing_file.hpp"
 
 #include <fmt/format.h>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/core/version.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
+#include "jamrheo/physics/packing.hpp"
 
 namespace jamrheo::io {
 namespace {
@@ -111,11 +113,25 @@ State read_packing_group(const Hdf5File& f, const std::string& group, double* al
   if (dims.size() != 1 || dims[0] != static_cast<std::uint64_t>(n))
     throw FileError(
         fmt::format("{}: {}/radius has {} entries, {} N = {}", path, group, dims.empty() ? 0 : dims[0], group, n));
-  st.box =
-      geometry::LeesEdwardsBox(f.attr_double(group, "Lx"), f.attr_double(group, "Ly"), f.attr_double(group, "gamma"));
+  const double Lx = f.attr_double(group, "Lx"), Ly = f.attr_double(group, "Ly"), gamma = f.attr_double(group, "gamma");
+  if (!(Lx > 0.0 && Ly > 0.0 && std::isfinite(Lx) && std::isfinite(Ly) && std::isfinite(gamma)))
+    throw FileError(fmt::format("{}: {} box Lx = {}, Ly = {}, gamma = {} (need finite Lx > 0, Ly > 0 and gamma)", path,
+                                group, Lx, Ly, gamma));
+  st.box = geometry::LeesEdwardsBox(Lx, Ly, gamma);
   const auto un = static_cast<std::size_t>(n);
   st.pos.resize(un);
-  for (std::size_t i = 0; i < un; ++i) st.pos[i] = Vec2(pos[2 * i], pos[2 * i + 1]);
+  for (std::size_t i = 0; i < un; ++i) {
+    st.pos[i] = Vec2(pos[2 * i], pos[2 * i + 1]);
+    if (!std::isfinite(st.pos[i].x()) || !std::isfinite(st.pos[i].y()) || !(st.radius[i] > 0.0) ||
+        !std::isfinite(st.radius[i]))
+      throw FileError(fmt::format("{}: {} disk {} at ({}, {}) with radius {} (need finite positions and radius > 0)",
+                                  path, group, i, st.pos[i].x(), st.pos[i].y(), st.radius[i]));
+  }
+  if (const auto c = physics::find_coincident_pair(st))
+    throw FileError(
+        fmt::format("{}: {} disks {} and {} are {:.3g} apart, closer than {} of their radius sum "
+                    "(coincident disks have no contact direction)",
+                    path, group, c->i, c->j, c->r, physics::kMinCentreSeparation));
   st.set_at_rest();
   if (f.exists(group + "/velocity")) {
     const auto vel = f.read_doubles(group + "/velocity", &dims);

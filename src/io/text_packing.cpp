@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/physics/packing.hpp"
 
 namespace jamrheo::io {
 
@@ -42,6 +43,7 @@ PackingData read_text_packing(const std::string& path) {
   double Lx = 0, Ly = 0, gamma = 0;
   std::string line;
   std::size_t lineno = 0;
+  std::vector<std::size_t> disk_line;  // the line each disk was read from
   auto bad = [&](const std::string& what) { return FileError(fmt::format("{}:{}: {}", path, lineno, what)); };
   while (std::getline(in, line)) {
     ++lineno;
@@ -67,12 +69,18 @@ PackingData read_text_packing(const std::string& path) {
     if (!std::isfinite(x) || !std::isfinite(y) || !(r > 0)) throw bad("need finite x, y and radius > 0");
     d.state.pos.emplace_back(x, y);
     d.state.radius.push_back(r);
+    disk_line.push_back(lineno);
   }
   if (!have_box) throw FileError(fmt::format("{}: no '# box <Lx> <Ly> <gamma>' header line", path));
   if (d.state.size() < 2) throw FileError(fmt::format("{}: {} disks (need at least 2)", path, d.state.size()));
   d.state.box = geometry::LeesEdwardsBox(Lx, Ly, gamma);
   for (auto& p : d.state.pos) d.state.box.wrap(p);
   d.state.set_at_rest();
+  if (const auto c = physics::find_coincident_pair(d.state))
+    throw FileError(
+        fmt::format("{}: the disks on lines {} and {} are {:.3g} apart, closer than {} of their radius sum "
+                    "(coincident disks have no contact direction)",
+                    path, disk_line[c->i], disk_line[c->j], c->r, physics::kMinCentreSeparation));
   return d;
 }
 

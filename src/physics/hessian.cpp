@@ -22,7 +22,8 @@ DofMap DofMap::make(const std::vector<bool>& fixed, bool with_eps, bool with_she
 }
 
 EnthalpyDerivatives enthalpy_derivatives(const State& s, const neighbor::NeighborList& nl, const PowerLawContact& law,
-                                         const DofMap& dofs, double pressure, bool want_hessian) {
+                                         const DofMap& dofs, double pressure, bool want_hessian,
+                                         const std::vector<bool>* inert) {
   EnthalpyDerivatives out;
   out.gradient = Eigen::VectorXd::Zero(dofs.size);
   const double area = s.box.area();
@@ -31,6 +32,7 @@ EnthalpyDerivatives enthalpy_derivatives(const State& s, const neighbor::Neighbo
   if (want_hessian) trip.reserve(nl.pairs().size() * 36);
 
   for_each_contact(s, nl, [&](const Contact& c) {
+    if (inert && ((*inert)[static_cast<std::size_t>(c.i)] || (*inert)[static_cast<std::size_t>(c.j)])) return;
     out.enthalpy += law.energy(c.delta, c.radius_sum);
     const double u1 = -law.force(c.delta);                   // U'(r)
     const double u2 = law.curvature(c.delta, c.radius_sum);  // U''(r)

@@ -1,6 +1,9 @@
 #include "jamrheo/physics/packing.hpp"
 
+#include <algorithm>
 #include <cmath>
+
+#include "jamrheo/neighbor/neighbor_list.hpp"
 
 namespace jamrheo {
 
@@ -44,6 +47,25 @@ State random_bidisperse(std::size_t n, double phi, std::uint64_t seed) {
   }
   s.set_at_rest();
   return s;
+}
+
+}  // namespace jamrheo::physics
+
+namespace jamrheo::physics {
+
+std::optional<CoincidentPair> find_coincident_pair(const State& s) {
+  neighbor::NeighborList nl;
+  nl.build(s.box, s.pos, s.radius, 0.0);
+  std::optional<CoincidentPair> first;
+  for (const auto& p : nl.pairs()) {
+    const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
+    const double r = s.box.separation(s.pos[i], s.pos[j]).dr.norm();
+    if (!(r >= kMinCentreSeparation * (s.radius[i] + s.radius[j]))) {
+      const CoincidentPair c{std::min(i, j), std::max(i, j), r};
+      if (!first || c.i < first->i || (c.i == first->i && c.j < first->j)) first = c;
+    }
+  }
+  return first;
 }
 
 }  // namespace jamrheo::physics

@@ -58,6 +58,12 @@ head -c 1000 "$T/p.h5" >"$T/trunc.h5"
 expect_rc 3 "" -- "$J" info "$T/trunc.h5"
 printf '# box 5 5 0\n1 2 0.5\n3 4\n' >"$T/bad.txt"
 expect_rc 3 "bad.txt:3: expected three numbers" -- "$J" import "$T/bad.txt" -o "$T/y.h5"
+# Coincident disks (and any closer than 1 % of their radius sum): both lines named.
+printf '# box 5 5 0\n1 1 0.5\n3 3 0.5\n\n1 1 0.4\n' >"$T/same.txt"
+expect_rc 3 "same.txt: the disks on lines 2 and 5 are 0 apart" -- "$J" import "$T/same.txt" -o "$T/y.h5"
+printf '# box 5 5 0.1\n0.001 2 0.5\n4.996 2 0.5\n' >"$T/near.txt"
+expect_rc 3 "near.txt: the disks on lines 2 and 3 are 0.005 apart" -- "$J" import "$T/near.txt" -o "$T/y.h5"
+[ ! -e "$T/y.h5" ] && ok || bad "a refused import left $T/y.h5"
 
 # Relaxation: a run, its event log, a plot, bad input, a failure that keeps the data, and
 # an interruption (SIGINT) resumed to the same G_r as an uninterrupted run.
@@ -213,6 +219,18 @@ ndone=$(ls "$T"/kk/*/s*/done | wc -l)
 [ "$ndone" -lt 16 ] && ok || bad "the study finished before it could be killed"
 expect_rc 0 "$ndone done before, 0 failed" -- "$J" ensemble "$T/study8.toml" -o "$T/kk"
 expect_rc 0 "compared 64 files: 0 differences" -- "$here/tests/cli/compare_study.py" "$T/k8" "$T/kk"
+# Two runs on one folder: the second refuses at once, naming the first; the first is untouched.
+"$J" ensemble "$T/study8.toml" -o "$T/lk" --workers 1 >"$T/lk.log" 2>&1 &
+pid=$!
+for _ in $(seq 1 300); do
+  [ "$(ls "$T"/lk/*/s*/done 2>/dev/null | wc -l)" -ge 1 ] && break
+  sleep 0.05
+done
+expect_rc 3 "another run is writing this folder \(pid $pid on $(hostname)" -- "$J" ensemble "$T/study8.toml" -o "$T/lk" --workers 1
+wait $pid
+rc=$?
+[ "$rc" -eq 0 ] && grep -q "16 samples: 16 done now, 0 done before, 0 failed" "$T/lk.log" && ok ||
+  bad "the first run on a folder was disturbed by a second (rc $rc): $(tail -3 "$T/lk.log")"
 # A failing sample: the low pressure cannot be prepared within this budget; the others finish.
 cat >"$T/fail.toml" <<'EOS'
 [study]

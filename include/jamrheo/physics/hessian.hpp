@@ -32,8 +32,11 @@ struct EnthalpyDerivatives {
 
 /// Gradient (and Hessian) of H = U + P V at the current state, in the coordinates of `dofs`.
 /// dH/du_i = -F_i; dH/deps = 2 V (P - p); dH/dg = V sigma_xy.
+/// With `inert` (one flag per disk), contacts that touch a flagged disk are left out: the
+/// derivatives of the backbone alone (see shear_modulus_hessian).
 EnthalpyDerivatives enthalpy_derivatives(const State& s, const neighbor::NeighborList& nl, const PowerLawContact& law,
-                                         const DofMap& dofs, double pressure, bool want_hessian);
+                                         const DofMap& dofs, double pressure, bool want_hessian,
+                                         const std::vector<bool>* inert = nullptr);
 
 /// Apply x: add u to the free disks, then deform box and all disks by e^eps S(g).
 void apply_step(State& s, const DofMap& dofs, const Eigen::VectorXd& x);

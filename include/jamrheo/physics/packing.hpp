@@ -1,5 +1,6 @@
 #pragma once
 #include <cstdint>
+#include <optional>
 
 #include "jamrheo/core/state.hpp"
 
@@ -25,5 +26,18 @@ class Rng {
 /// N disks, floor(N/2) small then the rest large, uniformly random in a square box sized to
 /// area fraction `phi`, at rest, unsheared.
 State random_bidisperse(std::size_t n, double phi, std::uint64_t seed);
+
+/// Two disks whose centres are closer than this fraction of their radius sum (overlap
+/// delta > 1 - kMinCentreSeparation) have no usable contact direction: at r -> 0 the pair force
+/// has no direction and the pair never separates. Such configurations are rejected on input.
+inline constexpr double kMinCentreSeparation = 1e-2;
+
+struct CoincidentPair {
+  std::size_t i = 0, j = 0;  ///< i < j
+  double r = 0.0;            ///< centre distance (minimum image)
+};
+
+/// The first pair (in i, then j) whose centres are closer than kMinCentreSeparation (R_i + R_j).
+std::optional<CoincidentPair> find_coincident_pair(const State& s);
 
 }  // namespace jamrheo::physics
