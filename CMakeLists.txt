@@ -11,6 +11,7 @@ endif()
 option(JAMRHEO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(JAMRHEO_BUILD_TESTS "Build the doctest suites" ON)
 option(JAMRHEO_MPI "Build `jamrheo ensemble` with MPI (OpenMPI) when it is found" ON)
+option(JAMRHEO_FUZZ "Build libFuzzer targets (clang, with JAMRHEO_SANITIZE; scripts/fuzz.sh)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
@@ -26,7 +27,8 @@ target_compile_options(jamrheo_warnings INTERFACE
 
 add_library(jamrheo_sanitize INTERFACE)
 if(JAMRHEO_SANITIZE)
-  target_compile_options(jamrheo_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_compile_options(jamrheo_sanitize INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+    $<$<BOOL:${JAMRHEO_FUZZ}>:-fsanitize=fuzzer-no-link>)
   target_link_options(jamrheo_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
 
@@ -69,19 +71,24 @@ target_link_libraries(jamrheo
   PRIVATE ${HDF5_C_LIBRARIES} jamrheo_warnings jamrheo_sanitize)
 target_link_libraries(jamrheo INTERFACE jamrheo_sanitize)
 
-add_executable(jamrheo_cli src/cli/main.cpp src/cli/commands.cpp src/cli/ensemble.cpp src/cli/analyze.cpp)
-set_target_properties(jamrheo_cli PROPERTIES OUTPUT_NAME jamrheo)
-target_link_libraries(jamrheo_cli PRIVATE jamrheo CLI11::CLI11 jamrheo_warnings jamrheo_sanitize)
+# The subcommands, as a library of their own: the executable's main wires them to the command
+# line, and the fuzz targets call their readers.
+add_library(jamrheo_commands STATIC src/cli/commands.cpp src/cli/ensemble.cpp src/cli/analyze.cpp)
+target_include_directories(jamrheo_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
+target_link_libraries(jamrheo_commands PUBLIC jamrheo PRIVATE jamrheo_warnings jamrheo_sanitize)
 find_package(Threads REQUIRED)
-target_compile_definitions(jamrheo_cli PRIVATE JAMRHEO_PYTHON_DIR="${CMAKE_CURRENT_SOURCE_DIR}/src/analysis")
-target_link_libraries(jamrheo_cli PRIVATE Threads::Threads)
+target_compile_definitions(jamrheo_commands PRIVATE JAMRHEO_PYTHON_DIR="${CMAKE_CURRENT_SOURCE_DIR}/src/analysis")
+target_link_libraries(jamrheo_commands PUBLIC Threads::Threads)
 if(JAMRHEO_MPI)
   find_package(MPI COMPONENTS C)
   if(MPI_C_FOUND)
-    target_link_libraries(jamrheo_cli PRIVATE MPI::MPI_C)
-    target_compile_definitions(jamrheo_cli PRIVATE JAMRHEO_HAVE_MPI OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+    target_link_libraries(jamrheo_commands PUBLIC MPI::MPI_C)
+    target_compile_definitions(jamrheo_commands PRIVATE JAMRHEO_HAVE_MPI OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
   endif()
 endif()
+add_executable(jamrheo_cli src/cli/main.cpp)
+set_target_properties(jamrheo_cli PROPERTIES OUTPUT_NAME jamrheo)
+target_link_libraries(jamrheo_cli PRIVATE jamrheo_commands CLI11::CLI11 jamrheo_warnings jamrheo_sanitize)
 message(STATUS "jamrheo ensemble over MPI: ${MPI_C_FOUND}")
 
 if(JAMRHEO_BUILD_TESTS)
@@ -102,4 +109,30 @@ if(JAMRHEO_BUILD_TESTS)
   # Long physics validations: opt-in with `ctest -L validation`; the default run is `ctest -LE validation`.
   add_test(NAME validation COMMAND jamrheo_validation)
   set_tests_properties(validation PROPERTIES LABELS "validation" TIMEOUT 7200)
+
+  # The fuzz targets' regression inputs (every crash fuzzing found) and seed corpora, replayed
+  # by an ordinary driver in every build; fuzzing itself is scripts/fuzz.sh (JAMRHEO_FUZZ).
+  file(GLOB JAMRHEO_FUZZ_TARGETS CONFIGURE_DEPENDS tests/fuzz/fuzz_*.cpp)
+  foreach(src ${JAMRHEO_FUZZ_TARGETS})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name}_replay tests/fuzz/replay_main.cpp ${src})
+    target_link_libraries(${name}_replay PRIVATE jamrheo_commands jamrheo_warnings jamrheo_sanitize)
+    target_compile_definitions(${name}_replay PRIVATE JAMRHEO_FUZZ_SEEDS="${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/seeds")
+    add_test(NAME ${name}_regressions
+             COMMAND ${name}_replay ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/regressions/${name}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/seeds/${name})
+    set_tests_properties(${name}_regressions PROPERTIES LABELS "fuzz-regression")
+  endforeach()
+endif()
+
+if(JAMRHEO_FUZZ)
+  file(GLOB JAMRHEO_FUZZ_TARGETS CONFIGURE_DEPENDS tests/fuzz/fuzz_*.cpp)
+  foreach(src ${JAMRHEO_FUZZ_TARGETS})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(${name} PRIVATE jamrheo_commands jamrheo_warnings jamrheo_sanitize)
+    target_compile_definitions(${name} PRIVATE JAMRHEO_FUZZ_SEEDS="${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/seeds")
+  endforeach()
 endif()

@@ -440,6 +440,8 @@ void run_mpi(const protocol::Study& st, const std::vector<protocol::Sample>& tod
 
 }  // namespace
 
+void check_study_options(const protocol::Study& st) { (void)sample_options(st, nullptr); }
+
 std::string sample_status(const std::string& dir) {
   if (fs::exists(fs::path(dir) / "done")) return "done";
   if (fs::exists(fs::path(dir) / "failed")) return "failed";
@@ -448,7 +450,7 @@ std::string sample_status(const std::string& dir) {
 
 int run_ensemble(const EnsembleOptions& opt) {
   const auto st = protocol::load_study(opt.study);
-  (void)sample_options(st, nullptr);  // every protocol key checked before any work starts
+  check_study_options(st);  // every protocol key checked before any work starts
   const fs::path out(opt.output);
   if (opt.dry_run) {
     const auto all = protocol::study_samples(st);

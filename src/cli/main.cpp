@@ -3,6 +3,9 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
 
 #include "analyze.hpp"
@@ -49,6 +52,10 @@ std::vector<std::string> apply_flags(CLI::App* sub, protocol::Options& opt,
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Past a file-size limit (ulimit -f) a write then fails with EFBIG, which the HDF5 wrapper
+  // reports as a file error naming the file, instead of the signal killing the process; the
+  // previous output stays whole (every file is written to a .part and renamed).
+  std::signal(SIGXFSZ, SIG_IGN);
   std::string argline;
   for (int i = 0; i < argc; ++i) argline += (i ? " " : "") + std::string(argv[i]);
 
@@ -145,7 +152,8 @@ int main(int argc, char** argv) {
       "ensemble", "run a study (conditions x packings x protocols) over local worker processes or MPI ranks");
   ens->add_option("study", ens_opt.study, "study file (TOML), e.g. protocols/smoke.toml")->required();
   ens->add_option("-o,--output", ens_opt.output, "study folder (one folder per sample inside)")->required();
-  ens->add_option("--workers", ens_opt.workers, "local worker processes (default: the cores this process may run on; ignored under mpirun)")
+  ens->add_option("--workers", ens_opt.workers,
+                  "local worker processes (default: the cores this process may run on; ignored under mpirun)")
       ->check(CLI::Range(0, 4096));
   ens->add_flag("--dry-run", ens_opt.dry_run, "check the study, list its conditions and what is done; run nothing");
   ens->add_flag("--skip-failed", ens_skip_failed, "do not retry samples that failed in an earlier run");
@@ -218,7 +226,10 @@ int main(int argc, char** argv) {
     return kExitInput;
   } catch (const FileError& e) {
     fmt::print(stderr, "jamrheo: file error: {}\n", e.what());
-    return kExitFile;
+    // An HDF5 file whose close failed (disk full, file-size limit) stays half-open inside the
+    // library, and HDF5's exit handler then crashes on it: leave without the exit handlers.
+    std::fflush(nullptr);
+    std::_Exit(kExitFile);
   } catch (const ConvergenceError& e) {
     fmt::print(stderr, "jamrheo: not converged: {}\n", e.what());
     return kExitConvergence;

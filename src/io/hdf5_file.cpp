@@ -3,6 +3,10 @@
 #include <fmt/format.h>
 #include <hdf5.h>
 
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
 #include "jamrheo/core/error.hpp"
 
 namespace jamrheo::io {
@@ -105,15 +109,80 @@ T get_scalar_attr(const Hdf5File& f, std::int64_t file, const std::string& objec
   return value;
 }
 
+// Every file jamrheo writes starts with a user block (which HDF5 skips and h5py ignores) that,
+// once the file is closed, holds a checksum of the rest: "jamrheo-checksum fnv1a-64 <hex>
+// length <bytes>". A file that fails it is refused before HDF5 parses a byte of it, since
+// HDF5 (1.10) can crash or hang on corrupted metadata. Files without one (other tools') are
+// opened as they are.
+constexpr std::size_t kUserBlock = 512;
+constexpr char kSeal[] = "jamrheo-checksum fnv1a-64 ";
+
+std::uint64_t fnv1a(std::FILE* f) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  static thread_local unsigned char buf[1 << 16];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0)
+    for (std::size_t k = 0; k < n; ++k) h = (h ^ buf[k]) * 0x100000001b3ULL;
+  return h;
+}
+
+/// Writes the checksum of bytes [kUserBlock, end) into the user block.
+void seal(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "r+b");
+  if (!f) throw FileError(fmt::format("{}: cannot reopen the file to seal it ({})", path, std::strerror(errno)));
+  std::fseek(f, 0, SEEK_END);
+  const long size = std::ftell(f);
+  std::fseek(f, static_cast<long>(kUserBlock), SEEK_SET);
+  const std::uint64_t h = fnv1a(f);
+  const std::string head =
+      fmt::format("{}{:016x} length {}\n", kSeal, h, static_cast<std::uint64_t>(size) - kUserBlock);
+  std::fseek(f, 0, SEEK_SET);
+  const bool ok = std::fwrite(head.data(), 1, head.size(), f) == head.size();
+  const int err = errno;
+  if (std::fclose(f) != 0 || !ok)
+    throw FileError(fmt::format("{}: cannot write the output ({})", path, std::strerror(err)));
+}
+
+/// Checks the seal of a file jamrheo wrote; files without one pass.
+void check_seal(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return;  // H5Fis_hdf5 says why
+  char head[kUserBlock] = {};
+  const std::size_t got = std::fread(head, 1, kUserBlock - 1, f);
+  const std::string h(head, got);
+  if (h.compare(0, sizeof(kSeal) - 1, kSeal) != 0) {
+    std::fclose(f);
+    return;
+  }
+  unsigned long long want = 0, length = 0;
+  const bool parsed = std::sscanf(h.c_str() + sizeof(kSeal) - 1, "%16llx length %llu", &want, &length) == 2;
+  std::fseek(f, 0, SEEK_END);
+  const long size = std::ftell(f);
+  std::fseek(f, static_cast<long>(kUserBlock), SEEK_SET);
+  const std::uint64_t have = fnv1a(f);
+  std::fclose(f);
+  if (!parsed || size < static_cast<long>(kUserBlock) || static_cast<unsigned long long>(size) - kUserBlock != length)
+    throw FileError(
+        fmt::format("{}: the file is cut short or extended ({} bytes, its checksum covers {}): it is "
+                    "corrupted and left as it is",
+                    path, size, length + kUserBlock));
+  if (have != want)
+    throw FileError(fmt::format(
+        "{}: the file is corrupted (its checksum does not match: bytes were changed); it is left as it is", path));
+}
+
 }  // namespace
 
 Hdf5File::Hdf5File(const std::string& path, Mode mode) : path_(path) {
   silence_hdf5();
   if (mode == Mode::kCreate) {
-    file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+    H5Pset_userblock(fcpl.get(), kUserBlock);
+    file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT);
     if (file_ < 0)
       throw FileError(fmt::format("{}: cannot create the file (does its folder exist and is it writable?)", path));
   } else {
+    check_seal(path);
     if (H5Fis_hdf5(path.c_str()) <= 0)
       throw FileError(fmt::format("{}: not a readable HDF5 file (missing, truncated or of another format)", path));
     file_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
@@ -123,6 +192,19 @@ Hdf5File::Hdf5File(const std::string& path, Mode mode) : path_(path) {
 
 Hdf5File::~Hdf5File() {
   if (file_ >= 0) H5Fclose(fid(file_));
+}
+
+void Hdf5File::close() {
+  if (file_ < 0) return;
+  errno = 0;
+  const herr_t flushed = H5Fflush(fid(file_), H5F_SCOPE_LOCAL);
+  const int err = errno;
+  const herr_t closed = H5Fclose(fid(file_));
+  file_ = -1;
+  if (flushed < 0 || closed < 0)
+    throw FileError(fmt::format("{}: cannot write the output ({})", path_,
+                                err != 0 ? std::strerror(err) : "the file system refused the data"));
+  seal(path_);
 }
 
 bool Hdf5File::exists(const std::string& object) const {

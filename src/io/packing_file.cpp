@@ -1,8 +1,13 @@
 #include "jamrheo/io/packing_file.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 
@@ -75,7 +80,8 @@ void write_packing(const std::string& path, const State& s, double alpha, const 
     if (summary != nullptr) {
       const auto n = static_cast<std::uint64_t>(s.size());
       f.create_group("/summary");
-      for (const auto& [k, v] : summary->values) std::visit([&](auto x) { f.set_attr("/summary", k, x); }, v);
+      for (const auto& kv : summary->values)
+        std::visit([&](auto x) { f.set_attr("/summary", kv.first, x); }, kv.second);
       if (!summary->rattler.empty())
         f.write("/summary/rattler", summary->rattler, {n}, "", "1 for rattlers (fewer than 3 contacts, recursively)");
     }
@@ -88,11 +94,23 @@ void write_atomically(const std::string& path, const std::function<void(Hdf5File
     {
       Hdf5File f(tmp, Hdf5File::Mode::kCreate);
       body(f);
+      f.close();
     }
+    // On disk before it replaces the previous file: a crash now leaves one or the other whole.
+    const int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0 || ::fsync(fd) != 0) {
+      const int err = errno;
+      if (fd >= 0) ::close(fd);
+      throw FileError(fmt::format("{}: cannot write the output ({})", path, std::strerror(err)));
+    }
+    ::close(fd);
     std::filesystem::rename(tmp, path);
   } catch (const std::filesystem::filesystem_error& e) {
     std::remove(tmp.c_str());
     throw FileError(fmt::format("{}: cannot write the output ({})", path, e.code().message()));
+  } catch (const FileError& e) {
+    std::remove(tmp.c_str());
+    throw FileError(fmt::format("{}; {} is left as it was", e.what(), path));
   } catch (...) {
     std::remove(tmp.c_str());
     throw;

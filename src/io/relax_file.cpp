@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
 
@@ -196,6 +198,11 @@ RelaxFile read_relax(const std::string& path) {
              gm = f.read_doubles(G + "/gamma");
   const auto nm = f.read_ints(G + "/n_make"), nb = f.read_ints(G + "/n_break");
   const auto c = f.read_ints(G + "/contacts"), ev = f.read_ints(G + "/events"), st = f.read_ints(G + "/steps");
+  const std::size_t ns = t.size();
+  for (const auto* v : {&Gr, &sxy, &sxx, &syy, &sv, &p, &e, &k, &w, &gm})
+    if (v->size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
+  for (const auto* v : {&nm, &nb, &c, &ev, &st})
+    if (v->size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
   for (std::size_t i = 0; i < t.size(); ++i)
     r.samples.push_back(
         {t[i], Gr[i], sxy[i], sxx[i], syy[i], sv[i], p[i], e[i], k[i], c[i], ev[i], st[i], w[i], gm[i], nm[i], nb[i]});
@@ -203,6 +210,14 @@ RelaxFile read_relax(const std::string& path) {
              er = f.read_doubles("/events/rate");
   const auto ei = f.read_ints("/events/i"), ej = f.read_ints("/events/j"), ek = f.read_ints("/events/kind"),
              ez = f.read_ints("/events/graze");
+  const std::size_t ne = et.size();
+  if (eg.size() != ne || er.size() != ne || ei.size() != ne || ej.size() != ne || ek.size() != ne || ez.size() != ne)
+    throw FileError(fmt::format("{}: /events datasets of different lengths", path));
+  const auto n_disks = static_cast<std::int64_t>(d.packing.size());
+  for (std::size_t i = 0; i < ne; ++i)
+    if (ei[i] < 0 || ei[i] >= n_disks || ej[i] < 0 || ej[i] >= n_disks)
+      throw FileError(
+          fmt::format("{}: /events entry {} names disks {} and {} (N = {})", path, i, ei[i], ej[i], n_disks));
   for (std::size_t i = 0; i < et.size(); ++i)
     r.events.push_back({et[i], eg[i], static_cast<std::int32_t>(ei[i]), static_cast<std::int32_t>(ej[i]),
                         static_cast<std::int32_t>(ek[i]), er[i], static_cast<std::int32_t>(ez[i])});
@@ -234,6 +249,25 @@ RelaxFile read_relax(const std::string& path) {
     if (pj.size() != pi.size() || pn.size() != pi.size() || m.size() != pi.size() || sl.size() != pi.size() ||
         d0.size() != 2 * pi.size() || ub.size() != 2 * d.packing.size())
       throw FileError(fmt::format("{}: /checkpoint is inconsistent (datasets of different lengths)", path));
+    const auto n = d.packing.size();
+    if (y.size() != 4 * n && y.size() != 5 * n)
+      throw FileError(fmt::format("{}: /checkpoint/y has {} entries (need 4N or 5N, N = {})", path, y.size(), n));
+    if (!std::isfinite(r.t) || r.t < 0.0 || !std::isfinite(r.last_step) || r.next_sample > ns + 1)
+      throw FileError(
+          fmt::format("{}: /checkpoint attributes t = {}, last_step = {}, next_sample = {} are not those "
+                      "of a run with {} samples",
+                      path, r.t, r.last_step, r.next_sample, ns));
+    for (double v : y)
+      if (!std::isfinite(v)) throw FileError(fmt::format("{}: /checkpoint/y holds a non-finite value", path));
+    for (std::size_t i = 0; i < pi.size(); ++i) {
+      const auto ni = static_cast<std::int64_t>(n);
+      if (pi[i] < 0 || pi[i] >= ni || pj[i] < 0 || pj[i] >= ni || pi[i] == pj[i] || (m[i] != 0 && m[i] != 1) ||
+          (sl[i] != 0 && sl[i] != 1) || !std::isfinite(d0[2 * i]) || !std::isfinite(d0[2 * i + 1]))
+        throw FileError(
+            fmt::format("{}: /checkpoint pair {} ({}, {}, image {}, mode {}, sliding {}) is not a pair of "
+                        "two of the N = {} disks",
+                        path, i, pi[i], pj[i], pn[i], m[i], sl[i], n));
+    }
     for (std::size_t i = 0; i < pi.size(); ++i) {
       r.pairs.push_back({static_cast<std::int32_t>(pi[i]), static_cast<std::int32_t>(pj[i]), static_cast<int>(pn[i]),
                          Vec2(d0[2 * i], d0[2 * i + 1])});

@@ -32,8 +32,11 @@ void NeighborList::build(const geometry::LeesEdwardsBox& box, const Vec2Array& p
   // Fractional coordinates r = u a1 + v a2 with a1 = (Lx, 0), a2 = (s, Ly); cells in (u, v)
   // whose perpendicular widths are at least rc hold every neighbour in the 3 x 3 block around.
   const double width_u = box.Lx() * box.Ly() / std::hypot(box.offset(), box.Ly());
-  const int nu = static_cast<int>(std::floor(width_u / rc));
-  const int nv = static_cast<int>(std::floor(box.Ly() / rc));
+  // Fewer, wider cells are as correct; more cells than about 4 per disk only cost memory (and a
+  // box far larger than its disks would overflow the count).
+  const double max_cells = 2.0 * std::sqrt(static_cast<double>(n)) + 3.0;
+  const int nu = static_cast<int>(std::min(std::floor(width_u / rc), max_cells));
+  const int nv = static_cast<int>(std::min(std::floor(box.Ly() / rc), max_cells));
   used_cells_ = nu >= 3 && nv >= 3;
   if (!used_cells_) {
     for (std::int32_t i = 0; i < n; ++i)

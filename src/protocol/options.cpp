@@ -77,6 +77,11 @@ void Options::set(const std::string& key, const std::string& value, const std::s
     if (s.type == OptionSpec::Type::kInt && (x != std::floor(x) || std::abs(x) > 9007199254740992.0))
       throw fail("is not an integer");
     if (x < s.min || x > s.max || (s.min_exclusive && x == s.min)) throw fail("is out of range");
+    if (x == 0.0) {  // -0 is 0: one text for one value
+      values_[key] = "0";
+      origins_[key] = origin;
+      return;
+    }
   } else if (s.type == OptionSpec::Type::kBool) {
     if (value != "true" && value != "false") throw fail("is not true or false");
   }
@@ -143,12 +148,31 @@ double Options::get_real(const std::string& key) const { return std::strtod(valu
 bool Options::get_bool(const std::string& key) const { return values_.at(key) == "true"; }
 std::string Options::get_string(const std::string& key) const { return values_.at(key); }
 
+namespace {
+/// A TOML basic string holding exactly `v`.
+std::string toml_quoted(const std::string& v) {
+  std::string out = "\"";
+  for (const char ch : v) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (c < 0x20 || c == 0x7f) {
+      out += fmt::format("\\u{:04x}", c);
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+}  // namespace
+
 std::string Options::to_toml() const {
   std::string out = fmt::format("[{}]\n", protocol_);
   for (const auto& s : specs_) {
     const auto& v = values_.at(s.key);
     if (s.type == OptionSpec::Type::kString)
-      out += fmt::format("{} = \"{}\"\n", s.key, v);
+      out += fmt::format("{} = {}\n", s.key, toml_quoted(v));
     else if (s.type == OptionSpec::Type::kInt)
       out += fmt::format("{} = {}\n", s.key, get_int(s.key));
     else if (s.type == OptionSpec::Type::kReal)

@@ -55,7 +55,10 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   const bool startup = opt.gamma_dot > 0.0;
   integrate::Dynamics dyn(packing, law, startup ? 0.0 : opt.gamma0, scene);
   if (startup) dyn.set_gamma_dot(opt.gamma_dot);
-  const bool resuming = run.y.size() == dyn.size();
+  const bool resuming = run.y.size() != 0;
+  if (resuming && run.y.size() != dyn.size())
+    throw FileError(fmt::format("the checkpoint holds {} unknowns; this scene ({} disks, spins {}) has {}",
+                                run.y.size(), packing.size(), scene.spins ? "on" : "off", dyn.size()));
   run.status = "running";
   run.message.clear();
   if (resuming) {

@@ -16,6 +16,9 @@ class Hdf5File {
   Hdf5File& operator=(const Hdf5File&) = delete;
 
   const std::string& path() const { return path_; }
+  /// Flush and close, reporting what the destructor cannot: data the file system refused (disk
+  /// full, a file-size limit) is a FileError here.
+  void close();
   bool exists(const std::string& object) const;
   void create_group(const std::string& group);
 
