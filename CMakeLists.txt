@@ -102,6 +102,9 @@ if(JAMRHEO_BUILD_TESTS)
 
   add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/run_cli_tests.sh $<TARGET_FILE:jamrheo_cli>)
   set_tests_properties(cli PROPERTIES LABELS "cli")
+  # SIGKILL at 20 random moments of each protocol, a file-size limit, corrupted checkpoints.
+  add_test(NAME faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/faults.sh $<TARGET_FILE:jamrheo_cli> 20)
+  set_tests_properties(faults PROPERTIES LABELS "faults" TIMEOUT 1800)
 
   file(GLOB JAMRHEO_VALIDATION_TESTS CONFIGURE_DEPENDS tests/validation/*.cpp)
   add_executable(jamrheo_validation tests/test_main.cpp ${JAMRHEO_VALIDATION_TESTS})

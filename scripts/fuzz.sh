@@ -32,7 +32,7 @@ run_one() {
   cp -n "$root/tests/fuzz/seeds/$t/"* "$out/corpus/" 2>/dev/null || true
   local started=$(date +%s)
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions="$root/tests/fuzz/lsan.supp" \
-    "$root/build-fuzz/$t" -fork=1 -ignore_timeouts=1 -max_total_time="$seconds" -timeout=30 -rss_limit_mb=4096 \
+    "$root/build-fuzz/$t" -fork=1 -ignore_timeouts=1 -ignore_crashes=1 -ignore_ooms=1 -max_total_time="$seconds" -timeout=30 -rss_limit_mb=4096 \
     -artifact_prefix="$out/crashes/" "$out/corpus" >"$out/log.txt" 2>&1 || true
   local runs
   runs=$(grep -oE "exec/s: [0-9]+" "$out/log.txt" | tail -1)
