@@ -60,6 +60,14 @@ Observables observe(const State& s, double alpha) {
           f.contacts};
 }
 
+/// Refuses a packing below jamming before a protocol that measures its rigidity starts.
+void require_jammed(const State& s, const std::string& source, const std::string& what) {
+  neighbor::VerletCache nl;
+  nl.update(s);
+  if (!physics::is_jammed(physics::analyze_contacts(s.size(), physics::contact_pairs(s, nl.list()))))
+    throw InputError(physics::not_jammed_message(source, what, s.size()));
+}
+
 void print_observables(const State& s, const Observables& o) {
   fmt::print("  N                 {}\n", s.size());
   fmt::print("  box               {:.10g} x {:.10g}, shear strain gamma = {:.10g}\n", s.box.Lx(), s.box.Ly(),
@@ -167,6 +175,7 @@ int run_modulus(const std::string& path, double dgamma) {
   const auto o = observe(d.state, d.alpha);
   if (o.max_force > 1e-9 * o.mean_force && o.max_force > 1e-12)
     fmt::print(stderr, "warning: {} is not at a force minimum (max|F| = {:.3e}); G0 assumes one\n", path, o.max_force);
+  require_jammed(d.state, path, "modulus");
   const auto h = physics::shear_modulus_hessian(d.state, law);
   const auto st = physics::shear_modulus_step(d.state, law, dgamma);
   fmt::print("{}\n", path);
@@ -386,6 +395,7 @@ int run_relax(const std::string& packing_path, protocol::Options opt, const std:
   } else {
     check_writable(output);
     auto d = io::read_packing(packing_path);
+    require_jammed(d.state, packing_path, has_key(opt, "gamma_dot") ? "startup" : "relax");
     packing = d.state;
     alpha = d.alpha;
     meta.argv = argv;
@@ -492,6 +502,7 @@ int run_quasistatic(const std::string& packing_path, const protocol::Options& op
                     const std::string& argv) {
   check_writable(output);
   const auto d = io::read_packing(packing_path);
+  require_jammed(d.state, packing_path, "quasistatic");
   protocol::QuasistaticRun run;
   auto& o = run.options;
   o.schedule = opt.get_string("schedule");
@@ -539,6 +550,11 @@ int run_quasistatic(const std::string& packing_path, const protocol::Options& op
       "{:.4e}\n",
       last.n_cc, last.n_make, last.n_break, run.first_change_gamma);
   fmt::print("  plastic events          {}\n", run.plastic_events);
+  if (run.unjammed_steps > 0)
+    fmt::print(
+        "  unjammed                at {} of the strains, first at gamma = {:.4e}: no contact carried load there "
+        "(the pressure is too low for this strain; the stress is zero)\n",
+        run.unjammed_steps, run.first_unjammed_gamma);
   fmt::print("  minimiser               {} FIRE + {} Newton iterations, {:.2f} s\n", fire, newton, run.wall);
   return kExitOk;
 }

@@ -18,6 +18,8 @@ void write_quasistatic(const std::string& path, const State& packing, double alp
     f.set_attr(g, "G0", run.G0);
     f.set_attr(g, "first_change_gamma", run.first_change_gamma);
     f.set_attr(g, "plastic_events", run.plastic_events);
+    f.set_attr(g, "unjammed_steps", run.unjammed_steps);
+    f.set_attr(g, "first_unjammed_gamma", run.first_unjammed_gamma);
     f.set_attr(g, "status", run.status);
     f.set_attr(g, "message", run.message);
     f.set_attr(g, "wall_seconds", run.wall);

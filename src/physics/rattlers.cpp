@@ -1,5 +1,7 @@
 #include "jamrheo/physics/rattlers.hpp"
 
+#include <fmt/format.h>
+
 namespace jamrheo::physics {
 
 ContactNetwork analyze_contacts(std::size_t n, const std::vector<neighbor::Pair>& contacts) {
@@ -40,6 +42,14 @@ ContactNetwork analyze_contacts(std::size_t n, const std::vector<neighbor::Pair>
   net.z = nb > 0 ? 2.0 * static_cast<double>(net.contacts_backbone) / static_cast<double>(nb) : 0.0;
   net.delta_z = net.z - 4.0;
   return net;
+}
+
+std::string not_jammed_message(const std::string& source, const std::string& what, std::size_t n) {
+  return fmt::format(
+      "{}: the packing is not jammed: all {} disks are rattlers (no contact carries load), so it has no shear "
+      "modulus and {} has nothing to measure; prepare one above jamming with `jamrheo prepare`, or check the "
+      "positions and radii of an imported packing",
+      source, n, what);
 }
 
 }  // namespace jamrheo::physics

@@ -135,7 +135,14 @@ void quasistatic(const State& packing, double alpha, QuasistaticRun& run,
     st.contacts = static_cast<std::int64_t>(now.size());
     std::vector<neighbor::Pair> np;
     for (const auto& [i, j] : now) np.push_back({i, j});
-    st.z = physics::analyze_contacts(s.size(), np).z;
+    const auto net = physics::analyze_contacts(s.size(), np);
+    st.z = net.z;
+    if (!physics::is_jammed(net)) {
+      // No contact carries load at this minimum: the strain has unjammed the packing (finite
+      // packings at low pressure can; further strain may jam them again). The stress is zero.
+      ++run.unjammed_steps;
+      if (run.first_unjammed_gamma < 0) run.first_unjammed_gamma = st.gamma;
+    }
     const auto d0 = diff_contacts(initial, now);
     st.n_make = static_cast<std::int64_t>(d0.made.size());
     st.n_break = static_cast<std::int64_t>(d0.broken.size());

@@ -219,6 +219,17 @@ ndone=$(ls "$T"/kk/*/s*/done | wc -l)
 [ "$ndone" -lt 16 ] && ok || bad "the study finished before it could be killed"
 expect_rc 0 "$ndone done before, 0 failed" -- "$J" ensemble "$T/study8.toml" -o "$T/kk"
 expect_rc 0 "compared 64 files: 0 differences" -- "$here/tests/cli/compare_study.py" "$T/k8" "$T/kk"
+# Impossible physics gets a diagnosis: a packing below jamming, a strain that unjams a packing.
+printf '# box 8 8 0\n1 1 0.5\n3 1 0.7\n5 1 0.5\n7 1 0.7\n1 5 0.7\n3 5 0.5\n5 5 0.7\n7 5 0.5\n' >"$T/loose.txt"
+expect_rc 0 "imported 8" -- "$J" import "$T/loose.txt" -o "$T/loose.h5"
+nj="loose.h5: the packing is not jammed: all 8 disks are rattlers"
+expect_rc 2 "$nj" -- "$J" modulus "$T/loose.h5"
+expect_rc 2 "$nj" -- "$J" relax "$T/loose.h5" -o "$T/lr.h5"
+expect_rc 2 "$nj" -- "$J" startup "$T/loose.h5" -o "$T/ls.h5"
+expect_rc 2 "$nj" -- "$J" quasistatic "$T/loose.h5" -o "$T/lq.h5"
+"$J" prepare --N 16 --pressure 1e-7 --seed 1 -o "$T/p7.h5" >/dev/null
+expect_rc 0 "unjammed                at [0-9]+ of the strains, first at gamma = 2.6000e-02" -- "$J" quasistatic "$T/p7.h5" \
+  --schedule fixed --gamma-step 1e-3 --gamma-max 0.03 -o "$T/q7.h5"
 # Two runs on one folder: the second refuses at once, naming the first; the first is untouched.
 "$J" ensemble "$T/study8.toml" -o "$T/lk" --workers 1 >"$T/lk.log" 2>&1 &
 pid=$!

@@ -1,4 +1,5 @@
 #pragma once
+#include <string>
 #include <vector>
 
 #include "jamrheo/neighbor/neighbor_list.hpp"
@@ -16,5 +17,11 @@ struct ContactNetwork {
 
 /// Recursive rattler removal on the overlapping pairs `contacts` of N disks.
 ContactNetwork analyze_contacts(std::size_t n, const std::vector<neighbor::Pair>& contacts);
+
+/// Whether any disk carries load (the backbone is not empty): a packing below jamming has none.
+inline bool is_jammed(const ContactNetwork& net) { return net.n_rattlers < net.rattler.size(); }
+
+/// The InputError for a packing below jamming, for `what` (a protocol) on `source` (a file).
+std::string not_jammed_message(const std::string& source, const std::string& what, std::size_t n);
 
 }  // namespace jamrheo::physics

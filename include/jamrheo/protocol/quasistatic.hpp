@@ -44,6 +44,8 @@ struct QuasistaticRun {
   double G0 = 0.0;                   ///< Hessian, for sigma / (G0 gamma)
   double first_change_gamma = -1.0;  ///< strain of the first contact change (-1: none)
   std::int64_t plastic_events = 0;
+  std::int64_t unjammed_steps = 0;     ///< strains at which no contact carried load (packing unjammed)
+  double first_unjammed_gamma = -1.0;  ///< the first of them (-1: none)
   double wall = 0.0;
   std::string status = "running";
   std::string message;
