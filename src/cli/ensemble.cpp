@@ -519,12 +519,21 @@ int run_ensemble(const EnsembleOptions& opt) {
     const auto all = protocol::study_samples(st);
     std::vector<protocol::Sample> todo;
     std::size_t skipped = 0;
+    std::vector<std::string> lost;  // folders without a marker: in flight when an earlier run ended
     for (const auto& s : all) {
       const auto status = sample_status((out / s.dir(st)).string());
       if (status == "done" || (status == "failed" && !opt.retry_failed))
         ++skipped;
       else
         todo.push_back(s);
+      if (status.empty() && fs::exists(out / s.dir(st))) lost.push_back(s.dir(st));
+    }
+    if (rank == 0 && !lost.empty()) {
+      std::string list;
+      for (std::size_t k = 0; k < lost.size() && k < 10; ++k) list += (k ? ", " : "") + lost[k];
+      if (lost.size() > 10) list += fmt::format(", and {} more", lost.size() - 10);
+      report("{}: {} sample{} of an earlier run ended without a result (killed, or a rank lost): {}; redone now\n",
+             out.string(), lost.size(), lost.size() == 1 ? "" : "s", list);
     }
     g_report_fd = ::dup(2);
     Tally tally(all.size(), skipped);

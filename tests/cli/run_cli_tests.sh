@@ -183,6 +183,27 @@ if "$J" --version >/dev/null && command -v mpirun >/dev/null && ldd "$J" | grep 
   expect_rc 0 "2 MPI ranks" -- env ASAN_OPTIONS="$mpi_asan" mpirun -np 2 "$J" ensemble "$T/study.toml" -o "$T/m2"
   expect_rc 0 "compared 24 files: 0 differences" -- "$here/tests/cli/compare_study.py" "$T/e1" "$T/m1"
   expect_rc 0 "compared 24 files: 0 differences" -- "$here/tests/cli/compare_study.py" "$T/e1" "$T/m2"
+  # An MPI rank killed mid-study: the job ends, the finished samples stay, and the rerun names
+  # the samples that were lost and finishes them.
+  sed 's/packings = 3/packings = 8/' "$T/study.toml" >"$T/mk.toml"
+  env ASAN_OPTIONS="$mpi_asan" mpirun -np 2 "$J" ensemble "$T/mk.toml" -o "$T/mk" >"$T/mk.log" 2>&1 &
+  mpid=$!
+  for _ in $(seq 1 600); do
+    [ "$(ls "$T"/mk/*/s*/done 2>/dev/null | wc -l)" -ge 2 ] && break
+    sleep 0.05
+  done
+  for p in $(pgrep -f "ensemble $T/mk.toml"); do
+    tr '\0' '\n' <"/proc/$p/environ" 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=1" && kill -KILL "$p"
+  done
+  wait $mpid
+  rc=$?
+  ndone=$(ls "$T"/mk/*/s*/done 2>/dev/null | wc -l)
+  [ "$rc" -ne 0 ] && [ "$ndone" -ge 2 ] && [ "$ndone" -lt 16 ] && ok ||
+    bad "killing rank 1: rc $rc, $ndone samples done: $(tail -3 "$T/mk.log")"
+  expect_rc 0 "ended without a result \(killed, or a rank lost\): N[0-9]+_p.*redone now" -- \
+    env ASAN_OPTIONS="$mpi_asan" mpirun -np 2 "$J" ensemble "$T/mk.toml" -o "$T/mk"
+  "$J" ensemble "$T/mk.toml" -o "$T/mkref" --workers 2 >/dev/null 2>&1
+  expect_rc 0 "compared 64 files: 0 differences" -- "$here/tests/cli/compare_study.py" "$T/mkref" "$T/mk"
 else
   bad "jamrheo was built without MPI, or mpirun is missing: the MPI equivalence is untested"
 fi
