@@ -73,8 +73,17 @@ std::vector<T> read_dataset(const Hdf5File& f, std::int64_t file, const std::str
   if (rank < 0) throw FileError(fmt::format("{}: dataset '{}' is unreadable", f.path(), name));
   std::vector<hsize_t> d(static_cast<std::size_t>(rank));
   H5Sget_simple_extent_dims(space.get(), d.data(), nullptr);
+  // A corrupted dataspace can claim any size: no dataset of ours holds more than the file has bytes.
+  hsize_t file_bytes = 0;
+  H5Fget_filesize(fid(file), &file_bytes);
+  const std::size_t limit = static_cast<std::size_t>(file_bytes) / sizeof(T);
   std::size_t n = 1;
-  for (auto x : d) n *= static_cast<std::size_t>(x);
+  for (auto x : d) {
+    if (x != 0 && n > limit / static_cast<std::size_t>(x))
+      throw FileError(fmt::format("{}: dataset '{}' claims more values than the file holds (corrupted)", f.path(),
+                                  name));
+    n *= static_cast<std::size_t>(x);
+  }
   std::vector<T> out(n);
   if (n > 0 && H5Dread(ds.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
     throw FileError(fmt::format("{}: dataset '{}' is unreadable (truncated file?)", f.path(), name));
