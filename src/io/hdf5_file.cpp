@@ -177,7 +177,10 @@ void check_seal(const std::string& path) {
                     path, size, length + kUserBlock));
   if (have != want)
     throw FileError(fmt::format(
-        "{}: the file is corrupted (its checksum does not match: bytes were changed); it is left as it is", path));
+        "{}: the file is corrupted (its checksum does not match: bytes were changed); it is left as it is (if it "
+        "was changed on purpose with another HDF5 tool, blank the seal: dd if=/dev/zero of={} bs=64 count=1 "
+        "conv=notrunc)",
+        path, path));
 }
 
 }  // namespace
