@@ -172,9 +172,10 @@ void check_seal(const std::string& path) {
   std::fclose(f);
   if (!parsed || size < static_cast<long>(kUserBlock) || static_cast<unsigned long long>(size) - kUserBlock != length)
     throw FileError(
-        fmt::format("{}: the file is cut short or extended ({} bytes, its checksum covers {}): it is "
-                    "corrupted and left as it is",
-                    path, size, length + kUserBlock));
+        fmt::format("{}: the file is cut short or extended ({} bytes, its checksum covers {}): it is corrupted and "
+                    "left as it is (if it was changed on purpose with another HDF5 tool, blank the seal: dd "
+                    "if=/dev/zero of={} bs=64 count=1 conv=notrunc)",
+                    path, size, length + kUserBlock, path));
   if (have != want)
     throw FileError(fmt::format(
         "{}: the file is corrupted (its checksum does not match: bytes were changed); it is left as it is (if it "
