@@ -1,14 +1,18 @@
 #include <doctest/doctest.h>
 
 #include <unistd.h>
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "helpers.hpp"
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/io/text_packing.hpp"
+#include "jamrheo/physics/packing.hpp"
 
 using namespace jamrheo;
 namespace fs = std::filesystem;
@@ -128,4 +132,56 @@ TEST_CASE("bad text packings name the file and line") {
   }
   write_text(tmp.file("negr.txt"), "# box 5 5 0\n1 2 -0.5\n3 4 0.5\n");
   CHECK_THROWS_AS(io::read_text_packing(tmp.file("negr.txt")), FileError);
+}
+
+TEST_CASE("a file jamrheo wrote is sealed: a changed byte anywhere, or a cut, is refused before HDF5 reads it") {
+  TempDir tmp;
+  const State s = test::random_sheared_state(30, 0.8, 4, 0.05);
+  const auto path = tmp.file("sealed.h5");
+  io::write_packing(path, s, 2.0, nullptr, {});
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  REQUIRE(bytes.size() > 4096);
+  CHECK(bytes.compare(0, 16, "jamrheo-checksum") == 0);
+  int refused = 0, tried = 0;
+  for (std::size_t at = 512; at < bytes.size(); at += bytes.size() / 17) {
+    std::string bad = bytes;
+    bad[at] = static_cast<char>(bad[at] ^ 0x10);
+    const auto p = tmp.file("flipped.h5");
+    std::ofstream(p, std::ios::binary) << bad;
+    ++tried;
+    try {
+      io::read_packing(p);
+    } catch (const FileError& e) {
+      refused += std::string(e.what()).find("checksum does not match") != std::string::npos;
+    }
+  }
+  CHECK(refused == tried);
+  const auto cut = tmp.file("cut.h5");
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() - 1);
+  CHECK_THROWS_WITH_AS(io::read_packing(cut), doctest::Contains("cut short"), FileError);
+  // The seal blanked: the file is read as one from another tool, and is intact.
+  std::string blank = bytes;
+  std::fill(blank.begin(), blank.begin() + 64, '\0');
+  const auto unsealed = tmp.file("unsealed.h5");
+  std::ofstream(unsealed, std::ios::binary) << blank;
+  CHECK(io::read_packing(unsealed).state.pos[7] == s.pos[7]);
+}
+
+TEST_CASE("coincident disks are found across the sheared periodic boundary") {
+  State s = test::random_sheared_state(2, 0.05, 1, 0.0);
+  s.box = geometry::LeesEdwardsBox(10.0, 10.0, 0.3);  // offset 3
+  s.radius = {0.5, 0.5};
+  // Disk 1's image one box down sits at (x - offset, y - Ly) = (1.003, -0.001).
+  s.pos = {Vec2(1.0, 0.002), Vec2(1.0 + 3.0 + 0.003, 9.999)};
+  const auto c = physics::find_coincident_pair(s);
+  REQUIRE(c.has_value());
+  CHECK(c->i == 0);
+  CHECK(c->j == 1);
+  CHECK(c->r == doctest::Approx(std::hypot(0.003, 0.003)).epsilon(1e-6));
+  s.pos[1].x() += 0.02;  // now 0.023 apart: 2.3 % of the radius sum
+  CHECK_FALSE(physics::find_coincident_pair(s).has_value());
 }
