@@ -35,8 +35,9 @@ run_one() {
     "$root/build-fuzz/$t" -fork=1 -ignore_timeouts=1 -ignore_crashes=1 -ignore_ooms=1 -max_total_time="$seconds" -timeout=30 -rss_limit_mb=4096 \
     -artifact_prefix="$out/crashes/" "$out/corpus" >"$out/log.txt" 2>&1 || true
   local runs
-  runs=$(grep -oE "exec/s: [0-9]+" "$out/log.txt" | tail -1)
-  echo "$t: $(( $(date +%s) - started )) s, ${runs:-?} inputs, corpus $(ls "$out/corpus" | wc -l), crashes $(ls "$out/crashes" | wc -l)"
+  runs=$(grep -oE "^#[0-9]+" "$out/log.txt" | tail -1 | tr -d '#' || true)
+  echo "$t: $(($(date +%s) - started)) s, ${runs:-?} inputs, corpus $(ls "$out/corpus" | wc -l)," \
+    "findings $(ls "$out/crashes" | wc -l) (in $out/crashes)"
 }
 pids=()
 for t in "${targets[@]}"; do

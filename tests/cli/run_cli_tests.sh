@@ -22,6 +22,14 @@ expect_rc() {  # expect_rc RC PATTERN -- command...
 }
 
 here=$(cd "$(dirname "$0")/../.." && pwd)
+
+# wait_done DIR K: until K samples of the study in DIR are done (at most 30 s).
+wait_done() {
+  for _ in $(seq 1 600); do
+    [ "$(ls "$1"/*/s*/done 2>/dev/null | wc -l)" -ge "$2" ] && break
+    sleep 0.05
+  done
+}
 expect_rc 0 "prepared" -- "$J" prepare "$here/protocols/prepare.toml" --set N=64 --pressure 1e-2 -o "$T/p.h5"
 expect_rc 0 "G0 \(Hessian\)" -- "$J" info "$T/p.h5"
 # Seeds up to 2^53 (those the ensemble derives) are taken exactly.
@@ -188,10 +196,7 @@ if "$J" --version >/dev/null && command -v mpirun >/dev/null && ldd "$J" | grep 
   sed 's/packings = 3/packings = 8/' "$T/study.toml" >"$T/mk.toml"
   env ASAN_OPTIONS="$mpi_asan" mpirun -np 2 "$J" ensemble "$T/mk.toml" -o "$T/mk" >"$T/mk.log" 2>&1 &
   mpid=$!
-  for _ in $(seq 1 600); do
-    [ "$(ls "$T"/mk/*/s*/done 2>/dev/null | wc -l)" -ge 2 ] && break
-    sleep 0.05
-  done
+  wait_done "$T/mk" 2
   for p in $(pgrep -f "ensemble $T/mk.toml"); do
     tr '\0' '\n' <"/proc/$p/environ" 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=1" && kill -KILL "$p"
   done
@@ -211,10 +216,7 @@ fi
 sed 's/packings = 3/packings = 8/' "$T/study.toml" >"$T/study8.toml"
 "$J" ensemble "$T/study8.toml" -o "$T/k" --workers 1 >"$T/k.log" 2>&1 &
 pid=$!
-for _ in $(seq 1 300); do
-  [ "$(ls "$T"/k/*/s*/done 2>/dev/null | wc -l)" -ge 2 ] && break
-  sleep 0.05
-done
+wait_done "$T/k" 2
 kill -INT $pid
 wait $pid
 rc=$?
@@ -229,10 +231,7 @@ expect_rc 0 "compared 64 files: 0 differences" -- "$here/tests/cli/compare_study
 # Killed outright (SIGKILL to the driver and its workers): the samples in flight are redone.
 "$J" ensemble "$T/study8.toml" -o "$T/kk" --workers 2 >/dev/null 2>&1 &
 pid=$!
-for _ in $(seq 1 300); do
-  [ "$(ls "$T"/kk/*/s*/done 2>/dev/null | wc -l)" -ge 3 ] && break
-  sleep 0.05
-done
+wait_done "$T/kk" 3
 pkill -KILL -P $pid
 kill -KILL $pid
 wait $pid 2>/dev/null
@@ -254,10 +253,7 @@ expect_rc 0 "unjammed                at [0-9]+ of the strains, first at gamma = 
 # Two runs on one folder: the second refuses at once, naming the first; the first is untouched.
 "$J" ensemble "$T/study8.toml" -o "$T/lk" --workers 1 >"$T/lk.log" 2>&1 &
 pid=$!
-for _ in $(seq 1 300); do
-  [ "$(ls "$T"/lk/*/s*/done 2>/dev/null | wc -l)" -ge 1 ] && break
-  sleep 0.05
-done
+wait_done "$T/lk" 1
 expect_rc 3 "another run is writing this folder \(pid $pid on $(hostname)" -- "$J" ensemble "$T/study8.toml" -o "$T/lk" --workers 1
 wait $pid
 rc=$?
