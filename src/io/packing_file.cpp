@@ -140,12 +140,11 @@ State read_packing_group(const Hdf5File& f, const std::string& group, double* al
   st.pos.resize(un);
   for (std::size_t i = 0; i < un; ++i) {
     st.pos[i] = Vec2(pos[2 * i], pos[2 * i + 1]);
-    const double far = 1e6 * (Lx + Ly);  // positions are stored in the box; far beyond it is corruption
-    if (!(std::abs(st.pos[i].x()) < far) || !(std::abs(st.pos[i].y()) < far) || !(st.radius[i] > 0.0) ||
-        !(st.radius[i] < far))
-      throw FileError(fmt::format("{}: {} disk {} at ({}, {}) with radius {} (need positions near the {} x {} box and "
-                                  "a radius > 0)",
-                                  path, group, i, st.pos[i].x(), st.pos[i].y(), st.radius[i], Lx, Ly));
+    if (!physics::near_box(st.box, st.pos[i]) || !(st.radius[i] > 0.0) || !(st.radius[i] < Lx + Ly))
+      throw FileError(
+          fmt::format("{}: {} disk {} at ({}, {}) with radius {} (need positions near the {} x {} box and "
+                      "a radius > 0)",
+                      path, group, i, st.pos[i].x(), st.pos[i].y(), st.radius[i], Lx, Ly));
   }
   if (const auto c = physics::find_coincident_pair(st))
     throw FileError(

@@ -74,7 +74,13 @@ PackingData read_text_packing(const std::string& path) {
   if (!have_box) throw FileError(fmt::format("{}: no '# box <Lx> <Ly> <gamma>' header line", path));
   if (d.state.size() < 2) throw FileError(fmt::format("{}: {} disks (need at least 2)", path, d.state.size()));
   d.state.box = geometry::LeesEdwardsBox(Lx, Ly, gamma);
-  for (auto& p : d.state.pos) d.state.box.wrap(p);
+  for (std::size_t i = 0; i < d.state.size(); ++i) {
+    if (!physics::near_box(d.state.box, d.state.pos[i]))
+      throw FileError(fmt::format("{}:{}: the disk at ({}, {}) is more than {:g} box sizes away from the {} x {} box",
+                                  path, disk_line[i], d.state.pos[i].x(), d.state.pos[i].y(), physics::kMaxBoxesAway,
+                                  Lx, Ly));
+    d.state.box.wrap(d.state.pos[i]);
+  }
   d.state.set_at_rest();
   if (const auto c = physics::find_coincident_pair(d.state))
     throw FileError(

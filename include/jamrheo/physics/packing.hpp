@@ -1,4 +1,5 @@
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <optional>
 
@@ -31,6 +32,16 @@ State random_bidisperse(std::size_t n, double phi, std::uint64_t seed);
 /// delta > 1 - kMinCentreSeparation) have no usable contact direction: at r -> 0 the pair force
 /// has no direction and the pair never separates. Such configurations are rejected on input.
 inline constexpr double kMinCentreSeparation = 1e-2;
+
+/// Positions read from a file must lie within this many box sizes of the box: wrapping a
+/// coordinate far beyond it loses its digits (at 1e16 box sizes, all of them).
+inline constexpr double kMaxBoxesAway = 1e6;
+
+/// Whether r is close enough to the box to be wrapped into it without losing digits.
+inline bool near_box(const geometry::LeesEdwardsBox& box, const Vec2& r) {
+  const double far = kMaxBoxesAway * (box.Lx() + box.Ly());
+  return std::abs(r.x()) < far && std::abs(r.y()) < far;
+}
 
 struct CoincidentPair {
   std::size_t i = 0, j = 0;  ///< i < j
