@@ -532,8 +532,10 @@ int run_ensemble(const EnsembleOptions& opt) {
       std::string list;
       for (std::size_t k = 0; k < lost.size() && k < 10; ++k) list += (k ? ", " : "") + lost[k];
       if (lost.size() > 10) list += fmt::format(", and {} more", lost.size() - 10);
-      report("{}: {} sample{} of an earlier run ended without a result (killed, or a rank lost): {}; redone now\n",
-             out.string(), lost.size(), lost.size() == 1 ? "" : "s", list);
+      report(
+          "{}: {} sample{} of an earlier run ended without a result (interrupted, killed, or on a lost MPI rank): {}; "
+          "redone now\n",
+          out.string(), lost.size(), lost.size() == 1 ? "" : "s", list);
     }
     g_report_fd = ::dup(2);
     Tally tally(all.size(), skipped);

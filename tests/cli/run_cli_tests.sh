@@ -205,7 +205,7 @@ if "$J" --version >/dev/null && command -v mpirun >/dev/null && ldd "$J" | grep 
   ndone=$(ls "$T"/mk/*/s*/done 2>/dev/null | wc -l)
   [ "$rc" -ne 0 ] && [ "$ndone" -ge 2 ] && [ "$ndone" -lt 16 ] && ok ||
     bad "killing rank 1: rc $rc, $ndone samples done: $(tail -3 "$T/mk.log")"
-  expect_rc 0 "ended without a result \(killed, or a rank lost\): N[0-9]+_p.*redone now" -- \
+  expect_rc 0 "ended without a result \(interrupted, killed, or on a lost MPI rank\): N[0-9]+_p.*redone now" -- \
     env ASAN_OPTIONS="$mpi_asan" mpirun -np 2 "$J" ensemble "$T/mk.toml" -o "$T/mk"
   "$J" ensemble "$T/mk.toml" -o "$T/mkref" --workers 2 >/dev/null 2>&1
   expect_rc 0 "compared 64 files: 0 differences" -- "$here/tests/cli/compare_study.py" "$T/mkref" "$T/mk"
