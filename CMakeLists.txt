@@ -124,7 +124,9 @@ if(JAMRHEO_BUILD_TESTS)
     add_test(NAME ${name}_regressions
              COMMAND ${name}_replay ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/regressions/${name}
                      ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/seeds/${name})
-    set_tests_properties(${name}_regressions PROPERTIES LABELS "fuzz-regression")
+    # HDF5 itself leaks on some of its error paths; those reports are not jamrheo's.
+    set_tests_properties(${name}_regressions PROPERTIES LABELS "fuzz-regression" ENVIRONMENT
+                         "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/lsan.supp")
   endforeach()
 endif()
 
