@@ -38,8 +38,9 @@ FolderLock::FolderLock(const std::string& folder) : path_(folder + "/.lock") {
         host = holder.substr(sp + 1);
       }
       throw FileError(
-          fmt::format("{}: another run is writing this folder (pid {} on {}, lock {}); wait for it to "
-                      "end or choose another output folder",
+          fmt::format("{}: another run is writing this folder (pid {} on {}, or worker processes it started, "
+                      "which finish their samples even when it was killed; lock {}); wait for it to end or choose "
+                      "another output folder",
                       folder, pid.empty() ? "unknown" : pid, host, path_));
     }
     throw FileError(fmt::format("{}: cannot lock ({})", path_, std::strerror(err)));

@@ -102,6 +102,11 @@ for k in $(seq 1 "$kills"); do
   pkill -KILL -P $pid 2>/dev/null
   kill -KILL $pid 2>/dev/null
   wait $pid 2>/dev/null
+  # A worker forked as the driver died runs its sample to the end, holding the folder's lock.
+  for _ in $(seq 1 1200); do
+    { [ ! -e ens/.lock ] || flock -n ens/.lock true; } && break
+    sleep 0.05
+  done
   for f in ens/*/s*/*.h5; do [ -e "$f" ] || continue; opens "$f" || bad "ensemble killed (trial $k): $f does not open"; done
 done
 "$J" ensemble study.toml -o ens --workers 2 >/dev/null 2>&1 && ok || bad "ensemble rerun after $kills kills"

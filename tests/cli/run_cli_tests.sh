@@ -23,6 +23,13 @@ expect_rc() {  # expect_rc RC PATTERN -- command...
 
 here=$(cd "$(dirname "$0")/../.." && pwd)
 
+# wait_unlocked DIR: until no process holds the study folder's lock (at most 60 s).
+wait_unlocked() {
+  for _ in $(seq 1 1200); do
+    { [ ! -e "$1/.lock" ] || flock -n "$1/.lock" true; } && break
+    sleep 0.05
+  done
+}
 # wait_done DIR K: until K samples of the study in DIR are done (at most 30 s).
 wait_done() {
   for _ in $(seq 1 600); do
@@ -235,6 +242,7 @@ wait_done "$T/kk" 3
 pkill -KILL -P $pid
 kill -KILL $pid
 wait $pid 2>/dev/null
+wait_unlocked "$T/kk"  # a worker forked as the driver died finishes its sample first
 ndone=$(ls "$T"/kk/*/s*/done | wc -l)
 [ "$ndone" -lt 16 ] && ok || bad "the study finished before it could be killed"
 expect_rc 0 "$ndone done before, 0 failed" -- "$J" ensemble "$T/study8.toml" -o "$T/kk"
