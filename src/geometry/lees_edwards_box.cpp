@@ -32,9 +32,8 @@ Separation LeesEdwardsBox::separation(const Vec2& ri, const Vec2& rj) const {
   dy -= n * Ly_;
   dx -= n * offset_;
   dx -= Lx_ * std::nearbyint(dx / Lx_);
-  // The image used for j is -n boxes up (|n| <= 1 for disks in the box; the bound keeps a run
-  // whose positions have diverged from converting an out-of-range value).
-  return {Vec2(dx, dy), std::fabs(n) < 1e9 ? -static_cast<int>(n) : 0};
+  // The image used for j is -n boxes up.
+  return {Vec2(dx, dy), -static_cast<int>(n)};
 }
 
 void LeesEdwardsBox::wrap(Vec2& r, Vec2* v) const {

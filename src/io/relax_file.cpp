@@ -252,7 +252,7 @@ RelaxFile read_relax(const std::string& path) {
     const auto n = d.packing.size();
     if (y.size() != 4 * n && y.size() != 5 * n)
       throw FileError(fmt::format("{}: /checkpoint/y has {} entries (need 4N or 5N, N = {})", path, y.size(), n));
-    if (!std::isfinite(r.t) || r.t < 0.0 || !std::isfinite(r.last_step) || r.next_sample > ns + 1)
+    if (!std::isfinite(r.t) || r.t < 0.0 || !std::isfinite(r.last_step) || r.next_sample > ns)
       throw FileError(
           fmt::format("{}: /checkpoint attributes t = {}, last_step = {}, next_sample = {} are not those "
                       "of a run with {} samples",
