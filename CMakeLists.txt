@@ -53,6 +53,7 @@ add_library(jamrheo
   src/integrate/velocity_verlet.cpp
   src/integrate/linear_response.cpp
   src/protocol/relax.cpp
+  src/protocol/contact_episodes.cpp
   src/protocol/quasistatic.cpp
   src/protocol/study.cpp
   src/analysis/statistics.cpp

@@ -18,6 +18,7 @@
 #include "jamrheo/physics/interactions.hpp"
 #include "jamrheo/physics/modulus.hpp"
 #include "jamrheo/physics/rattlers.hpp"
+#include "jamrheo/protocol/contact_episodes.hpp"
 #include "jamrheo/protocol/quasistatic.hpp"
 #include "jamrheo/protocol/relax.hpp"
 
@@ -268,6 +269,7 @@ protocol::RelaxOptions relax_values(const protocol::Options& opt, const std::str
     r.relaxed_tol = opt.get_real("relaxed_tol");
   }
   r.max_pair_events = opt.get_int("max_pair_events");
+  r.graze_band = opt.get_bool("graze_band");
   r.checkpoint_interval = opt.get_real("checkpoint_interval");
   r.max_steps = opt.get_int("max_steps");
   return r;
@@ -347,6 +349,8 @@ protocol::Options relax_options() {
           {"stop_when_relaxed", T::kBool, "false", 0, 0, "", "stop once G_r changes by < relaxed_tol per decade"},
           {"relaxed_tol", T::kReal, "1e-7", 0, 1, "", "relative change of G_r over a decade that counts as relaxed",
            true},
+          {"graze_band", T::kBool, "false", 0, 0, "",
+           "a pair given up as grazing engages its dashpot across |delta| < atol (else by the sign of delta)"},
           {"max_pair_events", T::kInt, "20", 1, 1e9, "",
            "crossings of one pair within a decade of time before its root function is retired (grazing)"},
           {"checkpoint_interval", T::kReal, "600", 0, 1e9, "s", "wall time between checkpoints (0: none)"},
@@ -456,25 +460,67 @@ int run_events(const std::string& path, const EventFilter& flt) {
   const auto& E = d.run.events;
   if (flt.kind != "all" && flt.kind != "make" && flt.kind != "break")
     throw InputError(fmt::format("--kind = '{}' (allowed: all, make, break)", flt.kind));
+  if (flt.view != "crossings" && flt.view != "episodes")
+    throw InputError(fmt::format("--view = '{}' (allowed: crossings, episodes)", flt.view));
+  const double mean_overlap = protocol::mean_contact_overlap(d.packing);
+  const double band = flt.band >= 0.0 ? flt.band : protocol::kGrazingBandFraction * mean_overlap;
+  const auto episodes = protocol::contact_episodes(E, band);
   long makes = 0, breaks = 0, grazes = 0, shown = 0, matched = 0;
-  fmt::print("# {}: {} contact events (status {})\n", path, E.size(), d.run.status);
-  fmt::print("# {:>14} {:>12} {:>6} {:>6} {:>6} {:>12} {:>5}\n", "t", "gamma", "i", "j", "kind", "ddelta/dt", "graze");
+  auto pass = [&](double t, std::int32_t i, std::int32_t j, int kind) {
+    if (flt.kind == "make" && kind <= 0) return false;
+    if (flt.kind == "break" && kind >= 0) return false;
+    if (t < flt.t_min || t > flt.t_max) return false;
+    if (flt.particle >= 0 && i != flt.particle && j != flt.particle) return false;
+    ++matched;
+    if (flt.limit >= 0 && shown >= flt.limit) return false;
+    ++shown;
+    return true;
+  };
   for (const auto& e : E) {
     (e.kind > 0 ? makes : breaks)++;
     grazes += e.graze;
-    if (flt.kind == "make" && e.kind < 0) continue;
-    if (flt.kind == "break" && e.kind > 0) continue;
-    if (e.t < flt.t_min || e.t > flt.t_max) continue;
-    if (flt.particle >= 0 && e.i != flt.particle && e.j != flt.particle) continue;
-    ++matched;
-    if (flt.limit >= 0 && shown >= flt.limit) continue;
-    ++shown;
-    fmt::print("  {:>14.8e} {:>12.4e} {:>6} {:>6} {:>6} {:>12.4e} {:>5}\n", e.t, e.gamma, e.i, e.j,
-               e.kind > 0 ? "make" : "break", e.rate, e.graze);
   }
-  if (matched > shown) fmt::print("# ... {} more matching events (raise --limit to see them)\n", matched - shown);
-  fmt::print("# summary: {} makes, {} breaks, {} re-crossings within a decade (grazing); {} match the filter\n", makes,
-             breaks, grazes, matched);
+  if (flt.view == "crossings") {
+    fmt::print("# {}: {} contact crossings (status {})\n", path, E.size(), d.run.status);
+    fmt::print("# {:>14} {:>12} {:>6} {:>6} {:>6} {:>12} {:>5} {:>11}\n", "t", "gamma", "i", "j", "kind", "ddelta/dt",
+               "graze", "excursion");
+    for (const auto& e : E)
+      if (pass(e.t, e.i, e.j, e.kind))
+        fmt::print("  {:>14.8e} {:>12.4e} {:>6} {:>6} {:>6} {:>12.4e} {:>5} {:>11.3e}\n", e.t, e.gamma, e.i, e.j,
+                   e.kind > 0 ? "make" : "break", e.rate, e.graze, e.excursion);
+  } else {
+    fmt::print("# {}: {} contact crossings in {} episodes (band |delta| < {:.3e}; status {})\n", path, E.size(),
+               episodes.size(), band, d.run.status);
+    fmt::print("# {:>14} {:>14} {:>6} {:>6} {:>9} {:>7} {:>14} {:>12}\n", "t_start", "t_end", "i", "j", "crossings",
+               "change", "t_change", "gamma_change");
+    for (const auto& ep : episodes)
+      if (pass(ep.t_start, ep.i, ep.j, ep.change))
+        fmt::print("  {:>14.8e} {:>14.8e} {:>6} {:>6} {:>9} {:>7} {:>14.8e} {:>12.4e}\n", ep.t_start, ep.t_end, ep.i,
+                   ep.j, ep.crossings,
+                   ep.change > 0   ? "make"
+                   : ep.change < 0 ? "break"
+                                   : "none",
+                   ep.t_change, ep.gamma_end);
+  }
+  if (matched > shown) fmt::print("# ... {} more matching lines (raise --limit to see them)\n", matched - shown);
+  long made = 0, broken = 0, grazing = 0, grazing_crossings = 0;
+  for (const auto& ep : episodes) {
+    if (ep.change > 0) ++made;
+    if (ep.change < 0) ++broken;
+    if (ep.crossings > 1) {
+      ++grazing;
+      grazing_crossings += ep.crossings;
+    }
+  }
+  fmt::print(
+      "# summary: {} makes, {} breaks ({} crossings, {} within a decade of the pair's previous one); {} match "
+      "the filter\n",
+      makes, breaks, E.size(), grazes, matched);
+  fmt::print(
+      "# episodes: {} physical changes ({} made, {} broken) and {} grazing episodes ({} crossings), with "
+      "|delta| band {:.3e} ({:.1e} x the mean overlap {:.4e})\n",
+      made + broken, made, broken, grazing, grazing_crossings, band, mean_overlap > 0 ? band / mean_overlap : 0.0,
+      mean_overlap);
   if (!E.empty())
     fmt::print("# first contact change at t = {:.8e} tau0, strain {:.4e} ({} of pair {}-{})\n", E.front().t,
                E.front().gamma, E.front().kind > 0 ? "make" : "break", E.front().i, E.front().j);

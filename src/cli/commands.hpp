@@ -32,6 +32,8 @@ struct EventFilter {
   double t_min = 0.0, t_max = 1e300;
   long particle = -1;
   long limit = 50;
+  std::string view = "crossings";  ///< crossings (every root-found crossing) or episodes
+  double band = -1.0;              ///< episodes: |delta| band; < 0: kGrazingBandFraction x mean overlap
 };
 int run_events(const std::string& path, const EventFilter& filter);
 

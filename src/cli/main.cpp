@@ -145,6 +145,11 @@ int main(int argc, char** argv) {
   ev->add_option("--t-max", ev_filter.t_max, "latest time shown [tau0]");
   ev->add_option("--particle", ev_filter.particle, "only events of this disk (index)");
   ev->add_option("--limit", ev_filter.limit, "at most this many lines (default 50; -1: all)");
+  ev->add_option("--view", ev_filter.view,
+                 "crossings (every crossing the root finder located) or episodes (crossings of one pair whose "
+                 "|delta| stays within the band in between merged: the physical changes and the grazing episodes)");
+  ev->add_option("--band", ev_filter.band,
+                 "episodes: |delta| band (default 1e-4 x the mean overlap of the packing's contacts)");
 
   cli::EnsembleOptions ens_opt;
   bool ens_skip_failed = false;

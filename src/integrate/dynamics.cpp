@@ -190,6 +190,11 @@ bool Dynamics::in_contact(std::size_t k, double delta) const {
   return mode_[k] != 0;
 }
 
+double Dynamics::dashpot(std::size_t k, double delta, bool in) const {
+  if (!(opt_.events && sliding_[k] && opt_.graze_band > 0.0)) return in ? 1.0 : 0.0;
+  return std::clamp(0.5 + 0.5 * delta / opt_.graze_band, 0.0, 1.0);
+}
+
 std::size_t Dynamics::rebuild(const double* y) {
   box_.set_gamma(box0_.gamma() + gamma_);
   gamma_build_ = gamma_;
@@ -331,18 +336,20 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const auto& p = pairs_[k];
     const auto g = geometry(p, y, gamma_);
-    if (!in_contact(k, g.delta)) continue;
+    const bool in = in_contact(k, g.delta);
+    const double dp = dashpot(k, g.delta, in);
+    if (!in && dp == 0.0) continue;
     const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
-    if (!(opt_.subtract_residual_forces && p.delta0 > 0.0)) {
+    if (in && !(opt_.subtract_residual_forces && p.delta0 > 0.0)) {
       base_[2 * i] += p.f0.x();
       base_[2 * i + 1] += p.f0.y();
       base_[2 * j] -= p.f0.x();
       base_[2 * j + 1] -= p.f0.y();
     }
-    Vec2 f = force_change(p, g);
+    Vec2 f = in ? force_change(p, g) : Vec2::Zero();
     if (law_.tau0 != 0.0) {
       const Vec2 t(-g.rhat.y(), g.rhat.x());
-      const Vec2 fv = viscous_force(p, g.rhat, g.delta, v, w);
+      const Vec2 fv = dp * viscous_force(p, g.rhat, g.delta, v, w);
       f += fv;
       if (alpha) {
         const double tq = t.dot(fv);
@@ -382,16 +389,20 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const auto& p = pairs_[k];
     const auto g = geometry(p, y, gamma_);
-    if (!in_contact(k, g.delta)) continue;
+    const bool in = in_contact(k, g.delta);
+    const double dp = dashpot(k, g.delta, in);
+    if (!in && dp == 0.0) continue;
     const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
     const Vec2& nh = g.rhat;
     const Vec2 th(-nh.y(), nh.x());
-    const double kk = lw.stiffness(g.delta);
+    // A sliding pair's dashpot weight dp enters as a factor of its stiffness (its own derivative,
+    // across the graze band, is left out).
+    const double kk = dp * lw.stiffness(g.delta);
     // Elastic: df_i/d dr = (phi'/S) n n^T - (phi / r)(1 - n n^T).
-    Mat2 A = lw.pair_stiffness(g.delta, g.r, g.rs, nh);
+    Mat2 A = in ? lw.pair_stiffness(g.delta, g.r, g.rs, nh) : Mat2::Zero();
     const Vec2 dv = contact_velocity(p, th, v, w);
     const double W = w ? w[i] * radius_[i] + w[j] * radius_[j] : 0.0;
-    const double kp = lw.dstiffness(g.delta);
+    const double kp = dp * lw.dstiffness(g.delta);
     // Viscous: f^v = -tau0 k dv; d/d dr = tau0 k'/S dv n^T + tau0 k W n t^T / r.
     A += (tau0 * kp / g.rs) * dv * nh.transpose() + (tau0 * kk * W / g.r) * nh * th.transpose();
     const Index vi = v_index(i), vj = v_index(j), ui = u_index(i), uj = u_index(j);
@@ -454,6 +465,7 @@ void Dynamics::newton_blocks(const double* y_in, double c, Eigen::SparseMatrix<d
     const bool pattern = frozen ? (mode_[k] != 0) : (!opt_.events || sliding_[k] || mode_[k]);
     if (!pattern) continue;
     const bool in = frozen ? true : in_contact(k, g.delta);
+    const double dp = frozen ? 1.0 : dashpot(k, g.delta, in);
     const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
     const Vec2& nh = g.rhat;
     const Mat2 A = in ? lw.pair_stiffness(g.delta, g.r, g.rs, nh) : Mat2::Zero();
@@ -462,7 +474,7 @@ void Dynamics::newton_blocks(const double* y_in, double c, Eigen::SparseMatrix<d
     add_block(th, uj, uj, A);
     add_block(th, ui, uj, A, -1.0);
     add_block(th, uj, ui, A, -1.0);
-    const double b = in ? tau0 * lw.stiffness(g.delta) : 0.0;
+    const double b = dp * tau0 * lw.stiffness(g.delta);
     const Mat2 Kb = c * b * Mat2::Identity() + c * c * A;
     add_block(tk, ui, ui, Kb);
     add_block(tk, uj, uj, Kb);
@@ -524,6 +536,8 @@ Observation Dynamics::observe(const double* y) const {
     const bool before = p.delta0 > 0.0;
     if (!in) {
       if (before) dvir -= p.f0 * p.d0.transpose();
+      const double dp = dashpot(k, g.delta, in);
+      if (dp > 0.0 && law_.tau0 != 0.0) virv += dp * viscous_force(p, g.rhat, g.delta, v, w) * g.dr.transpose();
       continue;
     }
     if (!before) dvir += p.f0 * p.d0.transpose();
@@ -531,7 +545,7 @@ Observation Dynamics::observe(const double* y) const {
     vir += (p.f0 + df) * g.dr.transpose();
     dvir += p.f0 * g.delta_pos.transpose() + df * g.dr.transpose();
     o.energy += g.rs * std::pow(std::abs(g.delta), law_.alpha) / law_.alpha;
-    if (law_.tau0 != 0.0) virv += viscous_force(p, g.rhat, g.delta, v, w) * g.dr.transpose();
+    if (law_.tau0 != 0.0) virv += dashpot(k, g.delta, in) * viscous_force(p, g.rhat, g.delta, v, w) * g.dr.transpose();
   }
   const Mat2 kin = kinetic_part(v, w, o);
   const double V = box0_.area();

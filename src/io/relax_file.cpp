@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
@@ -108,6 +109,8 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
             "d delta / dt at the crossing");
     f.write("/events/graze", icolumn(E, [](auto& e) { return e.graze; }), {ne}, "",
             "1 if the pair had crossed earlier within a decade of time");
+    f.write("/events/excursion", column(E, [](auto& e) { return e.excursion; }), {ne}, "",
+            "largest |delta| of the pair since its previous crossing (NaN: its first in the run)");
 
     const auto& c = run.cvode;
     f.create_group("/solver");
@@ -211,6 +214,10 @@ RelaxFile read_relax(const std::string& path) {
   const auto ei = f.read_ints("/events/i"), ej = f.read_ints("/events/j"), ek = f.read_ints("/events/kind"),
              ez = f.read_ints("/events/graze");
   const std::size_t ne = et.size();
+  // Files written before the excursions were logged: unknown (each crossing its own episode).
+  const auto ex = f.exists("/events/excursion") ? f.read_doubles("/events/excursion")
+                                                : std::vector<double>(ne, std::numeric_limits<double>::quiet_NaN());
+  if (ex.size() != ne) throw FileError(fmt::format("{}: /events datasets of different lengths", path));
   if (eg.size() != ne || er.size() != ne || ei.size() != ne || ej.size() != ne || ek.size() != ne || ez.size() != ne)
     throw FileError(fmt::format("{}: /events datasets of different lengths", path));
   const auto n_disks = static_cast<std::int64_t>(d.packing.size());
@@ -220,7 +227,7 @@ RelaxFile read_relax(const std::string& path) {
           fmt::format("{}: /events entry {} names disks {} and {} (N = {})", path, i, ei[i], ej[i], n_disks));
   for (std::size_t i = 0; i < et.size(); ++i)
     r.events.push_back({et[i], eg[i], static_cast<std::int32_t>(ei[i]), static_cast<std::int32_t>(ej[i]),
-                        static_cast<std::int32_t>(ek[i]), er[i], static_cast<std::int32_t>(ez[i])});
+                        static_cast<std::int32_t>(ek[i]), er[i], static_cast<std::int32_t>(ez[i]), ex[i]});
   auto& cs = r.cvode;
   cs.steps = f.attr_int("/solver", "steps");
   cs.rhs_evals = f.attr_int("/solver", "rhs_evals");

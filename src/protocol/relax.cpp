@@ -53,6 +53,11 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   integrate::SceneOptions scene = opt.scene;
   if (opt.integrator == "verlet") scene.events = false;
   const bool startup = opt.gamma_dot > 0.0;
+  // Displacements and velocities scale with the imposed strain (start-up: its final value).
+  const double strain_scale = startup ? opt.gamma_dot * opt.t_end : std::abs(opt.gamma0);
+  const double atol = opt.atol_scale * opt.rtol * strain_scale;
+  // A grazing pair's dashpot is engaged across |delta| < the absolute tolerance.
+  if (scene.events && opt.graze_band) scene.graze_band = atol;
   integrate::Dynamics dyn(packing, law, startup ? 0.0 : opt.gamma0, scene);
   if (startup) dyn.set_gamma_dot(opt.gamma_dot);
   const bool resuming = run.y.size() != 0;
@@ -137,16 +142,40 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     run.last_step = h;
     run.wall = wall_before + since(wall0);
   };
+  // Excursions: the largest |delta| of each pair that has crossed, since its last crossing.
+  std::unordered_map<std::uint64_t, double> excursion;
+  std::vector<std::pair<std::size_t, std::uint64_t>> tracked;  // (pair index, key)
+  std::size_t tracked_build = dyn.rebuilds();
+  auto track_excursions = [&](const double* y) {
+    if (tracked_build != dyn.rebuilds()) {
+      // Pair indices changed: find the tracked pairs again.
+      tracked.clear();
+      for (std::size_t k = 0; k < dyn.pairs().size(); ++k)
+        if (excursion.count(key(dyn.pairs()[k].i, dyn.pairs()[k].j)) != 0)
+          tracked.emplace_back(k, key(dyn.pairs()[k].i, dyn.pairs()[k].j));
+      tracked_build = dyn.rebuilds();
+    }
+    for (const auto& [k, kk] : tracked) {
+      double& e = excursion[kk];
+      e = std::max(e, std::abs(dyn.overlap(k, y)));
+    }
+  };
   auto log_crossing = [&](std::size_t k, bool make, double t, const Eigen::VectorXd& y) {
     const auto& p = dyn.pairs()[k];
-    auto& h = history[key(p.i, p.j)];
+    const auto kk = key(p.i, p.j);
+    const auto found_excursion = excursion.find(kk);
+    const double exc =
+        found_excursion == excursion.end() ? std::numeric_limits<double>::quiet_NaN() : found_excursion->second;
+    if (found_excursion == excursion.end()) tracked.emplace_back(k, kk);
+    excursion[kk] = 0.0;
+    auto& h = history[kk];
     if (h.count == 0 || t > 10.0 * h.window_start) {
       h.window_start = t;
       h.count = 0;
     }
     ++h.count;
     run.events.push_back({t, startup ? opt.gamma_dot * t : opt.gamma0, p.i, p.j, make ? 1 : -1,
-                          dyn.overlap_rate(k, y.data()), h.count > 1 ? 1 : 0});
+                          dyn.overlap_rate(k, y.data()), h.count > 1 ? 1 : 0, exc});
     dyn.set_mode(k, make);
     if (h.count > opt.max_pair_events && !dyn.sliding(k)) {
       dyn.set_sliding(k);
@@ -231,9 +260,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
 
   integrate::CvodeOptions co;
   co.rtol = opt.rtol;
-  // Displacements and velocities scale with the imposed strain (start-up: its final value).
-  const double strain_scale = startup ? opt.gamma_dot * opt.t_end : std::abs(opt.gamma0);
-  co.atol = Eigen::VectorXd::Constant(dyn.size(), opt.atol_scale * opt.rtol * strain_scale);
+  co.atol = Eigen::VectorXd::Constant(dyn.size(), atol);
   co.max_order = opt.max_order;
   co.stability_limit_detection = opt.stability_limit_detection;
   co.roots = opt.scene.events && !opt.scene.linearised;
@@ -284,6 +311,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
       ++run.next_sample;
     }
     dyn.set_time(t);
+    track_excursions(cv.y().data());
     if (relaxed || out == integrate::CvodeIntegrator::Outcome::kStop || run.next_sample >= times.size()) break;
     bool restart = false;
     const Eigen::VectorXd& y = cv.y();

@@ -132,6 +132,14 @@ f=h5py.File(sys.argv[1]); g=f['/startup/gamma'][:]; t=f['/startup/t'][:]
 print(f.attrs['schema'], f['/startup'].attrs['status'], np.allclose(g, 1e-3*t, rtol=1e-12), abs(g[-1]-0.01)<1e-12)" "$T/s.h5")
 [ "$st" = "jamrheo/startup finished True True" ] && ok || bad "start-up file: '$st'"
 expect_rc 0 "summary: [0-9]+ makes" -- "$J" events "$T/s.h5" --limit 2
+# Episodes: every crossing is in one, and the file's excursions are readable by another reader.
+out=$("$J" events "$T/s.h5" --view episodes --limit -1)
+n_cross=$(grep -oE "^# .*: ([0-9]+) contact crossings in ([0-9]+) episodes" <<<"$out" | grep -oE "[0-9]+ contact" | grep -oE "[0-9]+")
+sum_ep=$(grep -vE "^#" <<<"$out" | awk '{s += $5} END {print s + 0}')
+n_file=$($PY -c "import h5py,sys,numpy as np; e=h5py.File(sys.argv[1])['/events']; x=e['excursion'][:]; print(len(x) if np.all(np.isnan(x) | (x >= 0)) else -1)" "$T/s.h5")
+[ -n "$n_cross" ] && [ "$n_cross" = "$sum_ep" ] && [ "$n_cross" = "$n_file" ] && ok || bad "episodes: $n_cross crossings, $sum_ep in the episodes, $n_file in the file"
+expect_rc 0 "band \\|delta\\| < 1.000e-02" -- "$J" events "$T/s.h5" --view episodes --band 1e-2 --limit 0
+expect_rc 2 "--view = 'pairs' \\(allowed: crossings, episodes\\)" -- "$J" events "$T/s.h5" --view pairs
 expect_rc 2 "gamma_max = 0.001 must be larger than gamma_min = 0.01" -- "$J" startup "$T/p.h5" --gamma-min 0.01 --gamma-max 0.001 -o "$T/x.h5"
 expect_rc 2 "gamma_dot = '0' is out of range" -- "$J" startup "$T/p.h5" --gamma-dot 0 -o "$T/x.h5"
 

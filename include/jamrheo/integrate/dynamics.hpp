@@ -35,6 +35,12 @@ struct SceneOptions {
   /// Leave out the forces of the packing's contacts before the strain, so that the packing is an
   /// exact equilibrium: its residual forces (~1e-15 after preparation) then drive no motion.
   bool subtract_residual_forces = false;
+  /// A pair given up as grazing (set_sliding) sits on the switching surface delta = 0: its dashpot
+  /// is engaged on one side and not on the other, and the motion chatters between them (a rattler
+  /// carried by a neighbour at zero force). Its dashpot is engaged continuously across
+  /// |delta| < graze_band, the Filippov sliding motion in the limit of a vanishing band; the
+  /// elastic force still follows the sign of delta. 0: the dashpot too follows the sign.
+  double graze_band = 0.0;
 };
 
 /// One candidate pair: disks i < j, the image n of j, pair vector d0 in the packing before the
@@ -161,6 +167,9 @@ class Dynamics {
   /// Kinetic energy into o; returns sum_i m_i v~_i v~_i^T (v, w point into y).
   Mat2 kinetic_part(const double* v, const double* w, Observation& o) const;
   bool in_contact(std::size_t k, double delta) const;
+  /// Engagement of the dashpot of pair k, 0..1: 1 in contact, 0 out, a ramp across the graze
+  /// band for sliding pairs.
+  double dashpot(std::size_t k, double delta, bool in) const;
   void nonlinear_rhs(const double* y, double* ydot) const;
   Eigen::SparseMatrix<double> nonlinear_jacobian(const double* y) const;
 

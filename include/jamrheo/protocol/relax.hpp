@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,9 @@ struct RelaxOptions {
   integrate::SceneOptions scene;
   bool stop_when_relaxed = false;  ///< stop once G_r changed by less than relaxed_tol over a decade
   double relaxed_tol = 1e-7;
+  /// Pairs given up as grazing engage their dashpot across |delta| < atol (SceneOptions::graze_band)
+  /// instead of by the sign of delta.
+  bool graze_band = false;
   std::int64_t max_pair_events = 20;   ///< events of one pair within a decade of time before it is declared grazing
   double checkpoint_interval = 600.0;  ///< wall seconds between checkpoints (0: none)
   std::int64_t max_steps = 0;          ///< integrator step budget (0: none); exceeding it is a failure
@@ -52,6 +56,10 @@ struct ContactEvent {
   std::int32_t kind;
   double rate;         ///< d delta / dt at the crossing
   std::int32_t graze;  ///< 1 if the pair had crossed within the last decade of time already
+  /// The largest |delta| the pair reached (at the solver's steps) since its previous crossing;
+  /// NaN for its first crossing in the run (or the first after a resume). Crossings whose
+  /// excursions stay below a band are one grazing episode (analysis::contact_episodes).
+  double excursion = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Everything a run has computed, and what is needed to continue it.
@@ -66,7 +74,7 @@ struct RelaxRun {
   std::int64_t sliding_pairs = 0;       ///< pairs given up to grazing
   std::int64_t missed_crossings = 0;    ///< modes corrected at restarts
   std::int64_t rebuilds = 0;
-  std::int64_t recoveries = 0;          ///< CVODE failures recovered by a restart with modes synced
+  std::int64_t recoveries = 0;     ///< CVODE failures recovered by a restart with modes synced
   double wall = 0.0;               ///< seconds, summed over resumed segments
   std::string status = "running";  ///< running, finished, relaxed, interrupted, failed
   std::string message;
