@@ -243,8 +243,10 @@ protocol::RelaxOptions relax_values(const protocol::Options& opt, const std::str
     throw InputError(fmt::format("{}: t_end = {} must be larger than t_min = {}", origin, r.t_end, r.t_min));
   r.samples_per_decade = static_cast<int>(opt.get_int("samples_per_decade"));
   r.integrator = opt.get_string("integrator");
-  if (r.integrator != "cvode" && r.integrator != "verlet" && r.integrator != "modes")
-    throw InputError(fmt::format("{}: integrator = '{}' (allowed: cvode, verlet, modes)", origin, r.integrator));
+  if (r.integrator != "cvode" && r.integrator != "esdirk" && r.integrator != "verlet" && r.integrator != "modes")
+    throw InputError(
+        fmt::format("{}: integrator = '{}' (allowed: cvode, esdirk, verlet, modes)", origin, r.integrator));
+
   r.rtol = opt.get_real("rtol");
   r.atol_scale = opt.get_real("atol_scale");
   r.max_order = static_cast<int>(opt.get_int("max_order"));
@@ -310,10 +312,11 @@ void print_relax_summary(const std::string& output, const protocol::RelaxRun& r)
     fmt::print("  Verlet            {} steps of dt = {}\n", r.verlet_steps, r.options.dt);
   else
     fmt::print(
-        "  CVODE             {} steps, {} RHS, {} setups ({} symbolic), {} Newton iterations, {} error-test "
+        "  {:<17} {} steps, {} RHS, {} setups ({} symbolic), {} Newton iterations, {} error-test "
         "and {} convergence failures, {} order reductions, {} restarts\n",
-        c.steps, c.rhs_evals, c.linear_setups, c.analyses, c.nonlinear_iterations, c.error_test_failures,
-        c.nonlinear_failures, c.order_reductions, c.restarts);
+        r.options.integrator == "esdirk" ? "ARKODE ESDIRK" : "CVODE BDF", c.steps, c.rhs_evals, c.linear_setups,
+        c.analyses, c.nonlinear_iterations, c.error_test_failures, c.nonlinear_failures, c.order_reductions,
+        c.restarts);
   fmt::print("  wall time         {:.2f} s{}\n", r.wall,
              r.events.empty() || r.wall <= 0
                  ? ""
@@ -332,11 +335,11 @@ protocol::Options relax_options() {
           {"t_end", T::kReal, "1e5", 0, 1e12, "tau0", "last output time", true},
           {"samples_per_decade", T::kInt, "20", 1, 1000, "", "log-spaced outputs per decade of time"},
           {"integrator", T::kString, "cvode", 0, 0, "",
-           "cvode (BDF, adaptive), verlet (reference, fixed dt) or modes (exact linear response, "
-           "dense, N up to ~1000)"},
+           "cvode (BDF, adaptive order), esdirk (ARKODE's one-step ESDIRK: keeps its step size at contact "
+           "events), verlet (reference, fixed dt) or modes (exact linear response, dense, N up to ~1000)"},
           {"rtol", T::kReal, "1e-8", 1e-14, 1e-2, "", "CVODE relative tolerance"},
           {"atol_scale", T::kReal, "1", 0, 1e6, "", "absolute tolerance = atol_scale * rtol * gamma0", true},
-          {"max_order", T::kInt, "5", 1, 5, "", "highest BDF order"},
+          {"max_order", T::kInt, "5", 1, 5, "", "highest BDF order (cvode)"},
           {"stability_limit_detection", T::kBool, "true", 0, 0, "", "CVODE's BDF stability-limit detection"},
           {"dt", T::kReal, "0.01", 0, 1, "tau0", "Verlet time step (stable below ~0.034)", true},
           {"spins", T::kBool, "true", 0, 0, "", "disks rotate (spin terms in the contact velocity)"},

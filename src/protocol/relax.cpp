@@ -258,20 +258,22 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     return;
   }
 
-  integrate::CvodeOptions co;
+  integrate::StiffOptions co;
+  co.method = opt.integrator == "esdirk" ? integrate::StiffMethod::kEsdirk : integrate::StiffMethod::kBdf;
   co.rtol = opt.rtol;
   co.atol = Eigen::VectorXd::Constant(dyn.size(), atol);
   co.max_order = opt.max_order;
   co.stability_limit_detection = opt.stability_limit_detection;
   co.roots = opt.scene.events && !opt.scene.linearised;
-  integrate::CvodeIntegrator cv(dyn, co);
+  const auto integrator = integrate::make_stiff_integrator(dyn, co);
+  integrate::StiffIntegrator& cv = *integrator;
   const double t_stop = times.back();
   cv.start(run.t, run.y, run.last_step, t_stop);
   Eigen::VectorXd ytmp;
   const double quarter_skin = 0.25 * opt.scene.skin;
   int failures_in_row = 0;
   while (true) {
-    integrate::CvodeIntegrator::Outcome out;
+    integrate::StiffIntegrator::Outcome out;
     try {
       try {
         out = cv.step();
@@ -312,10 +314,10 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     }
     dyn.set_time(t);
     track_excursions(cv.y().data());
-    if (relaxed || out == integrate::CvodeIntegrator::Outcome::kStop || run.next_sample >= times.size()) break;
+    if (relaxed || out == integrate::StiffIntegrator::Outcome::kStop || run.next_sample >= times.size()) break;
     bool restart = false;
     const Eigen::VectorXd& y = cv.y();
-    if (out == integrate::CvodeIntegrator::Outcome::kRoot) {
+    if (out == integrate::StiffIntegrator::Outcome::kRoot) {
       const auto found = cv.roots_found();
       for (std::size_t k = 0; k < found.size(); ++k) {
         if (found[k] == 0) continue;

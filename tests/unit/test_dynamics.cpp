@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 #include "helpers.hpp"
@@ -187,5 +188,55 @@ TEST_CASE("start-up: a contact-free gas follows the affine flow with zero force 
     CHECK(o.contacts == 0);
     CHECK(o.sigma.norm() == 0.0);
     CHECK(o.kinetic == 0.0);
+  }
+}
+
+TEST_CASE("a grazing pair's dashpot is engaged across the graze band, its elastic force by the sign of delta") {
+  const double band = 1e-4, R1 = 0.5, R2 = 0.7;
+  auto two = [&](double delta) {
+    State s;
+    s.box = geometry::LeesEdwardsBox(10.0, 10.0);
+    s.pos = {Vec2(3.0, 5.0), Vec2(3.0 + (R1 + R2) * (1.0 - delta), 5.0)};
+    s.radius = {R1, R2};
+    s.set_at_rest();
+    return s;
+  };
+  for (const double delta : {-2.0 * band, -0.3 * band, 0.3 * band, 2.0 * band}) {
+    CAPTURE(delta);
+    const State s = two(delta);
+    SceneOptions opt;
+    opt.graze_band = band;
+    Dynamics slide(s, {2.0, 1.0}, 0.0, opt), in(s, {2.0, 1.0}, 0.0, opt), elastic(s, {2.0, 0.0}, 0.0, opt);
+    REQUIRE(slide.pairs().size() == 1);
+    slide.set_sliding(0);
+    in.set_mode(0, true);
+    elastic.set_mode(0, true);
+    // Moving: relative normal and tangential velocity, and spins.
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(slide.size());
+    y[slide.v_index(0)] = 0.02;
+    y[slide.v_index(1) + 1] = -0.03;
+    y[slide.w_index(0)] = 0.01;
+    Eigen::VectorXd fs(slide.size()), fi(slide.size()), fe(slide.size());
+    slide.rhs(y.data(), fs.data());
+    in.rhs(y.data(), fi.data());
+    elastic.rhs(y.data(), fe.data());
+    // Viscous part of the pair in contact, engaged by w; elastic part only where delta > 0.
+    const double w = std::clamp(0.5 + 0.5 * slide.overlap(0, y.data()) / band, 0.0, 1.0);
+    const auto n2 = static_cast<Index>(2 * s.size());
+    Eigen::VectorXd want = w * (fi - fe);
+    if (delta > 0.0)
+      want += fe;
+    else
+      want.head(n2) = fe.head(n2);  // du/dt = v; no elastic force
+    CHECK((fs - want).norm() <= 1e-14 * fi.norm());
+    CHECK((fi - fe).norm() > 1e-3);
+    // At rest the band's own slope multiplies a zero relative velocity: the Jacobian is exact.
+    if (std::abs(delta) < band) {
+      const Eigen::VectorXd rest = Eigen::VectorXd::Zero(slide.size());
+      const Eigen::MatrixXd J = Eigen::MatrixXd(slide.jacobian(rest.data()));
+      const Eigen::MatrixXd Jfd = fd_jacobian(slide, rest, 1e-8 * band);
+      CHECK((J - Jfd).cwiseAbs().maxCoeff() < 1e-6 * J.cwiseAbs().maxCoeff());
+      CHECK(J.cwiseAbs().maxCoeff() > 0.1);
+    }
   }
 }

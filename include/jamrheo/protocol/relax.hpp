@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "jamrheo/core/state.hpp"
-#include "jamrheo/integrate/cvode_integrator.hpp"
 #include "jamrheo/integrate/dynamics.hpp"
+#include "jamrheo/integrate/stiff_integrator.hpp"
 
 namespace jamrheo::protocol {
 
@@ -24,10 +24,10 @@ struct RelaxOptions {
   double t_min = 0.01;               ///< first output time after t = 0, tau0
   double t_end = 1e5;                ///< last output time, tau0
   int samples_per_decade = 20;       ///< log-spaced outputs
-  std::string integrator = "cvode";  ///< "cvode" or "verlet"
+  std::string integrator = "cvode";  ///< "cvode" (BDF), "esdirk" (ARKODE), "verlet" or "modes"
   double rtol = 1e-8;                ///< CVODE relative tolerance
   double atol_scale = 1.0;  ///< absolute tolerance = atol_scale * rtol * gamma0 (displacements, velocities, spins)
-  int max_order = 5;
+  int max_order = 5;        ///< highest BDF order
   bool stability_limit_detection = true;
   double dt = 0.01;  ///< Verlet time step, tau0
   integrate::SceneOptions scene;
