@@ -111,6 +111,8 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
             "1 if the pair had crossed earlier within a decade of time");
     f.write("/events/excursion", column(E, [](auto& e) { return e.excursion; }), {ne}, "",
             "largest |delta| of the pair since its previous crossing (NaN: its first in the run)");
+    f.write("/events/steps", icolumn(E, [](auto& e) { return e.steps; }), {ne}, "",
+            "integrator steps taken before the crossing (-1: not recorded)");
 
     const auto& c = run.cvode;
     f.create_group("/solver");
@@ -217,7 +219,9 @@ RelaxFile read_relax(const std::string& path) {
   // Files written before the excursions were logged: unknown (each crossing its own episode).
   const auto ex = f.exists("/events/excursion") ? f.read_doubles("/events/excursion")
                                                 : std::vector<double>(ne, std::numeric_limits<double>::quiet_NaN());
-  if (ex.size() != ne) throw FileError(fmt::format("{}: /events datasets of different lengths", path));
+  const auto es = f.exists("/events/steps") ? f.read_ints("/events/steps") : std::vector<std::int64_t>(ne, -1);
+  if (ex.size() != ne || es.size() != ne)
+    throw FileError(fmt::format("{}: /events datasets of different lengths", path));
   if (eg.size() != ne || er.size() != ne || ei.size() != ne || ej.size() != ne || ek.size() != ne || ez.size() != ne)
     throw FileError(fmt::format("{}: /events datasets of different lengths", path));
   const auto n_disks = static_cast<std::int64_t>(d.packing.size());
@@ -227,7 +231,7 @@ RelaxFile read_relax(const std::string& path) {
           fmt::format("{}: /events entry {} names disks {} and {} (N = {})", path, i, ei[i], ej[i], n_disks));
   for (std::size_t i = 0; i < et.size(); ++i)
     r.events.push_back({et[i], eg[i], static_cast<std::int32_t>(ei[i]), static_cast<std::int32_t>(ej[i]),
-                        static_cast<std::int32_t>(ek[i]), er[i], static_cast<std::int32_t>(ez[i]), ex[i]});
+                        static_cast<std::int32_t>(ek[i]), er[i], static_cast<std::int32_t>(ez[i]), ex[i], es[i]});
   auto& cs = r.cvode;
   cs.steps = f.attr_int("/solver", "steps");
   cs.rhs_evals = f.attr_int("/solver", "rhs_evals");

@@ -175,7 +175,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     }
     ++h.count;
     run.events.push_back({t, startup ? opt.gamma_dot * t : opt.gamma0, p.i, p.j, make ? 1 : -1,
-                          dyn.overlap_rate(k, y.data()), h.count > 1 ? 1 : 0, exc});
+                          dyn.overlap_rate(k, y.data()), h.count > 1 ? 1 : 0, exc, steps_now});
     dyn.set_mode(k, make);
     if (h.count > opt.max_pair_events && !dyn.sliding(k)) {
       dyn.set_sliding(k);

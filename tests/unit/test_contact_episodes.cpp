@@ -68,7 +68,12 @@ TEST_CASE("the changes of the episodes carry each pair from its mode after the s
   REQUIRE(run.status == "finished");
   REQUIRE(run.events.size() > 4);
   std::map<std::pair<int, int>, int> first_kind, net;
+  std::int64_t steps_before = 0;
   for (const auto& e : run.events) {
+    // The step count at each crossing: recorded, non-decreasing, at most the run's.
+    CHECK(e.steps >= steps_before);
+    CHECK(e.steps <= run.cvode.steps);
+    steps_before = e.steps;
     const auto k = std::make_pair(e.i, e.j);
     if (first_kind.count(k) == 0) {
       first_kind[k] = e.kind;

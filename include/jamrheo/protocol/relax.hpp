@@ -60,6 +60,9 @@ struct ContactEvent {
   /// NaN for its first crossing in the run (or the first after a resume). Crossings whose
   /// excursions stay below a band are one grazing episode (analysis::contact_episodes).
   double excursion = std::numeric_limits<double>::quiet_NaN();
+  /// Integrator steps taken before this crossing (-1: not recorded); differences give the cost
+  /// of the stretch between two events.
+  std::int64_t steps = -1;
 };
 
 /// Everything a run has computed, and what is needed to continue it.

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Eigen's simplicial LDL^T against CHOLMOD on the reduced Newton matrix K(c = 50) of a packing
+# (N = 256 and 1024, p = 1e-4 and 1e-3): milliseconds per factorisation and per solve.
+# Installs Debian's libsuitesparse-dev if it is missing (CHOLMOD is not a dependency of jamrheo).
+# Usage: benchmarks/factorisation.sh [build] [out/factorisation]   (a few seconds after the build)
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+B=$(realpath "${1:-build}")
+out=${2:-out/factorisation}
+[ -f /usr/include/suitesparse/cholmod.h ] || apt-get install -y libsuitesparse-dev >/dev/null
+mkdir -p "$out"
+c++ -std=c++17 -O3 -DNDEBUG -I"$here/include" -isystem /usr/include/eigen3 -isystem /usr/include/suitesparse \
+  -isystem /usr/include/hdf5/serial "$here/benchmarks/factorisation.cpp" -o "$out/factorisation" "$B/libjamrheo.a" \
+  -lcholmod -lsundials_cvode -lsundials_arkode -lfmt -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5
+cd "$out"
+for spec in "256 1e-3" "1024 1e-4"; do
+  set -- $spec
+  [ -f "p$1.h5" ] || "$B/jamrheo" prepare --N "$1" --pressure "$2" --seed 1 -o "p$1.h5" >/dev/null
+  echo "## N = $1, p = $2"
+  ./factorisation "p$1.h5"
+done
