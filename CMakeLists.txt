@@ -57,6 +57,7 @@ add_library(jamrheo
   src/integrate/linear_response.cpp
   src/protocol/relax.cpp
   src/protocol/contact_episodes.cpp
+  src/protocol/contact_events.cpp
   src/protocol/quasistatic.cpp
   src/protocol/study.cpp
   src/analysis/statistics.cpp

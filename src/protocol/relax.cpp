@@ -13,6 +13,7 @@
 #include "jamrheo/integrate/velocity_verlet.hpp"
 #include "jamrheo/physics/interactions.hpp"
 #include "jamrheo/physics/modulus.hpp"
+#include "jamrheo/protocol/contact_events.hpp"
 #include "jamrheo/protocol/quasistatic.hpp"
 
 namespace jamrheo::protocol {
@@ -20,16 +21,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-/// Crossings of one pair within the current decade of time: a pair that keeps crossing is
-/// grazing, and past `max_pair_events` its root function is retired.
-struct PairHistory {
-  double window_start = 0.0;
-  std::int64_t count = 0;
-};
-std::uint64_t key(std::int32_t i, std::int32_t j) {
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) | static_cast<std::uint32_t>(j);
-}
 
 }  // namespace
 
@@ -87,7 +78,6 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   const integrate::CvodeStats base = run.cvode;
   const std::int64_t rebuilds_base = run.rebuilds;
   const long verlet_base = run.verlet_steps;
-  std::unordered_map<std::uint64_t, PairHistory> history;
   bool relaxed = false;
   std::int64_t steps_now = 0;
 
@@ -142,45 +132,10 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     run.last_step = h;
     run.wall = wall_before + since(wall0);
   };
-  // Excursions: the largest |delta| of each pair that has crossed, since its last crossing.
-  std::unordered_map<std::uint64_t, double> excursion;
-  std::vector<std::pair<std::size_t, std::uint64_t>> tracked;  // (pair index, key)
-  std::size_t tracked_build = dyn.rebuilds();
-  auto track_excursions = [&](const double* y) {
-    if (tracked_build != dyn.rebuilds()) {
-      // Pair indices changed: find the tracked pairs again.
-      tracked.clear();
-      for (std::size_t k = 0; k < dyn.pairs().size(); ++k)
-        if (excursion.count(key(dyn.pairs()[k].i, dyn.pairs()[k].j)) != 0)
-          tracked.emplace_back(k, key(dyn.pairs()[k].i, dyn.pairs()[k].j));
-      tracked_build = dyn.rebuilds();
-    }
-    for (const auto& [k, kk] : tracked) {
-      double& e = excursion[kk];
-      e = std::max(e, std::abs(dyn.overlap(k, y)));
-    }
-  };
+  ContactEventBook book(dyn, opt.max_pair_events);
+  auto gamma_at = [&](double t) { return startup ? opt.gamma_dot * t : opt.gamma0; };
   auto log_crossing = [&](std::size_t k, bool make, double t, const Eigen::VectorXd& y) {
-    const auto& p = dyn.pairs()[k];
-    const auto kk = key(p.i, p.j);
-    const auto found_excursion = excursion.find(kk);
-    const double exc =
-        found_excursion == excursion.end() ? std::numeric_limits<double>::quiet_NaN() : found_excursion->second;
-    if (found_excursion == excursion.end()) tracked.emplace_back(k, kk);
-    excursion[kk] = 0.0;
-    auto& h = history[kk];
-    if (h.count == 0 || t > 10.0 * h.window_start) {
-      h.window_start = t;
-      h.count = 0;
-    }
-    ++h.count;
-    run.events.push_back({t, startup ? opt.gamma_dot * t : opt.gamma0, p.i, p.j, make ? 1 : -1,
-                          dyn.overlap_rate(k, y.data()), h.count > 1 ? 1 : 0, exc, steps_now});
-    dyn.set_mode(k, make);
-    if (h.count > opt.max_pair_events && !dyn.sliding(k)) {
-      dyn.set_sliding(k);
-      ++run.sliding_pairs;
-    }
+    if (book.cross(k, make, t, gamma_at(t), y.data(), steps_now, run.events)) ++run.sliding_pairs;
   };
 
   auto wall_last_ckpt = Clock::now(), wall_last_progress = Clock::now();
@@ -313,7 +268,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
       ++run.next_sample;
     }
     dyn.set_time(t);
-    track_excursions(cv.y().data());
+    book.track(cv.y().data());
     if (relaxed || out == integrate::StiffIntegrator::Outcome::kStop || run.next_sample >= times.size()) break;
     bool restart = false;
     const Eigen::VectorXd& y = cv.y();
@@ -334,17 +289,9 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     if (restart) {
       // Crossings the root finder could not report (an overlap exactly zero at a restart)
       // are caught here, so no mode disagrees with its overlap when the integrator restarts.
-      if (opt.scene.events) {
-        for (std::size_t k = 0; k < dyn.pairs().size(); ++k) {
-          if (dyn.sliding(k)) continue;
-          const double d = dyn.overlap(k, y.data());
-          const bool in = dyn.modes()[k] != 0;
-          if ((in && d < 0.0) || (!in && d > 0.0)) {
-            log_crossing(k, !in, t, y);
-            ++run.missed_crossings;
-          }
-        }
-      }
+      if (opt.scene.events)
+        run.missed_crossings +=
+            static_cast<std::int64_t>(book.sweep(t, gamma_at(t), y.data(), steps_now, run.events, run.sliding_pairs));
       cv.start(t, y, cv.last_step(), t_stop);
     }
     if (housekeeping(t, y, cv.last_step())) return;

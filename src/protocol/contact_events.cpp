@@ -1,0 +1,66 @@
+#include "jamrheo/protocol/contact_events.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace jamrheo::protocol {
+
+ContactEventBook::ContactEventBook(integrate::Dynamics& dyn, std::int64_t max_pair_events)
+    : dyn_(&dyn), max_pair_events_(max_pair_events), tracked_build_(dyn.rebuilds()) {}
+
+bool ContactEventBook::cross(std::size_t k, bool make, double t, double gamma, const double* y, std::int64_t steps,
+                             std::vector<ContactEvent>& log) {
+  const auto& p = dyn_->pairs()[k];
+  const auto kk = key(p.i, p.j);
+  const auto found = excursion_.find(kk);
+  const double excursion = found == excursion_.end() ? std::numeric_limits<double>::quiet_NaN() : found->second;
+  if (found == excursion_.end()) tracked_.emplace_back(k, kk);
+  excursion_[kk] = 0.0;
+  auto& h = history_[kk];
+  if (h.count == 0 || t > 10.0 * h.window_start) {
+    h.window_start = t;
+    h.count = 0;
+  }
+  ++h.count;
+  log.push_back({t, gamma, p.i, p.j, make ? 1 : -1, dyn_->overlap_rate(k, y), h.count > 1 ? 1 : 0, excursion, steps});
+  dyn_->set_mode(k, make);
+  if (h.count > max_pair_events_ && !dyn_->sliding(k)) {
+    dyn_->set_sliding(k);
+    return true;
+  }
+  return false;
+}
+
+void ContactEventBook::track(const double* y) {
+  if (tracked_build_ != dyn_->rebuilds()) {
+    // The pairs were rebuilt: their indices changed.
+    tracked_.clear();
+    for (std::size_t k = 0; k < dyn_->pairs().size(); ++k) {
+      const auto kk = key(dyn_->pairs()[k].i, dyn_->pairs()[k].j);
+      if (excursion_.count(kk) != 0) tracked_.emplace_back(k, kk);
+    }
+    tracked_build_ = dyn_->rebuilds();
+  }
+  for (const auto& [k, kk] : tracked_) {
+    double& e = excursion_[kk];
+    e = std::max(e, std::abs(dyn_->overlap(k, y)));
+  }
+}
+
+std::size_t ContactEventBook::sweep(double t, double gamma, const double* y, std::int64_t steps,
+                                    std::vector<ContactEvent>& log, std::int64_t& retired) {
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < dyn_->pairs().size(); ++k) {
+    if (dyn_->sliding(k)) continue;
+    const double d = dyn_->overlap(k, y);
+    const bool in = dyn_->modes()[k] != 0;
+    if ((in && d < 0.0) || (!in && d > 0.0)) {
+      if (cross(k, !in, t, gamma, y, steps, log)) ++retired;
+      ++n;
+    }
+  }
+  return n;
+}
+
+}  // namespace jamrheo::protocol

@@ -1,0 +1,73 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "jamrheo/integrate/dynamics.hpp"
+#include "jamrheo/protocol/contact_events.hpp"
+
+using namespace jamrheo;
+
+namespace {
+State two_disks(double delta) {
+  State s;
+  s.box = geometry::LeesEdwardsBox(10.0, 10.0);
+  const double R1 = 0.5, R2 = 0.7;
+  s.pos = {Vec2(3.0, 5.0), Vec2(3.0 + (R1 + R2) * (1.0 - delta), 5.0)};
+  s.radius = {R1, R2};
+  s.set_at_rest();
+  return s;
+}
+}  // namespace
+
+TEST_CASE("a crossing flips the mode and is logged with its excursion; a pair crossing too often is given up") {
+  const double delta = 1e-3;
+  integrate::Dynamics d(two_disks(delta), {2.0, 1.0}, 0.0, {});
+  REQUIRE(d.pairs().size() == 1);
+  REQUIRE(d.modes()[0] == 1);
+  protocol::ContactEventBook book(d, 3);
+  std::vector<protocol::ContactEvent> log;
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(d.size());
+  CHECK_FALSE(book.cross(0, false, 1.0, 1e-3, y.data(), 7, log));
+  REQUIRE(log.size() == 1);
+  CHECK(d.modes()[0] == 0);
+  CHECK(log[0].kind == -1);
+  CHECK(log[0].steps == 7);
+  CHECK(log[0].graze == 0);
+  CHECK(std::isnan(log[0].excursion));  // the pair's first crossing
+  // Its largest |delta| until the next crossing: the tracked states, here |delta| and then less.
+  book.track(y.data());
+  y[d.u_index(1)] = 0.3 * delta * 1.2;  // disk 1 moves away: delta falls to 0.7e-3
+  book.track(y.data());
+  CHECK_FALSE(book.cross(0, true, 2.0, 2e-3, y.data(), 9, log));
+  CHECK(d.modes()[0] == 1);
+  CHECK(log[1].excursion == doctest::Approx(delta).epsilon(1e-9));
+  CHECK(log[1].graze == 1);
+  CHECK_FALSE(book.cross(0, false, 3.0, 3e-3, y.data(), 9, log));
+  // The fourth crossing within a decade of the first: given up as grazing.
+  CHECK(book.cross(0, true, 4.0, 4e-3, y.data(), 9, log));
+  CHECK(d.sliding(0));
+  // A crossing more than a decade later opens a new window.
+  integrate::Dynamics d2(two_disks(delta), {2.0, 1.0}, 0.0, {});
+  protocol::ContactEventBook book2(d2, 1);
+  CHECK_FALSE(book2.cross(0, false, 1.0, 0.0, y.data(), 0, log));
+  CHECK_FALSE(book2.cross(0, true, 11.0, 0.0, y.data(), 0, log));
+  CHECK(book2.cross(0, false, 12.0, 0.0, y.data(), 0, log));
+}
+
+TEST_CASE("the sweep logs and corrects every mode that disagrees with its overlap, skipping grazing pairs") {
+  integrate::Dynamics d(two_disks(1e-3), {2.0, 1.0}, 0.0, {});
+  protocol::ContactEventBook book(d, 20);
+  std::vector<protocol::ContactEvent> log;
+  const Eigen::VectorXd y = Eigen::VectorXd::Zero(d.size());
+  std::int64_t retired = 0;
+  CHECK(book.sweep(5.0, 0.0, y.data(), 3, log, retired) == 0);  // the mode agrees
+  d.set_mode(0, false);                                         // out, yet overlapping
+  CHECK(book.sweep(5.0, 0.0, y.data(), 3, log, retired) == 1);
+  REQUIRE(log.size() == 1);
+  CHECK(log[0].kind == 1);
+  CHECK(d.modes()[0] == 1);
+  d.set_mode(0, false);
+  d.set_sliding(0);
+  CHECK(book.sweep(6.0, 0.0, y.data(), 3, log, retired) == 0);
+  CHECK(retired == 0);
+}
