@@ -50,6 +50,7 @@ add_library(jamrheo
   src/protocol/options.cpp
   src/integrate/dynamics.cpp
   src/integrate/reduced_newton.cpp
+  src/integrate/sundials_common.cpp
   src/integrate/cvode_integrator.cpp
   src/integrate/arkode_integrator.cpp
   src/integrate/stiff_integrator.cpp

@@ -1,6 +1,6 @@
-// StiffMethod::kEsdirk: ARKODE's ARKStep with an implicit table only (ESDIRK, L-stable, stiffly
-// accurate). A one-step method has no history: a restart at a contact event (ARKStepReset) keeps
-// the step size the controller proposed and loses nothing else.
+// StiffMethod::kEsdirk: ARKODE's ARKStep with an implicit table only (ESDIRK of order 3, L-stable,
+// stiffly accurate). A one-step method has no history: a restart at a contact event (ARKStepReset)
+// keeps the step size the controller proposed and loses nothing else.
 #include <arkode/arkode.h>
 #include <arkode/arkode_arkstep.h>
 #include <arkode/arkode_ls.h>
@@ -8,17 +8,20 @@
 
 #include <cmath>
 
-#include "jamrheo/core/error.hpp"
-#include "reduced_newton.hpp"
 #include "stiff_backends.hpp"
+#include "sundials_common.hpp"
 
 namespace jamrheo::integrate::detail {
 namespace {
 
 class ArkodeEsdirk final : public StiffIntegrator {
  public:
-  ArkodeEsdirk(Dynamics& dyn, const StiffOptions& opt);
-  ~ArkodeEsdirk() override;
+  ArkodeEsdirk(Dynamics& dyn, const StiffOptions& opt) : StiffIntegrator(StiffMethod::kEsdirk), c_(dyn, opt) {
+    y_ = Eigen::VectorXd::Zero(dyn.size());
+  }
+  ~ArkodeEsdirk() override {
+    if (mem_) ARKStepFree(&mem_);
+  }
   void start(double t0, const Eigen::VectorXd& y0, double h0, double t_stop) override;
   Outcome step() override;
   void interpolate(double t, Eigen::VectorXd& out) const override;
@@ -27,91 +30,33 @@ class ArkodeEsdirk final : public StiffIntegrator {
   int last_order() const override { return 3; }
   CvodeStats stats() const override;
 
-  Dynamics* dyn;
-  StiffOptions opt;
-  ReducedNewton newton;
-  std::string last_error;
-  std::string callback_error;
-
  private:
   void check(int flag, const char* what) const {
-    if (flag < 0) throw std::runtime_error(fmt::format("ARKODE: {} failed (flag {}): {}", what, flag, last_error));
+    if (flag < 0) throw std::runtime_error(fmt::format("ARKODE: {} failed (flag {}): {}", what, flag, c_.last_error));
   }
 
-  SUNContext ctx_ = nullptr;
+  SundialsCommon c_;
   void* mem_ = nullptr;
-  N_Vector y_nv_ = nullptr, atol_ = nullptr, dky_ = nullptr;
-  SUNLinearSolver ls_ = nullptr;
-  SUNMatrix A_ = nullptr;
   int nroots_ = 0;
   long restarts_ = 0;
 };
 
-ArkodeEsdirk* self(void* p) { return static_cast<ArkodeEsdirk*>(p); }
-
-int rhs_fn(double t, N_Vector y, N_Vector ydot, void* user) {
-  auto* s = self(user);
-  try {
-    s->dyn->set_time(t);
-    s->dyn->rhs(N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
-  } catch (const std::exception& e) {
-    s->callback_error = e.what();
-    return -1;
-  }
-  return 0;
-}
-
-int root_fn(double t, N_Vector y, double* g, void* user) {
-  auto* s = self(user);
-  s->dyn->set_time(t);
-  s->dyn->overlaps(N_VGetArrayPointer(y), g);
-  return 0;
-}
-
-void err_fn(int, const char* module, const char* function, char* msg, void* user) {
-  self(user)->last_error = fmt::format("{} ({}): {}", function, module, msg);
-}
-
-ArkodeEsdirk::ArkodeEsdirk(Dynamics& d, const StiffOptions& o)
-    : StiffIntegrator(StiffMethod::kEsdirk), dyn(&d), opt(o), newton(d) {
-  if (SUNContext_Create(nullptr, &ctx_) != 0) throw std::runtime_error("SUNContext_Create failed");
-  const auto n = static_cast<sunindextype>(d.size());
-  y_nv_ = N_VNew_Serial(n, ctx_);
-  atol_ = N_VNew_Serial(n, ctx_);
-  dky_ = N_VNew_Serial(n, ctx_);
-  if (opt.atol.size() != d.size()) throw std::logic_error("StiffOptions::atol has the wrong size");
-  for (Index k = 0; k < d.size(); ++k) NV_Ith_S(atol_, k) = opt.atol[k];
-  y_ = Eigen::VectorXd::Zero(d.size());
-}
-
-ArkodeEsdirk::~ArkodeEsdirk() {
-  if (mem_) ARKStepFree(&mem_);
-  if (ls_) SUNLinSolFreeEmpty(ls_);
-  if (A_) SUNMatDestroy(A_);
-  if (y_nv_) N_VDestroy(y_nv_);
-  if (atol_) N_VDestroy(atol_);
-  if (dky_) N_VDestroy(dky_);
-  if (ctx_) SUNContext_Free(&ctx_);
-}
-
 void ArkodeEsdirk::start(double t0, const Eigen::VectorXd& y0, double h0, double t_stop) {
-  for (Index k = 0; k < y0.size(); ++k) NV_Ith_S(y_nv_, k) = y0[k];
+  c_.load(y0);
+  const auto& opt = c_.opt;
   if (!mem_) {
-    mem_ = ARKStepCreate(nullptr, rhs_fn, t0, y_nv_, ctx_);
+    mem_ = ARKStepCreate(nullptr, rhs_callback, t0, c_.y, c_.ctx);
     if (!mem_) throw std::runtime_error("ARKStepCreate failed");
-    check(ARKStepSetErrHandlerFn(mem_, err_fn, this), "ARKStepSetErrHandlerFn");
+    check(ARKStepSetErrHandlerFn(mem_, error_callback, &c_), "ARKStepSetErrHandlerFn");
+    check(ARKStepSetUserData(mem_, &c_), "ARKStepSetUserData");
+    check(ARKStepSVtolerances(mem_, opt.rtol, c_.atol), "ARKStepSVtolerances");
+    // Order 3. The order-4 and -5 tables (ARK436L2SA, ARK548L2SAb) were measured too: in slow
+    // start-up their outputs were off by up to several times G_r at some samples, at every rtol.
+    check(ARKStepSetTableNum(mem_, ARKODE_ARK324L2SA_DIRK_4_2_3, ARKODE_ERK_NONE), "ARKStepSetTableNum");
     // The best of the settings measured: the maximum-order predictor, up to six Newton iterations.
     check(ARKStepSetPredictorMethod(mem_, 1), "ARKStepSetPredictorMethod");
     check(ARKStepSetMaxNonlinIters(mem_, 6), "ARKStepSetMaxNonlinIters");
-    check(ARKStepSetUserData(mem_, this), "ARKStepSetUserData");
-    check(ARKStepSVtolerances(mem_, opt.rtol, atol_), "ARKStepSVtolerances");
-    // Order 3, L-stable, stiffly accurate. The order-4 and -5 tables (ARK436L2SA, ARK548L2SAb) were
-    // measured too: in slow start-up their outputs were off by up to several times G_r at some
-    // samples, at every rtol tried.
-    check(ARKStepSetTableNum(mem_, ARKODE_ARK324L2SA_DIRK_4_2_3, ARKODE_ERK_NONE), "ARKStepSetTableNum");
-    ls_ = newton.make_linear_solver(ctx_);
-    A_ = new_jacobian_image(ctx_, dyn->size());
-    check(ARKStepSetLinearSolver(mem_, ls_, A_), "ARKStepSetLinearSolver");
+    check(ARKStepSetLinearSolver(mem_, c_.ls, c_.A), "ARKStepSetLinearSolver");
     check(ARKStepSetJacFn(mem_, record_jacobian), "ARKStepSetJacFn");
     check(ARKStepSetMaxNumSteps(mem_, -1), "ARKStepSetMaxNumSteps");
     if (opt.max_step > 0) check(ARKStepSetMaxStep(mem_, opt.max_step), "ARKStepSetMaxStep");
@@ -119,15 +64,14 @@ void ArkodeEsdirk::start(double t0, const Eigen::VectorXd& y0, double h0, double
   } else {
     // Keeps the step size ARKODE proposed, its counters and its error history.
     ++restarts_;
-    check(ARKStepReset(mem_, t0, y_nv_), "ARKStepReset");
+    check(ARKStepReset(mem_, t0, c_.y), "ARKStepReset");
   }
   t_stop_ = t_stop;
   if (t_stop > t0) check(ARKStepSetStopTime(mem_, t_stop), "ARKStepSetStopTime");
-  nroots_ = 0;
-  if (opt.roots && dyn->options().events && !dyn->pairs().empty()) {
-    nroots_ = static_cast<int>(dyn->pairs().size());
-    check(ARKStepRootInit(mem_, nroots_, root_fn), "ARKStepRootInit");
-    auto dirs = dyn->root_directions();
+  nroots_ = c_.root_count();
+  if (nroots_ > 0) {
+    check(ARKStepRootInit(mem_, nroots_, root_callback), "ARKStepRootInit");
+    auto dirs = c_.dyn->root_directions();
     check(ARKStepSetRootDirection(mem_, dirs.data()), "ARKStepSetRootDirection");
     check(ARKStepSetNoInactiveRootWarn(mem_), "ARKStepSetNoInactiveRootWarn");
   } else {
@@ -139,30 +83,25 @@ void ArkodeEsdirk::start(double t0, const Eigen::VectorXd& y0, double h0, double
 
 StiffIntegrator::Outcome ArkodeEsdirk::step() {
   double tret = t_;
-  callback_error.clear();
-  newton.error.clear();
+  c_.clear_errors();
   const double tout = t_stop_ > t_ ? t_stop_ : t_ + 1e3 * std::max(1.0, std::abs(t_));
-  const int flag = ARKStepEvolve(mem_, tout, y_nv_, &tret, ARK_ONE_STEP);
+  const int flag = ARKStepEvolve(mem_, tout, c_.y, &tret, ARK_ONE_STEP);
   if (flag < 0) {
     double h = 0.0;
     ARKStepGetCurrentStep(mem_, &h);
-    std::string why = !callback_error.empty() ? callback_error : !newton.error.empty() ? newton.error : last_error;
-    throw ConvergenceError(
-        fmt::format("the ESDIRK integration failed at t = {:.6e} tau0 with step size {:.3e} (flag {}): {}. Try a "
-                    "looser rtol, a larger atol_scale, or the Verlet integrator to check the scene",
-                    tret, h, flag, why));
+    throw c_.failure("ESDIRK", tret, h, flag);
   }
   t_ = tret;
-  y_ = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(y_nv_), y_.size());
+  y_ = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(c_.y), y_.size());
   if (flag == ARK_ROOT_RETURN) return Outcome::kRoot;
   if (flag == ARK_TSTOP_RETURN) return Outcome::kStop;
   return Outcome::kStep;
 }
 
 void ArkodeEsdirk::interpolate(double t, Eigen::VectorXd& out) const {
-  const int flag = ARKStepGetDky(mem_, t, 0, dky_);
-  if (flag < 0) throw std::runtime_error(fmt::format("ARKStepGetDky at t = {:.6e} failed: {}", t, last_error));
-  out = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(dky_), y_.size());
+  const int flag = ARKStepGetDky(mem_, t, 0, c_.dky);
+  if (flag < 0) throw std::runtime_error(fmt::format("ARKStepGetDky at t = {:.6e} failed: {}", t, c_.last_error));
+  out = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(c_.dky), y_.size());
 }
 
 std::vector<int> ArkodeEsdirk::roots_found() const {
@@ -191,11 +130,7 @@ CvodeStats ArkodeEsdirk::stats() const {
     if (nroots_ > 0) ARKStepGetNumGEvals(mem_, &s.root_evals);
   }
   s.restarts = restarts_;
-  s.factorisations = newton.factorisations();
-  s.analyses = newton.analyses();
-  s.setup_seconds = newton.setup_seconds();
-  s.solve_seconds = newton.solve_seconds();
-  s.nonzeros = newton.nonzeros();
+  c_.add_newton_stats(s);
   return s;
 }
 

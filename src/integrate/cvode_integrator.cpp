@@ -5,17 +5,20 @@
 
 #include <cmath>
 
-#include "jamrheo/core/error.hpp"
-#include "reduced_newton.hpp"
 #include "stiff_backends.hpp"
+#include "sundials_common.hpp"
 
 namespace jamrheo::integrate::detail {
 namespace {
 
 class CvodeBdf final : public StiffIntegrator {
  public:
-  CvodeBdf(Dynamics& dyn, const StiffOptions& opt);
-  ~CvodeBdf() override;
+  CvodeBdf(Dynamics& dyn, const StiffOptions& opt) : StiffIntegrator(StiffMethod::kBdf), c_(dyn, opt) {
+    y_ = Eigen::VectorXd::Zero(dyn.size());
+  }
+  ~CvodeBdf() override {
+    if (mem_) CVodeFree(&mem_);
+  }
   void start(double t0, const Eigen::VectorXd& y0, double h0, double t_stop) override;
   Outcome step() override;
   void interpolate(double t, Eigen::VectorXd& out) const override;
@@ -24,123 +27,61 @@ class CvodeBdf final : public StiffIntegrator {
   int last_order() const override;
   CvodeStats stats() const override;
 
-  Dynamics* dyn;
-  StiffOptions opt;
-  ReducedNewton newton;
-  std::string last_error;  ///< CVODE's last message
-  std::string callback_error;
-
  private:
   void check(int flag, const char* what) const {
-    if (flag < 0) throw std::runtime_error(fmt::format("CVODE: {} failed (flag {}): {}", what, flag, last_error));
+    if (flag < 0) throw std::runtime_error(fmt::format("CVODE: {} failed (flag {}): {}", what, flag, c_.last_error));
   }
   CvodeStats segment_stats() const;
 
-  SUNContext ctx_ = nullptr;
+  SundialsCommon c_;
   void* mem_ = nullptr;
-  N_Vector y_nv_ = nullptr, atol_ = nullptr, dky_ = nullptr;
-  SUNLinearSolver ls_ = nullptr;
-  SUNMatrix A_ = nullptr;
-  bool initialised_ = false;
   int nroots_ = 0;
   CvodeStats total_;  ///< counters of finished segments (CVodeReInit resets CVODE's)
 };
 
-CvodeBdf* self(void* p) { return static_cast<CvodeBdf*>(p); }
-
-// dy/dt = f(t, y) of Dynamics::rhs (t enters through the reference strain in start-up).
-int rhs_fn(double t, N_Vector y, N_Vector ydot, void* user) {
-  auto* s = self(user);
-  try {
-    s->dyn->set_time(t);
-    s->dyn->rhs(N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
-  } catch (const std::exception& e) {
-    s->callback_error = e.what();
-    return -1;
-  }
-  return 0;
-}
-
-// g_k(y) = delta_k, the overlap of candidate pair k.
-int root_fn(double t, N_Vector y, double* g, void* user) {
-  auto* s = self(user);
-  s->dyn->set_time(t);
-  s->dyn->overlaps(N_VGetArrayPointer(y), g);
-  return 0;
-}
-
-void err_fn(int, const char* module, const char* function, char* msg, void* user) {
-  self(user)->last_error = fmt::format("{} ({}): {}", function, module, msg);
-}
-
-CvodeBdf::CvodeBdf(Dynamics& d, const StiffOptions& o)
-    : StiffIntegrator(StiffMethod::kBdf), dyn(&d), opt(o), newton(d) {
-  if (SUNContext_Create(nullptr, &ctx_) != 0) throw std::runtime_error("SUNContext_Create failed");
-  const auto n = static_cast<sunindextype>(d.size());
-  y_nv_ = N_VNew_Serial(n, ctx_);
-  atol_ = N_VNew_Serial(n, ctx_);
-  dky_ = N_VNew_Serial(n, ctx_);
-  if (opt.atol.size() != d.size()) throw std::logic_error("StiffOptions::atol has the wrong size");
-  for (Index k = 0; k < d.size(); ++k) NV_Ith_S(atol_, k) = opt.atol[k];
-  y_ = Eigen::VectorXd::Zero(d.size());
-}
-
-CvodeBdf::~CvodeBdf() {
-  if (mem_) CVodeFree(&mem_);
-  if (ls_) SUNLinSolFreeEmpty(ls_);
-  if (A_) SUNMatDestroy(A_);
-  if (y_nv_) N_VDestroy(y_nv_);
-  if (atol_) N_VDestroy(atol_);
-  if (dky_) N_VDestroy(dky_);
-  if (ctx_) SUNContext_Free(&ctx_);
-}
-
 CvodeStats CvodeBdf::segment_stats() const {
   CvodeStats s;
-  if (!initialised_) return s;
+  if (!mem_) return s;
   CVodeGetNumSteps(mem_, &s.steps);
   CVodeGetNumRhsEvals(mem_, &s.rhs_evals);
   CVodeGetNumLinSolvSetups(mem_, &s.linear_setups);
   CVodeGetNumNonlinSolvIters(mem_, &s.nonlinear_iterations);
   CVodeGetNumNonlinSolvConvFails(mem_, &s.nonlinear_failures);
   CVodeGetNumErrTestFails(mem_, &s.error_test_failures);
-  if (opt.stability_limit_detection) CVodeGetNumStabLimOrderReds(mem_, &s.order_reductions);
+  if (c_.opt.stability_limit_detection) CVodeGetNumStabLimOrderReds(mem_, &s.order_reductions);
   if (nroots_ > 0) CVodeGetNumGEvals(mem_, &s.root_evals);
   return s;
 }
 
 void CvodeBdf::start(double t0, const Eigen::VectorXd& y0, double h0, double t_stop) {
-  for (Index k = 0; k < y0.size(); ++k) NV_Ith_S(y_nv_, k) = y0[k];
-  if (!initialised_) {
-    mem_ = CVodeCreate(CV_BDF, ctx_);
+  c_.load(y0);
+  const auto& opt = c_.opt;
+  if (!mem_) {
+    mem_ = CVodeCreate(CV_BDF, c_.ctx);
     if (!mem_) throw std::runtime_error("CVodeCreate failed");
-    check(CVodeSetErrHandlerFn(mem_, err_fn, this), "CVodeSetErrHandlerFn");
-    check(CVodeInit(mem_, rhs_fn, t0, y_nv_), "CVodeInit");
-    check(CVodeSetUserData(mem_, this), "CVodeSetUserData");
-    check(CVodeSVtolerances(mem_, opt.rtol, atol_), "CVodeSVtolerances");
-    ls_ = newton.make_linear_solver(ctx_);
-    A_ = new_jacobian_image(ctx_, dyn->size());
-    check(CVodeSetLinearSolver(mem_, ls_, A_), "CVodeSetLinearSolver");
+    check(CVodeSetErrHandlerFn(mem_, error_callback, &c_), "CVodeSetErrHandlerFn");
+    check(CVodeInit(mem_, rhs_callback, t0, c_.y), "CVodeInit");
+    check(CVodeSetUserData(mem_, &c_), "CVodeSetUserData");
+    check(CVodeSVtolerances(mem_, opt.rtol, c_.atol), "CVodeSVtolerances");
+    check(CVodeSetLinearSolver(mem_, c_.ls, c_.A), "CVodeSetLinearSolver");
     check(CVodeSetJacFn(mem_, record_jacobian), "CVodeSetJacFn");
     check(CVodeSetMaxOrd(mem_, opt.max_order), "CVodeSetMaxOrd");
     check(CVodeSetStabLimDet(mem_, opt.stability_limit_detection ? SUNTRUE : SUNFALSE), "CVodeSetStabLimDet");
     check(CVodeSetMaxNumSteps(mem_, -1), "CVodeSetMaxNumSteps");
     if (opt.max_step > 0) check(CVodeSetMaxStep(mem_, opt.max_step), "CVodeSetMaxStep");
     check(CVodeSetNoInactiveRootWarn(mem_), "CVodeSetNoInactiveRootWarn");
-    initialised_ = true;
   } else {
     total_ += segment_stats();
     ++total_.restarts;
-    check(CVodeReInit(mem_, t0, y_nv_), "CVodeReInit");
+    check(CVodeReInit(mem_, t0, c_.y), "CVodeReInit");
   }
   check(CVodeSetInitStep(mem_, h0), "CVodeSetInitStep");
   t_stop_ = t_stop;
   if (t_stop > t0) check(CVodeSetStopTime(mem_, t_stop), "CVodeSetStopTime");
-  nroots_ = 0;
-  if (opt.roots && dyn->options().events && !dyn->pairs().empty()) {
-    nroots_ = static_cast<int>(dyn->pairs().size());
-    check(CVodeRootInit(mem_, nroots_, root_fn), "CVodeRootInit");
-    auto dirs = dyn->root_directions();
+  nroots_ = c_.root_count();
+  if (nroots_ > 0) {
+    check(CVodeRootInit(mem_, nroots_, root_callback), "CVodeRootInit");
+    auto dirs = c_.dyn->root_directions();
     check(CVodeSetRootDirection(mem_, dirs.data()), "CVodeSetRootDirection");
   } else {
     check(CVodeRootInit(mem_, 0, nullptr), "CVodeRootInit");
@@ -151,31 +92,26 @@ void CvodeBdf::start(double t0, const Eigen::VectorXd& y0, double h0, double t_s
 
 StiffIntegrator::Outcome CvodeBdf::step() {
   double tret = t_;
-  callback_error.clear();
-  newton.error.clear();
+  c_.clear_errors();
   // In one-step mode tout only bounds CVODE's estimate of a first step: |h0| <= |tout - t| / 10.
   const double tout = t_stop_ > t_ ? t_stop_ : t_ + 1e3 * std::max(1.0, std::abs(t_));
-  const int flag = CVode(mem_, tout, y_nv_, &tret, CV_ONE_STEP);
+  const int flag = CVode(mem_, tout, c_.y, &tret, CV_ONE_STEP);
   if (flag < 0) {
     double h = 0.0;
     CVodeGetCurrentStep(mem_, &h);
-    std::string why = !callback_error.empty() ? callback_error : !newton.error.empty() ? newton.error : last_error;
-    throw ConvergenceError(
-        fmt::format("the CVODE integration failed at t = {:.6e} tau0 with step size {:.3e} (flag {}): {}. Try a looser "
-                    "rtol, a larger atol_scale, or the Verlet integrator to check the scene",
-                    tret, h, flag, why));
+    throw c_.failure("CVODE", tret, h, flag);
   }
   t_ = tret;
-  y_ = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(y_nv_), y_.size());
+  y_ = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(c_.y), y_.size());
   if (flag == CV_ROOT_RETURN) return Outcome::kRoot;
   if (flag == CV_TSTOP_RETURN) return Outcome::kStop;
   return Outcome::kStep;
 }
 
 void CvodeBdf::interpolate(double t, Eigen::VectorXd& out) const {
-  const int flag = CVodeGetDky(mem_, t, 0, dky_);
-  if (flag < 0) throw std::runtime_error(fmt::format("CVodeGetDky at t = {:.6e} failed: {}", t, last_error));
-  out = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(dky_), y_.size());
+  const int flag = CVodeGetDky(mem_, t, 0, c_.dky);
+  if (flag < 0) throw std::runtime_error(fmt::format("CVodeGetDky at t = {:.6e} failed: {}", t, c_.last_error));
+  out = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(c_.dky), y_.size());
 }
 
 std::vector<int> CvodeBdf::roots_found() const {
@@ -199,11 +135,7 @@ int CvodeBdf::last_order() const {
 CvodeStats CvodeBdf::stats() const {
   CvodeStats s = total_;
   s += segment_stats();
-  s.factorisations = newton.factorisations();
-  s.analyses = newton.analyses();
-  s.setup_seconds = newton.setup_seconds();
-  s.solve_seconds = newton.solve_seconds();
-  s.nonzeros = newton.nonzeros();
+  c_.add_newton_stats(s);
   return s;
 }
 
