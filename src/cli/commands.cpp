@@ -494,16 +494,16 @@ int run_events(const std::string& path, const EventFilter& flt) {
   } else {
     fmt::print("# {}: {} contact crossings in {} episodes (band |delta| < {:.3e}; status {})\n", path, E.size(),
                episodes.size(), band, d.run.status);
-    fmt::print("# {:>14} {:>14} {:>6} {:>6} {:>9} {:>7} {:>14} {:>12}\n", "t_start", "t_end", "i", "j", "crossings",
-               "change", "t_change", "gamma_change");
+    // A change is located at the episode's last crossing (t_end); columns 1-7, crossings the 6th.
+    fmt::print("# {:>14} {:>14} {:>12} {:>6} {:>6} {:>9} {:>7}\n", "t_start", "t_end", "gamma_end", "i", "j",
+               "crossings", "change");
     for (const auto& ep : episodes)
       if (pass(ep.t_start, ep.i, ep.j, ep.change))
-        fmt::print("  {:>14.8e} {:>14.8e} {:>6} {:>6} {:>9} {:>7} {:>14.8e} {:>12.4e}\n", ep.t_start, ep.t_end, ep.i,
-                   ep.j, ep.crossings,
+        fmt::print("  {:>14.8e} {:>14.8e} {:>12.4e} {:>6} {:>6} {:>9} {:>7}\n", ep.t_start, ep.t_end, ep.gamma_end,
+                   ep.i, ep.j, ep.crossings,
                    ep.change > 0   ? "make"
                    : ep.change < 0 ? "break"
-                                   : "none",
-                   ep.t_change, ep.gamma_end);
+                                   : "none");
   }
   if (matched > shown) fmt::print("# ... {} more matching lines (raise --limit to see them)\n", matched - shown);
   long made = 0, broken = 0, grazing = 0, grazing_crossings = 0;

@@ -13,6 +13,7 @@
 #include "ensemble.hpp"
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/core/version.hpp"
+#include "jamrheo/protocol/contact_episodes.hpp"
 
 using namespace jamrheo;
 
@@ -149,7 +150,8 @@ int main(int argc, char** argv) {
                  "crossings (every crossing the root finder located) or episodes (crossings of one pair whose "
                  "|delta| stays within the band in between merged: the physical changes and the grazing episodes)");
   ev->add_option("--band", ev_filter.band,
-                 "episodes: |delta| band (default 1e-4 x the mean overlap of the packing's contacts)");
+                 fmt::format("episodes: |delta| band (default {:g} x the mean overlap of the packing's contacts)",
+                             protocol::kGrazingBandFraction));
 
   cli::EnsembleOptions ens_opt;
   bool ens_skip_failed = false;

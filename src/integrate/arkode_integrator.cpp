@@ -16,9 +16,7 @@ namespace {
 
 class ArkodeEsdirk final : public StiffIntegrator {
  public:
-  ArkodeEsdirk(Dynamics& dyn, const StiffOptions& opt) : StiffIntegrator(StiffMethod::kEsdirk), c_(dyn, opt) {
-    y_ = Eigen::VectorXd::Zero(dyn.size());
-  }
+  ArkodeEsdirk(Dynamics& dyn, const StiffOptions& opt) : c_(dyn, opt) { y_ = Eigen::VectorXd::Zero(dyn.size()); }
   ~ArkodeEsdirk() override {
     if (mem_) ARKStepFree(&mem_);
   }

@@ -13,9 +13,7 @@ namespace {
 
 class CvodeBdf final : public StiffIntegrator {
  public:
-  CvodeBdf(Dynamics& dyn, const StiffOptions& opt) : StiffIntegrator(StiffMethod::kBdf), c_(dyn, opt) {
-    y_ = Eigen::VectorXd::Zero(dyn.size());
-  }
+  CvodeBdf(Dynamics& dyn, const StiffOptions& opt) : c_(dyn, opt) { y_ = Eigen::VectorXd::Zero(dyn.size()); }
   ~CvodeBdf() override {
     if (mem_) CVodeFree(&mem_);
   }

@@ -534,10 +534,10 @@ Observation Dynamics::observe(const double* y) const {
     if (g.delta > 0.0) ++o.contacts;
     const bool in = in_contact(k, g.delta);
     const bool before = p.delta0 > 0.0;
+    const double dp = dashpot(k, g.delta, in);
+    if (dp > 0.0 && law_.tau0 != 0.0) virv += dp * viscous_force(p, g.rhat, g.delta, v, w) * g.dr.transpose();
     if (!in) {
       if (before) dvir -= p.f0 * p.d0.transpose();
-      const double dp = dashpot(k, g.delta, in);
-      if (dp > 0.0 && law_.tau0 != 0.0) virv += dp * viscous_force(p, g.rhat, g.delta, v, w) * g.dr.transpose();
       continue;
     }
     if (!before) dvir += p.f0 * p.d0.transpose();
@@ -545,7 +545,6 @@ Observation Dynamics::observe(const double* y) const {
     vir += (p.f0 + df) * g.dr.transpose();
     dvir += p.f0 * g.delta_pos.transpose() + df * g.dr.transpose();
     o.energy += g.rs * std::pow(std::abs(g.delta), law_.alpha) / law_.alpha;
-    if (law_.tau0 != 0.0) virv += dashpot(k, g.delta, in) * viscous_force(p, g.rhat, g.delta, v, w) * g.dr.transpose();
   }
   const Mat2 kin = kinetic_part(v, w, o);
   const double V = box0_.area();

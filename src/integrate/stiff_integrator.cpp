@@ -4,8 +4,6 @@
 
 namespace jamrheo::integrate {
 
-const char* name_of(StiffMethod m) { return m == StiffMethod::kBdf ? "bdf" : "esdirk"; }
-
 std::unique_ptr<StiffIntegrator> make_stiff_integrator(Dynamics& dyn, const StiffOptions& opt) {
   return opt.method == StiffMethod::kBdf ? detail::make_bdf(dyn, opt) : detail::make_esdirk(dyn, opt);
 }

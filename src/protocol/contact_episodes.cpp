@@ -23,24 +23,21 @@ double mean_contact_overlap(const State& packing) {
 std::vector<ContactEpisode> contact_episodes(const std::vector<ContactEvent>& events, double band) {
   std::vector<ContactEpisode> out;
   std::unordered_map<std::uint64_t, std::size_t> open;  // pair -> its latest episode
-  std::vector<std::int32_t> first_kind;
   for (const auto& e : events) {
-    const auto k =
-        (static_cast<std::uint64_t>(static_cast<std::uint32_t>(e.i)) << 32) | static_cast<std::uint32_t>(e.j);
+    const auto k = pair_key(e.i, e.j);
     const auto it = open.find(k);
     // NaN compares false: an unknown excursion opens an episode.
     if (it != open.end() && e.excursion < band) {
       auto& ep = out[it->second];
       ++ep.crossings;
-      ep.t_end = ep.t_change = e.t;
+      ep.t_end = e.t;
       ep.gamma_end = e.gamma;
-      ep.rate_change = e.rate;
-      ep.change = ep.crossings % 2 == 1 ? first_kind[it->second] : 0;
+      // A pair's crossings alternate (each flips its mode): an odd one has the kind of the first.
+      ep.change = ep.crossings % 2 == 1 ? (e.kind > 0 ? 1 : -1) : 0;
       continue;
     }
     open[k] = out.size();
-    first_kind.push_back(e.kind > 0 ? 1 : -1);
-    out.push_back({e.i, e.j, e.t, e.t, e.gamma, e.gamma, 1, e.kind > 0 ? 1 : -1, e.t, e.rate});
+    out.push_back({e.i, e.j, e.t, e.t, e.gamma, e.gamma, 1, e.kind > 0 ? 1 : -1});
   }
   return out;
 }

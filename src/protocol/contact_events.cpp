@@ -12,7 +12,7 @@ ContactEventBook::ContactEventBook(integrate::Dynamics& dyn, std::int64_t max_pa
 bool ContactEventBook::cross(std::size_t k, bool make, double t, double gamma, const double* y, std::int64_t steps,
                              std::vector<ContactEvent>& log) {
   const auto& p = dyn_->pairs()[k];
-  const auto kk = key(p.i, p.j);
+  const auto kk = pair_key(p.i, p.j);
   const auto found = excursion_.find(kk);
   const double excursion = found == excursion_.end() ? std::numeric_limits<double>::quiet_NaN() : found->second;
   if (found == excursion_.end()) tracked_.emplace_back(k, kk);
@@ -37,7 +37,7 @@ void ContactEventBook::track(const double* y) {
     // The pairs were rebuilt: their indices changed.
     tracked_.clear();
     for (std::size_t k = 0; k < dyn_->pairs().size(); ++k) {
-      const auto kk = key(dyn_->pairs()[k].i, dyn_->pairs()[k].j);
+      const auto kk = pair_key(dyn_->pairs()[k].i, dyn_->pairs()[k].j);
       if (excursion_.count(kk) != 0) tracked_.emplace_back(k, kk);
     }
     tracked_build_ = dyn_->rebuilds();

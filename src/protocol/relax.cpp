@@ -86,12 +86,13 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   PairList initial;
   for (const auto& p : dyn.pairs())
     if (p.delta0 > 0.0) initial.emplace_back(p.i, p.j);
+  auto gamma_at = [&](double t) { return startup ? opt.gamma_dot * t : opt.gamma0; };
   auto record = [&](double t, const Eigen::VectorXd& y) {
     dyn.set_time(t);
     const auto o = dyn.observe(y.data());
     RelaxSample s{};
     s.t = t;
-    s.gamma = startup ? opt.gamma_dot * t : opt.gamma0;
+    s.gamma = gamma_at(t);
     PairList now;
     for (std::size_t k = 0; k < dyn.pairs().size(); ++k)
       if (dyn.overlap(k, y.data()) > 0.0) now.emplace_back(dyn.pairs()[k].i, dyn.pairs()[k].j);
@@ -133,7 +134,6 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     run.wall = wall_before + since(wall0);
   };
   ContactEventBook book(dyn, opt.max_pair_events);
-  auto gamma_at = [&](double t) { return startup ? opt.gamma_dot * t : opt.gamma0; };
   auto log_crossing = [&](std::size_t k, bool make, double t, const Eigen::VectorXd& y) {
     if (book.cross(k, make, t, gamma_at(t), y.data(), steps_now, run.events)) ++run.sliding_pairs;
   };
@@ -240,7 +240,9 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
         if (++failures_in_row > 4) throw;
         ++run.recoveries;
         dyn.set_time(cv.t());
-        run.missed_crossings += static_cast<std::int64_t>(dyn.sync_modes(cv.y().data()));
+        if (opt.scene.events)
+          run.missed_crossings += static_cast<std::int64_t>(
+              book.sweep(cv.t(), gamma_at(cv.t()), cv.y().data(), steps_now, run.events, run.sliding_pairs));
         cv.start(cv.t(), cv.y(), 0.0, times.back());
         continue;
       }

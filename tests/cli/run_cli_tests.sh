@@ -135,7 +135,7 @@ expect_rc 0 "summary: [0-9]+ makes" -- "$J" events "$T/s.h5" --limit 2
 # Episodes: every crossing is in one, and the file's excursions are readable by another reader.
 out=$("$J" events "$T/s.h5" --view episodes --limit -1)
 n_cross=$(grep -oE "^# .*: ([0-9]+) contact crossings in ([0-9]+) episodes" <<<"$out" | grep -oE "[0-9]+ contact" | grep -oE "[0-9]+")
-sum_ep=$(grep -vE "^#" <<<"$out" | awk '{s += $5} END {print s + 0}')
+sum_ep=$(grep -vE "^#" <<<"$out" | awk '{s += $6} END {print s + 0}')
 n_file=$($PY -c "import h5py,sys,numpy as np; e=h5py.File(sys.argv[1])['/events']; x=e['excursion'][:]; print(len(x) if np.all(np.isnan(x) | (x >= 0)) else -1)" "$T/s.h5")
 [ -n "$n_cross" ] && [ "$n_cross" = "$sum_ep" ] && [ "$n_cross" = "$n_file" ] && ok || bad "episodes: $n_cross crossings, $sum_ep in the episodes, $n_file in the file"
 expect_rc 0 "band \\|delta\\| < 1.000e-02" -- "$J" events "$T/s.h5" --view episodes --band 1e-2 --limit 0

@@ -1,6 +1,7 @@
 #pragma once
 // Small configurations shared by the unit tests.
 #include "jamrheo/core/state.hpp"
+#include "jamrheo/minimize/prepare.hpp"
 #include "jamrheo/physics/packing.hpp"
 
 namespace jamrheo::test {
@@ -16,6 +17,16 @@ inline State random_sheared_state(std::size_t n, double phi, std::uint64_t seed,
     s.omega[i] = rng.uniform() - 0.5;
   }
   return s;
+}
+
+/// A packing prepared at pressure p (prepare's defaults otherwise).
+inline State prepared(std::size_t n, double p, std::uint64_t seed, double alpha = 2.0) {
+  minimize::PrepareOptions o;
+  o.N = n;
+  o.pressure = p;
+  o.seed = seed;
+  o.alpha = alpha;
+  return minimize::prepare_packing(o).state;
 }
 
 }  // namespace jamrheo::test

@@ -4,8 +4,8 @@
 #include <limits>
 #include <map>
 
+#include "helpers.hpp"
 #include "jamrheo/integrate/dynamics.hpp"
-#include "jamrheo/minimize/prepare.hpp"
 #include "jamrheo/protocol/contact_episodes.hpp"
 #include "jamrheo/protocol/relax.hpp"
 
@@ -37,7 +37,7 @@ TEST_CASE("crossings of a pair that never leaves the band are one episode; its p
   CHECK(ep[0].change == +1);
   CHECK(ep[0].t_start == 1.0);
   CHECK(ep[0].t_end == 5.0);
-  CHECK(ep[0].t_change == 5.0);
+  CHECK(ep[0].gamma_end == doctest::Approx(5e-3));
   CHECK(ep[1].i == 2);
   CHECK(ep[1].crossings == 1);
   CHECK(ep[1].change == +1);
@@ -55,11 +55,7 @@ TEST_CASE("crossings of a pair that never leaves the band are one episode; its p
 }
 
 TEST_CASE("the changes of the episodes carry each pair from its mode after the step to its mode at the end") {
-  minimize::PrepareOptions po;
-  po.N = 32;
-  po.pressure = 1e-3;
-  po.seed = 5;
-  const State s = minimize::prepare_packing(po).state;
+  const State s = test::prepared(32, 1e-3, 5);
   protocol::RelaxRun run;
   run.options.gamma0 = 2e-2;  // large enough for contacts to make, break and graze
   run.options.t_end = 1e3;

@@ -15,12 +15,7 @@ using namespace jamrheo;
 namespace {
 
 State packing(std::size_t n, double p, std::uint64_t seed, double alpha = 2.0) {
-  minimize::PrepareOptions o;
-  o.N = n;
-  o.pressure = p;
-  o.seed = seed;
-  o.alpha = alpha;
-  return minimize::prepare_packing(o).state;
+  return test::prepared(n, p, seed, alpha);
 }
 
 const State& packing16() {
@@ -62,7 +57,7 @@ TEST_CASE("two disks in contact relax as the closed-form damped oscillator and p
   co.atol = Eigen::VectorXd::Constant(d.size(), 1e-14);
   SUBCASE("BDF") { co.method = integrate::StiffMethod::kBdf; }
   SUBCASE("ESDIRK") { co.method = integrate::StiffMethod::kEsdirk; }
-  CAPTURE(std::string(integrate::name_of(co.method)));
+  CAPTURE(static_cast<int>(co.method));
   const auto integrator = integrate::make_stiff_integrator(d, co);
   auto& cv = *integrator;
   cv.start(0.0, Eigen::VectorXd::Zero(d.size()));
@@ -105,7 +100,7 @@ TEST_CASE("without damping the total energy is conserved through contact changes
   co.atol = Eigen::VectorXd::Constant(d.size(), 1e-12);
   SUBCASE("BDF") { co.method = integrate::StiffMethod::kBdf; }
   SUBCASE("ESDIRK") { co.method = integrate::StiffMethod::kEsdirk; }
-  CAPTURE(std::string(integrate::name_of(co.method)));
+  CAPTURE(static_cast<int>(co.method));
   const auto integrator = integrate::make_stiff_integrator(d, co);
   auto& cv = *integrator;
   cv.start(0.0, y);

@@ -18,8 +18,6 @@ enum class StiffMethod {
   kBdf,     ///< CVODE, variable-order BDF: a restart drops the history and begins at order 1
   kEsdirk,  ///< ARKODE, ESDIRK of order 3 (ARK324L2SA): a restart keeps the step size, there is no history to lose
 };
-/// "bdf" or "esdirk".
-const char* name_of(StiffMethod m);
 
 struct StiffOptions {
   StiffMethod method = StiffMethod::kBdf;
@@ -85,11 +83,9 @@ class StiffIntegrator {
   virtual double last_step() const = 0;
   virtual int last_order() const = 0;
   virtual CvodeStats stats() const = 0;
-  StiffMethod method() const { return method_; }
 
  protected:
-  explicit StiffIntegrator(StiffMethod m) : method_(m) {}
-  StiffMethod method_;
+  StiffIntegrator() = default;
   Eigen::VectorXd y_;
   double t_ = 0.0;
   double t_stop_ = 0.0;

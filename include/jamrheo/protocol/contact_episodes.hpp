@@ -19,11 +19,9 @@ struct ContactEpisode {
   double t_start, t_end;          ///< first and last crossing, tau0
   double gamma_start, gamma_end;  ///< strain at them
   std::int64_t crossings;
-  /// +1 made, -1 broken (odd crossings: the kind of the first), 0 nothing changed (even).
+  /// +1 made, -1 broken (odd crossings: the kind of the first), 0 nothing changed (even). A
+  /// change is located at the episode's last crossing, the one the pair left the band after.
   std::int32_t change;
-  /// Where a change is located: the last crossing of the episode (the one the pair left the
-  /// band after), its time and rate.
-  double t_change, rate_change;
 };
 
 /// The band of |delta| below which crossings join one episode, by default: this fraction of the

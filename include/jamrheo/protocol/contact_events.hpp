@@ -38,10 +38,6 @@ class ContactEventBook {
     double window_start = 0.0;
     std::int64_t count = 0;
   };
-  static std::uint64_t key(std::int32_t i, std::int32_t j) {
-    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) | static_cast<std::uint32_t>(j);
-  }
-
   integrate::Dynamics* dyn_;
   std::int64_t max_pair_events_;
   std::unordered_map<std::uint64_t, History> history_;

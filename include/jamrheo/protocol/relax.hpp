@@ -25,7 +25,7 @@ struct RelaxOptions {
   double t_end = 1e5;                ///< last output time, tau0
   int samples_per_decade = 20;       ///< log-spaced outputs
   std::string integrator = "cvode";  ///< "cvode" (BDF), "esdirk" (ARKODE), "verlet" or "modes"
-  double rtol = 1e-8;                ///< CVODE relative tolerance
+  double rtol = 1e-8;                ///< relative tolerance of the stiff integrator
   double atol_scale = 1.0;  ///< absolute tolerance = atol_scale * rtol * gamma0 (displacements, velocities, spins)
   int max_order = 5;        ///< highest BDF order
   bool stability_limit_detection = true;
@@ -58,12 +58,17 @@ struct ContactEvent {
   std::int32_t graze;  ///< 1 if the pair had crossed within the last decade of time already
   /// The largest |delta| the pair reached (at the solver's steps) since its previous crossing;
   /// NaN for its first crossing in the run (or the first after a resume). Crossings whose
-  /// excursions stay below a band are one grazing episode (analysis::contact_episodes).
+  /// excursions stay below a band are one grazing episode (protocol::contact_episodes).
   double excursion = std::numeric_limits<double>::quiet_NaN();
   /// Integrator steps taken before this crossing (-1: not recorded); differences give the cost
   /// of the stretch between two events.
   std::int64_t steps = -1;
 };
+
+/// A key for the pair (i, j) in maps over pairs.
+inline std::uint64_t pair_key(std::int32_t i, std::int32_t j) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) | static_cast<std::uint32_t>(j);
+}
 
 /// Everything a run has computed, and what is needed to continue it.
 struct RelaxRun {
