@@ -54,8 +54,10 @@ add_library(jamrheo
   src/integrate/cvode_integrator.cpp
   src/integrate/arkode_integrator.cpp
   src/integrate/stiff_integrator.cpp
+  src/integrate/integrator.cpp
   src/integrate/velocity_verlet.cpp
   src/integrate/linear_response.cpp
+  src/protocol/run_status.cpp
   src/protocol/relax.cpp
   src/protocol/contact_episodes.cpp
   src/protocol/contact_events.cpp

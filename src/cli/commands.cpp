@@ -242,10 +242,12 @@ protocol::RelaxOptions relax_values(const protocol::Options& opt, const std::str
   if (r.t_end <= r.t_min)
     throw InputError(fmt::format("{}: t_end = {} must be larger than t_min = {}", origin, r.t_end, r.t_min));
   r.samples_per_decade = static_cast<int>(opt.get_int("samples_per_decade"));
-  r.integrator = opt.get_string("integrator");
-  if (r.integrator != "cvode" && r.integrator != "esdirk" && r.integrator != "verlet" && r.integrator != "modes")
+  const std::string integrator = opt.get_string("integrator");
+  const auto kind = integrate::parse_integrator_kind(integrator);
+  if (!kind)
     throw InputError(
-        fmt::format("{}: integrator = '{}' (allowed: cvode, esdirk, verlet, modes)", origin, r.integrator));
+        fmt::format("{}: integrator = '{}' (allowed: {})", origin, integrator, integrate::integrator_kind_names()));
+  r.integrator = *kind;
 
   r.rtol = opt.get_real("rtol");
   r.atol_scale = opt.get_real("atol_scale");
@@ -259,11 +261,6 @@ protocol::RelaxOptions relax_values(const protocol::Options& opt, const std::str
   if (dyn != "full" && dyn != "linearised")
     throw InputError(fmt::format("{}: dynamics = '{}' (allowed: full, linearised)", origin, dyn));
   r.scene.linearised = dyn == "linearised";
-  if (r.integrator == "modes" && !r.scene.linearised)
-    throw InputError(
-        fmt::format("{}: integrator = 'modes' solves the linearised dynamics exactly; it needs "
-                    "dynamics = 'linearised'",
-                    origin));
   r.scene.skin = opt.get_real("skin");
   r.scene.subtract_residual_forces = opt.get_bool("subtract_residual_forces");
   if (has_key(opt, "stop_when_relaxed")) {
@@ -278,7 +275,7 @@ protocol::RelaxOptions relax_values(const protocol::Options& opt, const std::str
 }
 
 void print_relax_summary(const std::string& output, const protocol::RelaxRun& r) {
-  fmt::print("{}: {} ({})\n", output, r.status, r.options.integrator);
+  fmt::print("{}: {} ({})\n", output, name(r.status), name(r.options.integrator));
   if (r.options.gamma_dot > 0.0 && !r.samples.empty()) {
     const auto& first = r.samples.front();
     const auto& last = r.samples.back();
@@ -307,16 +304,16 @@ void print_relax_summary(const std::string& output, const protocol::RelaxRun& r)
       "  contact events    {} ({} makes, {} breaks; {} pairs given up as grazing, {} crossings caught at "
       "restarts)\n",
       r.events.size(), makes, breaks, r.sliding_pairs, r.missed_crossings);
-  const auto& c = r.cvode;
-  if (r.options.integrator == "verlet")
+  const auto& c = r.solver;
+  if (r.options.integrator == integrate::IntegratorKind::kVerlet)
     fmt::print("  Verlet            {} steps of dt = {}\n", r.verlet_steps, r.options.dt);
   else
     fmt::print(
         "  {:<17} {} steps, {} RHS, {} setups ({} symbolic), {} Newton iterations, {} error-test "
         "and {} convergence failures, {} order reductions, {} restarts\n",
-        r.options.integrator == "esdirk" ? "ARKODE ESDIRK" : "CVODE BDF", c.steps, c.rhs_evals, c.linear_setups,
-        c.analyses, c.nonlinear_iterations, c.error_test_failures, c.nonlinear_failures, c.order_reductions,
-        c.restarts);
+        r.options.integrator == integrate::IntegratorKind::kEsdirk ? "ARKODE ESDIRK" : "CVODE BDF", c.steps,
+        c.rhs_evals, c.linear_setups, c.analyses, c.nonlinear_iterations, c.error_test_failures, c.nonlinear_failures,
+        c.order_reductions, c.restarts);
   fmt::print("  wall time         {:.2f} s{}\n", r.wall,
              r.events.empty() || r.wall <= 0
                  ? ""
@@ -385,8 +382,8 @@ int run_relax(const std::string& packing_path, protocol::Options opt, const std:
     if (!std::filesystem::exists(output))
       throw FileError(fmt::format("{}: --resume needs the output file of an earlier run, and there is none", output));
     auto d = io::read_relax(output);
-    if (d.run.status == "finished" || d.run.status == "relaxed") {
-      fmt::print("{}: already {}; nothing to resume\n", output, d.run.status);
+    if (protocol::complete(d.run.status)) {
+      fmt::print("{}: already {}; nothing to resume\n", output, name(d.run.status));
       return kExitOk;
     }
     if (d.run.y.size() == 0) throw FileError(fmt::format("{}: has no /checkpoint to resume from", output));
@@ -395,7 +392,7 @@ int run_relax(const std::string& packing_path, protocol::Options opt, const std:
     packing = d.packing;
     alpha = d.alpha;
     run = std::move(d.run);
-    run.status = "running";
+    run.status = protocol::RunStatus::kRunning;
     run.message.clear();
     meta = d.meta;
     meta.argv += " ; resumed: " + argv;
@@ -412,12 +409,12 @@ int run_relax(const std::string& packing_path, protocol::Options opt, const std:
   run.options = relax_values(opt, origin);
   meta.protocol = opt.to_toml();
   if (!resume) meta.protocol_file = opt.file_text();
-  if (run.options.integrator == "modes" && packing.size() > 1024)
+  if (run.options.integrator == integrate::IntegratorKind::kModes && packing.size() > 1024)
     throw InputError(
         fmt::format("integrator = 'modes' diagonalises a dense {0} x {0} matrix; N = {1} is beyond "
                     "its range (N <= 1024); use cvode with dynamics = 'linearised'",
                     5 * packing.size(), packing.size()));
-  if (run.options.integrator == "verlet" && run.options.dt > 0.034)
+  if (run.options.integrator == integrate::IntegratorKind::kVerlet && run.options.dt > 0.034)
     fmt::print(stderr, "warning: Verlet dt = {} is beyond its stability limit (~0.034 tau0)\n", run.options.dt);
 
   g_stop_signal = 0;
@@ -448,7 +445,7 @@ int run_relax(const std::string& packing_path, protocol::Options opt, const std:
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   if (tty) fmt::print(stderr, "\n");
-  if (run.status == "interrupted") {
+  if (run.status == protocol::RunStatus::kInterrupted) {
     io::write_relax(output, packing, alpha, run, meta);
     fmt::print(stderr, "jamrheo: interrupted at t = {:.6e}; {} holds everything so far; continue with --resume\n",
                run.t, output);
@@ -484,7 +481,7 @@ int run_events(const std::string& path, const EventFilter& flt) {
     grazes += e.graze;
   }
   if (flt.view == "crossings") {
-    fmt::print("# {}: {} contact crossings (status {})\n", path, E.size(), d.run.status);
+    fmt::print("# {}: {} contact crossings (status {})\n", path, E.size(), name(d.run.status));
     fmt::print("# {:>14} {:>12} {:>6} {:>6} {:>6} {:>12} {:>5} {:>11}\n", "t", "gamma", "i", "j", "kind", "ddelta/dt",
                "graze", "excursion");
     for (const auto& e : E)
@@ -493,7 +490,7 @@ int run_events(const std::string& path, const EventFilter& flt) {
                    e.kind > 0 ? "make" : "break", e.rate, e.graze, e.excursion);
   } else {
     fmt::print("# {}: {} contact crossings in {} episodes (band |delta| < {:.3e}; status {})\n", path, E.size(),
-               episodes.size(), band, d.run.status);
+               episodes.size(), band, name(d.run.status));
     // A change is located at the episode's last crossing (t_end); columns 1-7, crossings the 6th.
     fmt::print("# {:>14} {:>14} {:>12} {:>6} {:>6} {:>9} {:>7}\n", "t_start", "t_end", "gamma_end", "i", "j",
                "crossings", "change");
@@ -554,9 +551,12 @@ int run_quasistatic(const std::string& packing_path, const protocol::Options& op
   require_jammed(d.state, packing_path, "quasistatic");
   protocol::QuasistaticRun run;
   auto& o = run.options;
-  o.schedule = opt.get_string("schedule");
-  if (o.schedule != "fixed" && o.schedule != "log")
-    throw InputError(fmt::format("quasistatic options: schedule = '{}' (allowed: fixed, log)", o.schedule));
+  const std::string schedule = opt.get_string("schedule");
+  const auto parsed = protocol::parse_strain_schedule(schedule);
+  if (!parsed)
+    throw InputError(
+        fmt::format("quasistatic options: schedule = '{}' (allowed: {})", schedule, protocol::strain_schedule_names()));
+  o.schedule = *parsed;
   o.gamma_step = opt.get_real("gamma_step");
   o.gamma_min = opt.get_real("gamma_min");
   o.gamma_max = opt.get_real("gamma_max");
@@ -564,7 +564,7 @@ int run_quasistatic(const std::string& packing_path, const protocol::Options& op
   o.fire_tol = opt.get_real("fire_tol");
   o.max_fire_iterations = opt.get_int("max_fire_iterations");
   o.plastic_tol = opt.get_real("plastic_tol");
-  if (o.schedule == "log" && o.gamma_min >= o.gamma_max)
+  if (o.schedule == protocol::StrainSchedule::kLog && o.gamma_min >= o.gamma_max)
     throw InputError(
         fmt::format("quasistatic options: gamma_min = {} must be below gamma_max = {}", o.gamma_min, o.gamma_max));
   io::Meta meta{argv, opt.to_toml(), opt.file_text(), d.meta.seed};
@@ -576,7 +576,7 @@ int run_quasistatic(const std::string& packing_path, const protocol::Options& op
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   save(run);
-  if (run.status == "interrupted") {
+  if (run.status == protocol::RunStatus::kInterrupted) {
     fmt::print(stderr, "jamrheo: {}; {} holds the steps so far\n", run.message, output);
     return kExitInterrupted;
   }
@@ -586,7 +586,7 @@ int run_quasistatic(const std::string& packing_path, const protocol::Options& op
     fire += st.fire_iterations;
     newton += st.newton_iterations;
   }
-  fmt::print("{}: {} ({} schedule, {} strains to gamma = {:.4g})\n", output, run.status, o.schedule,
+  fmt::print("{}: {} ({} schedule, {} strains to gamma = {:.4g})\n", output, name(run.status), name(o.schedule),
              run.steps.size() - 1, last.gamma);
   fmt::print("  G0 (Hessian)            {:.10e}\n", run.G0);
   if (run.steps.size() > 1)

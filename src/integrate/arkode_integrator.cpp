@@ -21,12 +21,12 @@ class ArkodeEsdirk final : public StiffIntegrator {
     if (mem_) ARKStepFree(&mem_);
   }
   void start(double t0, const Eigen::VectorXd& y0, double h0, double t_stop) override;
-  Outcome step() override;
+  StepOutcome step() override;
   void interpolate(double t, Eigen::VectorXd& out) const override;
   std::vector<int> roots_found() const override;
   double last_step() const override;
   int last_order() const override { return 3; }
-  CvodeStats stats() const override;
+  SolverStats stats() const override;
 
  private:
   void check(int flag, const char* what) const {
@@ -79,7 +79,7 @@ void ArkodeEsdirk::start(double t0, const Eigen::VectorXd& y0, double h0, double
   y_ = y0;
 }
 
-StiffIntegrator::Outcome ArkodeEsdirk::step() {
+StiffIntegrator::StepOutcome ArkodeEsdirk::step() {
   double tret = t_;
   c_.clear_errors();
   const double tout = t_stop_ > t_ ? t_stop_ : t_ + 1e3 * std::max(1.0, std::abs(t_));
@@ -91,9 +91,9 @@ StiffIntegrator::Outcome ArkodeEsdirk::step() {
   }
   t_ = tret;
   y_ = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(c_.y), y_.size());
-  if (flag == ARK_ROOT_RETURN) return Outcome::kRoot;
-  if (flag == ARK_TSTOP_RETURN) return Outcome::kStop;
-  return Outcome::kStep;
+  if (flag == ARK_ROOT_RETURN) return StepOutcome::kRoot;
+  if (flag == ARK_TSTOP_RETURN) return StepOutcome::kStop;
+  return StepOutcome::kStep;
 }
 
 void ArkodeEsdirk::interpolate(double t, Eigen::VectorXd& out) const {
@@ -114,8 +114,8 @@ double ArkodeEsdirk::last_step() const {
   return h;
 }
 
-CvodeStats ArkodeEsdirk::stats() const {
-  CvodeStats s;
+SolverStats ArkodeEsdirk::stats() const {
+  SolverStats s;
   if (mem_) {
     long nfe = 0, nfi = 0;
     ARKStepGetNumSteps(mem_, &s.steps);

@@ -18,27 +18,27 @@ class CvodeBdf final : public StiffIntegrator {
     if (mem_) CVodeFree(&mem_);
   }
   void start(double t0, const Eigen::VectorXd& y0, double h0, double t_stop) override;
-  Outcome step() override;
+  StepOutcome step() override;
   void interpolate(double t, Eigen::VectorXd& out) const override;
   std::vector<int> roots_found() const override;
   double last_step() const override;
   int last_order() const override;
-  CvodeStats stats() const override;
+  SolverStats stats() const override;
 
  private:
   void check(int flag, const char* what) const {
     if (flag < 0) throw std::runtime_error(fmt::format("CVODE: {} failed (flag {}): {}", what, flag, c_.last_error));
   }
-  CvodeStats segment_stats() const;
+  SolverStats segment_stats() const;
 
   SundialsCommon c_;
   void* mem_ = nullptr;
   int nroots_ = 0;
-  CvodeStats total_;  ///< counters of finished segments (CVodeReInit resets CVODE's)
+  SolverStats total_;  ///< counters of finished segments (CVodeReInit resets CVODE's)
 };
 
-CvodeStats CvodeBdf::segment_stats() const {
-  CvodeStats s;
+SolverStats CvodeBdf::segment_stats() const {
+  SolverStats s;
   if (!mem_) return s;
   CVodeGetNumSteps(mem_, &s.steps);
   CVodeGetNumRhsEvals(mem_, &s.rhs_evals);
@@ -88,7 +88,7 @@ void CvodeBdf::start(double t0, const Eigen::VectorXd& y0, double h0, double t_s
   y_ = y0;
 }
 
-StiffIntegrator::Outcome CvodeBdf::step() {
+StiffIntegrator::StepOutcome CvodeBdf::step() {
   double tret = t_;
   c_.clear_errors();
   // In one-step mode tout only bounds CVODE's estimate of a first step: |h0| <= |tout - t| / 10.
@@ -101,9 +101,9 @@ StiffIntegrator::Outcome CvodeBdf::step() {
   }
   t_ = tret;
   y_ = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(c_.y), y_.size());
-  if (flag == CV_ROOT_RETURN) return Outcome::kRoot;
-  if (flag == CV_TSTOP_RETURN) return Outcome::kStop;
-  return Outcome::kStep;
+  if (flag == CV_ROOT_RETURN) return StepOutcome::kRoot;
+  if (flag == CV_TSTOP_RETURN) return StepOutcome::kStop;
+  return StepOutcome::kStep;
 }
 
 void CvodeBdf::interpolate(double t, Eigen::VectorXd& out) const {
@@ -130,8 +130,8 @@ int CvodeBdf::last_order() const {
   return q;
 }
 
-CvodeStats CvodeBdf::stats() const {
-  CvodeStats s = total_;
+SolverStats CvodeBdf::stats() const {
+  SolverStats s = total_;
   s += segment_stats();
   c_.add_newton_stats(s);
   return s;

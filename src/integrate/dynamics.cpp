@@ -252,6 +252,10 @@ double Dynamics::max_displacement_since_build(const double* y) const {
   return m + 0.5 * std::abs(gamma_ - gamma_build_) * rc;
 }
 
+bool Dynamics::pairs_stale(const double* y) const {
+  return !opt_.linearised && max_displacement_since_build(y) > 0.25 * opt_.skin;
+}
+
 void Dynamics::restore_pairs(std::vector<ReferencePair> pairs, std::vector<std::uint8_t> modes,
                              std::vector<std::uint8_t> sliding, Vec2Array u_build) {
   if (modes.size() != pairs.size() || sliding.size() != pairs.size() || u_build.size() != n_)

@@ -42,7 +42,7 @@ std::string SundialsCommon::why() const {
   return !callback_error.empty() ? callback_error : !newton.error.empty() ? newton.error : last_error;
 }
 
-void SundialsCommon::add_newton_stats(CvodeStats& s) const {
+void SundialsCommon::add_newton_stats(SolverStats& s) const {
   s.factorisations = newton.factorisations();
   s.analyses = newton.analyses();
   s.setup_seconds = newton.setup_seconds();

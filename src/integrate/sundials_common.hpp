@@ -27,7 +27,7 @@ struct SundialsCommon {
   void clear_errors();
   std::string why() const;
   /// The linear solver's counters and timings into s.
-  void add_newton_stats(CvodeStats& s) const;
+  void add_newton_stats(SolverStats& s) const;
   /// ConvergenceError for a failed step of `method` at t with step h.
   ConvergenceError failure(const char* method, double t, double h, int flag) const;
 

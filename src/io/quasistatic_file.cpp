@@ -20,10 +20,10 @@ void write_quasistatic(const std::string& path, const State& packing, double alp
     f.set_attr(g, "plastic_events", run.plastic_events);
     f.set_attr(g, "unjammed_steps", run.unjammed_steps);
     f.set_attr(g, "first_unjammed_gamma", run.first_unjammed_gamma);
-    f.set_attr(g, "status", run.status);
+    f.set_attr(g, "status", std::string(name(run.status)));
     f.set_attr(g, "message", run.message);
     f.set_attr(g, "wall_seconds", run.wall);
-    f.set_attr(g, "schedule", run.options.schedule);
+    f.set_attr(g, "schedule", std::string(name(run.options.schedule)));
     auto real = [&](const char* name, auto get, const char* units, const char* what) {
       std::vector<double> v;
       for (const auto& s : S) v.push_back(get(s));

@@ -30,7 +30,8 @@ std::string scene_text(const protocol::RelaxOptions& o) {
   const auto& s = o.scene;
   return fmt::format("spins {}, kinetic stress {}, contact events {}, dynamics {}{}", s.spins ? "on" : "off",
                      s.kinetic_stress ? "on" : "off",
-                     o.integrator == "verlet"    ? "off (Verlet: contacts by the sign of the overlap)"
+                     o.integrator == integrate::IntegratorKind::kVerlet
+                         ? "off (Verlet: contacts by the sign of the overlap)"
                      : s.events && !s.linearised ? "on"
                                                  : "off",
                      s.linearised ? "linearised" : "full",
@@ -57,9 +58,9 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     f.set_attr(G, "G0", run.G0);
     f.set_attr(G, "G_affine", run.G_affine);
     f.set_attr(G, "G_r_final", S.empty() ? 0.0 : S.back().G_r);
-    f.set_attr(G, "status", run.status);
+    f.set_attr(G, "status", std::string(name(run.status)));
     f.set_attr(G, "message", run.message);
-    f.set_attr(G, "integrator", run.options.integrator);
+    f.set_attr(G, "integrator", std::string(name(run.options.integrator)));
     f.set_attr(G, "scene", scene_text(run.options));
     f.set_attr(G, "wall_seconds", run.wall);
     f.set_attr(G, "sliding_pairs", run.sliding_pairs);
@@ -114,7 +115,7 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     f.write("/events/steps", icolumn(E, [](auto& e) { return e.steps; }), {ne}, "",
             "integrator steps taken before the crossing (-1: not recorded)");
 
-    const auto& c = run.cvode;
+    const auto& c = run.solver;
     f.create_group("/solver");
     for (const auto& [k, v] :
          std::initializer_list<std::pair<const char*, long>>{{"steps", c.steps},
@@ -188,7 +189,12 @@ RelaxFile read_relax(const std::string& path) {
   r.p_pre = f.attr_double(G, "p_pre");
   r.G0 = f.attr_double(G, "G0");
   r.G_affine = f.attr_double(G, "G_affine");
-  r.status = f.attr_string(G, "status");
+  const std::string status = f.attr_string(G, "status");
+  const auto parsed = protocol::parse_run_status(status);
+  if (!parsed)
+    throw FileError(
+        fmt::format("{}: {} attribute status = '{}' (allowed: {})", path, G, status, protocol::run_status_names()));
+  r.status = *parsed;
   r.message = f.attr_string(G, "message");
   r.wall = f.attr_double(G, "wall_seconds");
   r.sliding_pairs = f.attr_int(G, "sliding_pairs");
@@ -232,7 +238,7 @@ RelaxFile read_relax(const std::string& path) {
   for (std::size_t i = 0; i < et.size(); ++i)
     r.events.push_back({et[i], eg[i], static_cast<std::int32_t>(ei[i]), static_cast<std::int32_t>(ej[i]),
                         static_cast<std::int32_t>(ek[i]), er[i], static_cast<std::int32_t>(ez[i]), ex[i], es[i]});
-  auto& cs = r.cvode;
+  auto& cs = r.solver;
   cs.steps = f.attr_int("/solver", "steps");
   cs.rhs_evals = f.attr_int("/solver", "rhs_evals");
   cs.linear_setups = f.attr_int("/solver", "linear_setups");

@@ -8,6 +8,7 @@
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
 #include "jamrheo/io/packing_file.hpp"
+#include "jamrheo/protocol/run_status.hpp"
 
 namespace fs = std::filesystem;
 
@@ -44,7 +45,7 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st)
     if (p == "relax") {
       Hdf5File f((dir / "relax.h5").string(), Hdf5File::Mode::kRead);
       s.relax = curve(f.read_doubles("/relax/t"), f.read_doubles("/relax/G_r"));
-      s.relax_settled = f.attr_string("/relax", "status") == "relaxed";
+      s.relax_settled = protocol::parse_run_status(f.attr_string("/relax", "status")) == protocol::RunStatus::kRelaxed;
     }
     if (p == "quasistatic") {
       Hdf5File f((dir / "quasistatic.h5").string(), Hdf5File::Mode::kRead);
@@ -138,15 +139,21 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
     f.write("/conditions/alpha", al, {nc}, "", "contact-law exponent");
     f.write("/conditions/samples", ns, {nc}, "", "finished packings");
     f.write("/conditions/failed", nf, {nc}, "", "failed packings (left out)");
-    col("G0", [](const auto& r) { return r.G0; }, "k0", "mean linear modulus (Hessian)");
-    col("z", [](const auto& r) { return r.z; }, "", "mean contact number without rattlers");
-    col("delta_z", [](const auto& r) { return r.delta_z; }, "", "mean z - 4");
-    col("tau_star", [](const auto& r) { return r.tau_star; }, "tau0", "G_r(tau*) = (1 + delta_tau) G0");
-    col("gamma_cc", [](const auto& r) { return r.gamma_cc; }, "", "mean strain of the first contact change");
-    col("gamma_dot_dagger", [](const auto& r) { return r.gamma_dot_dagger; }, "1/tau0",
+    col(
+        "G0", [](const auto& r) { return r.G0; }, "k0", "mean linear modulus (Hessian)");
+    col(
+        "z", [](const auto& r) { return r.z; }, "", "mean contact number without rattlers");
+    col(
+        "delta_z", [](const auto& r) { return r.delta_z; }, "", "mean z - 4");
+    col(
+        "tau_star", [](const auto& r) { return r.tau_star; }, "tau0", "G_r(tau*) = (1 + delta_tau) G0");
+    col(
+        "gamma_cc", [](const auto& r) { return r.gamma_cc; }, "", "mean strain of the first contact change");
+    col(
+        "gamma_dot_dagger", [](const auto& r) { return r.gamma_dot_dagger; }, "1/tau0",
         "rate where gamma* = gamma-dagger");
-    col("gamma_dot_dagger_est", [](const auto& r) { return r.gamma_dot_dagger_est; }, "1/tau0",
-        "gamma-dagger / tau*");
+    col(
+        "gamma_dot_dagger_est", [](const auto& r) { return r.gamma_dot_dagger_est; }, "1/tau0", "gamma-dagger / tau*");
     const auto nd = static_cast<std::uint64_t>(opt.deltas.size());
     std::vector<double> gd, gde;
     for (std::size_t k = 0; k < nc; ++k)

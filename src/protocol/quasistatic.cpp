@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/core/names.hpp"
 #include "jamrheo/minimize/newton.hpp"
 #include "jamrheo/neighbor/verlet_cache.hpp"
 #include "jamrheo/physics/hessian.hpp"
@@ -34,9 +35,20 @@ ContactDiff diff_contacts(const PairList& before, const PairList& after) {
   return d;
 }
 
+namespace {
+constexpr NameTable<StrainSchedule, 2> kScheduleNames{{{
+    {StrainSchedule::kFixed, "fixed"},
+    {StrainSchedule::kLog, "log"},
+}}};
+}  // namespace
+
+std::string_view name(StrainSchedule s) { return kScheduleNames.name(s); }
+std::optional<StrainSchedule> parse_strain_schedule(std::string_view s) { return kScheduleNames.parse(s); }
+std::string strain_schedule_names() { return kScheduleNames.list(); }
+
 std::vector<double> quasistatic_strains(const QuasistaticOptions& opt) {
   std::vector<double> g{0.0};
-  if (opt.schedule == "fixed") {
+  if (opt.schedule == StrainSchedule::kFixed) {
     const auto n = static_cast<long>(std::floor(opt.gamma_max / opt.gamma_step + 1e-9));
     for (long k = 1; k <= n; ++k) g.push_back(static_cast<double>(k) * opt.gamma_step);
     if (g.back() < opt.gamma_max * (1 - 1e-12)) g.push_back(opt.gamma_max);
@@ -109,7 +121,7 @@ void quasistatic(const State& packing, double alpha, QuasistaticRun& run,
       }
       st.max_force = r.residual.max_force;
       if (!r.converged) {
-        run.status = "failed";
+        run.status = RunStatus::kFailed;
         run.message = fmt::format(
             "the re-minimisation after the strain step to gamma = {:.6e} (step {}) did not converge: max|F| = "
             "{:.3e} after {} FIRE and {} Newton iterations ({}); raise max_fire_iterations or use smaller steps",
@@ -161,12 +173,12 @@ void quasistatic(const State& packing, double alpha, QuasistaticRun& run,
     run.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     if (after_step) after_step(run);
     if (should_stop && should_stop() && k + 1 < strains.size()) {
-      run.status = "interrupted";
+      run.status = RunStatus::kInterrupted;
       run.message = fmt::format("stopped by a signal after step {} (gamma = {:.6e})", k, st.gamma);
       return;
     }
   }
-  run.status = "finished";
+  run.status = RunStatus::kFinished;
 }
 
 }  // namespace jamrheo::protocol

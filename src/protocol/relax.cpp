@@ -9,8 +9,6 @@
 #include <unordered_map>
 
 #include "jamrheo/core/error.hpp"
-#include "jamrheo/integrate/linear_response.hpp"
-#include "jamrheo/integrate/velocity_verlet.hpp"
 #include "jamrheo/physics/interactions.hpp"
 #include "jamrheo/physics/modulus.hpp"
 #include "jamrheo/protocol/contact_events.hpp"
@@ -42,7 +40,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   const physics::PowerLawContact law{alpha, 1.0};
   // Verlet has no root finding: its contacts follow the sign of the overlap.
   integrate::SceneOptions scene = opt.scene;
-  if (opt.integrator == "verlet") scene.events = false;
+  if (opt.integrator == integrate::IntegratorKind::kVerlet) scene.events = false;
   const bool startup = opt.gamma_dot > 0.0;
   // Displacements and velocities scale with the imposed strain (start-up: its final value).
   const double strain_scale = startup ? opt.gamma_dot * opt.t_end : std::abs(opt.gamma0);
@@ -55,7 +53,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   if (resuming && run.y.size() != dyn.size())
     throw FileError(fmt::format("the checkpoint holds {} unknowns; this scene ({} disks, spins {}) has {}",
                                 run.y.size(), packing.size(), scene.spins ? "on" : "off", dyn.size()));
-  run.status = "running";
+  run.status = RunStatus::kRunning;
   run.message.clear();
   if (resuming) {
     dyn.restore_pairs(run.pairs, run.modes, run.sliding, run.u_build);
@@ -75,9 +73,9 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     run.next_sample = 0;
   }
   const auto times = output_times(opt);
-  const integrate::CvodeStats base = run.cvode;
+  const integrate::SolverStats base = run.solver;
   const std::int64_t rebuilds_base = run.rebuilds;
-  const long verlet_base = run.verlet_steps;
+  const long verlet_base = run.verlet_steps, rhs_base = run.rhs_evals;
   bool relaxed = false;
   std::int64_t steps_now = 0;
 
@@ -147,7 +145,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     }
     if (cb.should_stop && cb.should_stop()) {
       snapshot(t, y, h);
-      run.status = "interrupted";
+      run.status = RunStatus::kInterrupted;
       run.message = "stopped by a signal; continue with --resume";
       return true;
     }
@@ -160,8 +158,32 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   };
   auto finish = [&](double t, const Eigen::VectorXd& y, double h) {
     snapshot(t, y, h);
-    if (run.status == "running") run.status = relaxed ? "relaxed" : "finished";
+    if (run.status == RunStatus::kRunning) run.status = relaxed ? RunStatus::kRelaxed : RunStatus::kFinished;
     if (cb.checkpoint) cb.checkpoint(run);
+  };
+
+  const bool verlet = opt.integrator == integrate::IntegratorKind::kVerlet;
+  integrate::IntegratorOptions io;
+  io.kind = opt.integrator;
+  io.rtol = opt.rtol;
+  io.atol = Eigen::VectorXd::Constant(dyn.size(), atol);
+  io.max_order = opt.max_order;
+  io.stability_limit_detection = opt.stability_limit_detection;
+  io.dt = opt.dt;
+  const auto integrator = integrate::make_integrator(dyn, io);
+  integrate::Integrator& in = *integrator;
+  // Verlet's counters are kept apart from those of the stiff integrators (file attributes).
+  auto account = [&] {
+    const integrate::SolverStats s = in.stats();
+    if (verlet) {
+      run.verlet_steps = verlet_base + s.steps;
+      run.rhs_evals = rhs_base + s.rhs_evals;
+      steps_now = run.verlet_steps;
+    } else {
+      run.solver = base;
+      run.solver += s;
+      steps_now = run.solver.steps;
+    }
   };
 
   if (run.next_sample == 0 && times[0] == 0.0 && run.t == 0.0) {
@@ -169,113 +191,55 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     run.next_sample = 1;
   }
 
-  if (opt.integrator == "modes") {
-    // The exact linear response of the linearised scene, from its eigenmodes.
-    if (!opt.scene.linearised)
-      throw InputError(
-          "integrator = \"modes\" is the exact solution of the linearised dynamics: set dynamics = "
-          "\"linearised\"");
-    const integrate::LinearResponse modes(dyn);
-    for (; run.next_sample < times.size(); ++run.next_sample) {
-      const Eigen::VectorXd y = modes.state(times[run.next_sample]);
-      record(times[run.next_sample], y);
-      if (housekeeping(times[run.next_sample], y, 0.0)) return;
-    }
-    finish(times.back(), modes.state(times.back()), 0.0);
-    return;
-  }
-
-  if (opt.integrator == "verlet") {
-    integrate::VelocityVerlet vv(dyn, opt.dt);
-    vv.start(run.t, run.y);
-    const double chunk = 2000.0 * opt.dt;
-    while (run.next_sample < times.size() && !relaxed) {
-      const double target = std::min(times[run.next_sample], vv.t() + chunk);
-      vv.advance_to(target);
-      steps_now = verlet_base + vv.steps();
-      run.verlet_steps = steps_now;
-      if (opt.max_steps > 0 && steps_now > opt.max_steps) {
-        snapshot(vv.t(), vv.y(), opt.dt);
-        run.status = "failed";
-        run.message = fmt::format("the step budget max_steps = {} is spent at t = {:.6e} tau0 (step size {})",
-                                  opt.max_steps, vv.t(), opt.dt);
-        if (cb.checkpoint) cb.checkpoint(run);
-        throw ConvergenceError(run.message);
-      }
-      if (vv.t() >= times[run.next_sample]) {
-        record(vv.t(), vv.y());
-        ++run.next_sample;
-      }
-      if (housekeeping(vv.t(), vv.y(), opt.dt)) return;
-    }
-    run.rhs_evals += vv.rhs_evals();
-    finish(vv.t(), vv.y(), opt.dt);
-    return;
-  }
-
-  integrate::StiffOptions co;
-  co.method = opt.integrator == "esdirk" ? integrate::StiffMethod::kEsdirk : integrate::StiffMethod::kBdf;
-  co.rtol = opt.rtol;
-  co.atol = Eigen::VectorXd::Constant(dyn.size(), atol);
-  co.max_order = opt.max_order;
-  co.stability_limit_detection = opt.stability_limit_detection;
-  co.roots = opt.scene.events && !opt.scene.linearised;
-  const auto integrator = integrate::make_stiff_integrator(dyn, co);
-  integrate::StiffIntegrator& cv = *integrator;
   const double t_stop = times.back();
-  cv.start(run.t, run.y, run.last_step, t_stop);
+  in.start(run.t, run.y, run.last_step, t_stop);
   Eigen::VectorXd ytmp;
-  const double quarter_skin = 0.25 * opt.scene.skin;
   int failures_in_row = 0;
-  while (true) {
-    integrate::StiffIntegrator::Outcome out;
+  while (run.next_sample < times.size()) {
+    integrate::Integrator::Outcome out;
     try {
       try {
-        out = cv.step();
+        out = in.advance_to(times[run.next_sample]);
         failures_in_row = 0;
       } catch (const ConvergenceError&) {
-        // A failed step leaves CVODE at its last good state. A discontinuity the root finder
-        // does not see (a pair retired as grazing, a mode out of step with its overlap) can make
-        // CVODE give up there; restart once the modes agree with the overlaps, a few times in a row.
+        // A failed step leaves the integrator at its last good state. A discontinuity the root
+        // finder does not see (a pair retired as grazing, a mode out of step with its overlap) can
+        // make it give up there; restart once the modes agree with the overlaps, a few times in a row.
         if (++failures_in_row > 4) throw;
         ++run.recoveries;
-        dyn.set_time(cv.t());
-        if (opt.scene.events)
+        dyn.set_time(in.t());
+        if (dyn.options().events)
           run.missed_crossings += static_cast<std::int64_t>(
-              book.sweep(cv.t(), gamma_at(cv.t()), cv.y().data(), steps_now, run.events, run.sliding_pairs));
-        cv.start(cv.t(), cv.y(), 0.0, times.back());
+              book.sweep(in.t(), gamma_at(in.t()), in.y().data(), steps_now, run.events, run.sliding_pairs));
+        in.start(in.t(), in.y(), 0.0, t_stop);
         continue;
       }
-      run.cvode = base;
-      run.cvode += cv.stats();
-      steps_now = run.cvode.steps;
+      account();
       if (opt.max_steps > 0 && steps_now > opt.max_steps)
-        throw ConvergenceError(
-            fmt::format("the step budget max_steps = {} is spent at t = {:.6e} tau0 (step size "
-                        "{:.3e}); raise max_steps or loosen rtol",
-                        opt.max_steps, cv.t(), cv.last_step()));
+        throw ConvergenceError(fmt::format(
+            "the step budget max_steps = {} is spent at t = {:.6e} tau0 (step size {:.3e}); raise max_steps{}",
+            opt.max_steps, in.t(), in.last_step(), verlet ? "" : " or loosen rtol"));
     } catch (const ConvergenceError& e) {
-      run.cvode = base;
-      run.cvode += cv.stats();
-      snapshot(cv.t(), cv.y(), cv.last_step());
-      run.status = "failed";
+      account();
+      snapshot(in.t(), in.y(), in.last_step());
+      run.status = RunStatus::kFailed;
       run.message = e.what();
       if (cb.checkpoint) cb.checkpoint(run);
       throw;
     }
-    const double t = cv.t();
+    const double t = in.t();
     while (run.next_sample < times.size() && times[run.next_sample] <= t) {
-      cv.interpolate(times[run.next_sample], ytmp);
+      in.interpolate(times[run.next_sample], ytmp);
       record(times[run.next_sample], ytmp);
       ++run.next_sample;
     }
     dyn.set_time(t);
-    book.track(cv.y().data());
-    if (relaxed || out == integrate::StiffIntegrator::Outcome::kStop || run.next_sample >= times.size()) break;
+    book.track(in.y().data());
+    if (relaxed || run.next_sample >= times.size()) break;
     bool restart = false;
-    const Eigen::VectorXd& y = cv.y();
-    if (out == integrate::StiffIntegrator::Outcome::kRoot) {
-      const auto found = cv.roots_found();
+    const Eigen::VectorXd& y = in.y();
+    if (out == integrate::Integrator::Outcome::kEvent) {
+      const auto found = in.roots_found();
       for (std::size_t k = 0; k < found.size(); ++k) {
         if (found[k] == 0) continue;
         const bool make = found[k] > 0;
@@ -284,23 +248,22 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
       }
       restart = true;
     }
-    if (dyn.max_displacement_since_build(y.data()) > quarter_skin) {
+    if (dyn.pairs_stale(y.data())) {
       dyn.rebuild(y.data());
       restart = true;
     }
     if (restart) {
       // Crossings the root finder could not report (an overlap exactly zero at a restart)
       // are caught here, so no mode disagrees with its overlap when the integrator restarts.
-      if (opt.scene.events)
+      if (dyn.options().events)
         run.missed_crossings +=
             static_cast<std::int64_t>(book.sweep(t, gamma_at(t), y.data(), steps_now, run.events, run.sliding_pairs));
-      cv.start(t, y, cv.last_step(), t_stop);
+      in.start(t, y, in.last_step(), t_stop);
     }
-    if (housekeeping(t, y, cv.last_step())) return;
+    if (housekeeping(t, y, in.last_step())) return;
   }
-  run.cvode = base;
-  run.cvode += cv.stats();
-  finish(cv.t(), cv.y(), cv.last_step());
+  account();
+  finish(in.t(), in.y(), in.last_step());
 }
 
 }  // namespace jamrheo::protocol

@@ -61,14 +61,14 @@ TEST_CASE("the changes of the episodes carry each pair from its mode after the s
   run.options.t_end = 1e3;
   run.options.rtol = 1e-8;
   protocol::relax(s, 2.0, run);
-  REQUIRE(run.status == "finished");
+  REQUIRE(run.status == protocol::RunStatus::kFinished);
   REQUIRE(run.events.size() > 4);
   std::map<std::pair<int, int>, int> first_kind, net;
   std::int64_t steps_before = 0;
   for (const auto& e : run.events) {
     // The step count at each crossing: recorded, non-decreasing, at most the run's.
     CHECK(e.steps >= steps_before);
-    CHECK(e.steps <= run.cvode.steps);
+    CHECK(e.steps <= run.solver.steps);
     steps_before = e.steps;
     const auto k = std::make_pair(e.i, e.j);
     if (first_kind.count(k) == 0) {

@@ -23,7 +23,7 @@ const State& packing64() {
 /// Quasistatic shear on the log schedule: strain 0, then `steps` strains from g_min to g_max.
 protocol::QuasistaticRun log_shear(const State& s, double alpha, double g_min, double g_max, std::int64_t steps) {
   protocol::QuasistaticRun run;
-  run.options.schedule = "log";
+  run.options.schedule = protocol::StrainSchedule::kLog;
   run.options.gamma_min = g_min;
   run.options.gamma_max = g_max;
   run.options.steps = steps;
@@ -43,7 +43,7 @@ TEST_CASE("contact diffs: made and broken pairs of two sorted lists") {
 
 TEST_CASE("the quasistatic initial slope is G0 from the Hessian") {
   const auto run = log_shear(packing64(), 2.0, 1e-9, 1e-7, 3);
-  REQUIRE(run.status == "finished");
+  REQUIRE(run.status == protocol::RunStatus::kFinished);
   REQUIRE(run.steps.size() == 4);
   for (std::size_t k = 1; k < run.steps.size(); ++k) {
     const auto& st = run.steps[k];
@@ -66,11 +66,11 @@ TEST_CASE("a quasistatic step of zero strain changes nothing") {
 
 TEST_CASE("n_cc counts the contact changes against gamma = 0, consistently with the step log") {
   protocol::QuasistaticRun run;
-  run.options.schedule = "fixed";
+  run.options.schedule = protocol::StrainSchedule::kFixed;
   run.options.gamma_step = 5e-3;
   run.options.gamma_max = 0.05;
   protocol::quasistatic(packing64(), 2.0, run);
-  REQUIRE(run.status == "finished");
+  REQUIRE(run.status == protocol::RunStatus::kFinished);
   const auto c0 = run.steps[0].contacts;
   std::int64_t net = 0;
   std::size_t e = 0;
@@ -99,7 +99,7 @@ TEST_CASE("n_cc counts the contact changes against gamma = 0, consistently with 
 
 TEST_CASE("start-up at a slow rate approaches the quasistatic stress-strain curve") {
   const auto qs = log_shear(packing64(), 2.0, 1e-5, 1e-3, 21);
-  REQUIRE(qs.status == "finished");
+  REQUIRE(qs.status == protocol::RunStatus::kFinished);
   double worst_slow = 0.0, worst_fast = 0.0;
   for (double rate : {1e-9, 1e-4}) {
     protocol::RelaxRun run;
@@ -109,7 +109,7 @@ TEST_CASE("start-up at a slow rate approaches the quasistatic stress-strain curv
     run.options.samples_per_decade = 10;
     run.options.rtol = 1e-7;
     protocol::relax(packing64(), 2.0, run);
-    REQUIRE(run.status == "finished");
+    REQUIRE(run.status == protocol::RunStatus::kFinished);
     REQUIRE(run.samples.size() == qs.steps.size() - 1);
     double worst = 0.0;
     // Once the strain is past gamma_dot tau* (tau* ~ 1e3 here) the slow start-up is quasistatic.
@@ -142,7 +142,7 @@ TEST_CASE("Hertzian packings relax to G0 and shear quasistatically") {
   protocol::relax(s, 2.5, r);
   CHECK(r.samples.back().G_r == doctest::Approx(r.G0).epsilon(1e-5));
   const auto q = log_shear(s, 2.5, 1e-9, 1e-3, 7);
-  CHECK(q.status == "finished");
+  CHECK(q.status == protocol::RunStatus::kFinished);
   CHECK(q.steps[1].dsigma_xy / (q.G0 * q.steps[1].gamma) == doctest::Approx(1.0).epsilon(1e-5));
 }
 
@@ -157,7 +157,7 @@ TEST_CASE("quasistatic shear through plastic events stays on its energy landscap
   protocol::QuasistaticRun run;
   run.options.steps = 300;
   protocol::quasistatic(s, 2.0, run);
-  REQUIRE(run.status == "finished");
+  REQUIRE(run.status == protocol::RunStatus::kFinished);
   for (const auto& st : run.steps) CHECK(st.energy <= st.energy_affine * (1 + 1e-12));
   // A strain of 1e-2 changes the pressure by far less than 20 % (the failure multiplied it by 6).
   for (const auto& st : run.steps) CHECK(std::abs(st.p / run.steps[0].p - 1.0) < 0.2);

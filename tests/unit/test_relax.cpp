@@ -77,7 +77,7 @@ TEST_CASE("two disks in contact relax as the closed-form damped oscillator and p
       const double x = (d.position(1, y.data()) - d.position(0, y.data())).norm() - S;
       worst = std::max(worst, std::abs(x - x_exact(t)));
     }
-    if (out == integrate::StiffIntegrator::Outcome::kRoot) break;
+    if (out == integrate::StiffIntegrator::StepOutcome::kRoot) break;
     REQUIRE(cv.t() < 2.0 * t_break);
   }
   const auto found = cv.roots_found();
@@ -114,7 +114,7 @@ TEST_CASE("without damping the total energy is conserved through contact changes
   while (cv.t() < 50.0) {
     const auto out = cv.step();
     worst = std::max(worst, std::abs(energy(cv.y()) - e0));
-    if (out == integrate::StiffIntegrator::Outcome::kRoot) {
+    if (out == integrate::StiffIntegrator::StepOutcome::kRoot) {
       const auto f = cv.roots_found();
       for (std::size_t k = 0; k < f.size(); ++k)
         if (f[k] != 0) {
@@ -139,7 +139,7 @@ TEST_CASE("CVODE agrees with the converged velocity-Verlet reference, which conv
   o.samples_per_decade = 10;
   o.rtol = 1e-10;
   const auto ref = run_relax(packing16(), o);
-  o.integrator = "verlet";
+  o.integrator = integrate::IntegratorKind::kVerlet;
   o.dt = 2e-3;
   const double e2 = max_rel_diff(run_relax(packing16(), o).samples, ref.samples);
   o.dt = 1e-3;
@@ -153,8 +153,8 @@ TEST_CASE("CVODE agrees with the converged velocity-Verlet reference, which conv
 TEST_CASE("CVODE and ESDIRK reproduce the exact linear response from the normal modes") {
   protocol::RelaxOptions o;
   SUBCASE("BDF") {}
-  SUBCASE("ESDIRK") { o.integrator = "esdirk"; }
-  CAPTURE(o.integrator);
+  SUBCASE("ESDIRK") { o.integrator = integrate::IntegratorKind::kEsdirk; }
+  CAPTURE(name(o.integrator));
   o.gamma0 = 1e-9;
   o.t_end = 1e4;
   o.samples_per_decade = 5;
@@ -188,7 +188,7 @@ TEST_CASE("G_r at long times equals G0 from the Hessian") {
   o.stop_when_relaxed = true;
   o.relaxed_tol = 1e-9;
   const auto r = run_relax(packing16(), o);
-  CHECK(r.status == "relaxed");
+  CHECK(r.status == protocol::RunStatus::kRelaxed);
   CHECK(r.samples.back().t < o.t_end);
   CHECK(r.samples.back().G_r == doctest::Approx(r.G0).epsilon(1e-6));
   // And G_r(0+) is the affine modulus.
@@ -232,7 +232,7 @@ TEST_CASE("start-up at small strain is the superposition of step responses (Eq. 
   o.gamma_dot = 1e-9;
   o.samples_per_decade = 10;
   const auto start = run_relax(packing16(), o);
-  REQUIRE(start.status == "finished");
+  REQUIRE(start.status == protocol::RunStatus::kFinished);
   CHECK(relax.events.empty());
   CHECK(start.events.empty());
   auto integral = [&](double t1, double t2) {
@@ -280,7 +280,7 @@ TEST_CASE("a run interrupted, written, read back and resumed equals the uninterr
   protocol::RelaxRun part;
   part.options = o;
   protocol::relax(s, 2.0, part, cb);
-  REQUIRE(part.status == "interrupted");
+  REQUIRE(part.status == protocol::RunStatus::kInterrupted);
   REQUIRE(part.samples.size() < whole.samples.size());
   const std::string path = "test_resume_relax.h5";
   io::write_relax(path, s, 2.0, part, {});
@@ -290,7 +290,7 @@ TEST_CASE("a run interrupted, written, read back and resumed equals the uninterr
   back.run.options = o;
   CHECK(back.run.y == part.y);
   protocol::relax(back.packing, back.alpha, back.run);
-  CHECK(back.run.status == "finished");
+  CHECK(back.run.status == protocol::RunStatus::kFinished);
   const double diff = max_rel_diff(back.run.samples, whole.samples);
   MESSAGE("resumed vs uninterrupted: " << diff);
   CHECK(diff < 1e-6);
@@ -306,7 +306,9 @@ TEST_CASE("a solver failure reports time and step size and keeps the data comput
   r.options = o;
   bool saved = false;
   protocol::RelaxCallbacks cb;
-  cb.checkpoint = [&](const protocol::RelaxRun& rr) { saved = rr.status == "failed" && !rr.samples.empty(); };
+  cb.checkpoint = [&](const protocol::RelaxRun& rr) {
+    saved = rr.status == protocol::RunStatus::kFailed && !rr.samples.empty();
+  };
   try {
     protocol::relax(packing16(), 2.0, r, cb);
     FAIL("expected a ConvergenceError");
@@ -316,6 +318,6 @@ TEST_CASE("a solver failure reports time and step size and keeps the data comput
     CHECK(msg.find("step size") != std::string::npos);
   }
   CHECK(saved);
-  CHECK(r.status == "failed");
+  CHECK(r.status == protocol::RunStatus::kFailed);
   CHECK(r.samples.size() > 1);
 }

@@ -132,8 +132,12 @@ class Dynamics {
   /// the mode of their sign; returns the number of candidate pairs.
   std::size_t rebuild(const double* y);
   /// max_i |u_i - u_i(at the last rebuild)| plus the affine displacement of the reference across
-  /// a pair since then; the list is stale once this reaches skin / 2.
+  /// a pair since then; the list is invalid once this reaches skin / 2.
   double max_displacement_since_build(const double* y) const;
+  /// The rebuild rule: the pairs are rebuilt once max_displacement_since_build reaches a quarter
+  /// of the skin (half the bound, for safety). Never for the linearised scene, whose contacts and
+  /// Jacobian are frozen at the packing.
+  bool pairs_stale(const double* y) const;
   std::size_t rebuilds() const { return rebuilds_; }
   /// Displacements at the last rebuild (for checkpoints).
   const Vec2Array& u_at_build() const { return u_build_; }

@@ -9,6 +9,7 @@
 #include <complex>
 
 #include "jamrheo/integrate/dynamics.hpp"
+#include "jamrheo/integrate/integrator.hpp"
 
 namespace jamrheo::integrate {
 
@@ -25,6 +26,30 @@ class LinearResponse {
   Eigen::MatrixXcd V_;
   Eigen::VectorXcd lambda_, z_;
   double slowest_rate_ = 0.0;
+};
+
+/// The eigenmode solution behind the Integrator interface: advance_to(t) goes straight to t, and
+/// interpolate() evaluates the solution at any time. The solution is a function of time alone:
+/// start() takes its time and state only as where it is.
+class ModeSolution final : public Integrator {
+ public:
+  explicit ModeSolution(const Dynamics& dyn) : modes_(dyn) {}
+  void start(double t0, const Eigen::VectorXd& y0, double /*h0*/ = 0.0, double /*t_stop*/ = 0.0) override {
+    t_ = t0;
+    y_ = y0;
+  }
+  Outcome advance_to(double t_target) override {
+    t_ = t_target;
+    y_ = modes_.state(t_target);
+    return Outcome::kReached;
+  }
+  void interpolate(double t, Eigen::VectorXd& out) const override { out = t == t_ ? y_ : modes_.state(t); }
+  double last_step() const override { return 0.0; }
+  SolverStats stats() const override { return {}; }
+  const LinearResponse& modes() const { return modes_; }
+
+ private:
+  LinearResponse modes_;
 };
 
 }  // namespace jamrheo::integrate

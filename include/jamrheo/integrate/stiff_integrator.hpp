@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "jamrheo/integrate/dynamics.hpp"
+#include "jamrheo/integrate/integrator.hpp"
 
 namespace jamrheo::integrate {
 
@@ -29,65 +29,21 @@ struct StiffOptions {
   bool roots = true;                      ///< root finding on the overlaps (needs Dynamics events)
 };
 
-/// Solver statistics, summed over restarts.
-struct CvodeStats {
-  long steps = 0, rhs_evals = 0, linear_setups = 0, factorisations = 0, analyses = 0, nonlinear_iterations = 0,
-       nonlinear_failures = 0, error_test_failures = 0, order_reductions = 0, root_evals = 0, restarts = 0;
-  double setup_seconds = 0.0;  ///< building and factorising Newton matrices
-  double solve_seconds = 0.0;  ///< triangular solves
-  long nonzeros = 0;           ///< of the last factor
-
-  /// Sum of two segments' counters (nonzeros: the later segment's).
-  CvodeStats& operator+=(const CvodeStats& b) {
-    steps += b.steps;
-    rhs_evals += b.rhs_evals;
-    linear_setups += b.linear_setups;
-    factorisations += b.factorisations;
-    analyses += b.analyses;
-    nonlinear_iterations += b.nonlinear_iterations;
-    nonlinear_failures += b.nonlinear_failures;
-    error_test_failures += b.error_test_failures;
-    order_reductions += b.order_reductions;
-    root_evals += b.root_evals;
-    restarts += b.restarts;
-    setup_seconds += b.setup_seconds;
-    solve_seconds += b.solve_seconds;
-    nonzeros = b.nonzeros;
-    return *this;
-  }
-};
-
-class StiffIntegrator {
+/// A restart (start() after the first) of BDF begins again at order 1 with first step h0 (0: its
+/// own estimate); ESDIRK keeps its step size (h0 > 0 caps it). Root functions are re-initialised
+/// from the dynamics' current pairs and modes.
+class StiffIntegrator : public Integrator {
  public:
-  virtual ~StiffIntegrator() = default;
-  StiffIntegrator(const StiffIntegrator&) = delete;
-  StiffIntegrator& operator=(const StiffIntegrator&) = delete;
-
-  /// Start at t0 from y0, or restart there after a discontinuity of the right-hand side (a mode
-  /// flipped, the pairs rebuilt): BDF begins again at order 1 with first step h0 (0: its own
-  /// estimate), ESDIRK keeps its step size (h0 > 0 caps it). Root functions are re-initialised
-  /// from the dynamics' current pairs and modes.
-  virtual void start(double t0, const Eigen::VectorXd& y0, double h0 = 0.0, double t_stop = 0.0) = 0;
-
-  enum class Outcome { kStep, kRoot, kStop };
-  /// One internal step (or up to a root or the stop time). Throws ConvergenceError with the
-  /// solver's message, the time and the step size when it fails.
-  virtual Outcome step() = 0;
-  double t() const { return t_; }
-  const Eigen::VectorXd& y() const { return y_; }
-  /// y at time t within the last step.
-  virtual void interpolate(double t, Eigen::VectorXd& out) const = 0;
-  /// Which root functions crossed at the last kRoot: +1 rising, -1 falling, 0 none.
-  virtual std::vector<int> roots_found() const = 0;
-  /// Size of the last step taken, and the current order.
-  virtual double last_step() const = 0;
+  enum class StepOutcome { kStep, kRoot, kStop };
+  /// One internal step (or up to a root or the stop time).
+  virtual StepOutcome step() = 0;
+  /// One internal step: kReached once it has passed t_target or stopped at t_stop.
+  Outcome advance_to(double t_target) final;
+  /// The current order.
   virtual int last_order() const = 0;
-  virtual CvodeStats stats() const = 0;
 
  protected:
   StiffIntegrator() = default;
-  Eigen::VectorXd y_;
-  double t_ = 0.0;
   double t_stop_ = 0.0;
 };
 

@@ -5,20 +5,32 @@
 // the network at gamma = 0 and logged step by step.
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "jamrheo/core/state.hpp"
+#include "jamrheo/protocol/run_status.hpp"
 
 namespace jamrheo::protocol {
 
+enum class StrainSchedule {
+  kFixed,  ///< equal steps gamma_step up to gamma_max
+  kLog,    ///< `steps` strains log-spaced from gamma_min to gamma_max
+};
+/// "fixed", "log".
+std::string_view name(StrainSchedule s);
+std::optional<StrainSchedule> parse_strain_schedule(std::string_view s);
+std::string strain_schedule_names();
+
 struct QuasistaticOptions {
-  std::string schedule = "log";  ///< "fixed": equal steps gamma_step up to gamma_max; "log": steps log-spaced
-  double gamma_step = 1e-3;      ///< fixed schedule: step size
-  double gamma_min = 1e-9;       ///< log schedule: first strain
-  double gamma_max = 1e-2;       ///< final strain
-  std::int64_t steps = 600;      ///< log schedule: number of strains from gamma_min to gamma_max
-  double fire_tol = 1e-8;        ///< FIRE hands over to Newton at max|F| < fire_tol x mean contact force
+  StrainSchedule schedule = StrainSchedule::kLog;
+  double gamma_step = 1e-3;  ///< fixed schedule: step size
+  double gamma_min = 1e-9;   ///< log schedule: first strain
+  double gamma_max = 1e-2;   ///< final strain
+  std::int64_t steps = 600;  ///< log schedule: number of strains from gamma_min to gamma_max
+  double fire_tol = 1e-8;    ///< FIRE hands over to Newton at max|F| < fire_tol x mean contact force
   std::int64_t max_fire_iterations = 10'000'000;  ///< per step
   double plastic_tol = 1e-12;                     ///< an energy drop larger than plastic_tol x energy counts as plastic
 };
@@ -47,7 +59,7 @@ struct QuasistaticRun {
   std::int64_t unjammed_steps = 0;     ///< strains at which no contact carried load (packing unjammed)
   double first_unjammed_gamma = -1.0;  ///< the first of them (-1: none)
   double wall = 0.0;
-  std::string status = "running";
+  RunStatus status = RunStatus::kRunning;
   std::string message;
 };
 
@@ -56,7 +68,7 @@ std::vector<double> quasistatic_strains(const QuasistaticOptions& opt);
 
 /// Shear `packing` quasistatically. `after_step` is called after every step (for checkpoints);
 /// `should_stop` is polled between steps. A minimisation that does not converge sets status
-/// "failed" and throws ConvergenceError after calling after_step.
+/// kFailed and throws ConvergenceError after calling after_step.
 void quasistatic(const State& packing, double alpha, QuasistaticRun& run,
                  const std::function<void(const QuasistaticRun&)>& after_step = {},
                  const std::function<bool()>& should_stop = {});

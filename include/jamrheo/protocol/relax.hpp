@@ -12,7 +12,8 @@
 
 #include "jamrheo/core/state.hpp"
 #include "jamrheo/integrate/dynamics.hpp"
-#include "jamrheo/integrate/stiff_integrator.hpp"
+#include "jamrheo/integrate/integrator.hpp"
+#include "jamrheo/protocol/run_status.hpp"
 
 namespace jamrheo::protocol {
 
@@ -21,11 +22,11 @@ struct RelaxOptions {
   /// Flow start-up instead (SPEC protocol 4) when > 0: the strain grows as gamma_dot t from 0,
   /// every disk starting with the affine velocity; outputs are then log-spaced in strain.
   double gamma_dot = 0.0;
-  double t_min = 0.01;               ///< first output time after t = 0, tau0
-  double t_end = 1e5;                ///< last output time, tau0
-  int samples_per_decade = 20;       ///< log-spaced outputs
-  std::string integrator = "cvode";  ///< "cvode" (BDF), "esdirk" (ARKODE), "verlet" or "modes"
-  double rtol = 1e-8;                ///< relative tolerance of the stiff integrator
+  double t_min = 0.01;          ///< first output time after t = 0, tau0
+  double t_end = 1e5;           ///< last output time, tau0
+  int samples_per_decade = 20;  ///< log-spaced outputs
+  integrate::IntegratorKind integrator = integrate::IntegratorKind::kCvode;
+  double rtol = 1e-8;       ///< relative tolerance of the stiff integrator
   double atol_scale = 1.0;  ///< absolute tolerance = atol_scale * rtol * gamma0 (displacements, velocities, spins)
   int max_order = 5;        ///< highest BDF order
   bool stability_limit_detection = true;
@@ -75,16 +76,16 @@ struct RelaxRun {
   RelaxOptions options;
   std::vector<RelaxSample> samples;
   std::vector<ContactEvent> events;
-  integrate::CvodeStats cvode;
-  long verlet_steps = 0, rhs_evals = 0;
-  double sigma_pre = 0.0, p_pre = 0.0;  ///< pre-step shear stress and pressure
-  double G0 = 0.0, G_affine = 0.0;      ///< from the Hessian of the packing
-  std::int64_t sliding_pairs = 0;       ///< pairs given up to grazing
-  std::int64_t missed_crossings = 0;    ///< modes corrected at restarts
+  integrate::SolverStats solver;         ///< of the stiff integrators
+  long verlet_steps = 0, rhs_evals = 0;  ///< Verlet's steps and right-hand sides
+  double sigma_pre = 0.0, p_pre = 0.0;   ///< pre-step shear stress and pressure
+  double G0 = 0.0, G_affine = 0.0;       ///< from the Hessian of the packing
+  std::int64_t sliding_pairs = 0;        ///< pairs given up to grazing
+  std::int64_t missed_crossings = 0;     ///< modes corrected at restarts
   std::int64_t rebuilds = 0;
-  std::int64_t recoveries = 0;     ///< CVODE failures recovered by a restart with modes synced
-  double wall = 0.0;               ///< seconds, summed over resumed segments
-  std::string status = "running";  ///< running, finished, relaxed, interrupted, failed
+  std::int64_t recoveries = 0;  ///< solver failures recovered by a restart with modes synced
+  double wall = 0.0;            ///< seconds, summed over resumed segments
+  RunStatus status = RunStatus::kRunning;
   std::string message;
   // Checkpoint: the state at time t, the pairs and modes, the last step size.
   double t = 0.0;
@@ -107,8 +108,8 @@ struct RelaxCallbacks {
 };
 
 /// Run (or, when `run.y` is set, continue) a relaxation of `packing`. Returns normally when
-/// finished, relaxed or interrupted; a solver failure sets status "failed", calls checkpoint
-/// and rethrows.
+/// finished, relaxed or interrupted; a solver failure sets status kFailed, calls checkpoint
+/// and rethrows. Any integrator drives the same loop (integrate::Integrator).
 void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbacks& cb = {});
 
 }  // namespace jamrheo::protocol
