@@ -49,6 +49,7 @@ add_library(jamrheo
   src/io/text_packing.cpp
   src/protocol/options.cpp
   src/integrate/dynamics.cpp
+  src/integrate/linearised_scene.cpp
   src/integrate/reduced_newton.cpp
   src/integrate/sundials_common.cpp
   src/integrate/cvode_integrator.cpp

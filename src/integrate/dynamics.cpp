@@ -1,10 +1,10 @@
 #include "jamrheo/integrate/dynamics.hpp"
 
-#include "jamrheo/physics/rattlers.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+
+#include "linearised_scene.hpp"
 
 namespace jamrheo::integrate {
 namespace {
@@ -68,40 +68,7 @@ Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, do
   size_ = static_cast<Index>(opt_.spins ? 5 * n_ : 4 * n_);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(size_);
   rebuild(zero.data());
-  if (opt_.linearised) {
-    // Linear response about the packing before the strain: contacts frozen as they are there,
-    // less those of rattlers (a rattler touching a neighbour at vanishing force has a
-    // tangential stiffness -f/r < 0, an unstable mode of the linear system that the nonlinear
-    // dynamics resolve by separating), and f(y) = K (a + u) to first order, with
-    // a the affine displacement of each pair, (gamma d0_y, 0), and f(packing) = 0.
-    std::vector<neighbor::Pair> in;
-    for (std::size_t k = 0; k < pairs_.size(); ++k) {
-      mode_[k] = pairs_[k].delta0 > 0.0 ? 1 : 0;
-      if (mode_[k]) in.push_back({pairs_[k].i, pairs_[k].j});
-    }
-    const auto net = physics::analyze_contacts(n_, in);
-    for (std::size_t k = 0; k < pairs_.size(); ++k)
-      if (net.rattler[static_cast<std::size_t>(pairs_[k].i)] || net.rattler[static_cast<std::size_t>(pairs_[k].j)])
-        mode_[k] = 0;
-    opt_.events = true;
-    const double strain = gamma_;
-    gamma_ = 0.0;
-    // The packing's residual forces (~1e-15) are left out: this is the response to the strain alone.
-    f0_ = Eigen::VectorXd::Zero(size_);
-    J0_ = nonlinear_jacobian(zero.data());
-    gamma_ = strain;
-    for (std::size_t k = 0; k < pairs_.size(); ++k) {
-      if (!mode_[k]) continue;
-      const auto& p = pairs_[k];
-      const Vec2 df = linear_stiffness(p) * Vec2(strain * p.d0.y(), 0.0);
-      const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
-      f0_[v_index(i)] += df.x() / mass_[i];
-      f0_[v_index(i) + 1] += df.y() / mass_[i];
-      f0_[v_index(j)] -= df.x() / mass_[j];
-      f0_[v_index(j) + 1] -= df.y() / mass_[j];
-    }
-    opt_.events = false;
-  }
+  if (opt_.linearised) linear_ = std::make_shared<const LinearisedScene>(*this);
 }
 
 void Dynamics::set_gamma_dot(double gamma_dot) {
@@ -193,6 +160,20 @@ bool Dynamics::in_contact(std::size_t k, double delta) const {
 double Dynamics::dashpot(std::size_t k, double delta, bool in) const {
   if (!(opt_.events && sliding_[k] && opt_.graze_band > 0.0)) return in ? 1.0 : 0.0;
   return std::clamp(0.5 + 0.5 * delta / opt_.graze_band, 0.0, 1.0);
+}
+
+// The pair kernel: every evaluation over the pairs (right-hand side, Jacobian, Newton matrix,
+// observation) sees each pair through this one loop, with its geometry, its contact state by
+// mode or sign, and the engagement of its dashpot.
+template <class F>
+void Dynamics::for_each_pair(const double* y, F&& visit) const {
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const auto& p = pairs_[k];
+    const PairGeometry g = geometry(p, y, gamma_);
+    const bool in = in_contact(k, g.delta);
+    visit(
+        PairState{k, p, g, in, dashpot(k, g.delta, in), static_cast<std::size_t>(p.i), static_cast<std::size_t>(p.j)});
+  }
 }
 
 std::size_t Dynamics::rebuild(const double* y) {
@@ -313,10 +294,8 @@ std::vector<int> Dynamics::root_directions() const {
 }
 
 void Dynamics::rhs(const double* y, double* ydot) const {
-  if (opt_.linearised) {
-    Eigen::Map<const Eigen::VectorXd> yv(y, size_);
-    Eigen::Map<Eigen::VectorXd> out(ydot, size_);
-    out = f0_ + J0_ * yv;
+  if (linear_) {
+    linear_->rhs(y, ydot);
     return;
   }
   nonlinear_rhs(y, ydot);
@@ -337,13 +316,9 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
   if (alpha) std::fill(alpha, alpha + n_, 0.0);
   const double* v = y + n2;
   const double* w = opt_.spins ? y + 2 * n2 : nullptr;
-  for (std::size_t k = 0; k < pairs_.size(); ++k) {
-    const auto& p = pairs_[k];
-    const auto g = geometry(p, y, gamma_);
-    const bool in = in_contact(k, g.delta);
-    const double dp = dashpot(k, g.delta, in);
-    if (!in && dp == 0.0) continue;
-    const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
+  for_each_pair(y, [&](const PairState& ps) {
+    if (!ps.acts()) return;
+    const auto& [k, p, g, in, dp, i, j] = ps;
     if (in && !(opt_.subtract_residual_forces && p.delta0 > 0.0)) {
       base_[2 * i] += p.f0.x();
       base_[2 * i + 1] += p.f0.y();
@@ -365,7 +340,7 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
     a[2 * i + 1] += f.y();
     a[2 * j] -= f.x();
     a[2 * j + 1] -= f.y();
-  }
+  });
   for (std::size_t i = 0; i < n_; ++i) {
     a[2 * i] = (a[2 * i] + base_[2 * i]) / mass_[i];
     a[2 * i + 1] = (a[2 * i + 1] + base_[2 * i + 1]) / mass_[i];
@@ -374,7 +349,7 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
 }
 
 Eigen::SparseMatrix<double> Dynamics::jacobian(const double* y) const {
-  if (opt_.linearised) return J0_;
+  if (linear_) return linear_->jacobian();
   return nonlinear_jacobian(y);
 }
 
@@ -390,13 +365,9 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
   t.reserve(static_cast<std::size_t>(n2) + pairs_.size() * 64);
   for (Index k = 0; k < n2; ++k) t.emplace_back(k, n2 + k, 1.0);
   const double tau0 = law_.tau0;
-  for (std::size_t k = 0; k < pairs_.size(); ++k) {
-    const auto& p = pairs_[k];
-    const auto g = geometry(p, y, gamma_);
-    const bool in = in_contact(k, g.delta);
-    const double dp = dashpot(k, g.delta, in);
-    if (!in && dp == 0.0) continue;
-    const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
+  for_each_pair(y, [&](const PairState& ps) {
+    if (!ps.acts()) return;
+    const auto& [k, p, g, in, dp, i, j] = ps;
     const Vec2& nh = g.rhat;
     const Vec2 th(-nh.y(), nh.x());
     // A sliding pair's dashpot weight dp enters as a factor of its stiffness (its own derivative,
@@ -415,14 +386,14 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
     add_block(t, vi, uj, A, mi);
     add_block(t, vj, ui, A, mj);
     add_block(t, vj, uj, A, -mj);
-    if (tau0 == 0.0) continue;
+    if (tau0 == 0.0) return;
     const double c = tau0 * kk;
     const Mat2 I2 = Mat2::Identity();
     add_block(t, vi, vi, I2, -c * mi);
     add_block(t, vi, vj, I2, c * mi);
     add_block(t, vj, vi, I2, c * mj);
     add_block(t, vj, vj, I2, -c * mj);
-    if (!w) continue;
+    if (!w) return;
     const Index wi = w_index(i), wj = w_index(j);
     const double Ri = radius_[i], Rj = radius_[j];
     add_col(t, vi, wi, th, -c * Ri * mi);
@@ -441,71 +412,80 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
       t.emplace_back(row, wi, -c * Ri * s);
       t.emplace_back(row, wj, -c * Rj * s);
     }
-  }
+  });
   Eigen::SparseMatrix<double> J(size_, size_);
   J.setFromTriplets(t.begin(), t.end());
   return J;
 }
 
-void Dynamics::newton_blocks(const double* y_in, double c, Eigen::SparseMatrix<double>& K,
-                             Eigen::SparseMatrix<double>& H) const {
+void Dynamics::newton_pair(Triplets& tk, Triplets& th, const ReferencePair& p, const PairGeometry& g, bool in,
+                           double dp, double c) const {
   const ExtendedLaw lw{law_};
-  const Eigen::VectorXd zero = opt_.linearised ? Eigen::VectorXd::Zero(size_) : Eigen::VectorXd();
-  const double* y = opt_.linearised ? zero.data() : y_in;
-  // The linearised scene keeps the contacts of t = 0: every pair of the pattern is in.
-  const bool frozen = opt_.linearised;
   const auto n2 = static_cast<Index>(2 * n_);
+  const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
+  const Vec2& nh = g.rhat;
+  const Mat2 A = in ? lw.pair_stiffness(g.delta, g.r, g.rs, nh) : Mat2::Zero();
+  const Index ui = static_cast<Index>(2 * i), uj = static_cast<Index>(2 * j);
+  add_block(th, ui, ui, A);
+  add_block(th, uj, uj, A);
+  add_block(th, ui, uj, A, -1.0);
+  add_block(th, uj, ui, A, -1.0);
+  const double b = dp * law_.tau0 * lw.stiffness(g.delta);
+  const Mat2 Kb = c * b * Mat2::Identity() + c * c * A;
+  add_block(tk, ui, ui, Kb);
+  add_block(tk, uj, uj, Kb);
+  add_block(tk, ui, uj, Kb, -1.0);
+  add_block(tk, uj, ui, Kb, -1.0);
+  if (!opt_.spins) return;
+  // B = tau0 k P^T P with P = [1 (v_i), -1 (v_j), R_i t (w_i), R_j t (w_j)].
+  const Vec2 tt(-nh.y(), nh.x());
+  const Index wi = n2 + static_cast<Index>(i), wj = n2 + static_cast<Index>(j);
+  const double Ri = radius_[i], Rj = radius_[j], cb = c * b;
+  add_col(tk, ui, wi, tt, cb * Ri);
+  add_col(tk, ui, wj, tt, cb * Rj);
+  add_col(tk, uj, wi, tt, -cb * Ri);
+  add_col(tk, uj, wj, tt, -cb * Rj);
+  add_row(tk, wi, ui, tt, cb * Ri);
+  add_row(tk, wj, ui, tt, cb * Rj);
+  add_row(tk, wi, uj, tt, -cb * Ri);
+  add_row(tk, wj, uj, tt, -cb * Rj);
+  tk.emplace_back(wi, wi, cb * Ri * Ri);
+  tk.emplace_back(wj, wj, cb * Rj * Rj);
+  tk.emplace_back(wi, wj, cb * Ri * Rj);
+  tk.emplace_back(wj, wi, cb * Ri * Rj);
+}
+
+void Dynamics::newton_start(Triplets& tk, Triplets& th) const {
   const Index m = reduced_size();
-  Triplets tk, th;
   tk.reserve(static_cast<std::size_t>(m) + pairs_.size() * 36);
   th.reserve(pairs_.size() * 16);
   for (Index k = 0; k < m; ++k) tk.emplace_back(k, k, reduced_mass(k));
-  const double tau0 = law_.tau0;
-  for (std::size_t k = 0; k < pairs_.size(); ++k) {
-    const auto& p = pairs_[k];
-    // The linearised scene's Jacobian is that of the packing before the strain.
-    const auto g = geometry(p, y, frozen ? 0.0 : gamma_);
-    // The pattern: pairs in contact by mode (events), or every candidate (sign-driven scenes).
-    const bool pattern = frozen ? (mode_[k] != 0) : (!opt_.events || sliding_[k] || mode_[k]);
-    if (!pattern) continue;
-    const bool in = frozen ? true : in_contact(k, g.delta);
-    const double dp = frozen ? 1.0 : dashpot(k, g.delta, in);
-    const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
-    const Vec2& nh = g.rhat;
-    const Mat2 A = in ? lw.pair_stiffness(g.delta, g.r, g.rs, nh) : Mat2::Zero();
-    const Index ui = static_cast<Index>(2 * i), uj = static_cast<Index>(2 * j);
-    add_block(th, ui, ui, A);
-    add_block(th, uj, uj, A);
-    add_block(th, ui, uj, A, -1.0);
-    add_block(th, uj, ui, A, -1.0);
-    const double b = dp * tau0 * lw.stiffness(g.delta);
-    const Mat2 Kb = c * b * Mat2::Identity() + c * c * A;
-    add_block(tk, ui, ui, Kb);
-    add_block(tk, uj, uj, Kb);
-    add_block(tk, ui, uj, Kb, -1.0);
-    add_block(tk, uj, ui, Kb, -1.0);
-    if (!opt_.spins) continue;
-    // B = tau0 k P^T P with P = [1 (v_i), -1 (v_j), R_i t (w_i), R_j t (w_j)].
-    const Vec2 tt(-nh.y(), nh.x());
-    const Index wi = n2 + static_cast<Index>(i), wj = n2 + static_cast<Index>(j);
-    const double Ri = radius_[i], Rj = radius_[j], cb = c * b;
-    add_col(tk, ui, wi, tt, cb * Ri);
-    add_col(tk, ui, wj, tt, cb * Rj);
-    add_col(tk, uj, wi, tt, -cb * Ri);
-    add_col(tk, uj, wj, tt, -cb * Rj);
-    add_row(tk, wi, ui, tt, cb * Ri);
-    add_row(tk, wj, ui, tt, cb * Rj);
-    add_row(tk, wi, uj, tt, -cb * Ri);
-    add_row(tk, wj, uj, tt, -cb * Rj);
-    tk.emplace_back(wi, wi, cb * Ri * Ri);
-    tk.emplace_back(wj, wj, cb * Rj * Rj);
-    tk.emplace_back(wi, wj, cb * Ri * Rj);
-    tk.emplace_back(wj, wi, cb * Ri * Rj);
-  }
+}
+
+void Dynamics::newton_finish(const Triplets& tk, const Triplets& th, Eigen::SparseMatrix<double>& K,
+                             Eigen::SparseMatrix<double>& H) const {
+  const Index m = reduced_size();
+  const auto n2 = static_cast<Index>(2 * n_);
   K.resize(m, m);
   K.setFromTriplets(tk.begin(), tk.end());
   H.resize(n2, n2);
   H.setFromTriplets(th.begin(), th.end());
+}
+
+void Dynamics::newton_blocks(const double* y, double c, Eigen::SparseMatrix<double>& K,
+                             Eigen::SparseMatrix<double>& H) const {
+  if (linear_) {
+    linear_->newton_blocks(*this, c, K, H);
+    return;
+  }
+  Triplets tk, th;
+  newton_start(tk, th);
+  for_each_pair(y, [&](const PairState& ps) {
+    // The pattern: pairs in contact by mode (events), or every candidate (sign-driven scenes).
+    if (!(!opt_.events || sliding_[ps.k] || mode_[ps.k])) return;
+    newton_pair(tk, th, ps.p, ps.g, ps.in, ps.dp, c);
+  });
+  newton_finish(tk, th, K, H);
 }
 
 // Velocities relative to the affine flow at the disk's position: v_lab - gamma_dot y x with
@@ -523,7 +503,7 @@ Mat2 Dynamics::kinetic_part(const double* v, const double* w, Observation& o) co
 }
 
 Observation Dynamics::observe(const double* y) const {
-  if (opt_.linearised) return observe_linear(y);
+  if (linear_) return linear_->observe(*this, y);
   const auto n2 = static_cast<Index>(2 * n_);
   const double* v = y + n2;
   const double* w = opt_.spins ? y + 2 * n2 : nullptr;
@@ -532,60 +512,26 @@ Observation Dynamics::observe(const double* y) const {
   // f dr - f0 d0 = f0 D + (f - f0) dr summed over pairs in contact now, plus f0 d0 of pairs
   // that were in contact before and are not now (with sign -), or the reverse.
   Mat2 vir = Mat2::Zero(), dvir = Mat2::Zero(), virv = Mat2::Zero();
-  for (std::size_t k = 0; k < pairs_.size(); ++k) {
-    const auto& p = pairs_[k];
-    const auto g = geometry(p, y, gamma_);
+  for_each_pair(y, [&](const PairState& ps) {
+    const auto& [k, p, g, in, dp, i, j] = ps;
     if (g.delta > 0.0) ++o.contacts;
-    const bool in = in_contact(k, g.delta);
     const bool before = p.delta0 > 0.0;
-    const double dp = dashpot(k, g.delta, in);
     if (dp > 0.0 && law_.tau0 != 0.0) virv += dp * viscous_force(p, g.rhat, g.delta, v, w) * g.dr.transpose();
     if (!in) {
       if (before) dvir -= p.f0 * p.d0.transpose();
-      continue;
+      return;
     }
     if (!before) dvir += p.f0 * p.d0.transpose();
     const Vec2 df = force_change(p, g);
     vir += (p.f0 + df) * g.dr.transpose();
     dvir += p.f0 * g.delta_pos.transpose() + df * g.dr.transpose();
     o.energy += g.rs * std::pow(std::abs(g.delta), law_.alpha) / law_.alpha;
-  }
+  });
   const Mat2 kin = kinetic_part(v, w, o);
   const double V = box0_.area();
   const Mat2 rest = virv - (opt_.kinetic_stress ? kin : Mat2::Zero());
   o.sigma = (vir + rest) / V;
   o.dsigma = (dvir + rest) / V;
-  o.sigma_viscous = virv / V;
-  return o;
-}
-
-// The stress to first order about the packing before the strain (linearised scene):
-// f dr - f0 d0 = f0 D + (K D) d0 over the frozen contacts, D = (gamma d0_y, 0) + u_j - u_i, with
-// the viscous stress at the packing's geometry.
-Observation Dynamics::observe_linear(const double* y) const {
-  const auto n2 = static_cast<Index>(2 * n_);
-  const double* v = y + n2;
-  const double* w = opt_.spins ? y + 2 * n2 : nullptr;
-  Observation o;
-  Mat2 vir = Mat2::Zero(), dvir = Mat2::Zero(), virv = Mat2::Zero();
-  for (std::size_t k = 0; k < pairs_.size(); ++k) {
-    const auto& p = pairs_[k];
-    const auto g = geometry(p, y, gamma_);
-    if (g.delta > 0.0) ++o.contacts;
-    if (p.delta0 > 0.0) vir += p.f0 * p.d0.transpose();
-    if (!mode_[k]) {
-      if (p.delta0 > 0.0) dvir -= p.f0 * p.d0.transpose();
-      continue;
-    }
-    const Vec2 df = linear_stiffness(p) * g.delta_pos;
-    dvir += p.f0 * g.delta_pos.transpose() + df * p.d0.transpose();
-    o.energy += g.rs * std::pow(std::abs(g.delta), law_.alpha) / law_.alpha;
-    if (law_.tau0 != 0.0) virv += viscous_force(p, p.d0 / p.r0, p.delta0, v, w) * p.d0.transpose();
-  }
-  kinetic_part(v, w, o);  // second order in the response: not in the linear stress
-  const double V = box0_.area();
-  o.dsigma = (dvir + virv) / V;
-  o.sigma = vir / V + o.dsigma;
   o.sigma_viscous = virv / V;
   return o;
 }

@@ -17,6 +17,7 @@
 // locate the crossings, and the caller flips modes there and restarts the integrator.
 #include <Eigen/SparseCore>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "jamrheo/core/state.hpp"
@@ -64,6 +65,8 @@ struct Observation {
   double kinetic = 0.0;               ///< kinetic energy, translational plus rotational
   std::size_t contacts = 0;           ///< pairs with positive overlap
 };
+
+class LinearisedScene;
 
 class Dynamics {
  public:
@@ -153,10 +156,33 @@ class Dynamics {
   Mat2 reference_stress() const;
 
  private:
+  friend class LinearisedScene;
+  using Triplets = std::vector<Eigen::Triplet<double>>;
   struct PairGeometry {
     Vec2 dr, rhat, delta_pos;  ///< delta_pos: dr - d0, the affine plus non-affine change
     double r, rs, delta;
   };
+  /// A pair as every evaluation sees it: its geometry, whether it is in contact (by mode, or by
+  /// sign), the engagement of its dashpot (0..1), and its disks.
+  struct PairState {
+    std::size_t k;
+    const ReferencePair& p;
+    PairGeometry g;
+    bool in;
+    double dp;
+    std::size_t i, j;
+    /// Exerts a force: in contact, or its dashpot engaged.
+    bool acts() const { return in || dp != 0.0; }
+  };
+  /// The pair kernel: visit(PairState) for every candidate pair at state y.
+  template <class F>
+  void for_each_pair(const double* y, F&& visit) const;
+  /// One pair's terms of the Newton blocks K and H (triplets), and the blocks' start and end.
+  void newton_pair(Triplets& tk, Triplets& th, const ReferencePair& p, const PairGeometry& g, bool in, double dp,
+                   double c) const;
+  void newton_start(Triplets& tk, Triplets& th) const;
+  void newton_finish(const Triplets& tk, const Triplets& th, Eigen::SparseMatrix<double>& K,
+                     Eigen::SparseMatrix<double>& H) const;
   PairGeometry geometry(const ReferencePair& p, const double* y, double gamma) const;
   void complete(ReferencePair& p) const;
   Vec2 force_change(const ReferencePair& p, const PairGeometry& g) const;
@@ -167,7 +193,6 @@ class Dynamics {
   /// Viscous force on disk i of pair p, f^v = -tau0 k(delta) dv^c (Eq. 4), for contact normal
   /// nhat (tangent its left perpendicular) and overlap delta.
   Vec2 viscous_force(const ReferencePair& p, const Vec2& nhat, double delta, const double* v, const double* w) const;
-  Observation observe_linear(const double* y) const;
   /// Kinetic energy into o; returns sum_i m_i v~_i v~_i^T (v, w point into y).
   Mat2 kinetic_part(const double* v, const double* w, Observation& o) const;
   bool in_contact(std::size_t k, double delta) const;
@@ -195,9 +220,8 @@ class Dynamics {
   Vec2Array u_build_;
   std::uint64_t pattern_version_ = 0;
   std::size_t rebuilds_ = 0;
-  // Linearised scene: f(y) = f0 + J0 y.
-  Eigen::VectorXd f0_;
-  Eigen::SparseMatrix<double> J0_;
+  /// The linearised scene's f0 and J0 (null for the full dynamics).
+  std::shared_ptr<const LinearisedScene> linear_;
 };
 
 }  // namespace jamrheo::integrate

@@ -1,0 +1,153 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "helpers.hpp"
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/integrate/integrator.hpp"
+#include "jamrheo/integrate/linear_response.hpp"
+#include "jamrheo/integrate/velocity_verlet.hpp"
+#include "jamrheo/protocol/quasistatic.hpp"
+#include "jamrheo/protocol/run_status.hpp"
+
+using namespace jamrheo;
+
+namespace {
+
+const State& packing16() {
+  static const State s = test::prepared(16, 1e-2, 3);
+  return s;
+}
+
+/// Drive any integrator through `times` the way a protocol does: advance_to the next output,
+/// interpolate every output it passed.
+std::vector<Eigen::VectorXd> drive(integrate::Integrator& in, const Eigen::VectorXd& y0,
+                                   const std::vector<double>& times) {
+  std::vector<Eigen::VectorXd> out;
+  in.start(0.0, y0, 0.0, times.back());
+  std::size_t next = 0;
+  Eigen::VectorXd y;
+  while (next < times.size()) {
+    const double t_before = in.t();
+    const auto o = in.advance_to(times[next]);
+    REQUIRE(in.t() > t_before);
+    CHECK(o != integrate::Integrator::Outcome::kEvent);  // no roots in a linearised scene
+    if (o == integrate::Integrator::Outcome::kReached) CHECK(in.t() >= times[next]);
+    while (next < times.size() && times[next] <= in.t()) {
+      in.interpolate(times[next], y);
+      out.push_back(y);
+      ++next;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("the name tables map every value to one name and back, and refuse others") {
+  using integrate::IntegratorKind;
+  for (const auto k :
+       {IntegratorKind::kCvode, IntegratorKind::kEsdirk, IntegratorKind::kVerlet, IntegratorKind::kModes})
+    CHECK(integrate::parse_integrator_kind(name(k)) == k);
+  CHECK(integrate::integrator_kind_names() == "cvode, esdirk, verlet, modes");
+  CHECK_FALSE(integrate::parse_integrator_kind("rk4").has_value());
+  CHECK_FALSE(integrate::parse_integrator_kind("CVODE").has_value());
+  using protocol::RunStatus;
+  for (const auto s :
+       {RunStatus::kRunning, RunStatus::kFinished, RunStatus::kRelaxed, RunStatus::kInterrupted, RunStatus::kFailed})
+    CHECK(protocol::parse_run_status(name(s)) == s);
+  CHECK(protocol::run_status_names() == "running, finished, relaxed, interrupted, failed");
+  CHECK_FALSE(protocol::parse_run_status("done").has_value());
+  CHECK(protocol::complete(RunStatus::kRelaxed));
+  CHECK_FALSE(protocol::complete(RunStatus::kInterrupted));
+  CHECK(protocol::parse_strain_schedule("log") == protocol::StrainSchedule::kLog);
+  CHECK(protocol::parse_strain_schedule("fixed") == protocol::StrainSchedule::kFixed);
+  CHECK(protocol::strain_schedule_names() == "fixed, log");
+}
+
+TEST_CASE("make_integrator refuses an integrator its scene cannot carry") {
+  integrate::IntegratorOptions io;
+  integrate::Dynamics full(packing16(), {2.0, 1.0}, 1e-6, {});
+  io.kind = integrate::IntegratorKind::kModes;
+  CHECK_THROWS_AS(integrate::make_integrator(full, io), InputError);
+  io.kind = integrate::IntegratorKind::kVerlet;  // events on: Verlet would never flip a mode
+  CHECK_THROWS_AS(integrate::make_integrator(full, io), InputError);
+  integrate::SceneOptions by_sign;
+  by_sign.events = false;
+  integrate::Dynamics sign(packing16(), {2.0, 1.0}, 1e-6, by_sign);
+  CHECK_NOTHROW(integrate::make_integrator(sign, io));
+}
+
+TEST_CASE("Verlet lands on its targets, a bounded number of steps per call, and has no dense output") {
+  integrate::SceneOptions so;
+  so.events = false;
+  integrate::Dynamics d(packing16(), {2.0, 1.0}, 1e-4, so);
+  const double dt = 0.01;
+  integrate::VelocityVerlet vv(d, dt);
+  vv.start(0.0, Eigen::VectorXd::Zero(d.size()));
+  const double far = 3.5 * static_cast<double>(integrate::VelocityVerlet::kStepsPerAdvance) * dt;
+  int calls = 0;
+  integrate::Integrator::Outcome o{};
+  do {
+    o = vv.advance_to(far);
+    ++calls;
+  } while (o == integrate::Integrator::Outcome::kStep);
+  CHECK(calls == 4);
+  CHECK(vv.t() == far);
+  // Each landing may add one short step to the rounding of t.
+  const auto n = static_cast<long>(std::round(far / dt));
+  CHECK(vv.stats().steps >= n);
+  CHECK(vv.stats().steps <= n + calls);
+  Eigen::VectorXd y;
+  vv.interpolate(far, y);
+  CHECK(y == vv.y());
+  CHECK_THROWS_AS(vv.interpolate(0.5 * far, y), std::logic_error);
+}
+
+TEST_CASE("through the one interface, BDF, ESDIRK and Verlet follow the eigenmode solution") {
+  integrate::SceneOptions so;
+  so.linearised = true;
+  const double gamma0 = 1e-6;
+  integrate::Dynamics d(packing16(), {2.0, 1.0}, gamma0, so);
+  const std::vector<double> times{0.05, 0.3, 1.0, 2.0, 7.5, 30.0, 100.0};
+  const Eigen::VectorXd y0 = Eigen::VectorXd::Zero(d.size());
+  auto G = [&](const Eigen::VectorXd& y) { return d.observe(y.data()).dsigma(0, 1) / gamma0; };
+  integrate::IntegratorOptions io;
+  io.kind = integrate::IntegratorKind::kModes;
+  const auto modes = integrate::make_integrator(d, io);
+  const auto exact = drive(*modes, y0, times);
+  const integrate::LinearResponse lr(d);
+  for (std::size_t k = 0; k < times.size(); ++k) CHECK(exact[k] == lr.state(times[k]));
+  io.rtol = 1e-10;
+  io.atol = Eigen::VectorXd::Constant(d.size(), 1e-10 * gamma0);
+  io.dt = 1e-3;
+  for (const auto& [kind, tol] :
+       {std::pair{integrate::IntegratorKind::kCvode, 1e-8}, std::pair{integrate::IntegratorKind::kEsdirk, 1e-8},
+        std::pair{integrate::IntegratorKind::kVerlet, 2e-4}}) {
+    CAPTURE(name(kind));
+    io.kind = kind;
+    const auto in = integrate::make_integrator(d, io);
+    const auto got = drive(*in, y0, times);
+    REQUIRE(got.size() == times.size());
+    double worst = 0.0;
+    for (std::size_t k = 0; k < times.size(); ++k)
+      worst = std::max(worst, std::abs(G(got[k]) - G(exact[k])) / std::abs(G(exact[k])));
+    MESSAGE(name(kind) << ": largest relative error of G_r " << worst);
+    CHECK(worst < tol);
+    CHECK(in->stats().steps > 0);
+  }
+}
+
+TEST_CASE("the rebuild rule: a quarter of the skin in the full scene, never in the linearised one") {
+  integrate::SceneOptions so;
+  integrate::Dynamics full(packing16(), {2.0, 1.0}, 0.0, so);
+  so.linearised = true;
+  integrate::Dynamics lin(packing16(), {2.0, 1.0}, 0.0, so);
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(full.size());
+  y[full.u_index(3)] = 0.24 * so.skin;
+  CHECK_FALSE(full.pairs_stale(y.data()));
+  y[full.u_index(3)] = 0.26 * so.skin;
+  CHECK(full.pairs_stale(y.data()));
+  CHECK_FALSE(lin.pairs_stale(y.data()));
+}
