@@ -48,6 +48,7 @@ add_library(jamrheo
   src/io/packing_file.cpp
   src/io/text_packing.cpp
   src/protocol/options.cpp
+  src/protocol/keys.cpp
   src/integrate/dynamics.cpp
   src/integrate/linearised_scene.cpp
   src/integrate/reduced_newton.cpp
@@ -106,6 +107,7 @@ if(JAMRHEO_BUILD_TESTS)
   file(GLOB JAMRHEO_UNIT_TESTS CONFIGURE_DEPENDS tests/unit/*.cpp)
   add_executable(jamrheo_unit_tests tests/test_main.cpp ${JAMRHEO_UNIT_TESTS})
   target_link_libraries(jamrheo_unit_tests PRIVATE jamrheo doctest::doctest jamrheo_warnings jamrheo_sanitize)
+  target_compile_definitions(jamrheo_unit_tests PRIVATE JAMRHEO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_test(NAME unit COMMAND jamrheo_unit_tests)
   set_tests_properties(unit PROPERTIES LABELS "unit")
 

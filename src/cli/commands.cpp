@@ -19,13 +19,12 @@
 #include "jamrheo/physics/modulus.hpp"
 #include "jamrheo/physics/rattlers.hpp"
 #include "jamrheo/protocol/contact_episodes.hpp"
+#include "jamrheo/protocol/keys.hpp"
 #include "jamrheo/protocol/quasistatic.hpp"
 #include "jamrheo/protocol/relax.hpp"
 
 namespace jamrheo::cli {
 namespace {
-
-using T = protocol::OptionSpec::Type;
 
 /// Fail early, before any computation, if `output` cannot be written.
 void check_writable(const std::string& output) {
@@ -86,40 +85,9 @@ void print_observables(const State& s, const Observables& o) {
 
 }  // namespace
 
-protocol::Options prepare_options() {
-  return protocol::Options(
-      "prepare",
-      {
-          {"N", T::kInt, "256", 2, 1e7, "", "number of disks (50:50 bidisperse, diameter ratio 1.4)"},
-          {"pressure", T::kReal, "1e-3", 0, 1, "k0", "target pressure p", true},
-          {"alpha", T::kReal, "2", 2, 10, "", "contact-law exponent: 2 harmonic, 2.5 Hertzian"},
-          {"seed", T::kInt, "1", 0, 9007199254740991.0, "", "seed of the random initial positions (below 2^53)"},
-          {"phi_init", T::kReal, "0.86", 0.05, 0.95, "", "area fraction of the random initial state"},
-          {"fire_tol", T::kReal, "1e-4", 1e-14, 1, "", "FIRE hands over to Newton at max|F| < fire_tol p", true},
-          {"pressure_tol", T::kReal, "1e-9", 1e-15, 1e-6, "", "final |p - P| / P"},
-          {"shear_tol", T::kReal, "1e-9", 1e-15, 1e-6, "", "final |sigma_xy| / P"},
-          {"max_fire_iterations", T::kInt, "50000000", 1, 1e12, "", "FIRE iteration budget"},
-          {"skin", T::kReal, "0.3", 0, 1, "mean diameter", "neighbour-list skin", true},
-          {"anneal_from", T::kReal, "1e-3", 0, 1, "k0",
-           "below this pressure, start jammed at anneal_from and lower the target a decade at a time (0: quench "
-           "directly)"},
-      });
-}
-
 int run_prepare(const protocol::Options& opt, const std::string& output, const std::string& argv) {
   check_writable(output);
-  minimize::PrepareOptions p;
-  p.N = static_cast<std::size_t>(opt.get_int("N"));
-  p.pressure = opt.get_real("pressure");
-  p.alpha = opt.get_real("alpha");
-  p.seed = static_cast<std::uint64_t>(opt.get_int("seed"));
-  p.phi_init = opt.get_real("phi_init");
-  p.fire_tol = opt.get_real("fire_tol");
-  p.pressure_tol = opt.get_real("pressure_tol");
-  p.shear_tol = opt.get_real("shear_tol");
-  p.max_fire_iterations = static_cast<std::size_t>(opt.get_int("max_fire_iterations"));
-  p.skin = opt.get_real("skin");
-  p.anneal_from = opt.get_real("anneal_from");
+  const minimize::PrepareOptions p = protocol::prepare_from(opt);
   const auto r = minimize::prepare_packing(p);
 
   const auto o = observe(r.state, p.alpha);
@@ -217,63 +185,6 @@ namespace {
 volatile std::sig_atomic_t g_stop_signal = 0;
 extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 
-bool has_key(const protocol::Options& opt, const std::string& key) {
-  for (const auto& s : opt.specs())
-    if (s.key == key) return true;
-  return false;
-}
-
-protocol::RelaxOptions relax_values(const protocol::Options& opt, const std::string& origin) {
-  protocol::RelaxOptions r;
-  if (has_key(opt, "gamma_dot")) {
-    // Start-up: outputs log-spaced in strain, gamma = gamma_dot t.
-    r.gamma_dot = opt.get_real("gamma_dot");
-    const double g_min = opt.get_real("gamma_min"), g_max = opt.get_real("gamma_max");
-    if (g_max <= g_min)
-      throw InputError(fmt::format("{}: gamma_max = {} must be larger than gamma_min = {}", origin, g_max, g_min));
-    r.t_min = g_min / r.gamma_dot;
-    r.t_end = g_max / r.gamma_dot;
-    r.gamma0 = g_max;
-  } else {
-    r.gamma0 = opt.get_real("gamma0");
-    r.t_min = opt.get_real("t_min");
-    r.t_end = opt.get_real("t_end");
-  }
-  if (r.t_end <= r.t_min)
-    throw InputError(fmt::format("{}: t_end = {} must be larger than t_min = {}", origin, r.t_end, r.t_min));
-  r.samples_per_decade = static_cast<int>(opt.get_int("samples_per_decade"));
-  const std::string integrator = opt.get_string("integrator");
-  const auto kind = integrate::parse_integrator_kind(integrator);
-  if (!kind)
-    throw InputError(
-        fmt::format("{}: integrator = '{}' (allowed: {})", origin, integrator, integrate::integrator_kind_names()));
-  r.integrator = *kind;
-
-  r.rtol = opt.get_real("rtol");
-  r.atol_scale = opt.get_real("atol_scale");
-  r.max_order = static_cast<int>(opt.get_int("max_order"));
-  r.stability_limit_detection = opt.get_bool("stability_limit_detection");
-  r.dt = opt.get_real("dt");
-  r.scene.spins = opt.get_bool("spins");
-  r.scene.kinetic_stress = opt.get_bool("kinetic_stress");
-  r.scene.events = opt.get_bool("events");
-  const auto dyn = has_key(opt, "dynamics") ? opt.get_string("dynamics") : std::string("full");
-  if (dyn != "full" && dyn != "linearised")
-    throw InputError(fmt::format("{}: dynamics = '{}' (allowed: full, linearised)", origin, dyn));
-  r.scene.linearised = dyn == "linearised";
-  r.scene.skin = opt.get_real("skin");
-  r.scene.subtract_residual_forces = opt.get_bool("subtract_residual_forces");
-  if (has_key(opt, "stop_when_relaxed")) {
-    r.stop_when_relaxed = opt.get_bool("stop_when_relaxed");
-    r.relaxed_tol = opt.get_real("relaxed_tol");
-  }
-  r.max_pair_events = opt.get_int("max_pair_events");
-  r.graze_band = opt.get_bool("graze_band");
-  r.checkpoint_interval = opt.get_real("checkpoint_interval");
-  r.max_steps = opt.get_int("max_steps");
-  return r;
-}
-
 void print_relax_summary(const std::string& output, const protocol::RelaxRun& r) {
   fmt::print("{}: {} ({})\n", output, name(r.status), name(r.options.integrator));
   if (r.options.gamma_dot > 0.0 && !r.samples.empty()) {
@@ -323,55 +234,6 @@ void print_relax_summary(const std::string& output, const protocol::RelaxRun& r)
 
 }  // namespace
 
-protocol::Options relax_options() {
-  return protocol::Options(
-      "relax",
-      {
-          {"gamma0", T::kReal, "1e-6", 1e-12, 0.5, "", "step strain", false},
-          {"t_min", T::kReal, "0.01", 0, 1e6, "tau0", "first output time after t = 0", true},
-          {"t_end", T::kReal, "1e5", 0, 1e12, "tau0", "last output time", true},
-          {"samples_per_decade", T::kInt, "20", 1, 1000, "", "log-spaced outputs per decade of time"},
-          {"integrator", T::kString, "cvode", 0, 0, "",
-           "cvode (BDF, adaptive order), esdirk (ARKODE's one-step ESDIRK: keeps its step size at contact "
-           "events), verlet (reference, fixed dt) or modes (exact linear response, dense, N up to ~1000)"},
-          {"rtol", T::kReal, "1e-8", 1e-14, 1e-2, "", "CVODE relative tolerance"},
-          {"atol_scale", T::kReal, "1", 0, 1e6, "", "absolute tolerance = atol_scale * rtol * gamma0", true},
-          {"max_order", T::kInt, "5", 1, 5, "", "highest BDF order (cvode)"},
-          {"stability_limit_detection", T::kBool, "true", 0, 0, "", "CVODE's BDF stability-limit detection"},
-          {"dt", T::kReal, "0.01", 0, 1, "tau0", "Verlet time step (stable below ~0.034)", true},
-          {"spins", T::kBool, "true", 0, 0, "", "disks rotate (spin terms in the contact velocity)"},
-          {"kinetic_stress", T::kBool, "true", 0, 0, "", "kinetic term of the stress"},
-          {"events", T::kBool, "true", 0, 0, "", "locate contact changes by root finding and log them"},
-          {"dynamics", T::kString, "full", 0, 0, "", "full, or linearised about the strained packing"},
-          {"skin", T::kReal, "0.3", 0, 1, "mean diameter", "neighbour-list skin", true},
-          {"subtract_residual_forces", T::kBool, "false", 0, 0, "",
-           "treat the packing as an exact equilibrium (its residual forces drive no motion)"},
-          {"stop_when_relaxed", T::kBool, "false", 0, 0, "", "stop once G_r changes by < relaxed_tol per decade"},
-          {"relaxed_tol", T::kReal, "1e-7", 0, 1, "", "relative change of G_r over a decade that counts as relaxed",
-           true},
-          {"graze_band", T::kBool, "false", 0, 0, "",
-           "a pair given up as grazing engages its dashpot across |delta| < atol (else by the sign of delta)"},
-          {"max_pair_events", T::kInt, "20", 1, 1e9, "",
-           "crossings of one pair within a decade of time before its root function is retired (grazing)"},
-          {"checkpoint_interval", T::kReal, "600", 0, 1e9, "s", "wall time between checkpoints (0: none)"},
-          {"max_steps", T::kInt, "0", 0, 9e15, "", "integrator step budget (0: none); spending it is a failure"},
-      });
-}
-
-protocol::Options startup_options() {
-  std::vector<protocol::OptionSpec> specs{
-      {"gamma_dot", T::kReal, "1e-6", 1e-14, 1, "1 / tau0", "imposed strain rate", false},
-      {"gamma_min", T::kReal, "1e-6", 0, 10, "", "first output strain", true},
-      {"gamma_max", T::kReal, "0.1", 0, 10, "", "final strain", true},
-  };
-  const auto relax = relax_options();
-  for (const auto& s : relax.specs())
-    if (s.key != "gamma0" && s.key != "t_min" && s.key != "t_end" && s.key != "stop_when_relaxed" &&
-        s.key != "relaxed_tol" && s.key != "dynamics")
-      specs.push_back(s);
-  return protocol::Options("startup", specs);
-}
-
 int run_relax(const std::string& packing_path, protocol::Options opt, const std::string& output, bool resume,
               const std::string& argv, const std::vector<std::string>& cli_overrides) {
   State packing;
@@ -399,14 +261,14 @@ int run_relax(const std::string& packing_path, protocol::Options opt, const std:
   } else {
     check_writable(output);
     auto d = io::read_packing(packing_path);
-    require_jammed(d.state, packing_path, has_key(opt, "gamma_dot") ? "startup" : "relax");
+    require_jammed(d.state, packing_path, opt.has("gamma_dot") ? "startup" : "relax");
     packing = d.state;
     alpha = d.alpha;
     meta.argv = argv;
     meta.seed = d.meta.seed;
   }
   const std::string origin = resume ? output : "relax options";
-  run.options = relax_values(opt, origin);
+  run.options = protocol::relax_from(opt, origin);
   meta.protocol = opt.to_toml();
   if (!resume) meta.protocol_file = opt.file_text();
   if (run.options.integrator == integrate::IntegratorKind::kModes && packing.size() > 1024)
@@ -529,44 +391,14 @@ int run_events(const std::string& path, const EventFilter& flt) {
   return kExitOk;
 }
 
-protocol::Options quasistatic_options() {
-  return protocol::Options(
-      "quasistatic",
-      {
-          {"schedule", T::kString, "log", 0, 0, "", "fixed (equal steps) or log (log-spaced strains)"},
-          {"gamma_step", T::kReal, "1e-3", 0, 1, "", "fixed schedule: strain step", true},
-          {"gamma_min", T::kReal, "1e-9", 0, 1, "", "log schedule: first strain", true},
-          {"gamma_max", T::kReal, "1e-2", 0, 10, "", "final strain", true},
-          {"steps", T::kInt, "600", 2, 1e8, "", "log schedule: number of strains"},
-          {"fire_tol", T::kReal, "1e-8", 0, 1, "", "FIRE hands over to Newton at max|F| < fire_tol x mean force", true},
-          {"max_fire_iterations", T::kInt, "10000000", 1, 1e12, "", "FIRE budget per step"},
-          {"plastic_tol", T::kReal, "1e-12", 0, 1, "", "relative energy drop that counts as a plastic event"},
-      });
-}
-
 int run_quasistatic(const std::string& packing_path, const protocol::Options& opt, const std::string& output,
                     const std::string& argv) {
   check_writable(output);
   const auto d = io::read_packing(packing_path);
   require_jammed(d.state, packing_path, "quasistatic");
   protocol::QuasistaticRun run;
-  auto& o = run.options;
-  const std::string schedule = opt.get_string("schedule");
-  const auto parsed = protocol::parse_strain_schedule(schedule);
-  if (!parsed)
-    throw InputError(
-        fmt::format("quasistatic options: schedule = '{}' (allowed: {})", schedule, protocol::strain_schedule_names()));
-  o.schedule = *parsed;
-  o.gamma_step = opt.get_real("gamma_step");
-  o.gamma_min = opt.get_real("gamma_min");
-  o.gamma_max = opt.get_real("gamma_max");
-  o.steps = opt.get_int("steps");
-  o.fire_tol = opt.get_real("fire_tol");
-  o.max_fire_iterations = opt.get_int("max_fire_iterations");
-  o.plastic_tol = opt.get_real("plastic_tol");
-  if (o.schedule == protocol::StrainSchedule::kLog && o.gamma_min >= o.gamma_max)
-    throw InputError(
-        fmt::format("quasistatic options: gamma_min = {} must be below gamma_max = {}", o.gamma_min, o.gamma_max));
+  run.options = protocol::quasistatic_from(opt, "quasistatic options");
+  const auto& o = run.options;
   io::Meta meta{argv, opt.to_toml(), opt.file_text(), d.meta.seed};
   g_stop_signal = 0;
   std::signal(SIGINT, on_stop_signal);

@@ -7,23 +7,13 @@
 
 namespace jamrheo::cli {
 
-/// The options of `jamrheo prepare` (keys of protocols/prepare.toml).
-protocol::Options prepare_options();
-
 int run_prepare(const protocol::Options& opt, const std::string& output, const std::string& argv);
 int run_info(const std::string& path);
 int run_modulus(const std::string& path, double dgamma);
 int run_export(const std::string& path, const std::string& output);
-/// The options of `jamrheo relax` (keys of protocols/relax.toml).
-protocol::Options relax_options();
-/// The options of `jamrheo startup` (keys of protocols/startup.toml): the relax keys for the
-/// integrator and scene, with gamma_dot, gamma_min and gamma_max in place of gamma0 and times.
-protocol::Options startup_options();
 int run_relax(const std::string& packing, protocol::Options opt, const std::string& output, bool resume,
               const std::string& argv, const std::vector<std::string>& cli_overrides);
 
-/// The options of `jamrheo quasistatic` (keys of protocols/quasistatic.toml).
-protocol::Options quasistatic_options();
 int run_quasistatic(const std::string& packing, const protocol::Options& opt, const std::string& output,
                     const std::string& argv);
 

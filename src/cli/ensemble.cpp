@@ -23,6 +23,7 @@
 
 #include "commands.hpp"
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/protocol/keys.hpp"
 #include "jamrheo/io/folder_lock.hpp"
 
 #ifdef JAMRHEO_HAVE_MPI
@@ -101,10 +102,10 @@ void apply(protocol::Options& opt, const protocol::Assignments& a, const std::st
 
 /// The options of every protocol of a sample, resolved and checked.
 struct SampleOptions {
-  protocol::Options prepare = prepare_options();
-  protocol::Options relax = relax_options();
+  protocol::Options prepare = protocol::prepare_keys();
+  protocol::Options relax = protocol::relax_keys();
   std::vector<protocol::Options> startup;
-  protocol::Options quasistatic = quasistatic_options();
+  protocol::Options quasistatic = protocol::quasistatic_keys();
 };
 
 /// The options of sample `smp`; with none, the study's protocol tables alone (every key checked;
@@ -121,7 +122,7 @@ SampleOptions sample_options(const protocol::Study& st, const protocol::Sample* 
   }
   apply(o.relax, st.relax, st.path + " [relax]");
   for (double g : st.gamma_dots) {
-    auto s = startup_options();
+    auto s = protocol::startup_keys();
     apply(s, st.startup, st.path + " [startup]");
     s.set("gamma_dot", fmt::format("{}", g), st.path + " [startup] gamma_dot");
     o.startup.push_back(std::move(s));

@@ -14,6 +14,7 @@
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/core/version.hpp"
 #include "jamrheo/protocol/contact_episodes.hpp"
+#include "jamrheo/protocol/keys.hpp"
 
 using namespace jamrheo;
 
@@ -25,8 +26,10 @@ std::map<std::string, std::string>& add_protocol_flags(CLI::App* sub, const prot
   for (const auto& s : opt.specs()) {
     std::string help = s.help;
     if (!s.units.empty()) help += " [" + s.units + "]";
-    help += " (default " + s.default_value + ")";
-    sub->add_option(protocol::flag_name(s.key), store[s.key], help);
+    help += " (default " + s.default_value;
+    if (const auto range = protocol::interval_text(s); !range.empty()) help += ", in " + range;
+    help += ")";
+    sub->add_option(protocol::flag_name(s.key), store[s.key], help)->type_name(protocol::type_label(s.type));
   }
   return store;
 }
@@ -64,7 +67,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", software_version() + " (" + library_versions() + ")");
   app.require_subcommand(1);
 
-  auto prep_opts = cli::prepare_options();
+  auto prep_opts = protocol::prepare_keys();
   std::map<std::string, std::string> prep_store;
   std::string prep_file, prep_out = "packing.h5";
   std::vector<std::string> prep_sets;
@@ -96,7 +99,7 @@ int main(int argc, char** argv) {
   imp->add_option("file", imp_in, "text packing")->required();
   imp->add_option("-o,--output", imp_out, "output HDF5 file")->required();
 
-  auto relax_opts = cli::relax_options();
+  auto relax_opts = protocol::relax_keys();
   std::map<std::string, std::string> relax_store;
   std::string relax_in, relax_file, relax_out = "relax.h5";
   std::vector<std::string> relax_sets;
@@ -111,7 +114,7 @@ int main(int argc, char** argv) {
                 "continue the interrupted run in the output file (its options, overridden by the flags given)");
   add_protocol_flags(rel, relax_opts, relax_store);
 
-  auto su_opts = cli::startup_options();
+  auto su_opts = protocol::startup_keys();
   std::map<std::string, std::string> su_store;
   std::string su_in, su_file, su_out = "startup.h5";
   std::vector<std::string> su_sets;
@@ -125,7 +128,7 @@ int main(int argc, char** argv) {
   su->add_flag("--resume", su_resume, "continue the interrupted run in the output file");
   add_protocol_flags(su, su_opts, su_store);
 
-  auto qs_opts = cli::quasistatic_options();
+  auto qs_opts = protocol::quasistatic_keys();
   std::map<std::string, std::string> qs_store;
   std::string qs_in, qs_file, qs_out = "quasistatic.h5";
   std::vector<std::string> qs_sets;
@@ -201,7 +204,7 @@ int main(int argc, char** argv) {
       if (!relax_file.empty() && !relax_resume) relax_opts.load_file(relax_file);
       const auto given = apply_flags(rel, relax_opts, relax_store, relax_sets);
       if (relax_in.empty() && !relax_resume) throw InputError("relax: give the packing file (or --resume)");
-      return cli::run_relax(relax_in, relax_resume ? cli::relax_options() : relax_opts, relax_out, relax_resume,
+      return cli::run_relax(relax_in, relax_resume ? protocol::relax_keys() : relax_opts, relax_out, relax_resume,
                             argline, given);
     }
     if (ev->parsed()) return cli::run_events(ev_in, ev_filter);
@@ -209,7 +212,7 @@ int main(int argc, char** argv) {
       if (!su_file.empty() && !su_resume) su_opts.load_file(su_file);
       const auto given = apply_flags(su, su_opts, su_store, su_sets);
       if (su_in.empty() && !su_resume) throw InputError("startup: give the packing file (or --resume)");
-      return cli::run_relax(su_in, su_resume ? cli::startup_options() : su_opts, su_out, su_resume, argline, given);
+      return cli::run_relax(su_in, su_resume ? protocol::startup_keys() : su_opts, su_out, su_resume, argline, given);
     }
     if (qs->parsed()) {
       if (!qs_file.empty()) qs_opts.load_file(qs_file);

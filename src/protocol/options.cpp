@@ -27,6 +27,8 @@ std::string type_name(OptionSpec::Type t) {
   return "";
 }
 
+}  // namespace
+
 std::string range_text(const OptionSpec& s) {
   const bool lo = s.min > -1e308, hi = s.max < 1e308;
   if (lo && hi)
@@ -37,7 +39,30 @@ std::string range_text(const OptionSpec& s) {
   return "";
 }
 
-}  // namespace
+std::string interval_text(const OptionSpec& s) {
+  const bool lo = s.min > -1e308, hi = s.max < 1e308;
+  auto num = [&](double x) {
+    return s.type == OptionSpec::Type::kInt ? fmt::format("{:.0f}", x) : fmt::format("{:.6g}", x);
+  };
+  if (lo && hi) return fmt::format("{}{}, {}]", s.min_exclusive ? "(" : "[", num(s.min), num(s.max));
+  if (lo) return fmt::format("{} {}", s.min_exclusive ? ">" : ">=", num(s.min));
+  if (hi) return fmt::format("<= {}", num(s.max));
+  return "";
+}
+
+std::string type_label(OptionSpec::Type t) {
+  switch (t) {
+    case OptionSpec::Type::kInt:
+      return "INT";
+    case OptionSpec::Type::kReal:
+      return "FLOAT";
+    case OptionSpec::Type::kBool:
+      return "BOOL";
+    case OptionSpec::Type::kString:
+      return "TEXT";
+  }
+  return "";
+}
 
 std::string flag_name(const std::string& key) {
   std::string f = "--" + key;
@@ -52,6 +77,12 @@ Options::Options(std::string protocol, std::vector<OptionSpec> specs)
     values_[s.key] = s.default_value;
     origins_[s.key] = "default";
   }
+}
+
+bool Options::has(const std::string& key) const {
+  for (const auto& s : specs_)
+    if (s.key == key) return true;
+  return false;
 }
 
 const OptionSpec& Options::spec(const std::string& key, const std::string& origin) const {

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/protocol/keys.hpp"
 
 namespace jamrheo::protocol {
 namespace {
@@ -47,8 +48,8 @@ struct Reader {
       if (!integer)
         if (auto d = v.value_exact<double>()) x = *d;
       if (!x)
-        throw InputError(fmt::format("{} must be {} or a list of them", where(table, key, n),
-                                     integer ? "an integer" : "a number"));
+        throw InputError(
+            fmt::format("{} must be {} or a list of them", where(table, key, n), integer ? "an integer" : "a number"));
       if (!(*x >= lo && *x <= hi))
         throw InputError(fmt::format("{} = {} is out of range (allowed {} ... {})", where(table, key, n), *x, lo, hi));
       out.push_back(*x);
@@ -59,6 +60,16 @@ struct Reader {
     } else {
       take(*n);
     }
+    return out;
+  }
+
+  /// The same for a protocol key: its type and range from the key table.
+  std::vector<double> reals(const toml::table& t, const std::string& table, const OptionSpec& spec) const {
+    const auto out = reals(t, table, spec.key, spec.min, spec.max, spec.type == OptionSpec::Type::kInt);
+    for (const double x : out)
+      if (spec.min_exclusive && x == spec.min)
+        throw InputError(fmt::format("{} = {} is out of range (allowed {})", where(table, spec.key, t.get(spec.key)), x,
+                                     interval_text(spec)));
     return out;
   }
 
@@ -133,21 +144,24 @@ Study parse_study(const std::string& text, const std::string& path) {
   for (const auto& [k, v] : tbl) {
     if (k.str() == "conditions") continue;
     if (!tables.count(std::string(k.str())) || !v.is_table())
-      throw InputError(fmt::format(
-          "{}:{}: '{}' is not a table of a study (allowed: [study], [[conditions]], [prepare], [relax], [startup], [quasistatic])",
-          path, v.source().begin.line, k.str()));
+      throw InputError(
+          fmt::format("{}:{}: '{}' is not a table of a study (allowed: [study], [[conditions]], [prepare], [relax], "
+                      "[startup], [quasistatic])",
+                      path, v.source().begin.line, k.str()));
   }
   const toml::table* st = tbl["study"].as_table();
   if (!st) throw InputError(fmt::format("{}: a study needs a [study] table (name, seed, packings, N, pressure)", path));
-  static const std::set<std::string> study_keys{"name",     "seed",  "packings",        "N",
+  static const std::set<std::string> study_keys{"name",     "seed",  "packings",         "N",
                                                 "pressure", "alpha", "prepare_attempts", "protocols"};
   for (const auto& [k, v] : *st)
     if (!study_keys.count(std::string(k.str())))
-      throw InputError(fmt::format("{}: unknown key (allowed: name, seed, packings, N, pressure, alpha, prepare_attempts, protocols)",
-                                   r.where("study", std::string(k.str()), &v)));
+      throw InputError(fmt::format(
+          "{}: unknown key (allowed: name, seed, packings, N, pressure, alpha, prepare_attempts, protocols)",
+          r.where("study", std::string(k.str()), &v)));
   if (auto n = (*st)["name"].value<std::string>()) s.name = *n;
   if (const auto v = r.reals(*st, "study", "seed", 0, 9.0e15, true); !v.empty()) {
-    if (v.size() > 1) throw InputError(fmt::format("{} must be one integer", r.where("study", "seed", st->get("seed"))));
+    if (v.size() > 1)
+      throw InputError(fmt::format("{} must be one integer", r.where("study", "seed", st->get("seed"))));
     s.seed = static_cast<std::uint64_t>(v[0]);
   }
   if (const auto v = r.reals(*st, "study", "packings", 1, 1e7, true); !v.empty()) {
@@ -161,23 +175,26 @@ Study parse_study(const std::string& text, const std::string& path) {
           fmt::format("{} must be one integer", r.where("study", "prepare_attempts", st->get("prepare_attempts"))));
     s.prepare_attempts = static_cast<int>(v[0]);
   }
-  // Conditions: the product of [study] N x pressure x alpha, and of each [[conditions]] entry.
+  // Conditions: the product of [study] N x pressure x alpha, and of each [[conditions]] entry,
+  // each in the range of its prepare key.
+  const Options prepare = prepare_keys();
   std::set<std::string> names;
   auto product = [&](const toml::table& t, const std::string& table) {
-    auto Ns = r.reals(t, table, "N", 2, 1e7, true);
-    auto ps = r.reals(t, table, "pressure", 1e-12, 1, false);
-    auto as = r.reals(t, table, "alpha", 2, 10, false);
+    auto Ns = r.reals(t, table, prepare.spec("N"));
+    auto ps = r.reals(t, table, prepare.spec("pressure"));
+    auto as = r.reals(t, table, prepare.spec("alpha"));
     if (Ns.empty() != ps.empty())
       throw InputError(fmt::format("{}: [{}] needs both N and pressure (a value or a list each)", path, table));
-    if (as.empty()) as = {2.0};
+    if (as.empty()) as = {minimize::PrepareOptions{}.alpha};
     for (double a : as)
       for (double N : Ns)
         for (double p : ps) {
           Condition c{static_cast<std::int64_t>(N), p, a};
           if (!names.insert(c.name()).second)
-            throw InputError(fmt::format("{}: condition {} is listed twice (pressures must differ in the first four "
-                                         "digits)",
-                                         path, c.name()));
+            throw InputError(
+                fmt::format("{}: condition {} is listed twice (pressures must differ in the first four "
+                            "digits)",
+                            path, c.name()));
           s.conditions.push_back(c);
         }
   };
@@ -210,9 +227,10 @@ Study parse_study(const std::string& text, const std::string& path) {
     for (const auto& v : *a) {
       auto w = v.value<std::string>();
       if (!w || (*w != "relax" && *w != "startup" && *w != "quasistatic"))
-        throw InputError(fmt::format("{}: '{}' is not a protocol of a study (allowed: relax, startup, quasistatic; "
-                                     "prepare always runs)",
-                                     r.where("study", "protocols", n), w ? *w : std::string("?")));
+        throw InputError(
+            fmt::format("{}: '{}' is not a protocol of a study (allowed: relax, startup, quasistatic; "
+                        "prepare always runs)",
+                        r.where("study", "protocols", n), w ? *w : std::string("?")));
       want.insert(*w);
     }
     s.protocols.clear();
@@ -226,7 +244,7 @@ Study parse_study(const std::string& text, const std::string& path) {
   if (auto* t = table("quasistatic")) s.quasistatic = r.assignments(*t, "quasistatic", {});
   if (auto* t = table("startup")) {
     toml::table rest = *t;
-    s.gamma_dots = r.reals(*t, "startup", "gamma_dot", 1e-14, 1, false);
+    s.gamma_dots = r.reals(*t, "startup", startup_keys().spec("gamma_dot"));
     rest.erase("gamma_dot");
     s.startup = r.assignments(rest, "startup", {});
   }
@@ -248,8 +266,7 @@ std::vector<Sample> study_samples(const Study& s) {
   });
   std::vector<Sample> out;
   for (std::size_t c : order)
-    for (std::int64_t i = 0; i < s.packings; ++i)
-      out.push_back({c, i, sample_seed(s.seed, s.conditions[c], i)});
+    for (std::int64_t i = 0; i < s.packings; ++i) out.push_back({c, i, sample_seed(s.seed, s.conditions[c], i)});
   return out;
 }
 

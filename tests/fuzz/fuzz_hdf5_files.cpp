@@ -11,6 +11,7 @@
 
 #include "analyze.hpp"
 #include "commands.hpp"
+#include "jamrheo/protocol/keys.hpp"
 #include "fuzz_support.hpp"
 #include "jamrheo/io/relax_file.hpp"
 #include "jamrheo/protocol/study.hpp"
@@ -68,7 +69,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const auto d = io::read_relax(path);
         if (d.packing.size() > 256) return;
         const bool startup = d.run.options.gamma_dot > 0.0;
-        cli::run_relax("", startup ? cli::startup_options() : cli::relax_options(), path, true, "fuzz",
+        cli::run_relax("", startup ? protocol::startup_keys() : protocol::relax_keys(), path, true, "fuzz",
                        {"max_steps=50", "checkpoint_interval=0"});
       });
       break;

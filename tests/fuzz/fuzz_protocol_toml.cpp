@@ -7,13 +7,14 @@
 #include <string>
 
 #include "commands.hpp"
+#include "jamrheo/protocol/keys.hpp"
 #include "fuzz_support.hpp"
 
 using namespace jamrheo;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  for (auto make : {cli::prepare_options, cli::relax_options, cli::startup_options, cli::quasistatic_options}) {
+  for (auto make : {protocol::prepare_keys, protocol::relax_keys, protocol::startup_keys, protocol::quasistatic_keys}) {
     std::string once;
     bool loaded = false;
     fuzz::expect_typed_errors("protocol", [&] {

@@ -18,7 +18,7 @@ struct PrepareOptions {
   double fire_tol = 1e-4;      ///< first FIRE stop at max|F| < fire_tol P (then Newton takes over)
   double pressure_tol = 1e-9;  ///< final |p - P| / P
   double shear_tol = 1e-9;     ///< final |sigma_xy| / P
-  std::size_t max_fire_iterations = 20'000'000;
+  std::size_t max_fire_iterations = 50'000'000;  ///< FIRE budget over the whole preparation
   double skin = 0.3;  ///< neighbour-list skin, units of the mean diameter
   /// Below this pressure the packing is first made at anneal_from and the target is lowered a
   /// decade at a time (each stage starts jammed and near its minimum); 0 disables annealing.

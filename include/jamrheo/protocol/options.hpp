@@ -23,12 +23,22 @@ struct OptionSpec {
 
 /// The flag for a key: "t_end" -> "--t-end".
 std::string flag_name(const std::string& key);
+/// The type of a key as the command line's help shows it: INT, FLOAT, BOOL, TEXT.
+std::string type_label(OptionSpec::Type t);
+/// The allowed range in words ("allowed range 1e-14 ... 0.01"); empty if unbounded.
+std::string range_text(const OptionSpec& s);
+/// The allowed range as an interval ("(0, 1]", "[2, 1e+07]", ">= 0"); empty if unbounded.
+std::string interval_text(const OptionSpec& s);
 
 class Options {
  public:
   explicit Options(std::string protocol, std::vector<OptionSpec> specs);
 
+  const std::string& protocol() const { return protocol_; }
   const std::vector<OptionSpec>& specs() const { return specs_; }
+  bool has(const std::string& key) const;
+  /// The spec of a key; InputError naming the allowed keys if there is none.
+  const OptionSpec& spec(const std::string& key) const { return spec(key, protocol_ + " options"); }
   /// Layer a TOML protocol file over the defaults. Unknown keys and wrong types are errors
   /// naming the file and key. A `[<protocol>]` table or top-level keys are both accepted.
   void load_file(const std::string& path);

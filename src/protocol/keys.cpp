@@ -1,0 +1,222 @@
+#include "jamrheo/protocol/keys.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/integrate/integrator.hpp"
+
+namespace jamrheo::protocol {
+namespace {
+
+using T = OptionSpec::Type;
+constexpr double kUnbounded = std::numeric_limits<double>::max();
+
+OptionSpec real(const char* key, double def, double lo, double hi, const char* units, std::string help,
+                bool lo_exclusive = false) {
+  return {key, T::kReal, fmt::format("{}", def), lo, hi, units, std::move(help), lo_exclusive};
+}
+OptionSpec integer(const char* key, std::int64_t def, double lo, double hi, std::string help) {
+  return {key, T::kInt, fmt::format("{}", def), lo, hi, "", std::move(help), false};
+}
+OptionSpec boolean(const char* key, bool def, std::string help) {
+  return {key, T::kBool, def ? "true" : "false", -kUnbounded, kUnbounded, "", std::move(help), false};
+}
+OptionSpec text(const char* key, std::string_view def, std::string help) {
+  return {key, T::kString, std::string(def), -kUnbounded, kUnbounded, "", std::move(help), false};
+}
+
+/// The keys of the integrator and the scene, shared by relaxation and start-up.
+std::vector<OptionSpec> integrator_and_scene_keys() {
+  const RelaxOptions d;
+  const integrate::SceneOptions& sc = d.scene;
+  return {
+      integer("samples_per_decade", d.samples_per_decade, 1, 1000, "log-spaced outputs per decade"),
+      text("integrator", name(d.integrator),
+           "cvode (BDF, adaptive order), esdirk (ARKODE's one-step ESDIRK: keeps its step size at contact events), "
+           "verlet (reference, fixed dt) or modes (exact linear response, dense, N up to ~1000)"),
+      real("rtol", d.rtol, 1e-14, 1e-2, "", "relative tolerance of the stiff integrators"),
+      real("atol_scale", d.atol_scale, 0, 1e6, "",
+           "absolute tolerance = atol_scale * rtol * the strain (gamma0, or gamma_max in start-up)", true),
+      integer("max_order", d.max_order, 1, 5, "highest BDF order (cvode)"),
+      boolean("stability_limit_detection", d.stability_limit_detection, "CVODE's BDF stability-limit detection"),
+      real("dt", d.dt, 0, 1, "tau0", "Verlet time step (stable below ~0.034)", true),
+      boolean("spins", sc.spins, "disks rotate (spin terms in the contact velocity)"),
+      boolean("kinetic_stress", sc.kinetic_stress, "kinetic term of the stress"),
+      boolean("events", sc.events, "locate contact changes by root finding and log them"),
+      real("skin", sc.skin, 0, 1, "mean diameter", "neighbour-list skin", true),
+      boolean("subtract_residual_forces", sc.subtract_residual_forces,
+              "treat the packing as an exact equilibrium (its residual forces drive no motion)"),
+      boolean("graze_band", d.graze_band,
+              "a pair given up as grazing engages its dashpot across |delta| < atol (else by the sign of delta)"),
+      integer("max_pair_events", d.max_pair_events, 1, 1e9,
+              "crossings of one pair within a decade of time before its root function is retired (grazing)"),
+      real("checkpoint_interval", d.checkpoint_interval, 0, 1e9, "s", "wall time between checkpoints (0: none)"),
+      integer("max_steps", d.max_steps, 0, 9e15, "integrator step budget (0: none); spending it is a failure"),
+  };
+}
+
+}  // namespace
+
+Options prepare_keys() {
+  const minimize::PrepareOptions d;
+  return Options(
+      "prepare",
+      {
+          integer("N", static_cast<std::int64_t>(d.N), 2, 1e7,
+                  "number of disks (50:50 bidisperse, diameter ratio 1.4)"),
+          real("pressure", d.pressure, 0, 1, "k0", "target pressure p", true),
+          real("alpha", d.alpha, 2, 10, "", "contact-law exponent: 2 harmonic, 2.5 Hertzian"),
+          integer("seed", static_cast<std::int64_t>(d.seed), 0, 9007199254740991.0,
+                  "seed of the random initial positions (below 2^53)"),
+          real("phi_init", d.phi_init, 0.05, 0.95, "", "area fraction of the random initial state"),
+          real("fire_tol", d.fire_tol, 1e-14, 1, "", "FIRE hands over to Newton at max|F| < fire_tol p", true),
+          real("pressure_tol", d.pressure_tol, 1e-15, 1e-6, "", "final |p - P| / P"),
+          real("shear_tol", d.shear_tol, 1e-15, 1e-6, "", "final |sigma_xy| / P"),
+          integer("max_fire_iterations", static_cast<std::int64_t>(d.max_fire_iterations), 1, 1e12,
+                  "FIRE iteration budget"),
+          real("skin", d.skin, 0, 1, "mean diameter", "neighbour-list skin", true),
+          real("anneal_from", d.anneal_from, 0, 1, "k0",
+               "below this pressure, start jammed at anneal_from and lower the target a decade at a time (0: quench "
+               "directly)"),
+      });
+}
+
+Options relax_keys() {
+  const RelaxOptions d;
+  std::vector<OptionSpec> specs{
+      real("gamma0", d.gamma0, 1e-12, 0.5, "", "step strain"),
+      real("t_min", d.t_min, 0, 1e6, "tau0", "first output time after t = 0", true),
+      real("t_end", d.t_end, 0, 1e12, "tau0", "last output time", true),
+  };
+  for (auto& s : integrator_and_scene_keys()) {
+    const std::string key = s.key;
+    specs.push_back(std::move(s));
+    if (key == "events")
+      specs.push_back(text("dynamics", d.scene.linearised ? "linearised" : "full",
+                           "full, or linearised about the strained packing"));
+    if (key == "subtract_residual_forces") {
+      specs.push_back(
+          boolean("stop_when_relaxed", d.stop_when_relaxed, "stop once G_r changes by < relaxed_tol per decade"));
+      specs.push_back(real("relaxed_tol", d.relaxed_tol, 0, 1, "",
+                           "relative change of G_r over a decade that counts as relaxed", true));
+    }
+  }
+  return Options("relax", std::move(specs));
+}
+
+Options startup_keys() {
+  const LinearShear d;
+  std::vector<OptionSpec> specs{
+      real("gamma_dot", d.gamma_dot, 1e-14, 1, "1 / tau0", "imposed strain rate"),
+      real("gamma_min", d.gamma_min, 0, 10, "", "first output strain", true),
+      real("gamma_max", d.gamma_max, 0, 10, "", "final strain", true),
+  };
+  for (auto& s : integrator_and_scene_keys()) specs.push_back(std::move(s));
+  return Options("startup", std::move(specs));
+}
+
+Options quasistatic_keys() {
+  const QuasistaticOptions d;
+  return Options(
+      "quasistatic",
+      {
+          text("schedule", name(d.schedule), "fixed (equal steps) or log (log-spaced strains)"),
+          real("gamma_step", d.gamma_step, 0, 1, "", "fixed schedule: strain step", true),
+          real("gamma_min", d.gamma_min, 0, 1, "", "log schedule: first strain", true),
+          real("gamma_max", d.gamma_max, 0, 10, "", "final strain", true),
+          integer("steps", d.steps, 2, 1e8, "log schedule: number of strains"),
+          real("fire_tol", d.fire_tol, 0, 1, "", "FIRE hands over to Newton at max|F| < fire_tol x mean force", true),
+          integer("max_fire_iterations", d.max_fire_iterations, 1, 1e12, "FIRE budget per step"),
+          real("plastic_tol", d.plastic_tol, 0, 1, "", "relative energy drop that counts as a plastic event"),
+      });
+}
+
+minimize::PrepareOptions prepare_from(const Options& o) {
+  minimize::PrepareOptions p;
+  p.N = static_cast<std::size_t>(o.get_int("N"));
+  p.pressure = o.get_real("pressure");
+  p.alpha = o.get_real("alpha");
+  p.seed = static_cast<std::uint64_t>(o.get_int("seed"));
+  p.phi_init = o.get_real("phi_init");
+  p.fire_tol = o.get_real("fire_tol");
+  p.pressure_tol = o.get_real("pressure_tol");
+  p.shear_tol = o.get_real("shear_tol");
+  p.max_fire_iterations = static_cast<std::size_t>(o.get_int("max_fire_iterations"));
+  p.skin = o.get_real("skin");
+  p.anneal_from = o.get_real("anneal_from");
+  return p;
+}
+
+RelaxOptions relax_from(const Options& opt, const std::string& origin) {
+  RelaxOptions r;
+  if (opt.has("gamma_dot")) {
+    // Start-up: outputs log-spaced in strain, gamma = gamma_dot t.
+    r.gamma_dot = opt.get_real("gamma_dot");
+    const double g_min = opt.get_real("gamma_min"), g_max = opt.get_real("gamma_max");
+    if (g_max <= g_min)
+      throw InputError(fmt::format("{}: gamma_max = {} must be larger than gamma_min = {}", origin, g_max, g_min));
+    r.t_min = g_min / r.gamma_dot;
+    r.t_end = g_max / r.gamma_dot;
+    r.gamma0 = g_max;
+  } else {
+    r.gamma0 = opt.get_real("gamma0");
+    r.t_min = opt.get_real("t_min");
+    r.t_end = opt.get_real("t_end");
+  }
+  if (r.t_end <= r.t_min)
+    throw InputError(fmt::format("{}: t_end = {} must be larger than t_min = {}", origin, r.t_end, r.t_min));
+  r.samples_per_decade = static_cast<int>(opt.get_int("samples_per_decade"));
+  const std::string integrator = opt.get_string("integrator");
+  const auto kind = integrate::parse_integrator_kind(integrator);
+  if (!kind)
+    throw InputError(
+        fmt::format("{}: integrator = '{}' (allowed: {})", origin, integrator, integrate::integrator_kind_names()));
+  r.integrator = *kind;
+  r.rtol = opt.get_real("rtol");
+  r.atol_scale = opt.get_real("atol_scale");
+  r.max_order = static_cast<int>(opt.get_int("max_order"));
+  r.stability_limit_detection = opt.get_bool("stability_limit_detection");
+  r.dt = opt.get_real("dt");
+  r.scene.spins = opt.get_bool("spins");
+  r.scene.kinetic_stress = opt.get_bool("kinetic_stress");
+  r.scene.events = opt.get_bool("events");
+  const auto dyn = opt.has("dynamics") ? opt.get_string("dynamics") : std::string("full");
+  if (dyn != "full" && dyn != "linearised")
+    throw InputError(fmt::format("{}: dynamics = '{}' (allowed: full, linearised)", origin, dyn));
+  r.scene.linearised = dyn == "linearised";
+  r.scene.skin = opt.get_real("skin");
+  r.scene.subtract_residual_forces = opt.get_bool("subtract_residual_forces");
+  if (opt.has("stop_when_relaxed")) {
+    r.stop_when_relaxed = opt.get_bool("stop_when_relaxed");
+    r.relaxed_tol = opt.get_real("relaxed_tol");
+  }
+  r.max_pair_events = opt.get_int("max_pair_events");
+  r.graze_band = opt.get_bool("graze_band");
+  r.checkpoint_interval = opt.get_real("checkpoint_interval");
+  r.max_steps = opt.get_int("max_steps");
+  return r;
+}
+
+QuasistaticOptions quasistatic_from(const Options& opt, const std::string& origin) {
+  QuasistaticOptions o;
+  const std::string schedule = opt.get_string("schedule");
+  const auto parsed = parse_strain_schedule(schedule);
+  if (!parsed)
+    throw InputError(fmt::format("{}: schedule = '{}' (allowed: {})", origin, schedule, strain_schedule_names()));
+  o.schedule = *parsed;
+  o.gamma_step = opt.get_real("gamma_step");
+  o.gamma_min = opt.get_real("gamma_min");
+  o.gamma_max = opt.get_real("gamma_max");
+  o.steps = opt.get_int("steps");
+  o.fire_tol = opt.get_real("fire_tol");
+  o.max_fire_iterations = opt.get_int("max_fire_iterations");
+  o.plastic_tol = opt.get_real("plastic_tol");
+  if (o.schedule == StrainSchedule::kLog && o.gamma_min >= o.gamma_max)
+    throw InputError(fmt::format("{}: gamma_min = {} must be below gamma_max = {}", origin, o.gamma_min, o.gamma_max));
+  return o;
+}
+
+}  // namespace jamrheo::protocol

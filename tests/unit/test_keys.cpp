@@ -1,0 +1,173 @@
+#include <doctest/doctest.h>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/protocol/keys.hpp"
+#include "jamrheo/protocol/study.hpp"
+
+using namespace jamrheo;
+using protocol::OptionSpec;
+
+namespace {
+
+std::string read(const std::string& path) {
+  std::ifstream f(path);
+  REQUIRE(f.good());
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string study_error(const std::string& text) {
+  try {
+    protocol::parse_study(text, "s.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("every key's default lies in its range, and its help names its type") {
+  for (const auto& keys :
+       {protocol::prepare_keys(), protocol::relax_keys(), protocol::startup_keys(), protocol::quasistatic_keys()}) {
+    CAPTURE(keys.protocol());
+    auto o = keys;
+    for (const auto& s : keys.specs()) {
+      CAPTURE(s.key);
+      CHECK_FALSE(s.help.empty());
+      CHECK_NOTHROW(o.set(s.key, s.default_value, "test"));
+      CHECK_FALSE(protocol::type_label(s.type).empty());
+      if (s.type == OptionSpec::Type::kReal || s.type == OptionSpec::Type::kInt) {
+        CHECK_FALSE(protocol::interval_text(s).empty());
+      } else {
+        CHECK(protocol::interval_text(s).empty());
+      }
+    }
+    CHECK(o.to_toml() == keys.to_toml());
+  }
+}
+
+TEST_CASE("the key tables resolve, at their defaults, to the library's default options") {
+  const auto p = protocol::prepare_from(protocol::prepare_keys());
+  const minimize::PrepareOptions pd;
+  CHECK(p.N == pd.N);
+  CHECK(p.pressure == pd.pressure);
+  CHECK(p.alpha == pd.alpha);
+  CHECK(p.seed == pd.seed);
+  CHECK(p.phi_init == pd.phi_init);
+  CHECK(p.fire_tol == pd.fire_tol);
+  CHECK(p.pressure_tol == pd.pressure_tol);
+  CHECK(p.shear_tol == pd.shear_tol);
+  CHECK(p.max_fire_iterations == pd.max_fire_iterations);
+  CHECK(p.skin == pd.skin);
+  CHECK(p.anneal_from == pd.anneal_from);
+
+  const protocol::RelaxOptions rd;
+  auto same_integrator_and_scene = [&](const protocol::RelaxOptions& r) {
+    CHECK(r.samples_per_decade == rd.samples_per_decade);
+    CHECK(r.integrator == rd.integrator);
+    CHECK(r.rtol == rd.rtol);
+    CHECK(r.atol_scale == rd.atol_scale);
+    CHECK(r.max_order == rd.max_order);
+    CHECK(r.stability_limit_detection == rd.stability_limit_detection);
+    CHECK(r.dt == rd.dt);
+    CHECK(r.scene.spins == rd.scene.spins);
+    CHECK(r.scene.kinetic_stress == rd.scene.kinetic_stress);
+    CHECK(r.scene.events == rd.scene.events);
+    CHECK(r.scene.linearised == rd.scene.linearised);
+    CHECK(r.scene.skin == rd.scene.skin);
+    CHECK(r.scene.subtract_residual_forces == rd.scene.subtract_residual_forces);
+    CHECK(r.graze_band == rd.graze_band);
+    CHECK(r.max_pair_events == rd.max_pair_events);
+    CHECK(r.checkpoint_interval == rd.checkpoint_interval);
+    CHECK(r.max_steps == rd.max_steps);
+  };
+  const auto r = protocol::relax_from(protocol::relax_keys(), "test");
+  same_integrator_and_scene(r);
+  CHECK(r.gamma0 == rd.gamma0);
+  CHECK(r.gamma_dot == 0.0);
+  CHECK(r.t_min == rd.t_min);
+  CHECK(r.t_end == rd.t_end);
+  CHECK(r.stop_when_relaxed == rd.stop_when_relaxed);
+  CHECK(r.relaxed_tol == rd.relaxed_tol);
+
+  const auto su = protocol::relax_from(protocol::startup_keys(), "test");
+  const protocol::LinearShear sd;
+  same_integrator_and_scene(su);
+  CHECK(su.gamma_dot == sd.gamma_dot);
+  CHECK(su.t_min == sd.gamma_min / sd.gamma_dot);
+  CHECK(su.t_end == sd.gamma_max / sd.gamma_dot);
+
+  const auto q = protocol::quasistatic_from(protocol::quasistatic_keys(), "test");
+  const protocol::QuasistaticOptions qd;
+  CHECK(q.schedule == qd.schedule);
+  CHECK(q.gamma_step == qd.gamma_step);
+  CHECK(q.gamma_min == qd.gamma_min);
+  CHECK(q.gamma_max == qd.gamma_max);
+  CHECK(q.steps == qd.steps);
+  CHECK(q.fire_tol == qd.fire_tol);
+  CHECK(q.max_fire_iterations == qd.max_fire_iterations);
+  CHECK(q.plastic_tol == qd.plastic_tol);
+}
+
+TEST_CASE("the protocol files of the defaults hold exactly the defaults") {
+  for (const auto& keys :
+       {protocol::prepare_keys(), protocol::relax_keys(), protocol::startup_keys(), protocol::quasistatic_keys()}) {
+    const std::string path = std::string(JAMRHEO_SOURCE_DIR) + "/protocols/" + keys.protocol() + ".toml";
+    CAPTURE(path);
+    auto o = keys;
+    o.load_text(read(path), path);
+    CHECK(o.to_toml() == keys.to_toml());
+  }
+}
+
+TEST_CASE("the study parser takes N, pressure, alpha and gamma_dot in their key tables' ranges") {
+  const std::string head = "[study]\nname = \"t\"\npackings = 1\n";
+  CHECK(study_error(head + "N = 64\npressure = 1e-3\n").empty());
+  const auto p0 = study_error(head + "N = 64\npressure = 0.0\n");
+  CHECK(p0.find("pressure") != std::string::npos);
+  CHECK(p0.find(protocol::interval_text(protocol::prepare_keys().spec("pressure"))) != std::string::npos);
+  CHECK(study_error(head + "N = 64\npressure = 1e-13\n").empty());  // what prepare accepts, the study does
+  CHECK(study_error(head + "N = 1\npressure = 1e-3\n").find("N = 1") != std::string::npos);
+  CHECK(study_error(head + "N = 64\npressure = 1e-3\nalpha = 11.0\n").find("alpha") != std::string::npos);
+  CHECK(study_error(head + "N = 64\npressure = 1e-3\n[startup]\ngamma_dot = 2.0\n").find("gamma_dot") !=
+        std::string::npos);
+  auto prepare = protocol::prepare_keys();
+  CHECK_THROWS_AS(prepare.set("pressure", "0", "test"), InputError);
+  CHECK_NOTHROW(prepare.set("pressure", "1e-13", "test"));
+}
+
+TEST_CASE("cross-key checks name the keys and where they came from") {
+  auto r = protocol::relax_keys();
+  r.set("t_min", "10", "test");
+  r.set("t_end", "5", "test");
+  try {
+    protocol::relax_from(r, "r.toml");
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()).find("r.toml: t_end = 5 must be larger than t_min = 10") != std::string::npos);
+  }
+  auto s = protocol::startup_keys();
+  s.set("gamma_min", "0.5", "test");
+  s.set("gamma_max", "0.1", "test");
+  CHECK_THROWS_AS(protocol::relax_from(s, "s.toml"), InputError);
+  auto i = protocol::relax_keys();
+  i.set("integrator", "rk4", "test");
+  try {
+    protocol::relax_from(i, "i.toml");
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()).find("(allowed: cvode, esdirk, verlet, modes)") != std::string::npos);
+  }
+  auto q = protocol::quasistatic_keys();
+  q.set("gamma_min", "0.1", "test");
+  q.set("gamma_max", "0.01", "test");
+  CHECK_THROWS_AS(protocol::quasistatic_from(q, "q.toml"), InputError);
+  q.set("schedule", "geometric", "test");
+  CHECK_THROWS_AS(protocol::quasistatic_from(q, "q.toml"), InputError);
+}
