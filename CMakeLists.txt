@@ -36,6 +36,7 @@ add_library(jamrheo
   src/core/version.cpp
   src/geometry/lees_edwards_box.cpp
   src/neighbor/neighbor_list.cpp
+  src/neighbor/verlet_cache.cpp
   src/physics/packing.cpp
   src/physics/interactions.cpp
   src/physics/hessian.cpp
@@ -43,6 +44,7 @@ add_library(jamrheo
   src/physics/modulus.cpp
   src/minimize/fire.cpp
   src/minimize/newton.cpp
+  src/minimize/strain_step.cpp
   src/minimize/prepare.cpp
   src/io/hdf5_file.cpp
   src/io/packing_file.cpp

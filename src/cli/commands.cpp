@@ -16,6 +16,7 @@
 #include "jamrheo/minimize/prepare.hpp"
 #include "jamrheo/neighbor/verlet_cache.hpp"
 #include "jamrheo/physics/interactions.hpp"
+#include "jamrheo/minimize/strain_step.hpp"
 #include "jamrheo/physics/modulus.hpp"
 #include "jamrheo/physics/rattlers.hpp"
 #include "jamrheo/protocol/contact_episodes.hpp"
@@ -146,7 +147,7 @@ int run_modulus(const std::string& path, double dgamma) {
     fmt::print(stderr, "warning: {} is not at a force minimum (max|F| = {:.3e}); G0 assumes one\n", path, o.max_force);
   require_jammed(d.state, path, "modulus");
   const auto h = physics::shear_modulus_hessian(d.state, law);
-  const auto st = physics::shear_modulus_step(d.state, law, dgamma);
+  const auto st = minimize::shear_modulus_step(d.state, law, dgamma);
   fmt::print("{}\n", path);
   fmt::print("  G0 (Hessian: affine - non-affine)   {:.12e}   (affine {:.6e}, rattlers {})\n", h.G0, h.G_affine,
              h.n_rattlers);

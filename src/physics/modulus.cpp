@@ -4,7 +4,7 @@
 #include <algorithm>
 
 #include "jamrheo/core/error.hpp"
-#include "jamrheo/minimize/newton.hpp"
+#include "jamrheo/neighbor/verlet_cache.hpp"
 #include "jamrheo/physics/hessian.hpp"
 #include "jamrheo/physics/interactions.hpp"
 #include "jamrheo/physics/rattlers.hpp"
@@ -45,51 +45,6 @@ HessianModulus shear_modulus_hessian(const State& s, const PowerLawContact& law)
   const double area = s.box.area();
   out.G_affine = Hgg / area;
   out.G0 = (Hgg - b.dot(x)) / area;
-  return out;
-}
-
-StepModulus shear_modulus_step(const State& s, const PowerLawContact& law, double dgamma) {
-  StepModulus out;
-  out.dgamma = dgamma;
-  neighbor::VerletCache nl0;
-  nl0.update(s);
-  // Contacts of rattlers carry no load and re-minimisation moves rattlers off their neighbours:
-  // a change of the contact network is a change among the load-bearing contacts.
-  auto backbone = [&](const std::vector<neighbor::Pair>& pairs) {
-    const auto net = analyze_contacts(s.size(), pairs);
-    std::vector<neighbor::Pair> out_pairs;
-    for (const auto& p : pairs)
-      if (!net.rattler[static_cast<std::size_t>(p.i)] && !net.rattler[static_cast<std::size_t>(p.j)])
-        out_pairs.push_back(p);
-    return out_pairs;
-  };
-  const auto base = backbone(contact_pairs(s, nl0.list()));
-  auto strained = [&](double dg, double& sigma) {
-    State t = s;
-    const std::vector<bool> all_fixed(t.size(), true);
-    const auto dofs = DofMap::make(all_fixed, false, true);
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(dofs.size);
-    x[dofs.shear] = dg;
-    apply_step(t, dofs, x);
-    neighbor::VerletCache nl;
-    auto r = minimize::newton_polish(t, nl, law, minimize::Target{});
-    out.newton_iterations += r.iterations;
-    if (!r.converged) {  // a contact at the edge of breaking: FIRE, then Newton again
-      const auto rr = minimize::relax_to_minimum(t, nl, law, minimize::Target{}, 1e-8, 10'000'000);
-      out.newton_iterations += rr.newton_iterations;
-      r = rr.newton;
-    }
-    out.max_force = std::max(out.max_force, r.residual.max_force);
-    nl.update(t);
-    sigma = compute_forces(t, nl.list(), law).stress(t.box.area())(0, 1);
-    const auto after = backbone(contact_pairs(t, nl.list()));
-    out.contacts_changed = out.contacts_changed || !minimize::same_pairs(after, base);
-    return r.converged;
-  };
-  const bool ok_plus = strained(dgamma, out.sigma_plus);
-  const bool ok_minus = strained(-dgamma, out.sigma_minus);
-  out.converged = ok_plus && ok_minus;
-  out.G0 = (out.sigma_plus - out.sigma_minus) / (2.0 * dgamma);
   return out;
 }
 

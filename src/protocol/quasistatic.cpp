@@ -8,7 +8,7 @@
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/core/names.hpp"
-#include "jamrheo/minimize/newton.hpp"
+#include "jamrheo/minimize/strain_step.hpp"
 #include "jamrheo/neighbor/verlet_cache.hpp"
 #include "jamrheo/physics/hessian.hpp"
 #include "jamrheo/physics/interactions.hpp"
@@ -86,39 +86,18 @@ void quasistatic(const State& packing, double alpha, QuasistaticRun& run,
     st.gamma = strains[k];
     if (k > 0) {
       // Affine step plus offset shift, then re-minimisation at fixed box.
-      const double dg = strains[k] - strains[k - 1];
-      const std::vector<bool> all_fixed(s.size(), true);
-      const auto dofs = physics::DofMap::make(all_fixed, false, true);
-      Eigen::VectorXd x = Eigen::VectorXd::Zero(dofs.size);
-      x[dofs.shear] = dg;
-      physics::apply_step(s, dofs, x);
+      minimize::affine_shear(s, strains[k] - strains[k - 1]);
       // The box strain is the accumulated strain itself, not a sum of rounded steps.
       s.box.set_gamma(packing.box.gamma() + strains[k]);
       nl.update(s);
       st.energy_affine = physics::elastic_energy(s, nl.list(), law);
-      minimize::NewtonOptions nopt;
-      nopt.restore_on_failure = true;
-      auto r = minimize::newton_polish(s, nl, law, minimize::Target{}, nopt);
-      st.newton_iterations = r.iterations;
-      if (!r.converged) {
-        const auto rr = minimize::relax_to_minimum(s, nl, law, minimize::Target{}, opt.fire_tol,
-                                                   static_cast<std::size_t>(opt.max_fire_iterations), nopt);
-        st.fire_iterations = static_cast<std::int64_t>(rr.fire_iterations);
-        st.newton_iterations += rr.newton_iterations;
-        r = rr.newton;
-        if (!r.converged && !rr.fire_exhausted) {
-          // Newton cycles across a contact at zero overlap (a degenerate minimum). FIRE alone
-          // reaches the floor of the residual force there; its state is the minimum.
-          minimize::FireOptions fo;
-          fo.force_tol = 2e-13;
-          fo.max_iterations = static_cast<std::size_t>(opt.max_fire_iterations);
-          const auto fr = minimize::fire_minimize(s, nl, law, minimize::Target{}, fo);
-          st.fire_iterations += static_cast<std::int64_t>(fr.iterations);
-          r.residual = fr.residual;
-          r.converged = fr.converged;
-          r.message = fr.converged ? "FIRE to the force floor (Newton cycled)" : "FIRE did not reach the force floor";
-        }
-      }
+      minimize::ReminimiseOptions ro;
+      ro.fire_tol = opt.fire_tol;
+      ro.max_fire_iterations = static_cast<std::size_t>(opt.max_fire_iterations);
+      const auto rm = minimize::reminimise(s, nl, law, ro);
+      st.fire_iterations = rm.fire_iterations;
+      st.newton_iterations = rm.newton_iterations;
+      const auto& r = rm.newton;
       st.max_force = r.residual.max_force;
       if (!r.converged) {
         run.status = RunStatus::kFailed;

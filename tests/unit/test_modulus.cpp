@@ -7,6 +7,7 @@
 #include "jamrheo/neighbor/verlet_cache.hpp"
 #include "jamrheo/physics/hessian.hpp"
 #include "jamrheo/physics/interactions.hpp"
+#include "jamrheo/minimize/strain_step.hpp"
 #include "jamrheo/physics/modulus.hpp"
 #include "jamrheo/physics/rattlers.hpp"
 #include "touched_packings.hpp"
@@ -58,7 +59,7 @@ TEST_CASE("G0 from the Hessian is right on packings whose rattlers touch their n
     // Against the full Hessian's pseudo-inverse, with every disk and every contact.
     CHECK(std::abs(h.G0 - test::dense_pseudo_inverse_G0(s, law)) <= 1e-8 * h.G0);
     // Against a strain step and re-minimisation from the touching packing.
-    const auto st = physics::shear_modulus_step(s, law, 1e-8);
+    const auto st = minimize::shear_modulus_step(s, law, 1e-8);
     REQUIRE(st.converged);
     if (!st.contacts_changed) {
       ++compared_step;

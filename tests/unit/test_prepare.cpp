@@ -4,6 +4,7 @@
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/minimize/prepare.hpp"
+#include "jamrheo/minimize/strain_step.hpp"
 #include "jamrheo/neighbor/verlet_cache.hpp"
 #include "jamrheo/physics/interactions.hpp"
 
@@ -77,7 +78,7 @@ TEST_CASE("G0 by strain step and re-minimisation equals G0 from the Hessian") {
     CAPTURE(cs.p);
     const auto c = prepare_and_check(cs.n, cs.p, cs.alpha, cs.seed);
     const physics::PowerLawContact law{cs.alpha, 1.0};
-    const auto st = physics::shear_modulus_step(c.r.state, law, 1e-8);
+    const auto st = minimize::shear_modulus_step(c.r.state, law, 1e-8);
     REQUIRE(st.converged);
     if (st.contacts_changed) continue;
     ++compared;

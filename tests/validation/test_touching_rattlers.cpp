@@ -8,6 +8,7 @@
 
 #include "../unit/touched_packings.hpp"
 #include "jamrheo/minimize/prepare.hpp"
+#include "jamrheo/minimize/strain_step.hpp"
 #include "jamrheo/physics/modulus.hpp"
 
 using namespace jamrheo;
@@ -29,9 +30,9 @@ TEST_CASE("G0 on packings with touching rattlers, N = 64 ... 1024: Hessian = ste
       const auto h = physics::shear_modulus_hessian(s, law);
       // The smallest step that stands above the round-off of the stress difference and makes
       // or breaks no backbone contact.
-      physics::StepModulus st;
+      minimize::StepModulus st;
       for (double dg : {1e-8, 3e-9, 1e-9}) {
-        st = physics::shear_modulus_step(s, law, dg);
+        st = minimize::shear_modulus_step(s, law, dg);
         if (!st.contacts_changed) break;
       }
       const double pinv = test::dense_pseudo_inverse_G0(s, law);

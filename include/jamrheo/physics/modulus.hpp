@@ -1,6 +1,7 @@
 #pragma once
-// The linear quasistatic shear modulus G0 two ways (SPEC protocol 2): by a strain step and
-// re-minimisation, and from the Hessian as the affine modulus minus the non-affine correction.
+// The linear quasistatic shear modulus G0 from the Hessian (SPEC protocol 2): the affine modulus
+// minus the non-affine correction. The other way, by a strain step and re-minimisation, is
+// minimize::shear_modulus_step (strain_step.hpp).
 #include "jamrheo/core/state.hpp"
 #include "jamrheo/physics/contact_law.hpp"
 
@@ -17,19 +18,5 @@ struct HessianModulus {
 /// Hessian: they and their contacts are eliminated exactly, and one backbone disk is pinned
 /// against rigid translation. Exact for a minimum, whether or not rattlers touch a neighbour.
 HessianModulus shear_modulus_hessian(const State& s, const PowerLawContact& law);
-
-struct StepModulus {
-  double G0 = 0.0;  ///< (sigma(+dgamma) - sigma(-dgamma)) / (2 dgamma)
-  double dgamma = 0.0;
-  double sigma_plus = 0.0, sigma_minus = 0.0;
-  bool contacts_changed = false;  ///< a load-bearing (backbone) contact was made or broken by either step
-  int newton_iterations = 0;
-  double max_force = 0.0;  ///< worst residual of the two re-minimised states
-  bool converged = false;
-};
-
-/// G0 by imposing +/- dgamma (affine step plus Lees–Edwards offset shift) and re-minimising the
-/// disks at fixed box (Newton on the Hessian).
-StepModulus shear_modulus_step(const State& s, const PowerLawContact& law, double dgamma);
 
 }  // namespace jamrheo::physics
