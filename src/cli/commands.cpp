@@ -191,14 +191,14 @@ void print_relax_summary(const std::string& output, const protocol::RelaxRun& r)
   if (r.options.gamma_dot > 0.0 && !r.samples.empty()) {
     const auto& first = r.samples.front();
     const auto& last = r.samples.back();
-    const double N = static_cast<double>(r.u_build.size());
     fmt::print("  gamma_dot         {:.3e} / tau0, G0 (Hessian) {:.10e}\n", r.options.gamma_dot, r.G0);
     fmt::print("  sigma/(G0 gamma)  {:.8f} at gamma = {:.3e};  {:.8f} at gamma = {:.3e}\n", first.G_r / r.G0,
                first.gamma, last.G_r / r.G0, last.gamma);
     fmt::print("  sigma_xy          {:.6e} (viscous part {:.3e}), p = {:.6e}\n", last.sigma_xy, last.sigma_xy_viscous,
                last.p);
     fmt::print("  n_cc              {:.4f} ({} made, {} broken against t = 0)\n",
-               static_cast<double>(last.n_make + last.n_break) / N, last.n_make, last.n_break);
+               protocol::contact_change_density(last.n_make, last.n_break, r.u_build.size()), last.n_make,
+               last.n_break);
   } else if (!r.samples.empty()) {
     const auto& first = r.samples.size() > 1 ? r.samples[1] : r.samples[0];
     const auto& last = r.samples.back();

@@ -7,6 +7,7 @@
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
+#include "jamrheo/protocol/quasistatic.hpp"
 
 namespace jamrheo::io {
 namespace {
@@ -77,8 +78,8 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     const double G0v = run.G0;
     w("sigma_over_G0_gamma", column(S, [G0v](auto& s) { return s.G_r / G0v; }), "",
       "effective modulus (sigma_xy - sigma_pre) / (G0 gamma)");
-    const double N = static_cast<double>(packing.size());
-    w("n_cc", column(S, [N](auto& s) { return static_cast<double>(s.n_make + s.n_break) / N; }), "",
+    const std::size_t N = packing.size();
+    w("n_cc", column(S, [N](auto& s) { return protocol::contact_change_density(s.n_make, s.n_break, N); }), "",
       "(N_make + N_break) / N against the packing before t = 0");
     f.write(G + "/n_make", icolumn(S, [](auto& s) { return s.n_make; }), {ns}, "", "contacts made against t = 0");
     f.write(G + "/n_break", icolumn(S, [](auto& s) { return s.n_break; }), {ns}, "", "contacts broken against t = 0");

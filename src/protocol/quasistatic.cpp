@@ -80,7 +80,6 @@ void quasistatic(const State& packing, double alpha, QuasistaticRun& run,
   const PairList initial = contacts_of(s, nl.list());
   PairList previous = initial;
   double sigma0 = 0.0, e_prev = 0.0;
-  const auto N = static_cast<double>(s.size());
   for (std::size_t k = 0; k < strains.size(); ++k) {
     QuasistaticStep st{};
     st.gamma = strains[k];
@@ -137,7 +136,7 @@ void quasistatic(const State& packing, double alpha, QuasistaticRun& run,
     const auto d0 = diff_contacts(initial, now);
     st.n_make = static_cast<std::int64_t>(d0.made.size());
     st.n_break = static_cast<std::int64_t>(d0.broken.size());
-    st.n_cc = static_cast<double>(st.n_make + st.n_break) / N;
+    st.n_cc = contact_change_density(st.n_make, st.n_break, s.size());
     const auto dp = diff_contacts(previous, now);
     st.changed = static_cast<std::int64_t>(dp.made.size() + dp.broken.size());
     for (const auto& [i, j] : dp.made) run.changes.push_back({static_cast<std::int64_t>(k), st.gamma, i, j, 1});

@@ -80,4 +80,10 @@ struct ContactDiff {
 ContactDiff diff_contacts(const std::vector<std::pair<std::int32_t, std::int32_t>>& before,
                           const std::vector<std::pair<std::int32_t, std::int32_t>>& after);
 
+/// The contact-change density (SPEC protocol 6): n_cc = (N_make + N_break) / N, contacts made
+/// and broken against the network at zero strain, per disk.
+inline double contact_change_density(std::int64_t made, std::int64_t broken, std::size_t n_disks) {
+  return static_cast<double>(made + broken) / static_cast<double>(n_disks);
+}
+
 }  // namespace jamrheo::protocol
