@@ -78,16 +78,19 @@ add_library(jamrheo
 target_include_directories(jamrheo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(jamrheo SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(jamrheo PUBLIC JAMRHEO_VERSION="${PROJECT_VERSION}")
+# Only Eigen appears in the public headers; SUNDIALS, HDF5, toml++ and fmt are the library's own.
 target_link_libraries(jamrheo
-  PUBLIC Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus SUNDIALS::cvode SUNDIALS::arkode
-  PRIVATE ${HDF5_C_LIBRARIES} jamrheo_warnings jamrheo_sanitize)
+  PUBLIC Eigen3::Eigen
+  PRIVATE fmt::fmt tomlplusplus::tomlplusplus SUNDIALS::cvode SUNDIALS::arkode ${HDF5_C_LIBRARIES} jamrheo_warnings
+          jamrheo_sanitize)
 target_link_libraries(jamrheo INTERFACE jamrheo_sanitize)
 
 # The subcommands, as a library of their own: the executable's main wires them to the command
 # line, and the fuzz targets call their readers.
 add_library(jamrheo_commands STATIC src/cli/commands.cpp src/cli/ensemble.cpp src/cli/analyze.cpp)
 target_include_directories(jamrheo_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
-target_link_libraries(jamrheo_commands PUBLIC jamrheo PRIVATE jamrheo_warnings jamrheo_sanitize)
+target_link_libraries(jamrheo_commands PUBLIC jamrheo fmt::fmt PRIVATE tomlplusplus::tomlplusplus jamrheo_warnings
+                                                                jamrheo_sanitize)
 find_package(Threads REQUIRED)
 target_compile_definitions(jamrheo_commands PRIVATE JAMRHEO_PYTHON_DIR="${CMAKE_CURRENT_SOURCE_DIR}/src/analysis")
 target_link_libraries(jamrheo_commands PUBLIC Threads::Threads)
@@ -121,7 +124,7 @@ if(JAMRHEO_BUILD_TESTS)
 
   file(GLOB JAMRHEO_VALIDATION_TESTS CONFIGURE_DEPENDS tests/validation/*.cpp)
   add_executable(jamrheo_validation tests/test_main.cpp ${JAMRHEO_VALIDATION_TESTS})
-  target_link_libraries(jamrheo_validation PRIVATE jamrheo doctest::doctest jamrheo_warnings jamrheo_sanitize)
+  target_link_libraries(jamrheo_validation PRIVATE jamrheo fmt::fmt doctest::doctest jamrheo_warnings jamrheo_sanitize)
   # Long physics validations: opt-in with `ctest -L validation`; the default run is `ctest -LE validation`.
   add_test(NAME validation COMMAND jamrheo_validation)
   set_tests_properties(validation PROPERTIES LABELS "validation" TIMEOUT 7200)
