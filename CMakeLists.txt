@@ -87,7 +87,8 @@ target_link_libraries(jamrheo INTERFACE jamrheo_sanitize)
 
 # The subcommands, as a library of their own: the executable's main wires them to the command
 # line, and the fuzz targets call their readers.
-add_library(jamrheo_commands STATIC src/cli/commands.cpp src/cli/ensemble.cpp src/cli/analyze.cpp)
+add_library(jamrheo_commands STATIC src/cli/commands.cpp src/cli/ensemble.cpp src/cli/analyze.cpp
+                                    src/cli/stop_signals.cpp)
 target_include_directories(jamrheo_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
 target_link_libraries(jamrheo_commands PUBLIC jamrheo fmt::fmt PRIVATE tomlplusplus::tomlplusplus jamrheo_warnings
                                                                 jamrheo_sanitize)

@@ -121,8 +121,8 @@ int run_analyze(const AnalyzeOptions& opt) {
   int status = 0;
   ::waitpid(pid, &status, 0);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw FileError(fmt::format("{}: the plots failed ({} {} {} -o {})", out.string(), py, script.string(), h5,
-                                out.string()));
+    throw FileError(
+        fmt::format("{}: the plots failed ({} {} {} -o {})", out.string(), py, script.string(), h5, out.string()));
   return kExitOk;
 }
 

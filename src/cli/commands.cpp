@@ -1,5 +1,7 @@
 #include "commands.hpp"
 
+#include "stop_signals.hpp"
+
 #include <fmt/format.h>
 #include <unistd.h>
 #include <cmath>
@@ -14,9 +16,9 @@
 #include "jamrheo/io/relax_file.hpp"
 #include "jamrheo/io/text_packing.hpp"
 #include "jamrheo/minimize/prepare.hpp"
+#include "jamrheo/minimize/strain_step.hpp"
 #include "jamrheo/neighbor/verlet_cache.hpp"
 #include "jamrheo/physics/interactions.hpp"
-#include "jamrheo/minimize/strain_step.hpp"
 #include "jamrheo/physics/modulus.hpp"
 #include "jamrheo/physics/rattlers.hpp"
 #include "jamrheo/protocol/contact_episodes.hpp"
@@ -183,9 +185,6 @@ int run_import(const std::string& path, const std::string& output, const std::st
 
 namespace {
 
-volatile std::sig_atomic_t g_stop_signal = 0;
-extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
-
 void print_relax_summary(const std::string& output, const protocol::RelaxRun& r) {
   fmt::print("{}: {} ({})\n", output, name(r.status), name(r.options.integrator));
   if (r.options.gamma_dot > 0.0 && !r.samples.empty()) {
@@ -280,12 +279,10 @@ int run_relax(const std::string& packing_path, protocol::Options opt, const std:
   if (run.options.integrator == integrate::IntegratorKind::kVerlet && run.options.dt > 0.034)
     fmt::print(stderr, "warning: Verlet dt = {} is beyond its stability limit (~0.034 tau0)\n", run.options.dt);
 
-  g_stop_signal = 0;
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
+  const StopSignalGuard stop_guard;
   const bool tty = isatty(STDERR_FILENO) != 0;
   protocol::RelaxCallbacks cb;
-  cb.should_stop = [] { return g_stop_signal != 0; };
+  cb.should_stop = [] { return StopSignalGuard::requested(); };
   cb.checkpoint = [&](const protocol::RelaxRun& r) { io::write_relax(output, packing, alpha, r, meta); };
   if (tty) {
     cb.progress = [&](const protocol::RelaxRun& r) {
@@ -301,12 +298,8 @@ int run_relax(const std::string& packing_path, protocol::Options opt, const std:
   } catch (const ConvergenceError&) {
     if (tty) fmt::print(stderr, "\n");
     fmt::print(stderr, "the data up to t = {:.6e} are in {} (status failed)\n", run.t, output);
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
     throw;
   }
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
   if (tty) fmt::print(stderr, "\n");
   if (run.status == protocol::RunStatus::kInterrupted) {
     io::write_relax(output, packing, alpha, run, meta);
@@ -401,13 +394,9 @@ int run_quasistatic(const std::string& packing_path, const protocol::Options& op
   run.options = protocol::quasistatic_from(opt, "quasistatic options");
   const auto& o = run.options;
   io::Meta meta{argv, opt.to_toml(), opt.file_text(), d.meta.seed};
-  g_stop_signal = 0;
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
+  const StopSignalGuard stop_guard;
   auto save = [&](const protocol::QuasistaticRun& r) { io::write_quasistatic(output, d.state, d.alpha, r, meta); };
-  protocol::quasistatic(d.state, d.alpha, run, save, [] { return g_stop_signal != 0; });
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  protocol::quasistatic(d.state, d.alpha, run, save, [] { return StopSignalGuard::requested(); });
   save(run);
   if (run.status == protocol::RunStatus::kInterrupted) {
     fmt::print(stderr, "jamrheo: {}; {} holds the steps so far\n", run.message, output);

@@ -16,6 +16,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -23,8 +24,9 @@
 
 #include "commands.hpp"
 #include "jamrheo/core/error.hpp"
-#include "jamrheo/protocol/keys.hpp"
 #include "jamrheo/io/folder_lock.hpp"
+#include "jamrheo/protocol/keys.hpp"
+#include "stop_signals.hpp"
 
 #ifdef JAMRHEO_HAVE_MPI
 #include <mpi.h>
@@ -36,19 +38,6 @@ namespace jamrheo::cli {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-volatile std::sig_atomic_t g_ensemble_stop = 0;
-extern "C" void on_ensemble_signal(int sig) { g_ensemble_stop = sig; }
-
-/// Without SA_RESTART, so that a signal wakes the wait for the workers.
-void catch_stop_signals(bool on) {
-  struct sigaction sa {};
-  sa.sa_handler = on ? on_ensemble_signal : SIG_DFL;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = 0;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
 
 /// Progress and the final report go to the terminal's stderr even while a sample running in
 /// this process has its output redirected to its log.
@@ -236,18 +225,10 @@ SampleResult run_sample(const protocol::Study& st, const protocol::Sample& smp, 
         if (p == "quasistatic") r.rc = run_quasistatic(packing, o.quasistatic, (dir / "quasistatic.h5").string(), argv);
       }
       if (r.rc == kExitInterrupted) r.message = "interrupted by a signal";
-    } catch (const InputError& e) {
-      r.rc = kExitInput;
-      r.message = fmt::format("input error: {}", e.what());
-    } catch (const FileError& e) {
-      r.rc = kExitFile;
-      r.message = fmt::format("file error: {}", e.what());
-    } catch (const ConvergenceError& e) {
-      r.rc = kExitConvergence;
-      r.message = fmt::format("not converged: {}", e.what());
     } catch (const std::exception& e) {
-      r.rc = kExitInternal;
-      r.message = fmt::format("internal error: {}", e.what());
+      const auto c = classify(e);
+      r.rc = c.exit_code;
+      r.message = fmt::format("{}: {}", c.kind, e.what());
     }
     if (!r.message.empty()) fmt::print(stderr, "jamrheo: {}\n", r.message);
   }
@@ -283,7 +264,7 @@ class Tally {
     report("{}: {} samples: {} done now, {} done before, {} failed, {} interrupted; {:.1f} s\n", out, total_, done_,
            skipped_, failed_, interrupted_, el);
     for (const auto& [n, m] : failures_) report("  failed {}: {}\n", n, m);
-    if (interrupted_ > 0 || g_ensemble_stop != 0) {
+    if (interrupted_ > 0 || StopSignalGuard::requested()) {
       report("jamrheo: interrupted; rerun the same command to finish (completed samples are kept)\n");
       return kExitInterrupted;
     }
@@ -301,13 +282,13 @@ void run_local(const protocol::Study& st, const std::vector<protocol::Sample>& t
   std::map<pid_t, std::size_t> running;
   std::size_t next = 0;
   while (next < todo.size() || !running.empty()) {
-    while (g_ensemble_stop == 0 && next < todo.size() && static_cast<int>(running.size()) < workers) {
+    while (!StopSignalGuard::requested() && next < todo.size() && static_cast<int>(running.size()) < workers) {
       std::fflush(stdout);
       std::fflush(stderr);
       const pid_t pid = ::fork();
       if (pid < 0) throw FileError("ensemble: cannot start a worker process (fork failed)");
       if (pid == 0) {
-        catch_stop_signals(false);
+        StopSignalGuard::reset_in_worker();
         int rc = kExitInternal;
         try {
           rc = run_sample(st, todo[next], out / todo[next].dir(st)).rc;
@@ -343,7 +324,7 @@ void run_local(const protocol::Study& st, const std::vector<protocol::Sample>& t
       r.status = s.empty() ? (r.rc == kExitInterrupted ? "interrupted" : "failed") : s;
     } else {
       r.rc = kExitInternal;
-      r.status = g_ensemble_stop != 0 ? "interrupted" : "failed";
+      r.status = StopSignalGuard::requested() ? "interrupted" : "failed";
     }
     if (r.status == "failed") {
       if (s != "failed") {
@@ -383,7 +364,7 @@ void run_mpi(const protocol::Study& st, const std::vector<protocol::Sample>& tod
   bool stop = false;
   auto take = [&]() -> long {
     std::lock_guard<std::mutex> lk(mu);
-    if (stop || g_ensemble_stop != 0 || next >= todo.size()) return -1;
+    if (stop || StopSignalGuard::requested() || next >= todo.size()) return -1;
     tally.started();
     return static_cast<long>(next++);
   };
@@ -540,8 +521,9 @@ int run_ensemble(const EnsembleOptions& opt) {
     }
     g_report_fd = ::dup(2);
     Tally tally(all.size(), skipped);
-    g_ensemble_stop = 0;
-    catch_stop_signals(true);
+    // A signal wakes the wait for the workers (no SA_RESTART).
+    std::optional<StopSignalGuard> stop_guard;
+    stop_guard.emplace(true);
     int workers = 1;
     if (rank == 0) {
       workers = opt.workers > 0 ? opt.workers : usable_cores();
@@ -553,7 +535,7 @@ int run_ensemble(const EnsembleOptions& opt) {
     if (mpi) run_mpi(st, todo, out, tally, rank, size);
 #endif
     if (!mpi) run_local(st, todo, out, workers, tally);
-    catch_stop_signals(false);
+    stop_guard.reset();
     if (rank == 0) rc = tally.summary(out.string());
     ::close(g_report_fd);
     g_report_fd = 2;
@@ -562,7 +544,7 @@ int run_ensemble(const EnsembleOptions& opt) {
     if (mpi) {
       // One rank cannot go on alone: say why, then stop the others.
       report("jamrheo: rank {}: {}\n", rank, e.what());
-      MPI_Abort(MPI_COMM_WORLD, dynamic_cast<const InputError*>(&e) ? kExitInput : kExitFile);
+      MPI_Abort(MPI_COMM_WORLD, classify(e).exit_code == kExitInput ? kExitInput : kExitFile);
     }
 #endif
     throw;

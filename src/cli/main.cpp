@@ -231,21 +231,16 @@ int main(int argc, char** argv) {
     if (mod->parsed()) return cli::run_modulus(mod_in, dgamma);
     if (exp->parsed()) return cli::run_export(exp_in, exp_out);
     if (imp->parsed()) return cli::run_import(imp_in, imp_out, argline);
-  } catch (const InputError& e) {
-    fmt::print(stderr, "jamrheo: input error: {}\n", e.what());
-    return kExitInput;
-  } catch (const FileError& e) {
-    fmt::print(stderr, "jamrheo: file error: {}\n", e.what());
-    // An HDF5 file whose close failed (disk full, file-size limit) stays half-open inside the
-    // library, and HDF5's exit handler then crashes on it: leave without the exit handlers.
-    std::fflush(nullptr);
-    std::_Exit(kExitFile);
-  } catch (const ConvergenceError& e) {
-    fmt::print(stderr, "jamrheo: not converged: {}\n", e.what());
-    return kExitConvergence;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "jamrheo: internal error: {}\n", e.what());
-    return kExitInternal;
+    const auto c = classify(e);
+    fmt::print(stderr, "jamrheo: {}: {}\n", c.kind, e.what());
+    if (c.exit_code == kExitFile) {
+      // An HDF5 file whose close failed (disk full, file-size limit) stays half-open inside the
+      // library, and HDF5's exit handler then crashes on it: leave without the exit handlers.
+      std::fflush(nullptr);
+      std::_Exit(kExitFile);
+    }
+    return c.exit_code;
   }
   return kExitInternal;
 }

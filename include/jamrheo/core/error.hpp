@@ -29,4 +29,17 @@ enum ExitCode : int {
   kExitInterrupted = 5,
 };
 
+/// The exit code of an error, and the words that introduce its message ("input error", "file
+/// error", "not converged", "internal error"): one mapping for every command.
+struct ErrorClass {
+  int exit_code;
+  const char* kind;
+};
+inline ErrorClass classify(const std::exception& e) {
+  if (dynamic_cast<const InputError*>(&e)) return {kExitInput, "input error"};
+  if (dynamic_cast<const FileError*>(&e)) return {kExitFile, "file error"};
+  if (dynamic_cast<const ConvergenceError*>(&e)) return {kExitConvergence, "not converged"};
+  return {kExitInternal, "internal error"};
+}
+
 }  // namespace jamrheo
