@@ -73,6 +73,7 @@ add_library(jamrheo
   src/io/quasistatic_file.cpp
   src/io/study_files.cpp
   src/io/folder_lock.cpp
+  src/io/study_folder.cpp
   src/io/relax_file.cpp
 )
 target_include_directories(jamrheo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

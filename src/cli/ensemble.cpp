@@ -20,11 +20,10 @@
 #include <sstream>
 #include <thread>
 
-#include <toml++/toml.h>
-
 #include "commands.hpp"
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/folder_lock.hpp"
+#include "jamrheo/io/study_folder.hpp"
 #include "jamrheo/protocol/keys.hpp"
 #include "stop_signals.hpp"
 
@@ -54,97 +53,7 @@ void report(fmt::format_string<Args...> f, Args&&... args) {
   }
 }
 
-void write_text_atomically(const fs::path& path, const std::string& text) {
-  const fs::path part = path.string() + ".part";
-  {
-    std::ofstream f(part);
-    if (!f) throw FileError(fmt::format("{}: cannot write", part.string()));
-    f << text;
-    if (!f.flush()) throw FileError(fmt::format("{}: cannot write", part.string()));
-  }
-  fs::rename(part, path);
-}
-
-std::string read_text(const fs::path& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-std::string toml_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') {
-      out += "\\n";
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
-
-void apply(protocol::Options& opt, const protocol::Assignments& a, const std::string& origin) {
-  for (const auto& [k, v] : a) opt.set(k, v, origin);
-}
-
-/// The options of every protocol of a sample, resolved and checked.
-struct SampleOptions {
-  protocol::Options prepare = protocol::prepare_keys();
-  protocol::Options relax = protocol::relax_keys();
-  std::vector<protocol::Options> startup;
-  protocol::Options quasistatic = protocol::quasistatic_keys();
-};
-
-/// The options of sample `smp`; with none, the study's protocol tables alone (every key checked;
-/// N, pressure and alpha are range-checked by the study parser).
-SampleOptions sample_options(const protocol::Study& st, const protocol::Sample* smp) {
-  SampleOptions o;
-  apply(o.prepare, st.prepare, st.path + " [prepare]");
-  if (smp) {
-    const auto& c = st.conditions[smp->condition];
-    o.prepare.set("N", fmt::format("{}", c.N), st.path + " [study] N");
-    o.prepare.set("pressure", fmt::format("{}", c.pressure), st.path + " [study] pressure");
-    o.prepare.set("alpha", fmt::format("{}", c.alpha), st.path + " [study] alpha");
-    o.prepare.set("seed", fmt::format("{}", smp->seed), "the sample's seed");
-  }
-  apply(o.relax, st.relax, st.path + " [relax]");
-  for (double g : st.gamma_dots) {
-    auto s = protocol::startup_keys();
-    apply(s, st.startup, st.path + " [startup]");
-    s.set("gamma_dot", fmt::format("{}", g), st.path + " [startup] gamma_dot");
-    o.startup.push_back(std::move(s));
-  }
-  apply(o.quasistatic, st.quasistatic, st.path + " [quasistatic]");
-  return o;
-}
-
-struct SampleResult {
-  int rc = kExitOk;
-  std::string status;  ///< done, failed, interrupted
-  std::string message;
-  double seconds = 0.0;
-  std::uint64_t seed = 0;  ///< the seed of the packing used (after any retried preparation)
-  int attempts = 1;        ///< preparations tried
-};
-
-/// The result a sample folder's marker records; status "" if it has none.
-SampleResult read_marker(const fs::path& dir) {
-  SampleResult r;
-  r.status = sample_status(dir.string());
-  if (r.status.empty()) return r;
-  try {
-    const auto t = toml::parse_file((dir / r.status).string());
-    r.rc = static_cast<int>(t["exit_code"].value_or(std::int64_t{kExitInternal}));
-    r.message = t["message"].value_or(std::string());
-    r.seconds = t["seconds"].value_or(0.0);
-  } catch (const toml::parse_error&) {
-    r.status = "failed";
-    r.message = fmt::format("{}: unreadable marker", (dir / r.status).string());
-  }
-  return r;
-}
+using SampleResult = io::SampleMarker;
 
 /// Redirects stdout and stderr of this process to a file while it lives.
 class Redirect {
@@ -175,19 +84,6 @@ class Redirect {
   int fd_ = -1, out_ = -1, err_ = -1;
 };
 
-void write_marker(const fs::path& dir, const protocol::Study& st, const protocol::Sample& smp, const SampleResult& r) {
-  const auto& c = st.conditions[smp.condition];
-  std::string t;
-  t += fmt::format("status = {}\n", toml_string(r.status));
-  t += fmt::format("exit_code = {}\n", r.rc);
-  t += fmt::format("message = {}\n", toml_string(r.message));
-  t += fmt::format("condition = {}\nN = {}\npressure = {}\nalpha = {}\n", toml_string(c.name()), c.N, c.pressure,
-                   c.alpha);
-  t += fmt::format("index = {}\nseed = {}\nseed_used = {}\nprepare_attempts = {}\nseconds = {:.3f}\n", smp.index,
-                   smp.seed, r.seed, r.attempts, r.seconds);
-  write_text_atomically(dir / (r.status == "done" ? "done" : "failed"), t);
-}
-
 /// Run every protocol of one sample in this process; its output goes to <dir>/log.txt.
 SampleResult run_sample(const protocol::Study& st, const protocol::Sample& smp, const fs::path& dir) {
   const auto t0 = Clock::now();
@@ -195,46 +91,48 @@ SampleResult run_sample(const protocol::Study& st, const protocol::Sample& smp, 
   // A folder without a 'done' marker holds at most an unfinished earlier attempt.
   if (fs::exists(dir)) fs::remove_all(dir);
   fs::create_directories(dir);
+  const std::string d = dir.string();
   {
-    Redirect red(dir / "log.txt");
+    Redirect red(io::StudyFolder::log_file(d));
     const std::string argv = fmt::format("jamrheo ensemble {} (sample {}, seed {})", st.path, smp.dir(st), smp.seed);
     try {
-      auto o = sample_options(st, &smp);
-      const std::string packing = (dir / "packing.h5").string();
+      auto o = protocol::sample_options(st, &smp);
+      const std::string packing = io::StudyFolder::packing_file(d);
       // A seed whose random start does not reach a stable packing is replaced by the next seed
       // derived from it: deterministic, and the same whichever worker runs the sample.
-      r.seed = smp.seed;
-      for (r.attempts = 1;; ++r.attempts) {
+      r.seed_used = smp.seed;
+      for (r.prepare_attempts = 1;; ++r.prepare_attempts) {
         try {
-          r.rc = run_prepare(o.prepare, packing, argv);
+          r.exit_code = run_prepare(o.prepare, packing, argv);
           break;
         } catch (const ConvergenceError& e) {
-          if (r.attempts >= st.prepare_attempts) throw;
-          fmt::print(stderr, "jamrheo: seed {} not prepared ({}); trying the next seed\n", r.seed, e.what());
-          r.seed = protocol::retry_seed(r.seed);
-          o.prepare.set("seed", fmt::format("{}", r.seed), "the sample's seed");
+          if (r.prepare_attempts >= st.prepare_attempts) throw;
+          fmt::print(stderr, "jamrheo: seed {} not prepared ({}); trying the next seed\n", r.seed_used, e.what());
+          r.seed_used = protocol::retry_seed(r.seed_used);
+          o.prepare.set("seed", fmt::format("{}", r.seed_used), "the sample's seed");
         }
       }
       for (const auto& p : st.protocols) {
-        if (r.rc != kExitOk) break;
-        if (p == "relax") r.rc = run_relax(packing, o.relax, (dir / "relax.h5").string(), false, argv, {});
+        if (r.exit_code != kExitOk) break;
+        if (p == "relax") r.exit_code = run_relax(packing, o.relax, io::StudyFolder::relax_file(d), false, argv, {});
         if (p == "startup")
-          for (std::size_t k = 0; k < o.startup.size() && r.rc == kExitOk; ++k)
-            r.rc = run_relax(packing, o.startup[k], (dir / protocol::startup_file_name(st.gamma_dots[k])).string(),
-                             false, argv, {});
-        if (p == "quasistatic") r.rc = run_quasistatic(packing, o.quasistatic, (dir / "quasistatic.h5").string(), argv);
+          for (std::size_t k = 0; k < o.startup.size() && r.exit_code == kExitOk; ++k)
+            r.exit_code =
+                run_relax(packing, o.startup[k], io::StudyFolder::startup_file(d, st.gamma_dots[k]), false, argv, {});
+        if (p == "quasistatic")
+          r.exit_code = run_quasistatic(packing, o.quasistatic, io::StudyFolder::quasistatic_file(d), argv);
       }
-      if (r.rc == kExitInterrupted) r.message = "interrupted by a signal";
+      if (r.exit_code == kExitInterrupted) r.message = "interrupted by a signal";
     } catch (const std::exception& e) {
       const auto c = classify(e);
-      r.rc = c.exit_code;
+      r.exit_code = c.exit_code;
       r.message = fmt::format("{}: {}", c.kind, e.what());
     }
     if (!r.message.empty()) fmt::print(stderr, "jamrheo: {}\n", r.message);
   }
   r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-  r.status = r.rc == kExitOk ? "done" : r.rc == kExitInterrupted ? "interrupted" : "failed";
-  if (r.status != "interrupted") write_marker(dir, st, smp, r);
+  r.status = r.exit_code == kExitOk ? "done" : r.exit_code == kExitInterrupted ? "interrupted" : "failed";
+  if (r.status != "interrupted") io::StudyFolder::write_marker(d, st, smp, r);
   return r;
 }
 
@@ -291,7 +189,7 @@ void run_local(const protocol::Study& st, const std::vector<protocol::Sample>& t
         StopSignalGuard::reset_in_worker();
         int rc = kExitInternal;
         try {
-          rc = run_sample(st, todo[next], out / todo[next].dir(st)).rc;
+          rc = run_sample(st, todo[next], out / todo[next].dir(st)).exit_code;
         } catch (...) {
         }
         std::fflush(stdout);
@@ -317,20 +215,20 @@ void run_local(const protocol::Study& st, const std::vector<protocol::Sample>& t
     const auto& smp = todo[it->second];
     const fs::path dir = out / smp.dir(st);
     running.erase(it);
-    SampleResult r = read_marker(dir);
+    SampleResult r = io::StudyFolder::read_marker(dir.string());
     const std::string s = r.status;
     if (WIFEXITED(status)) {
-      r.rc = WEXITSTATUS(status);
-      r.status = s.empty() ? (r.rc == kExitInterrupted ? "interrupted" : "failed") : s;
+      r.exit_code = WEXITSTATUS(status);
+      r.status = s.empty() ? (r.exit_code == kExitInterrupted ? "interrupted" : "failed") : s;
     } else {
-      r.rc = kExitInternal;
+      r.exit_code = kExitInternal;
       r.status = StopSignalGuard::requested() ? "interrupted" : "failed";
     }
     if (r.status == "failed") {
       if (s != "failed") {
         r.message = WIFSIGNALED(status) ? fmt::format("the worker was killed by signal {}", WTERMSIG(status))
-                                        : fmt::format("the worker exited with code {} and left no result", r.rc);
-        write_marker(dir, st, smp, r);
+                                        : fmt::format("the worker exited with code {} and left no result", r.exit_code);
+        io::StudyFolder::write_marker(dir.string(), st, smp, r);
       }
     }
     tally.finished(smp.dir(st), r);
@@ -374,8 +272,8 @@ void run_mpi(const protocol::Study& st, const std::vector<protocol::Sample>& tod
     tally.finished(todo[static_cast<std::size_t>(k)].dir(st), r);
   };
   auto result_of = [&](long k, int rc) {
-    SampleResult r = read_marker(out / todo[static_cast<std::size_t>(k)].dir(st));
-    r.rc = rc;
+    SampleResult r = io::StudyFolder::read_marker((out / todo[static_cast<std::size_t>(k)].dir(st)).string());
+    r.exit_code = rc;
     if (r.status.empty()) r.status = "interrupted";
     return r;
   };
@@ -414,7 +312,7 @@ void run_mpi(const protocol::Study& st, const std::vector<protocol::Sample>& tod
       const auto& smp = todo[static_cast<std::size_t>(k)];
       const auto r = run_sample(st, smp, out / smp.dir(st));
       msg[0] = k;
-      msg[1] = r.rc;
+      msg[1] = r.exit_code;
     }
   }
 }
@@ -422,23 +320,15 @@ void run_mpi(const protocol::Study& st, const std::vector<protocol::Sample>& tod
 
 }  // namespace
 
-void check_study_options(const protocol::Study& st) { (void)sample_options(st, nullptr); }
-
-std::string sample_status(const std::string& dir) {
-  if (fs::exists(fs::path(dir) / "done")) return "done";
-  if (fs::exists(fs::path(dir) / "failed")) return "failed";
-  return "";
-}
-
 int run_ensemble(const EnsembleOptions& opt) {
   const auto st = protocol::load_study(opt.study);
-  check_study_options(st);  // every protocol key checked before any work starts
+  (void)protocol::sample_options(st, nullptr);  // every protocol key checked before any work starts
   const fs::path out(opt.output);
   if (opt.dry_run) {
     const auto all = protocol::study_samples(st);
     std::size_t done = 0, failed = 0;
     for (const auto& s : all) {
-      const auto status = sample_status((out / s.dir(st)).string());
+      const auto status = io::StudyFolder::status((out / s.dir(st)).string());
       done += status == "done";
       failed += status == "failed";
     }
@@ -486,14 +376,7 @@ int run_ensemble(const EnsembleOptions& opt) {
     if (rank == 0) {
       fs::create_directories(out);
       lock = std::make_unique<io::FolderLock>(out.string());
-      const fs::path copy = out / "study.toml";
-      if (fs::exists(copy)) {
-        if (read_text(copy) != st.text)
-          throw InputError(fmt::format("{}: holds another study ({} differs from {}); choose another output folder",
-                                       out.string(), copy.string(), st.path));
-      } else {
-        write_text_atomically(copy, st.text);
-      }
+      io::StudyFolder(out.string()).adopt(st);
     }
 #ifdef JAMRHEO_HAVE_MPI
     if (mpi) MPI_Barrier(MPI_COMM_WORLD);
@@ -503,7 +386,7 @@ int run_ensemble(const EnsembleOptions& opt) {
     std::size_t skipped = 0;
     std::vector<std::string> lost;  // folders without a marker: in flight when an earlier run ended
     for (const auto& s : all) {
-      const auto status = sample_status((out / s.dir(st)).string());
+      const auto status = io::StudyFolder::status((out / s.dir(st)).string());
       if (status == "done" || (status == "failed" && !opt.retry_failed))
         ++skipped;
       else

@@ -20,10 +20,4 @@ inline constexpr int kExitSamplesFailed = 6;
 
 int run_ensemble(const EnsembleOptions& opt);
 
-/// Every protocol key of the study's tables, checked as a run would check it (InputError).
-void check_study_options(const protocol::Study& st);
-
-/// What a sample folder says about its sample: "done", "failed" or "" (not run or not finished).
-std::string sample_status(const std::string& dir);
-
 }  // namespace jamrheo::cli

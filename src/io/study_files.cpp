@@ -8,6 +8,7 @@
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
 #include "jamrheo/io/packing_file.hpp"
+#include "jamrheo/io/study_folder.hpp"
 #include "jamrheo/protocol/run_status.hpp"
 
 namespace fs = std::filesystem;
@@ -35,7 +36,7 @@ std::vector<double> per_N(const std::vector<std::int64_t>& v, double N) {
 analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st) {
   analysis::SampleData s;
   {
-    Hdf5File f((dir / "packing.h5").string(), Hdf5File::Mode::kRead);
+    Hdf5File f(StudyFolder::packing_file(dir.string()), Hdf5File::Mode::kRead);
     s.G0 = f.attr_double("/summary", "G0");
     s.p = f.attr_double("/summary", "p");
     s.z = f.attr_double("/summary", "z");
@@ -43,12 +44,12 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st)
   }
   for (const auto& p : st.protocols) {
     if (p == "relax") {
-      Hdf5File f((dir / "relax.h5").string(), Hdf5File::Mode::kRead);
+      Hdf5File f(StudyFolder::relax_file(dir.string()), Hdf5File::Mode::kRead);
       s.relax = curve(f.read_doubles("/relax/t"), f.read_doubles("/relax/G_r"));
       s.relax_settled = protocol::parse_run_status(f.attr_string("/relax", "status")) == protocol::RunStatus::kRelaxed;
     }
     if (p == "quasistatic") {
-      Hdf5File f((dir / "quasistatic.h5").string(), Hdf5File::Mode::kRead);
+      Hdf5File f(StudyFolder::quasistatic_file(dir.string()), Hdf5File::Mode::kRead);
       const auto g = f.read_doubles("/quasistatic/gamma");
       const double N = static_cast<double>(f.attr_int("/packing", "N"));
       s.qs = curve(g, ratio(f.read_doubles("/quasistatic/dsigma_xy"), g));
@@ -60,7 +61,7 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st)
     }
     if (p == "startup")
       for (double rate : st.gamma_dots) {
-        Hdf5File f((dir / protocol::startup_file_name(rate)).string(), Hdf5File::Mode::kRead);
+        Hdf5File f(StudyFolder::startup_file(dir.string(), rate), Hdf5File::Mode::kRead);
         const auto g = f.read_doubles("/startup/gamma"), t = f.read_doubles("/startup/t"),
                    G = f.read_doubles("/startup/G_r");
         s.startup[rate] = curve(g, G);
@@ -73,12 +74,11 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st)
 }  // namespace
 
 StudyData read_study_data(const std::string& dir) {
-  const fs::path d(dir);
-  const fs::path study_file = d / "study.toml";
-  if (!fs::exists(study_file))
+  const StudyFolder folder(dir);
+  if (!fs::exists(folder.study_file()))
     throw FileError(fmt::format("{}: not a study folder (no study.toml; run `jamrheo ensemble` first)", dir));
   StudyData data;
-  data.study = protocol::load_study(study_file.string());
+  data.study = protocol::load_study(folder.study_file());
   for (std::size_t ci = 0; ci < data.study.conditions.size(); ++ci) {
     const auto& c = data.study.conditions[ci];
     analysis::ConditionData cd;
@@ -88,10 +88,11 @@ StudyData read_study_data(const std::string& dir) {
     cd.name = c.name();
     std::size_t failed = 0, missing = 0;
     for (std::int64_t i = 0; i < data.study.packings; ++i) {
-      const fs::path sd = d / protocol::Sample{ci, i, 0}.dir(data.study);
-      if (fs::exists(sd / "done")) {
+      const fs::path sd = folder.sample_dir(data.study, protocol::Sample{ci, i, 0});
+      const std::string status = StudyFolder::status(sd.string());
+      if (status == "done") {
         cd.samples.push_back(read_sample(sd, data.study));
-      } else if (fs::exists(sd / "failed")) {
+      } else if (status == "failed") {
         ++failed;
       } else {
         ++missing;

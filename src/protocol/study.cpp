@@ -109,6 +109,30 @@ std::string Sample::dir(const Study& s) const {
 
 std::string startup_file_name(double gamma_dot) { return fmt::format("startup_g{:.3g}.h5", gamma_dot); }
 
+SampleOptions sample_options(const Study& st, const Sample* smp) {
+  auto apply = [](Options& opt, const Assignments& a, const std::string& origin) {
+    for (const auto& [k, v] : a) opt.set(k, v, origin);
+  };
+  SampleOptions o;
+  apply(o.prepare, st.prepare, st.path + " [prepare]");
+  if (smp) {
+    const auto& c = st.conditions[smp->condition];
+    o.prepare.set("N", fmt::format("{}", c.N), st.path + " [study] N");
+    o.prepare.set("pressure", fmt::format("{}", c.pressure), st.path + " [study] pressure");
+    o.prepare.set("alpha", fmt::format("{}", c.alpha), st.path + " [study] alpha");
+    o.prepare.set("seed", fmt::format("{}", smp->seed), "the sample's seed");
+  }
+  apply(o.relax, st.relax, st.path + " [relax]");
+  for (double g : st.gamma_dots) {
+    auto s = startup_keys();
+    apply(s, st.startup, st.path + " [startup]");
+    s.set("gamma_dot", fmt::format("{}", g), st.path + " [startup] gamma_dot");
+    o.startup.push_back(std::move(s));
+  }
+  apply(o.quasistatic, st.quasistatic, st.path + " [quasistatic]");
+  return o;
+}
+
 std::uint64_t sample_seed(std::uint64_t study_seed, const Condition& c, std::int64_t index) {
   std::uint64_t h = splitmix64(study_seed);
   h = splitmix64(h ^ static_cast<std::uint64_t>(c.N));

@@ -15,7 +15,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   fuzz::expect_typed_errors("study", [&] {
     const auto st = protocol::parse_study(text, "fuzz.toml");
-    cli::check_study_options(st);
+    (void)protocol::sample_options(st, nullptr);
     if (static_cast<double>(st.conditions.size()) * static_cast<double>(st.packings) > 1e5) return;
     const auto samples = protocol::study_samples(st);
     std::set<std::string> dirs;

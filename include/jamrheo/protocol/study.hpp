@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "jamrheo/protocol/keys.hpp"
+
 namespace jamrheo::protocol {
 
 struct Condition {
@@ -61,5 +63,17 @@ std::vector<Sample> study_samples(const Study& s);
 
 /// Start-up output file name of a rate, e.g. "startup_g1e-08.h5".
 std::string startup_file_name(double gamma_dot);
+
+/// The options of every protocol of one sample, resolved and checked: the protocol tables of
+/// the study over the defaults, and the sample's condition (N, pressure, alpha) and seed.
+struct SampleOptions {
+  Options prepare = prepare_keys();
+  Options relax = relax_keys();
+  std::vector<Options> startup;  ///< one per rate of Study::gamma_dots
+  Options quasistatic = quasistatic_keys();
+};
+/// The options of sample `smp`; with none, the study's protocol tables alone (every key is
+/// checked: InputError naming the study file, table and key).
+SampleOptions sample_options(const Study& st, const Sample* smp);
 
 }  // namespace jamrheo::protocol

@@ -1,0 +1,61 @@
+#pragma once
+// The layout of a study folder, written by `jamrheo ensemble` and read by `jamrheo analyze`:
+//   <folder>/study.toml            the study, copied at the first run (a later run must match it)
+//   <folder>/.lock                 FolderLock while a run writes
+//   <folder>/<condition>/s<index>/ one folder per sample (protocol::Sample::dir):
+//       packing.h5, relax.h5, startup_g<rate>.h5 (protocol::startup_file_name), quasistatic.h5,
+//       log.txt (the sample's stdout and stderr), and once it ended a marker, `done` or
+//       `failed` (TOML: status, exit_code, message, condition, N, pressure, alpha, index, seed,
+//       seed_used, prepare_attempts, seconds). A folder without a marker holds an unfinished
+//       attempt.
+#include <cstdint>
+#include <string>
+
+#include "jamrheo/protocol/study.hpp"
+
+namespace jamrheo::io {
+
+/// What a sample folder's marker says.
+struct SampleMarker {
+  std::string status;  ///< "done", "failed", or "" (no marker: not run, or not finished)
+  int exit_code = 0;
+  std::string message;
+  double seconds = 0.0;
+  std::uint64_t seed_used = 0;  ///< the seed of the packing (after any retried preparation)
+  int prepare_attempts = 1;
+};
+
+class StudyFolder {
+ public:
+  explicit StudyFolder(std::string folder) : folder_(std::move(folder)) {}
+  const std::string& path() const { return folder_; }
+
+  std::string study_file() const;
+  std::string sample_dir(const protocol::Study& st, const protocol::Sample& s) const;
+  static std::string packing_file(const std::string& sample_dir);
+  static std::string relax_file(const std::string& sample_dir);
+  static std::string startup_file(const std::string& sample_dir, double gamma_dot);
+  static std::string quasistatic_file(const std::string& sample_dir);
+  static std::string log_file(const std::string& sample_dir);
+
+  /// Create the folder if needed and keep `st` in it: its study.toml is written the first time
+  /// and must hold the same text later (InputError otherwise).
+  void adopt(const protocol::Study& st) const;
+
+  /// "done", "failed" or "" for a sample folder.
+  static std::string status(const std::string& sample_dir);
+  /// The marker of a sample folder (status "" if it has none; "failed" if it is unreadable).
+  static SampleMarker read_marker(const std::string& sample_dir);
+  /// Write the marker of a finished sample (status "done" or "failed"), atomically.
+  static void write_marker(const std::string& sample_dir, const protocol::Study& st, const protocol::Sample& smp,
+                           const SampleMarker& m);
+
+ private:
+  std::string folder_;
+};
+
+/// Write a text file through a .part file and a rename, so that it is whole or absent.
+void write_text_atomically(const std::string& path, const std::string& text);
+std::string read_text_file(const std::string& path);
+
+}  // namespace jamrheo::io
