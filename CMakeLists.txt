@@ -121,6 +121,10 @@ if(JAMRHEO_BUILD_TESTS)
   add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/run_cli_tests.sh $<TARGET_FILE:jamrheo_cli>)
   set_tests_properties(cli PROPERTIES LABELS "cli")
   # SIGKILL at 20 random moments of each protocol, a file-size limit, corrupted checkpoints.
+  # Small runs of every protocol against tests/regression/reference.json (regenerate with --regen).
+  add_test(NAME regression COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/regression/regression.py
+                                   $<TARGET_FILE:jamrheo_cli>)
+  set_tests_properties(regression PROPERTIES LABELS regression)
   add_test(NAME faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/faults.sh $<TARGET_FILE:jamrheo_cli> 20)
   set_tests_properties(faults PROPERTIES LABELS "faults" TIMEOUT 1800)
 

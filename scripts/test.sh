@@ -3,7 +3,8 @@
 # builds again with AddressSanitizer + UndefinedBehaviorSanitizer and runs the unit tests there.
 # Long physics validations are opt-in: ctest --test-dir build -L validation. The fault-injection
 # test (label faults) runs in the first build only: under the sanitizers it is slow and tests
-# nothing the sanitizers add.
+# nothing the sanitizers add; so does the regression tier (its reference numbers are the
+# Release build's).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/setup.sh" "$root/build"
@@ -11,4 +12,4 @@ ctest --test-dir "$root/build" -LE validation --output-on-failure
 
 "$root/scripts/setup.sh" "$root/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DJAMRHEO_SANITIZE=ON
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --test-dir "$root/build-asan" -LE "validation|faults" --output-on-failure
+  ctest --test-dir "$root/build-asan" -LE "validation|faults|regression" --output-on-failure
