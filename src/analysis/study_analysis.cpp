@@ -225,8 +225,8 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
     }
     add("G_r / G0 against t / tau* at short times", "theta", -fit_power_law(s, R).exponent,
         "power-law fit of (G_r - G0)/G0 against t/tau*, t >= 10 tau0, t <= 0.1 tau*, harmonic", "0.44 (= mu / lambda)");
-    add("mu / lambda from the collapses", "theta", mu_c.exponent / lam_c.exponent, "ratio of the two collapse exponents",
-        "0.44");
+    add("mu / lambda from the collapses", "theta", mu_c.exponent / lam_c.exponent,
+        "ratio of the two collapse exponents", "0.44");
   }
   for (double alpha : alphas) {
     for (std::size_t d = 0; d < opt.deltas.size(); ++d) {
@@ -312,6 +312,7 @@ StudyAnalysis analyse_study(const std::vector<ConditionData>& conds, const Analy
   for (int rep = 0; rep < opt.bootstrap; ++rep) {
     Resampler rs(opt.seed * 0x100000001b3ULL + static_cast<std::uint64_t>(rep));
     std::vector<ConditionResult> rr;
+    rr.reserve(conds.size());
     for (const auto& c : conds) rr.push_back(analyse_condition(c, rs.draw(c.samples.size()), opt));
     const auto ex = exponents(conds, rr, opt);
     for (std::size_t k = 0; k < ex.size(); ++k) exps[k].push_back(ex[k].value);
@@ -325,6 +326,7 @@ StudyAnalysis analyse_study(const std::vector<ConditionData>& conds, const Analy
   for (std::size_t c = 0; c < nc; ++c) {
     auto sd = [&](auto get) {
       std::vector<double> v;
+      v.reserve(reps.size());
       for (const auto& rr : reps) v.push_back(get(rr[c]));
       return std_dev(v);
     };

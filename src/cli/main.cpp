@@ -53,9 +53,7 @@ std::vector<std::string> apply_flags(CLI::App* sub, protocol::Options& opt,
   return given;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   // Past a file-size limit (ulimit -f) a write then fails with EFBIG, which the HDF5 wrapper
   // reports as a file error naming the file, instead of the signal killing the process; the
   // previous output stays whole (every file is written to a .part and renamed).
@@ -241,6 +239,19 @@ int main(int argc, char** argv) {
       std::_Exit(kExitFile);
     }
     return c.exit_code;
+  }
+  return kExitInternal;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {  // setting up the command line itself failed
+    std::fprintf(stderr, "jamrheo: internal error: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "jamrheo: internal error\n");
   }
   return kExitInternal;
 }

@@ -26,11 +26,13 @@ void write_quasistatic(const std::string& path, const State& packing, double alp
     f.set_attr(g, "schedule", std::string(name(run.options.schedule)));
     auto real = [&](const char* name, auto get, const char* units, const char* what) {
       std::vector<double> v;
+      v.reserve(S.size());
       for (const auto& s : S) v.push_back(get(s));
       f.write(g + "/" + name, v, {n}, units, what);
     };
     auto integer = [&](const char* name, auto get, const char* what) {
       std::vector<std::int64_t> v;
+      v.reserve(S.size());
       for (const auto& s : S) v.push_back(get(s));
       f.write(g + "/" + name, v, {n}, "", what);
     };

@@ -29,6 +29,7 @@ std::vector<double> ratio(const std::vector<double>& a, const std::vector<double
 
 std::vector<double> per_N(const std::vector<std::int64_t>& v, double N) {
   std::vector<double> r;
+  r.reserve(v.size());
   for (auto x : v) r.push_back(static_cast<double>(x) / N);
   return r;
 }

@@ -57,7 +57,8 @@ void NeighborList::build(const geometry::LeesEdwardsBox& box, const Vec2Array& p
   for (std::int32_t i = n - 1; i >= 0; --i) {
     const auto si = static_cast<std::size_t>(i);
     cell_of(pos[si], cu_of[si], cv_of[si]);
-    const auto c = static_cast<std::size_t>(cv_of[si] * nu + cu_of[si]);
+    const auto c =
+        static_cast<std::size_t>(cv_of[si]) * static_cast<std::size_t>(nu) + static_cast<std::size_t>(cu_of[si]);
     next[si] = head[c];
     head[c] = i;
   }
@@ -67,8 +68,9 @@ void NeighborList::build(const geometry::LeesEdwardsBox& box, const Vec2Array& p
       for (int du = -1; du <= 1; ++du) {
         const int cu = (cu_of[si] + du + nu) % nu;
         const int cv = (cv_of[si] + dv + nv) % nv;
-        for (std::int32_t j = head[static_cast<std::size_t>(cv * nu + cu)]; j >= 0;
-             j = next[static_cast<std::size_t>(j)]) {
+        for (std::int32_t j =
+                 head[static_cast<std::size_t>(cv) * static_cast<std::size_t>(nu) + static_cast<std::size_t>(cu)];
+             j >= 0; j = next[static_cast<std::size_t>(j)]) {
           if (j > i && within(i, j)) pairs_.push_back({i, j});
         }
       }

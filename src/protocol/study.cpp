@@ -65,7 +65,7 @@ struct Reader {
 
   /// The same for a protocol key: its type and range from the key table.
   std::vector<double> reals(const toml::table& t, const std::string& table, const OptionSpec& spec) const {
-    const auto out = reals(t, table, spec.key, spec.min, spec.max, spec.type == OptionSpec::Type::kInt);
+    auto out = reals(t, table, spec.key, spec.min, spec.max, spec.type == OptionSpec::Type::kInt);
     for (const double x : out)
       if (spec.min_exclusive && x == spec.min)
         throw InputError(fmt::format("{} = {} is out of range (allowed {})", where(table, spec.key, t.get(spec.key)), x,
