@@ -112,10 +112,12 @@ message(STATUS "jamrheo ensemble over MPI: ${MPI_C_FOUND}")
 if(JAMRHEO_BUILD_TESTS)
   find_package(doctest REQUIRED)
   enable_testing()
-  file(GLOB JAMRHEO_UNIT_TESTS CONFIGURE_DEPENDS tests/unit/*.cpp)
+  # tests/unit/<layer>/ mirrors src/<layer>/; the shared helpers are in tests/unit/.
+  file(GLOB_RECURSE JAMRHEO_UNIT_TESTS CONFIGURE_DEPENDS tests/unit/*.cpp)
   add_executable(jamrheo_unit_tests tests/test_main.cpp ${JAMRHEO_UNIT_TESTS})
   target_link_libraries(jamrheo_unit_tests PRIVATE jamrheo doctest::doctest jamrheo_warnings jamrheo_sanitize)
   target_compile_definitions(jamrheo_unit_tests PRIVATE JAMRHEO_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  target_include_directories(jamrheo_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests/unit)
   add_test(NAME unit COMMAND jamrheo_unit_tests)
   set_tests_properties(unit PROPERTIES LABELS "unit")
 

@@ -1,5 +1,11 @@
 #pragma once
-// Small configurations shared by the unit tests.
+// Small configurations and helpers shared by the unit tests.
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <string>
+
+#include "jamrheo/core/error.hpp"
 #include "jamrheo/core/state.hpp"
 #include "jamrheo/minimize/prepare.hpp"
 #include "jamrheo/physics/packing.hpp"
@@ -27,6 +33,30 @@ inline State prepared(std::size_t n, double p, std::uint64_t seed, double alpha 
   o.seed = seed;
   o.alpha = alpha;
   return minimize::prepare_packing(o).state;
+}
+
+/// The small packing many tests share: N = 16, p = 1e-2, seed 3 (prepared once).
+inline const State& packing16() {
+  static const State s = prepared(16, 1e-2, 3);
+  return s;
+}
+
+/// The message of the InputError that f throws ("" if it throws none).
+inline std::string input_error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+inline void write_text(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+inline std::string read_text(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
 }
 
 }  // namespace jamrheo::test

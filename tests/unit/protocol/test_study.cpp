@@ -3,6 +3,7 @@
 #include <set>
 #include <string>
 
+#include "helpers.hpp"
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/protocol/study.hpp"
 
@@ -29,12 +30,7 @@ gamma_max = 0.01
 )";
 
 std::string error_of(const std::string& text) {
-  try {
-    parse_study(text, "s.toml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return test::input_error_of([&] { parse_study(text, "s.toml"); });
 }
 }  // namespace
 

@@ -18,10 +18,7 @@ State packing(std::size_t n, double p, std::uint64_t seed, double alpha = 2.0) {
   return test::prepared(n, p, seed, alpha);
 }
 
-const State& packing16() {
-  static const State s = packing(16, 1e-2, 3);
-  return s;
-}
+using test::packing16;
 
 double max_rel_diff(const std::vector<protocol::RelaxSample>& a, const std::vector<protocol::RelaxSample>& b) {
   REQUIRE(a.size() == b.size());

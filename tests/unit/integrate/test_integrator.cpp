@@ -15,10 +15,7 @@ using namespace jamrheo;
 
 namespace {
 
-const State& packing16() {
-  static const State s = test::prepared(16, 1e-2, 3);
-  return s;
-}
+using test::packing16;
 
 /// Drive any integrator through `times` the way a protocol does: advance_to the next output,
 /// interpolate every output it passed.

@@ -5,6 +5,7 @@
 #include <functional>
 #include <string>
 
+#include "helpers.hpp"
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/protocol/options.hpp"
 
@@ -17,17 +18,10 @@ protocol::Options make() {
                                        {"pressure", OptionSpec::Type::kReal, "1e-3", 0, 1, "", "", true},
                                        {"t_end", OptionSpec::Type::kReal, "10", 0, 1e12, "", ""}});
 }
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using test::input_error_of;
 std::string write_file(const std::string& name, const std::string& text) {
   const std::string path = "/tmp/jamrheo_opt_" + name;
-  std::ofstream(path) << text;
+  test::write_text(path, text);
   return path;
 }
 }  // namespace
@@ -43,27 +37,28 @@ TEST_CASE("values resolve default < file < set, and errors name key, value and r
   CHECK(o.get_real("pressure") == 1e-4);
   o.set_assignment("N=32", "--set");
   CHECK(o.get_int("N") == 32);
-  const auto e1 = error_of([&] { o.set("N", "1", "cli"); });
+  const auto e1 = input_error_of([&] { o.set("N", "1", "cli"); });
   CHECK(e1.find("N = '1'") != std::string::npos);
   CHECK(e1.find("2 ... 10000000") != std::string::npos);
-  CHECK(error_of([&] { o.set("pressure", "0", "cli"); }).find("out of range") != std::string::npos);
-  CHECK(error_of([&] { o.set("pressure", "abc", "cli"); }).find("not a number") != std::string::npos);
-  CHECK(error_of([&] { o.set("N", "2.5", "cli"); }).find("not an integer") != std::string::npos);
-  CHECK(error_of([&] { o.set("bogus", "1", "cli"); }).find("unknown key 'bogus'") != std::string::npos);
+  CHECK(input_error_of([&] { o.set("pressure", "0", "cli"); }).find("out of range") != std::string::npos);
+  CHECK(input_error_of([&] { o.set("pressure", "abc", "cli"); }).find("not a number") != std::string::npos);
+  CHECK(input_error_of([&] { o.set("N", "2.5", "cli"); }).find("not an integer") != std::string::npos);
+  CHECK(input_error_of([&] { o.set("bogus", "1", "cli"); }).find("unknown key 'bogus'") != std::string::npos);
   std::remove(f.c_str());
 }
 
 TEST_CASE("protocol files: unknown keys, wrong types and syntax errors name the file and line") {
   auto o = make();
   const auto f1 = write_file("b.toml", "[prepare]\nN = 64\ncolour = 3\n");
-  const auto e1 = error_of([&] { o.load_file(f1); });
+  const auto e1 = input_error_of([&] { o.load_file(f1); });
   CHECK(e1.find("b.toml:3") != std::string::npos);
   CHECK(e1.find("unknown key 'colour'") != std::string::npos);
   const auto f2 = write_file("c.toml", "N = \"many\"\n");
-  CHECK(error_of([&] { o.load_file(f2); }).find("must be an integer") != std::string::npos);
+  CHECK(input_error_of([&] { o.load_file(f2); }).find("must be an integer") != std::string::npos);
   const auto f3 = write_file("d.toml", "N = = 3\n");
-  CHECK(error_of([&] { o.load_file(f3); }).find("d.toml:1") != std::string::npos);
-  CHECK(error_of([&] { o.load_file("/tmp/jamrheo_no_such_file.toml"); }).find("cannot open") != std::string::npos);
+  CHECK(input_error_of([&] { o.load_file(f3); }).find("d.toml:1") != std::string::npos);
+  CHECK(input_error_of([&] { o.load_file("/tmp/jamrheo_no_such_file.toml"); }).find("cannot open") !=
+        std::string::npos);
   for (const auto& f : {f1, f2, f3}) std::remove(f.c_str());
 }
 

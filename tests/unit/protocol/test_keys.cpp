@@ -4,6 +4,7 @@
 #include <sstream>
 #include <string>
 
+#include "helpers.hpp"
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/protocol/keys.hpp"
 #include "jamrheo/protocol/study.hpp"
@@ -13,21 +14,8 @@ using protocol::OptionSpec;
 
 namespace {
 
-std::string read(const std::string& path) {
-  std::ifstream f(path);
-  REQUIRE(f.good());
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
 std::string study_error(const std::string& text) {
-  try {
-    protocol::parse_study(text, "s.toml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return test::input_error_of([&] { protocol::parse_study(text, "s.toml"); });
 }
 
 }  // namespace
@@ -121,7 +109,7 @@ TEST_CASE("the protocol files of the defaults hold exactly the defaults") {
     const std::string path = std::string(JAMRHEO_SOURCE_DIR) + "/protocols/" + keys.protocol() + ".toml";
     CAPTURE(path);
     auto o = keys;
-    o.load_text(read(path), path);
+    o.load_text(test::read_text(path), path);
     CHECK(o.to_toml() == keys.to_toml());
   }
 }

@@ -26,7 +26,7 @@ struct TempDir {
   ~TempDir() { fs::remove_all(path); }
   std::string file(const std::string& name) const { return (path / name).string(); }
 };
-void write_text(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+using test::write_text;
 }  // namespace
 
 TEST_CASE("HDF5 packing round trip is exact and carries its metadata") {
