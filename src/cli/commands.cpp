@@ -250,7 +250,9 @@ int run_relax(const std::string& packing_path, protocol::Options opt, const std:
     }
     if (d.run.y.size() == 0) throw FileError(fmt::format("{}: has no /checkpoint to resume from", output));
     opt.load_text(d.meta.protocol, output + ":/meta/protocol");
+    const protocol::Options stored = opt;
     for (const auto& a : cli_overrides) opt.set_assignment(a, "command line");
+    protocol::check_resume(stored, opt, output);
     packing = d.packing;
     alpha = d.alpha;
     run = std::move(d.run);

@@ -53,7 +53,7 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     const auto& S = run.samples;
     const auto ns = static_cast<std::uint64_t>(S.size());
     f.create_group(G);
-    f.set_attr(G, "gamma0", run.options.gamma0);
+    if (!su) f.set_attr(G, "gamma0", run.options.gamma0);
     f.set_attr(G, "sigma_pre", run.sigma_pre);
     f.set_attr(G, "p_pre", run.p_pre);
     f.set_attr(G, "G0", run.G0);
@@ -136,7 +136,7 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     f.set_attr("/solver", "setup_seconds", c.setup_seconds);
     f.set_attr("/solver", "solve_seconds", c.solve_seconds);
     f.set_attr("/solver", "rtol", run.options.rtol);
-    f.set_attr("/solver", "atol", run.options.atol_scale * run.options.rtol * std::abs(run.options.gamma0));
+    f.set_attr("/solver", "atol", protocol::absolute_tolerance(run.options));
     f.set_attr("/solver", "dt", run.options.dt);
 
     if (run.y.size() > 0) {
@@ -184,7 +184,8 @@ RelaxFile read_relax(const std::string& path) {
   d.meta = read_meta(f);
   d.packing = read_packing_group(f, "/packing", &d.alpha);
   auto& r = d.run;
-  r.options.gamma0 = f.attr_double(G, "gamma0");
+  // A start-up has no step strain (earlier start-up files carried gamma_max there).
+  r.options.gamma0 = f.has_attr(G, "gamma0") && schema != "jamrheo/startup" ? f.attr_double(G, "gamma0") : 0.0;
   r.options.gamma_dot = f.attr_double(G, "gamma_dot");
   r.sigma_pre = f.attr_double(G, "sigma_pre");
   r.p_pre = f.attr_double(G, "p_pre");

@@ -160,7 +160,7 @@ RelaxOptions relax_from(const Options& opt, const std::string& origin) {
       throw InputError(fmt::format("{}: gamma_max = {} must be larger than gamma_min = {}", origin, g_max, g_min));
     r.t_min = g_min / r.gamma_dot;
     r.t_end = g_max / r.gamma_dot;
-    r.gamma0 = g_max;
+    r.gamma0 = 0.0;  // no step strain: the strain is gamma_dot t
   } else {
     r.gamma0 = opt.get_real("gamma0");
     r.t_min = opt.get_real("t_min");
@@ -198,6 +198,22 @@ RelaxOptions relax_from(const Options& opt, const std::string& origin) {
   r.checkpoint_interval = opt.get_real("checkpoint_interval");
   r.max_steps = opt.get_int("max_steps");
   return r;
+}
+
+void check_resume(const Options& stored, const Options& resumed, const std::string& origin) {
+  static const char* const kFixed[] = {"gamma0",         "t_min",          "gamma_dot",
+                                       "gamma_min",      "samples_per_decade", "integrator",
+                                       "spins",          "kinetic_stress", "events",
+                                       "dynamics",       "skin",           "subtract_residual_forces",
+                                       "graze_band",     "max_pair_events"};
+  for (const char* key : kFixed) {
+    if (!stored.has(key)) continue;
+    const std::string a = stored.get_string(key), b = resumed.get_string(key);
+    if (a != b)
+      throw InputError(fmt::format("{}: --resume continues the stored run, whose {} = {} defines it (given {}); start a "
+                                   "new run for another value",
+                                   origin, key, a, b));
+  }
 }
 
 QuasistaticOptions quasistatic_from(const Options& opt, const std::string& origin) {

@@ -22,6 +22,10 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 
 }  // namespace
 
+double strain_scale(const RelaxOptions& o) { return o.gamma_dot > 0.0 ? o.gamma_dot * o.t_end : std::abs(o.gamma0); }
+
+double absolute_tolerance(const RelaxOptions& o) { return o.atol_scale * o.rtol * strain_scale(o); }
+
 std::vector<double> output_times(const RelaxOptions& opt) {
   std::vector<double> t;
   if (opt.gamma_dot == 0.0) t.push_back(0.0);
@@ -42,9 +46,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   integrate::SceneOptions scene = opt.scene;
   if (opt.integrator == integrate::IntegratorKind::kVerlet) scene.events = false;
   const bool startup = opt.gamma_dot > 0.0;
-  // Displacements and velocities scale with the imposed strain (start-up: its final value).
-  const double strain_scale = startup ? opt.gamma_dot * opt.t_end : std::abs(opt.gamma0);
-  const double atol = opt.atol_scale * opt.rtol * strain_scale;
+  const double atol = absolute_tolerance(opt);
   // A grazing pair's dashpot is engaged across |delta| < the absolute tolerance.
   if (scene.events && opt.graze_band) scene.graze_band = atol;
   integrate::Dynamics dyn(packing, law, startup ? 0.0 : opt.gamma0, scene);

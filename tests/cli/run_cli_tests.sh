@@ -107,6 +107,8 @@ expect_rc 2 "t_end = 1 must be larger than t_min = 10" -- "$J" relax "$T/p.h5" -
 expect_rc 3 "not a jamrheo packing file" -- "$J" relax "$T/r.h5" -o "$T/x.h5"
 [ ! -e "$T/x.h5" ] && ok || bad "a refused relax run left $T/x.h5"
 expect_rc 4 "step budget max_steps = 30 is spent at t = " -- "$J" relax "$T/p.h5" --max-steps 30 -o "$T/f.h5"
+# --resume continues the stored run: a key that defines it cannot change, and the file stays.
+expect_rc 2 "whose gamma0 = 1e-06 defines it \(given 1e-3\)" -- "$J" relax --resume -o "$T/f.h5" --gamma0 1e-3
 st=$($PY -c "import h5py,sys; f=h5py.File(sys.argv[1]); print(f['/relax'].attrs['status'], len(f['/relax/t'])>1)" "$T/f.h5")
 [ "$st" = "failed True" ] && ok || bad "a failed run should leave a valid file with status failed and its samples: '$st'"
 # Second order at rtol 1e-11 is slow enough (about a second) to be interrupted early.

@@ -97,6 +97,12 @@ struct RelaxRun {
   std::size_t next_sample = 0;
 };
 
+/// The strain the displacements and velocities of a run scale with: |gamma0| for a step strain,
+/// gamma_dot t_end (the final strain) for a start-up.
+double strain_scale(const RelaxOptions& o);
+/// The absolute tolerance of the stiff integrators, atol_scale * rtol * strain_scale.
+double absolute_tolerance(const RelaxOptions& o);
+
 /// The output times: 0 (relaxation only), then samples_per_decade per decade from t_min to
 /// t_end (t_end included).
 std::vector<double> output_times(const RelaxOptions& opt);
