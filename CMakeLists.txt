@@ -124,6 +124,9 @@ if(JAMRHEO_BUILD_TESTS)
   add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/run_cli_tests.sh $<TARGET_FILE:jamrheo_cli>)
   set_tests_properties(cli PROPERTIES LABELS "cli")
   # SIGKILL at 20 random moments of each protocol, a file-size limit, corrupted checkpoints.
+  # No include reaches up the layers (README, "Design").
+  add_test(NAME layers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/layers/check_layers.py
+                               ${CMAKE_CURRENT_SOURCE_DIR})
   # Small runs of every protocol against tests/regression/reference.json (regenerate with --regen).
   add_test(NAME regression COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/regression/regression.py
                                    $<TARGET_FILE:jamrheo_cli>)
