@@ -53,6 +53,7 @@ add_library(jamrheo
   src/protocol/options.cpp
   src/protocol/keys.cpp
   src/integrate/dynamics.cpp
+  src/integrate/dynamics_jacobian.cpp
   src/integrate/linearised_scene.cpp
   src/integrate/reduced_newton.cpp
   src/integrate/sundials_common.cpp

@@ -1,0 +1,153 @@
+#include "jamrheo/integrate/dynamics.hpp"
+
+#include "dynamics_kernel.hpp"
+#include "linearised_scene.hpp"
+
+namespace jamrheo::integrate {
+
+using kernel::add_block;
+using kernel::add_col;
+using kernel::add_row;
+using kernel::ExtendedLaw;
+
+Eigen::SparseMatrix<double> Dynamics::jacobian(const double* y) const {
+  if (linear_) return linear_->jacobian();
+  return nonlinear_jacobian(y);
+}
+
+// Derivatives of the right-hand side, pair by pair, with dr = r_j - r_i, rhat = dr / r,
+// t = Q rhat: d rhat/d dr = (1 - rhat rhat^T) / r, d t/d dr = -rhat t^T / r,
+// d delta/d dr = -rhat^T / (R_i + R_j).
+Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const {
+  const ExtendedLaw lw{law_};
+  const auto n2 = static_cast<Index>(2 * n_);
+  const double* v = y + n2;
+  const double* w = opt_.spins ? y + 2 * n2 : nullptr;
+  Triplets t;
+  t.reserve(static_cast<std::size_t>(n2) + pairs_.size() * 64);
+  for (Index k = 0; k < n2; ++k) t.emplace_back(k, n2 + k, 1.0);
+  const double tau0 = law_.tau0;
+  for_each_pair(y, [&](const PairState& ps) {
+    if (!ps.acts()) return;
+    const auto& [k, p, g, in, dp, i, j] = ps;
+    const Vec2& nh = g.rhat;
+    const Vec2 th(-nh.y(), nh.x());
+    // A sliding pair's dashpot weight dp enters as a factor of its stiffness (its own derivative,
+    // across the graze band, is left out).
+    const double kk = dp * lw.stiffness(g.delta);
+    // Elastic: df_i/d dr = (phi'/S) n n^T - (phi / r)(1 - n n^T).
+    Mat2 A = in ? lw.pair_stiffness(g.delta, g.r, g.rs, nh) : Mat2::Zero();
+    const Vec2 dv = contact_velocity(p, th, v, w);
+    const double W = w ? w[i] * radius_[i] + w[j] * radius_[j] : 0.0;
+    const double kp = dp * lw.dstiffness(g.delta);
+    // Viscous: f^v = -tau0 k dv; d/d dr = tau0 k'/S dv n^T + tau0 k W n t^T / r.
+    A += (tau0 * kp / g.rs) * dv * nh.transpose() + (tau0 * kk * W / g.r) * nh * th.transpose();
+    const Index vi = v_index(i), vj = v_index(j), ui = u_index(i), uj = u_index(j);
+    const double mi = 1.0 / mass_[i], mj = 1.0 / mass_[j];
+    add_block(t, vi, ui, A, -mi);
+    add_block(t, vi, uj, A, mi);
+    add_block(t, vj, ui, A, mj);
+    add_block(t, vj, uj, A, -mj);
+    if (tau0 == 0.0) return;
+    const double c = tau0 * kk;
+    const Mat2 I2 = Mat2::Identity();
+    add_block(t, vi, vi, I2, -c * mi);
+    add_block(t, vi, vj, I2, c * mi);
+    add_block(t, vj, vi, I2, c * mj);
+    add_block(t, vj, vj, I2, -c * mj);
+    if (!w) return;
+    const Index wi = w_index(i), wj = w_index(j);
+    const double Ri = radius_[i], Rj = radius_[j];
+    add_col(t, vi, wi, th, -c * Ri * mi);
+    add_col(t, vi, wj, th, -c * Rj * mi);
+    add_col(t, vj, wi, th, c * Ri * mj);
+    add_col(t, vj, wj, th, c * Rj * mj);
+    // Torque factor tq = t . f^v: d tq/d dr = -(f^v . n) t^T / r + tau0 k'/S (t . dv) n^T.
+    const Vec2 fv = -c * dv;
+    const Vec2 dtq = (-fv.dot(nh) / g.r) * th + (tau0 * kp / g.rs) * th.dot(dv) * nh;
+    for (const auto& [row, R, I] : {std::tuple{wi, Ri, inertia_[i]}, std::tuple{wj, Rj, inertia_[j]}}) {
+      const double s = R / I;
+      add_row(t, row, ui, dtq, -s);
+      add_row(t, row, uj, dtq, s);
+      add_row(t, row, vi, th, -c * s);
+      add_row(t, row, vj, th, c * s);
+      t.emplace_back(row, wi, -c * Ri * s);
+      t.emplace_back(row, wj, -c * Rj * s);
+    }
+  });
+  Eigen::SparseMatrix<double> J(size_, size_);
+  J.setFromTriplets(t.begin(), t.end());
+  return J;
+}
+
+void Dynamics::newton_pair(Triplets& tk, Triplets& th, const ReferencePair& p, const PairGeometry& g, bool in,
+                           double dp, double c) const {
+  const ExtendedLaw lw{law_};
+  const auto n2 = static_cast<Index>(2 * n_);
+  const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
+  const Vec2& nh = g.rhat;
+  const Mat2 A = in ? lw.pair_stiffness(g.delta, g.r, g.rs, nh) : Mat2::Zero();
+  const Index ui = static_cast<Index>(2 * i), uj = static_cast<Index>(2 * j);
+  add_block(th, ui, ui, A);
+  add_block(th, uj, uj, A);
+  add_block(th, ui, uj, A, -1.0);
+  add_block(th, uj, ui, A, -1.0);
+  const double b = dp * law_.tau0 * lw.stiffness(g.delta);
+  const Mat2 Kb = c * b * Mat2::Identity() + c * c * A;
+  add_block(tk, ui, ui, Kb);
+  add_block(tk, uj, uj, Kb);
+  add_block(tk, ui, uj, Kb, -1.0);
+  add_block(tk, uj, ui, Kb, -1.0);
+  if (!opt_.spins) return;
+  // B = tau0 k P^T P with P = [1 (v_i), -1 (v_j), R_i t (w_i), R_j t (w_j)].
+  const Vec2 tt(-nh.y(), nh.x());
+  const Index wi = n2 + static_cast<Index>(i), wj = n2 + static_cast<Index>(j);
+  const double Ri = radius_[i], Rj = radius_[j], cb = c * b;
+  add_col(tk, ui, wi, tt, cb * Ri);
+  add_col(tk, ui, wj, tt, cb * Rj);
+  add_col(tk, uj, wi, tt, -cb * Ri);
+  add_col(tk, uj, wj, tt, -cb * Rj);
+  add_row(tk, wi, ui, tt, cb * Ri);
+  add_row(tk, wj, ui, tt, cb * Rj);
+  add_row(tk, wi, uj, tt, -cb * Ri);
+  add_row(tk, wj, uj, tt, -cb * Rj);
+  tk.emplace_back(wi, wi, cb * Ri * Ri);
+  tk.emplace_back(wj, wj, cb * Rj * Rj);
+  tk.emplace_back(wi, wj, cb * Ri * Rj);
+  tk.emplace_back(wj, wi, cb * Ri * Rj);
+}
+
+void Dynamics::newton_start(Triplets& tk, Triplets& th) const {
+  const Index m = reduced_size();
+  tk.reserve(static_cast<std::size_t>(m) + pairs_.size() * 36);
+  th.reserve(pairs_.size() * 16);
+  for (Index k = 0; k < m; ++k) tk.emplace_back(k, k, reduced_mass(k));
+}
+
+void Dynamics::newton_finish(const Triplets& tk, const Triplets& th, Eigen::SparseMatrix<double>& K,
+                             Eigen::SparseMatrix<double>& H) const {
+  const Index m = reduced_size();
+  const auto n2 = static_cast<Index>(2 * n_);
+  K.resize(m, m);
+  K.setFromTriplets(tk.begin(), tk.end());
+  H.resize(n2, n2);
+  H.setFromTriplets(th.begin(), th.end());
+}
+
+void Dynamics::newton_blocks(const double* y, double c, Eigen::SparseMatrix<double>& K,
+                             Eigen::SparseMatrix<double>& H) const {
+  if (linear_) {
+    linear_->newton_blocks(*this, c, K, H);
+    return;
+  }
+  Triplets tk, th;
+  newton_start(tk, th);
+  for_each_pair(y, [&](const PairState& ps) {
+    // The pattern: pairs in contact by mode (events), or every candidate (sign-driven scenes).
+    if (!(!opt_.events || sliding_[ps.k] || mode_[ps.k])) return;
+    newton_pair(tk, th, ps.p, ps.g, ps.in, ps.dp, c);
+  });
+  newton_finish(tk, th, K, H);
+}
+
+}  // namespace jamrheo::integrate
