@@ -42,6 +42,7 @@ add_library(jamrheo
   src/physics/interactions.cpp
   src/physics/hessian.cpp
   src/physics/rattlers.cpp
+  src/physics/observables.cpp
   src/physics/modulus.cpp
   src/minimize/fire.cpp
   src/minimize/newton.cpp

@@ -5,7 +5,6 @@
 #include <fmt/format.h>
 #include <unistd.h>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -17,9 +16,8 @@
 #include "jamrheo/io/text_packing.hpp"
 #include "jamrheo/minimize/prepare.hpp"
 #include "jamrheo/minimize/strain_step.hpp"
-#include "jamrheo/neighbor/verlet_cache.hpp"
-#include "jamrheo/physics/interactions.hpp"
 #include "jamrheo/physics/modulus.hpp"
+#include "jamrheo/physics/observables.hpp"
 #include "jamrheo/physics/rattlers.hpp"
 #include "jamrheo/protocol/contact_episodes.hpp"
 #include "jamrheo/protocol/keys.hpp"
@@ -40,38 +38,7 @@ void check_writable(const std::string& output) {
   std::remove(probe.c_str());
 }
 
-/// Live observables of a state: what `info` prints for any packing, prepared or imported.
-struct Observables {
-  double p, sigma_xy, phi, energy, max_force, mean_force;
-  physics::ContactNetwork net;
-  std::size_t contacts;
-};
-
-Observables observe(const State& s, double alpha) {
-  neighbor::VerletCache nl;
-  nl.update(s);
-  const physics::PowerLawContact law{alpha, 1.0};
-  const auto f = physics::compute_forces(s, nl.list(), law);
-  const Mat2 sigma = f.stress(s.box.area());
-  return {physics::pressure(sigma),
-          sigma(0, 1),
-          s.packing_fraction(),
-          f.energy,
-          f.max_force,
-          f.mean_contact_force,
-          physics::analyze_contacts(s.size(), physics::contact_pairs(s, nl.list())),
-          f.contacts};
-}
-
-/// Refuses a packing below jamming before a protocol that measures its rigidity starts.
-void require_jammed(const State& s, const std::string& source, const std::string& what) {
-  neighbor::VerletCache nl;
-  nl.update(s);
-  if (!physics::is_jammed(physics::analyze_contacts(s.size(), physics::contact_pairs(s, nl.list()))))
-    throw InputError(physics::not_jammed_message(source, what, s.size()));
-}
-
-void print_observables(const State& s, const Observables& o) {
+void print_observables(const State& s, const physics::PackingObservables& o) {
   fmt::print("  N                 {}\n", s.size());
   fmt::print("  box               {:.10g} x {:.10g}, shear strain gamma = {:.10g}\n", s.box.Lx(), s.box.Ly(),
              s.box.gamma());
@@ -93,7 +60,7 @@ int run_prepare(const protocol::Options& opt, const std::string& output, const s
   const minimize::PrepareOptions p = protocol::prepare_from(opt);
   const auto r = minimize::prepare_packing(p);
 
-  const auto o = observe(r.state, p.alpha);
+  const auto o = physics::observe_packing(r.state, p.alpha);
   io::Summary sum;
   sum.add("pressure_target", p.pressure);
   sum.add("p", o.p);
@@ -126,7 +93,7 @@ int run_prepare(const protocol::Options& opt, const std::string& output, const s
 int run_info(const std::string& path) {
   const auto d = io::read_packing(path);
   fmt::print("{}\n", path);
-  print_observables(d.state, observe(d.state, d.alpha));
+  print_observables(d.state, physics::observe_packing(d.state, d.alpha));
   fmt::print("  alpha             {}\n", d.alpha);
   if (d.summary) {
     const auto& s = *d.summary;
@@ -144,10 +111,10 @@ int run_info(const std::string& path) {
 int run_modulus(const std::string& path, double dgamma) {
   const auto d = io::read_packing(path);
   const physics::PowerLawContact law{d.alpha, 1.0};
-  const auto o = observe(d.state, d.alpha);
+  const auto o = physics::observe_packing(d.state, d.alpha);
   if (o.max_force > 1e-9 * o.mean_force && o.max_force > 1e-12)
     fmt::print(stderr, "warning: {} is not at a force minimum (max|F| = {:.3e}); G0 assumes one\n", path, o.max_force);
-  require_jammed(d.state, path, "modulus");
+  physics::require_jammed(d.state, path, "modulus");
   const auto h = physics::shear_modulus_hessian(d.state, law);
   const auto st = minimize::shear_modulus_step(d.state, law, dgamma);
   fmt::print("{}\n", path);
@@ -263,7 +230,7 @@ int run_relax(const std::string& packing_path, protocol::Options opt, const std:
   } else {
     check_writable(output);
     auto d = io::read_packing(packing_path);
-    require_jammed(d.state, packing_path, opt.has("gamma_dot") ? "startup" : "relax");
+    physics::require_jammed(d.state, packing_path, opt.has("gamma_dot") ? "startup" : "relax");
     packing = d.state;
     alpha = d.alpha;
     meta.argv = argv;
@@ -391,7 +358,7 @@ int run_quasistatic(const std::string& packing_path, const protocol::Options& op
                     const std::string& argv) {
   check_writable(output);
   const auto d = io::read_packing(packing_path);
-  require_jammed(d.state, packing_path, "quasistatic");
+  physics::require_jammed(d.state, packing_path, "quasistatic");
   protocol::QuasistaticRun run;
   run.options = protocol::quasistatic_from(opt, "quasistatic options");
   const auto& o = run.options;
