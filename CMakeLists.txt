@@ -132,7 +132,7 @@ if(JAMRHEO_BUILD_TESTS)
   # Small runs of every protocol against tests/regression/reference.json (regenerate with --regen).
   add_test(NAME regression COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/regression/regression.py
                                    $<TARGET_FILE:jamrheo_cli>)
-  set_tests_properties(regression PROPERTIES LABELS regression)
+  set_tests_properties(regression PROPERTIES LABELS reference)
   add_test(NAME faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/faults.sh $<TARGET_FILE:jamrheo_cli> 20)
   set_tests_properties(faults PROPERTIES LABELS "faults" TIMEOUT 1800)
 
