@@ -227,8 +227,13 @@ if "$J" --version >/dev/null && command -v mpirun >/dev/null && ldd "$J" | grep 
   ndone=$(ls "$T"/mk/*/s*/done 2>/dev/null | wc -l)
   [ "$rc" -ne 0 ] && [ "$ndone" -ge 2 ] && [ "$ndone" -lt 16 ] && ok ||
     bad "killing rank 1: rc $rc, $ndone samples done: $(tail -3 "$T/mk.log")"
-  expect_rc 0 "ended without a result \(interrupted, killed, or on a lost MPI rank\): N[0-9]+_p.*redone now" -- \
-    env ASAN_OPTIONS="$mpi_asan" mpirun -np 2 "$J" ensemble "$T/mk.toml" -o "$T/mk"
+  # The rerun names the sample folders left without a marker; a rank killed between two samples
+  # leaves none, and then the rerun only finishes what is missing.
+  lost=0
+  for d in "$T"/mk/*/s*; do [ -e "$d/done" ] || [ -e "$d/failed" ] || lost=$((lost + 1)); done
+  if [ "$lost" -gt 0 ]; then lost_pattern="ended without a result \(interrupted, killed, or on a lost MPI rank\): N[0-9]+_p.*redone now"
+  else lost_pattern="16 samples: [0-9]+ done now"; fi
+  expect_rc 0 "$lost_pattern" -- env ASAN_OPTIONS="$mpi_asan" mpirun -np 2 "$J" ensemble "$T/mk.toml" -o "$T/mk"
   "$J" ensemble "$T/mk.toml" -o "$T/mkref" --workers 2 >/dev/null 2>&1
   expect_rc 0 "compared 64 files: 0 differences" -- "$here/tests/cli/compare_study.py" "$T/mkref" "$T/mk"
 else
