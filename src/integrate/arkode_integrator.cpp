@@ -25,7 +25,6 @@ class ArkodeEsdirk final : public StiffIntegrator {
   void interpolate(double t, Eigen::VectorXd& out) const override;
   std::vector<int> roots_found() const override;
   double last_step() const override;
-  int last_order() const override { return 3; }
   SolverStats stats() const override;
 
  private:

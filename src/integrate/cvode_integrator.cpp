@@ -22,7 +22,6 @@ class CvodeBdf final : public StiffIntegrator {
   void interpolate(double t, Eigen::VectorXd& out) const override;
   std::vector<int> roots_found() const override;
   double last_step() const override;
-  int last_order() const override;
   SolverStats stats() const override;
 
  private:
@@ -122,12 +121,6 @@ double CvodeBdf::last_step() const {
   double h = 0.0;
   CVodeGetLastStep(mem_, &h);
   return h;
-}
-
-int CvodeBdf::last_order() const {
-  int q = 0;
-  CVodeGetLastOrder(mem_, &q);
-  return q;
 }
 
 SolverStats CvodeBdf::stats() const {

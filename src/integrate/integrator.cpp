@@ -39,12 +39,8 @@ std::unique_ptr<Integrator> make_integrator(Dynamics& dyn, const IntegratorOptio
       return std::make_unique<VelocityVerlet>(dyn, opt.dt);
     case IntegratorKind::kCvode:
     case IntegratorKind::kEsdirk: {
-      StiffOptions so;
+      StiffOptions so = opt.stiff;
       so.method = opt.kind == IntegratorKind::kEsdirk ? StiffMethod::kEsdirk : StiffMethod::kBdf;
-      so.rtol = opt.rtol;
-      so.atol = opt.atol;
-      so.max_order = opt.max_order;
-      so.stability_limit_detection = opt.stability_limit_detection;
       so.roots = dyn.options().events;
       return make_stiff_integrator(dyn, so);
     }

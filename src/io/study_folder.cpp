@@ -29,8 +29,7 @@ std::string toml_string(const std::string& s) {
 
 std::string in(const std::string& dir, const std::string& name) { return (fs::path(dir) / name).string(); }
 
-}  // namespace
-
+/// Through a .part file and a rename, so that the file is whole or absent.
 void write_text_atomically(const std::string& path, const std::string& text) {
   const std::string part = path + ".part";
   {
@@ -49,6 +48,8 @@ std::string read_text_file(const std::string& path) {
   ss << f.rdbuf();
   return ss.str();
 }
+
+}  // namespace
 
 std::string StudyFolder::study_file() const { return in(folder_, "study.toml"); }
 std::string StudyFolder::sample_dir(const protocol::Study& st, const protocol::Sample& s) const {

@@ -43,8 +43,9 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   const RelaxOptions& opt = run.options;
   const physics::PowerLawContact law{alpha, 1.0};
   // Verlet has no root finding: its contacts follow the sign of the overlap.
+  const bool verlet = opt.integrator == integrate::IntegratorKind::kVerlet;
   integrate::SceneOptions scene = opt.scene;
-  if (opt.integrator == integrate::IntegratorKind::kVerlet) scene.events = false;
+  if (verlet) scene.events = false;
   const bool startup = opt.gamma_dot > 0.0;
   const double atol = absolute_tolerance(opt);
   // A grazing pair's dashpot is engaged across |delta| < the absolute tolerance.
@@ -164,13 +165,12 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     if (cb.checkpoint) cb.checkpoint(run);
   };
 
-  const bool verlet = opt.integrator == integrate::IntegratorKind::kVerlet;
   integrate::IntegratorOptions io;
   io.kind = opt.integrator;
-  io.rtol = opt.rtol;
-  io.atol = Eigen::VectorXd::Constant(dyn.size(), atol);
-  io.max_order = opt.max_order;
-  io.stability_limit_detection = opt.stability_limit_detection;
+  io.stiff.rtol = opt.rtol;
+  io.stiff.atol = Eigen::VectorXd::Constant(dyn.size(), atol);
+  io.stiff.max_order = opt.max_order;
+  io.stiff.stability_limit_detection = opt.stability_limit_detection;
   io.dt = opt.dt;
   const auto integrator = integrate::make_integrator(dyn, io);
   integrate::Integrator& in = *integrator;

@@ -95,14 +95,28 @@ class Integrator {
   double t_ = 0.0;
 };
 
+enum class StiffMethod {
+  kBdf,     ///< CVODE, variable-order BDF: a restart drops the history and begins at order 1
+  kEsdirk,  ///< ARKODE, ESDIRK of order 3 (ARK324L2SA): a restart keeps the step size, there is no history to lose
+};
+
+struct StiffOptions {
+  StiffMethod method = StiffMethod::kBdf;
+  double rtol = 1e-8;
+  Eigen::VectorXd atol;                   ///< absolute tolerance per unknown
+  int max_order = 5;                      ///< BDF: order limit (1..5)
+  bool stability_limit_detection = true;  ///< BDF only
+  double max_step = 0.0;                  ///< 0: no limit
+  bool roots = true;                      ///< root finding on the overlaps (needs Dynamics events)
+};
+
 /// What make_integrator builds.
 struct IntegratorOptions {
   IntegratorKind kind = IntegratorKind::kCvode;
-  double rtol = 1e-8;                     ///< stiff integrators
-  Eigen::VectorXd atol;                   ///< stiff integrators: absolute tolerance per unknown
-  int max_order = 5;                      ///< BDF: order limit (1..5)
-  bool stability_limit_detection = true;  ///< BDF only
-  double dt = 0.01;                       ///< Verlet: the time step, tau0
+  /// The stiff integrators' settings; make_integrator sets `method` from `kind` and `roots` from
+  /// the scene.
+  StiffOptions stiff;
+  double dt = 0.01;  ///< Verlet: the time step, tau0
 };
 
 /// The integrator of `opt.kind` over `dyn` (which must outlive it). Root finding on the overlaps

@@ -46,7 +46,6 @@ class ModeSolution final : public Integrator {
   void interpolate(double t, Eigen::VectorXd& out) const override { out = t == t_ ? y_ : modes_.state(t); }
   double last_step() const override { return 0.0; }
   SolverStats stats() const override { return {}; }
-  const LinearResponse& modes() const { return modes_; }
 
  private:
   LinearResponse modes_;

@@ -14,21 +14,6 @@
 
 namespace jamrheo::integrate {
 
-enum class StiffMethod {
-  kBdf,     ///< CVODE, variable-order BDF: a restart drops the history and begins at order 1
-  kEsdirk,  ///< ARKODE, ESDIRK of order 3 (ARK324L2SA): a restart keeps the step size, there is no history to lose
-};
-
-struct StiffOptions {
-  StiffMethod method = StiffMethod::kBdf;
-  double rtol = 1e-8;
-  Eigen::VectorXd atol;                   ///< absolute tolerance per unknown
-  int max_order = 5;                      ///< BDF: order limit (1..5)
-  bool stability_limit_detection = true;  ///< BDF only
-  double max_step = 0.0;                  ///< 0: no limit
-  bool roots = true;                      ///< root finding on the overlaps (needs Dynamics events)
-};
-
 /// A restart (start() after the first) of BDF begins again at order 1 with first step h0 (0: its
 /// own estimate); ESDIRK keeps its step size (h0 > 0 caps it). Root functions are re-initialised
 /// from the dynamics' current pairs and modes.
@@ -39,8 +24,6 @@ class StiffIntegrator : public Integrator {
   virtual StepOutcome step() = 0;
   /// One internal step: kReached once it has passed t_target or stopped at t_stop.
   Outcome advance_to(double t_target) final;
-  /// The current order.
-  virtual int last_order() const = 0;
 
  protected:
   StiffIntegrator() = default;

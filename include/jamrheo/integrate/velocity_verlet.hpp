@@ -27,7 +27,6 @@ class VelocityVerlet final : public Integrator {
   void interpolate(double t, Eigen::VectorXd& out) const override;
   double last_step() const override { return dt_; }
   SolverStats stats() const override;
-  double dt() const { return dt_; }
 
  private:
   void step(double h);

@@ -28,7 +28,6 @@ struct SampleMarker {
 class StudyFolder {
  public:
   explicit StudyFolder(std::string folder) : folder_(std::move(folder)) {}
-  const std::string& path() const { return folder_; }
 
   std::string study_file() const;
   std::string sample_dir(const protocol::Study& st, const protocol::Sample& s) const;
@@ -53,9 +52,5 @@ class StudyFolder {
  private:
   std::string folder_;
 };
-
-/// Write a text file through a .part file and a rename, so that it is whole or absent.
-void write_text_atomically(const std::string& path, const std::string& text);
-std::string read_text_file(const std::string& path);
 
 }  // namespace jamrheo::io

@@ -116,8 +116,8 @@ TEST_CASE("through the one interface, BDF, ESDIRK and Verlet follow the eigenmod
   const auto exact = drive(*modes, y0, times);
   const integrate::LinearResponse lr(d);
   for (std::size_t k = 0; k < times.size(); ++k) CHECK(exact[k] == lr.state(times[k]));
-  io.rtol = 1e-10;
-  io.atol = Eigen::VectorXd::Constant(d.size(), 1e-10 * gamma0);
+  io.stiff.rtol = 1e-10;
+  io.stiff.atol = Eigen::VectorXd::Constant(d.size(), 1e-10 * gamma0);
   io.dt = 1e-3;
   for (const auto& [kind, tol] :
        {std::pair{integrate::IntegratorKind::kCvode, 1e-8}, std::pair{integrate::IntegratorKind::kEsdirk, 1e-8},
