@@ -28,6 +28,7 @@ std::map<std::string, std::string>& add_protocol_flags(CLI::App* sub, const prot
     if (!s.units.empty()) help += " [" + s.units + "]";
     help += " (default " + s.default_value;
     if (const auto range = protocol::interval_text(s); !range.empty()) help += ", in " + range;
+    if (s.fixed_on_resume) help += "; kept on --resume";
     help += ")";
     sub->add_option(protocol::flag_name(s.key), store[s.key], help)->type_name(protocol::type_label(s.type));
   }

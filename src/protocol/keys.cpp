@@ -27,32 +27,40 @@ OptionSpec boolean(const char* key, bool def, std::string help) {
 OptionSpec text(const char* key, std::string_view def, std::string help) {
   return {key, T::kString, std::string(def), -kUnbounded, kUnbounded, "", std::move(help), false};
 }
+/// A key that defines the run (the strain, the output grid, the scene, the integrator, the
+/// grazing rule): --resume keeps its stored value.
+OptionSpec fixed(OptionSpec s) {
+  s.fixed_on_resume = true;
+  return s;
+}
 
 /// The keys of the integrator and the scene, shared by relaxation and start-up.
 std::vector<OptionSpec> integrator_and_scene_keys() {
   const RelaxOptions d;
   const integrate::SceneOptions& sc = d.scene;
   return {
-      integer("samples_per_decade", d.samples_per_decade, 1, 1000, "log-spaced outputs per decade"),
-      text("integrator", name(d.integrator),
-           "cvode (BDF, adaptive order), esdirk (ARKODE's one-step ESDIRK: keeps its step size at contact events), "
-           "verlet (reference, fixed dt) or modes (exact linear response, dense, N up to ~1000)"),
+      fixed(integer("samples_per_decade", d.samples_per_decade, 1, 1000, "log-spaced outputs per decade")),
+      fixed(
+          text("integrator", name(d.integrator),
+               "cvode (BDF, adaptive order), esdirk (ARKODE's one-step ESDIRK: keeps its step size at contact events), "
+               "verlet (reference, fixed dt) or modes (exact linear response, dense, N up to ~1000)")),
       real("rtol", d.rtol, 1e-14, 1e-2, "", "relative tolerance of the stiff integrators"),
       real("atol_scale", d.atol_scale, 0, 1e6, "",
            "absolute tolerance = atol_scale * rtol * the strain (gamma0, or gamma_max in start-up)", true),
       integer("max_order", d.max_order, 1, 5, "highest BDF order (cvode)"),
       boolean("stability_limit_detection", d.stability_limit_detection, "CVODE's BDF stability-limit detection"),
       real("dt", d.dt, 0, 1, "tau0", "Verlet time step (stable below ~0.034)", true),
-      boolean("spins", sc.spins, "disks rotate (spin terms in the contact velocity)"),
-      boolean("kinetic_stress", sc.kinetic_stress, "kinetic term of the stress"),
-      boolean("events", sc.events, "locate contact changes by root finding and log them"),
-      real("skin", sc.skin, 0, 1, "mean diameter", "neighbour-list skin", true),
-      boolean("subtract_residual_forces", sc.subtract_residual_forces,
-              "treat the packing as an exact equilibrium (its residual forces drive no motion)"),
-      boolean("graze_band", d.graze_band,
-              "a pair given up as grazing engages its dashpot across |delta| < atol (else by the sign of delta)"),
-      integer("max_pair_events", d.max_pair_events, 1, 1e9,
-              "crossings of one pair within a decade of time before its root function is retired (grazing)"),
+      fixed(boolean("spins", sc.spins, "disks rotate (spin terms in the contact velocity)")),
+      fixed(boolean("kinetic_stress", sc.kinetic_stress, "kinetic term of the stress")),
+      fixed(boolean("events", sc.events, "locate contact changes by root finding and log them")),
+      fixed(real("skin", sc.skin, 0, 1, "mean diameter", "neighbour-list skin", true)),
+      fixed(boolean("subtract_residual_forces", sc.subtract_residual_forces,
+                    "treat the packing as an exact equilibrium (its residual forces drive no motion)")),
+      fixed(
+          boolean("graze_band", d.graze_band,
+                  "a pair given up as grazing engages its dashpot across |delta| < atol (else by the sign of delta)")),
+      fixed(integer("max_pair_events", d.max_pair_events, 1, 1e9,
+                    "crossings of one pair within a decade of time before its root function is retired (grazing)")),
       real("checkpoint_interval", d.checkpoint_interval, 0, 1e9, "s", "wall time between checkpoints (0: none)"),
       integer("max_steps", d.max_steps, 0, 9e15, "integrator step budget (0: none); spending it is a failure"),
   };
@@ -87,16 +95,16 @@ Options prepare_keys() {
 Options relax_keys() {
   const RelaxOptions d;
   std::vector<OptionSpec> specs{
-      real("gamma0", d.gamma0, 1e-12, 0.5, "", "step strain"),
-      real("t_min", d.t_min, 0, 1e6, "tau0", "first output time after t = 0", true),
+      fixed(real("gamma0", d.gamma0, 1e-12, 0.5, "", "step strain")),
+      fixed(real("t_min", d.t_min, 0, 1e6, "tau0", "first output time after t = 0", true)),
       real("t_end", d.t_end, 0, 1e12, "tau0", "last output time", true),
   };
   for (auto& s : integrator_and_scene_keys()) {
     const std::string key = s.key;
     specs.push_back(std::move(s));
     if (key == "events")
-      specs.push_back(text("dynamics", d.scene.linearised ? "linearised" : "full",
-                           "full, or linearised about the strained packing"));
+      specs.push_back(fixed(text("dynamics", d.scene.linearised ? "linearised" : "full",
+                                 "full, or linearised about the strained packing")));
     if (key == "subtract_residual_forces") {
       specs.push_back(
           boolean("stop_when_relaxed", d.stop_when_relaxed, "stop once G_r changes by < relaxed_tol per decade"));
@@ -110,8 +118,8 @@ Options relax_keys() {
 Options startup_keys() {
   const LinearShear d;
   std::vector<OptionSpec> specs{
-      real("gamma_dot", d.gamma_dot, 1e-14, 1, "1 / tau0", "imposed strain rate"),
-      real("gamma_min", d.gamma_min, 0, 10, "", "first output strain", true),
+      fixed(real("gamma_dot", d.gamma_dot, 1e-14, 1, "1 / tau0", "imposed strain rate")),
+      fixed(real("gamma_min", d.gamma_min, 0, 10, "", "first output strain", true)),
       real("gamma_max", d.gamma_max, 0, 10, "", "final strain", true),
   };
   for (auto& s : integrator_and_scene_keys()) specs.push_back(std::move(s));
@@ -201,18 +209,14 @@ RelaxOptions relax_from(const Options& opt, const std::string& origin) {
 }
 
 void check_resume(const Options& stored, const Options& resumed, const std::string& origin) {
-  static const char* const kFixed[] = {"gamma0",         "t_min",          "gamma_dot",
-                                       "gamma_min",      "samples_per_decade", "integrator",
-                                       "spins",          "kinetic_stress", "events",
-                                       "dynamics",       "skin",           "subtract_residual_forces",
-                                       "graze_band",     "max_pair_events"};
-  for (const char* key : kFixed) {
-    if (!stored.has(key)) continue;
-    const std::string a = stored.get_string(key), b = resumed.get_string(key);
+  for (const auto& spec : stored.specs()) {
+    if (!spec.fixed_on_resume) continue;
+    const std::string a = stored.get_string(spec.key), b = resumed.get_string(spec.key);
     if (a != b)
-      throw InputError(fmt::format("{}: --resume continues the stored run, whose {} = {} defines it (given {}); start a "
-                                   "new run for another value",
-                                   origin, key, a, b));
+      throw InputError(
+          fmt::format("{}: --resume continues the stored run, whose {} = {} defines it (given {}); start a "
+                      "new run for another value",
+                      origin, spec.key, a, b));
   }
 }
 

@@ -35,11 +35,11 @@ minimize::PrepareOptions prepare_from(const Options& o);
 RelaxOptions relax_from(const Options& o, const std::string& origin);
 QuasistaticOptions quasistatic_from(const Options& o, const std::string& origin);
 
-/// A resumed relaxation or start-up continues the stored run: the keys that define it (the
-/// strain, the output grid, the scene, the integrator and the grazing rule) keep their stored
-/// values. `resumed` is `stored` with the overrides of the resuming command applied; InputError
-/// naming the first key they change. The others (t_end or gamma_max, tolerances, budgets,
-/// checkpoints, stop_when_relaxed) may change.
+/// A resumed relaxation or start-up continues the stored run: the keys that define it (marked
+/// OptionSpec::fixed_on_resume in the tables: the strain, the output grid, the scene, the
+/// integrator and the grazing rule) keep their stored values. `resumed` is `stored` with the
+/// overrides of the resuming command applied; InputError naming the first key they change. The
+/// others (t_end or gamma_max, tolerances, budgets, checkpoints, stop_when_relaxed) may change.
 void check_resume(const Options& stored, const Options& resumed, const std::string& origin);
 
 }  // namespace jamrheo::protocol

@@ -19,6 +19,8 @@ struct OptionSpec {
   std::string units;
   std::string help;
   bool min_exclusive = false;
+  /// The key defines a run: a resumed run keeps its stored value (check_resume).
+  bool fixed_on_resume = false;
 };
 
 /// The flag for a key: "t_end" -> "--t-end".

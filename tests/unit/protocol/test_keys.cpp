@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -158,4 +159,37 @@ TEST_CASE("cross-key checks name the keys and where they came from") {
   CHECK_THROWS_AS(protocol::quasistatic_from(q, "q.toml"), InputError);
   q.set("schedule", "geometric", "test");
   CHECK_THROWS_AS(protocol::quasistatic_from(q, "q.toml"), InputError);
+}
+
+TEST_CASE("--resume keeps the keys that define a run, and only those") {
+  std::set<std::string> fixed;
+  for (const auto& keys : {protocol::relax_keys(), protocol::startup_keys()})
+    for (const auto& s : keys.specs())
+      if (s.fixed_on_resume) fixed.insert(s.key);
+  const std::set<std::string> defining{"gamma0",
+                                       "t_min",
+                                       "gamma_dot",
+                                       "gamma_min",
+                                       "samples_per_decade",
+                                       "integrator",
+                                       "spins",
+                                       "kinetic_stress",
+                                       "events",
+                                       "dynamics",
+                                       "skin",
+                                       "subtract_residual_forces",
+                                       "graze_band",
+                                       "max_pair_events"};
+  CHECK(fixed == defining);
+  const auto stored = protocol::relax_keys();
+  auto longer = stored;
+  longer.set("t_end", "1e7", "test");
+  longer.set("rtol", "1e-10", "test");
+  CHECK_NOTHROW(protocol::check_resume(stored, longer, "f.h5"));
+  auto other = stored;
+  other.set("spins", "false", "test");
+  CHECK(test::input_error_of([&] {
+          protocol::check_resume(stored, other, "f.h5");
+        }).find("f.h5: --resume continues the stored run, whose spins = true defines it (given false)") !=
+        std::string::npos);
 }
