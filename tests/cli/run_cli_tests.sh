@@ -100,7 +100,7 @@ expect_rc 2 "gamma0 = '2' is out of range" -- "$J" relax "$T/p.h5" --gamma0 2 -o
 # --help: every key of the library's key tables, typed, with its default and range.
 expect_rc 0 "--rtol FLOAT +relative tolerance .*\(default 1e-08, in \[1e-14, 0.01\]\)" -- "$J" relax --help
 expect_rc 0 "--max-fire-iterations INT .*\(default 50000000, in \[1, 1000000000000\]\)" -- "$J" prepare --help
-expect_rc 0 "--gamma-dot FLOAT .*\[1 / tau0\] \(default 1e-06, in \[1e-14, 1\]\)" -- "$J" startup --help
+expect_rc 0 "--gamma-dot FLOAT .*\[1 / tau0\] \(default 1e-06, in \[1e-14, 1\]; kept on --resume\)" -- "$J" startup --help
 expect_rc 0 "--schedule TEXT .*\(default log\)" -- "$J" quasistatic --help
 expect_rc 2 "integrator = 'rk4' \(allowed: cvode, esdirk, verlet, modes\)" -- "$J" relax "$T/p.h5" --integrator rk4 -o "$T/x.h5"
 expect_rc 2 "t_end = 1 must be larger than t_min = 10" -- "$J" relax "$T/p.h5" --t-min 10 --t-end 1 -o "$T/x.h5"
