@@ -154,10 +154,10 @@ namespace {
 
 void print_relax_summary(const std::string& output, const protocol::RelaxRun& r) {
   fmt::print("{}: {} ({})\n", output, name(r.status), name(r.options.integrator));
-  if (r.options.gamma_dot > 0.0 && !r.samples.empty()) {
+  if (protocol::is_startup(r.options) && !r.samples.empty()) {
     const auto& first = r.samples.front();
     const auto& last = r.samples.back();
-    fmt::print("  gamma_dot         {:.3e} / tau0, G0 (Hessian) {:.10e}\n", r.options.gamma_dot, r.G0);
+    fmt::print("  gamma_dot         {:.3e} / tau0, G0 (Hessian) {:.10e}\n", protocol::strain_rate(r.options), r.G0);
     fmt::print("  sigma/(G0 gamma)  {:.8f} at gamma = {:.3e};  {:.8f} at gamma = {:.3e}\n", first.G_r / r.G0,
                first.gamma, last.G_r / r.G0, last.gamma);
     fmt::print("  sigma_xy          {:.6e} (viscous part {:.3e}), p = {:.6e}\n", last.sigma_xy, last.sigma_xy_viscous,
@@ -168,7 +168,7 @@ void print_relax_summary(const std::string& output, const protocol::RelaxRun& r)
   } else if (!r.samples.empty()) {
     const auto& first = r.samples.size() > 1 ? r.samples[1] : r.samples[0];
     const auto& last = r.samples.back();
-    fmt::print("  gamma0            {:.3e}\n", r.options.gamma0);
+    fmt::print("  gamma0            {:.3e}\n", protocol::strain_at(r.options, 0.0));
     fmt::print("  G_r(0)            {:.10e}   (affine modulus from the Hessian {:.10e})\n", r.samples[0].G_r,
                r.G_affine);
     fmt::print("  G_r({:.3g})       {:.10e}\n", first.t, first.G_r);
@@ -255,8 +255,9 @@ int run_relax(const std::string& packing_path, protocol::Options opt, const std:
   cb.checkpoint = [&](const protocol::RelaxRun& r) { io::write_relax(output, packing, alpha, r, meta); };
   if (tty) {
     cb.progress = [&](const protocol::RelaxRun& r) {
-      const double lt = std::log10(std::max(r.t, r.options.t_min) / r.options.t_min);
-      const double lt_end = std::log10(r.options.t_end / r.options.t_min);
+      const double t_min = protocol::first_output_time(r.options);
+      const double lt = std::log10(std::max(r.t, t_min) / t_min);
+      const double lt_end = std::log10(protocol::last_output_time(r.options) / t_min);
       const double eta = lt > 0 ? r.wall * (lt_end - lt) / lt : 0.0;
       fmt::print(stderr, "\rrelax: t = {:.3e} tau0 (decade {:.1f} of {:.1f}), {} events, {:.0f} s, ETA {:.0f} s   ",
                  r.t, lt, lt_end, r.events.size(), r.wall, eta);

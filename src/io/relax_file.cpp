@@ -4,9 +4,11 @@
 
 #include <cmath>
 #include <limits>
+#include <variant>
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
+#include "jamrheo/protocol/keys.hpp"
 #include "jamrheo/protocol/quasistatic.hpp"
 
 namespace jamrheo::io {
@@ -44,7 +46,7 @@ std::string scene_text(const protocol::RelaxOptions& o) {
 void write_relax(const std::string& path, const State& packing, double alpha, const protocol::RelaxRun& run,
                  const Meta& meta) {
   write_atomically(path, [&](Hdf5File& f) {
-    const bool su = run.options.gamma_dot > 0.0;
+    const bool su = protocol::is_startup(run.options);
     const std::string G = su ? "/startup" : "/relax";
     f.set_attr("/", "schema", su ? "jamrheo/startup" : "jamrheo/relax");
     f.set_attr("/", "schema_version", kRelaxSchemaVersion);
@@ -53,7 +55,17 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     const auto& S = run.samples;
     const auto ns = static_cast<std::uint64_t>(S.size());
     f.create_group(G);
-    if (!su) f.set_attr(G, "gamma0", run.options.gamma0);
+    // The imposed strain, exactly as run (the other options are in /meta/protocol).
+    if (const auto* st = std::get_if<protocol::StepStrain>(&run.options.loading)) {
+      f.set_attr(G, "gamma0", st->gamma0);
+      f.set_attr(G, "t_min", st->t_min);
+      f.set_attr(G, "t_end", st->t_end);
+    } else {
+      const auto& ls = std::get<protocol::LinearShear>(run.options.loading);
+      f.set_attr(G, "gamma_min", ls.gamma_min);
+      f.set_attr(G, "gamma_max", ls.gamma_max);
+    }
+    f.set_attr(G, "gamma_dot", protocol::strain_rate(run.options));
     f.set_attr(G, "sigma_pre", run.sigma_pre);
     f.set_attr(G, "p_pre", run.p_pre);
     f.set_attr(G, "G0", run.G0);
@@ -74,7 +86,6 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     w("t", column(S, [](auto& s) { return s.t; }), "tau0",
       su ? "time since the start of the flow" : "time since the step strain");
     w("gamma", column(S, [](auto& s) { return s.gamma; }), "", "strain");
-    f.set_attr(G, "gamma_dot", run.options.gamma_dot);
     const double G0v = run.G0;
     w("sigma_over_G0_gamma", column(S, [G0v](auto& s) { return s.G_r / G0v; }), "",
       "effective modulus (sigma_xy - sigma_pre) / (G0 gamma)");
@@ -184,9 +195,18 @@ RelaxFile read_relax(const std::string& path) {
   d.meta = read_meta(f);
   d.packing = read_packing_group(f, "/packing", &d.alpha);
   auto& r = d.run;
-  // A start-up has no step strain (earlier start-up files carried gamma_max there).
-  r.options.gamma0 = f.has_attr(G, "gamma0") && schema != "jamrheo/startup" ? f.attr_double(G, "gamma0") : 0.0;
-  r.options.gamma_dot = f.attr_double(G, "gamma_dot");
+  // Files written before the loading was stored whole hold the rest of it in /meta/protocol.
+  const bool su = schema == "jamrheo/startup";
+  auto loading = [&](const char* key) {
+    if (f.has_attr(G, key)) return f.attr_double(G, key);
+    protocol::Options o = su ? protocol::startup_keys() : protocol::relax_keys();
+    o.load_text(d.meta.protocol, path + ":/meta/protocol");
+    return o.get_real(key);
+  };
+  if (su)
+    r.options.loading = protocol::LinearShear{loading("gamma_dot"), loading("gamma_min"), loading("gamma_max")};
+  else
+    r.options.loading = protocol::StepStrain{loading("gamma0"), loading("t_min"), loading("t_end")};
   r.sigma_pre = f.attr_double(G, "sigma_pre");
   r.p_pre = f.attr_double(G, "p_pre");
   r.G0 = f.attr_double(G, "G0");

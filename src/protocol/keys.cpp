@@ -94,10 +94,11 @@ Options prepare_keys() {
 
 Options relax_keys() {
   const RelaxOptions d;
+  const StepStrain st;
   std::vector<OptionSpec> specs{
-      fixed(real("gamma0", d.gamma0, 1e-12, 0.5, "", "step strain")),
-      fixed(real("t_min", d.t_min, 0, 1e6, "tau0", "first output time after t = 0", true)),
-      real("t_end", d.t_end, 0, 1e12, "tau0", "last output time", true),
+      fixed(real("gamma0", st.gamma0, 1e-12, 0.5, "", "step strain")),
+      fixed(real("t_min", st.t_min, 0, 1e6, "tau0", "first output time after t = 0", true)),
+      real("t_end", st.t_end, 0, 1e12, "tau0", "last output time", true),
   };
   for (auto& s : integrator_and_scene_keys()) {
     const std::string key = s.key;
@@ -161,21 +162,23 @@ minimize::PrepareOptions prepare_from(const Options& o) {
 RelaxOptions relax_from(const Options& opt, const std::string& origin) {
   RelaxOptions r;
   if (opt.has("gamma_dot")) {
-    // Start-up: outputs log-spaced in strain, gamma = gamma_dot t.
-    r.gamma_dot = opt.get_real("gamma_dot");
-    const double g_min = opt.get_real("gamma_min"), g_max = opt.get_real("gamma_max");
-    if (g_max <= g_min)
-      throw InputError(fmt::format("{}: gamma_max = {} must be larger than gamma_min = {}", origin, g_max, g_min));
-    r.t_min = g_min / r.gamma_dot;
-    r.t_end = g_max / r.gamma_dot;
-    r.gamma0 = 0.0;  // no step strain: the strain is gamma_dot t
+    LinearShear su;
+    su.gamma_dot = opt.get_real("gamma_dot");
+    su.gamma_min = opt.get_real("gamma_min");
+    su.gamma_max = opt.get_real("gamma_max");
+    if (su.gamma_max <= su.gamma_min)
+      throw InputError(fmt::format("{}: gamma_max = {} must be larger than gamma_min = {}", origin, su.gamma_max,
+                                   su.gamma_min));
+    r.loading = su;
   } else {
-    r.gamma0 = opt.get_real("gamma0");
-    r.t_min = opt.get_real("t_min");
-    r.t_end = opt.get_real("t_end");
+    StepStrain st;
+    st.gamma0 = opt.get_real("gamma0");
+    st.t_min = opt.get_real("t_min");
+    st.t_end = opt.get_real("t_end");
+    if (st.t_end <= st.t_min)
+      throw InputError(fmt::format("{}: t_end = {} must be larger than t_min = {}", origin, st.t_end, st.t_min));
+    r.loading = st;
   }
-  if (r.t_end <= r.t_min)
-    throw InputError(fmt::format("{}: t_end = {} must be larger than t_min = {}", origin, r.t_end, r.t_min));
   r.samples_per_decade = static_cast<int>(opt.get_int("samples_per_decade"));
   const std::string integrator = opt.get_string("integrator");
   const auto kind = integrate::parse_integrator_kind(integrator);

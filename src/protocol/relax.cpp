@@ -22,18 +22,43 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 
 }  // namespace
 
-double strain_scale(const RelaxOptions& o) { return o.gamma_dot > 0.0 ? o.gamma_dot * o.t_end : std::abs(o.gamma0); }
+bool is_startup(const RelaxOptions& o) { return std::holds_alternative<LinearShear>(o.loading); }
+
+double strain_rate(const RelaxOptions& o) {
+  const auto* s = std::get_if<LinearShear>(&o.loading);
+  return s ? s->gamma_dot : 0.0;
+}
+
+double strain_at(const RelaxOptions& o, double t) {
+  if (const auto* s = std::get_if<LinearShear>(&o.loading)) return s->gamma_dot * t;
+  return std::get<StepStrain>(o.loading).gamma0;
+}
+
+double first_output_time(const RelaxOptions& o) {
+  if (const auto* s = std::get_if<LinearShear>(&o.loading)) return s->gamma_min / s->gamma_dot;
+  return std::get<StepStrain>(o.loading).t_min;
+}
+
+double last_output_time(const RelaxOptions& o) {
+  if (const auto* s = std::get_if<LinearShear>(&o.loading)) return s->gamma_max / s->gamma_dot;
+  return std::get<StepStrain>(o.loading).t_end;
+}
+
+double strain_scale(const RelaxOptions& o) {
+  if (const auto* s = std::get_if<LinearShear>(&o.loading)) return s->gamma_max;
+  return std::abs(std::get<StepStrain>(o.loading).gamma0);
+}
 
 double absolute_tolerance(const RelaxOptions& o) { return o.atol_scale * o.rtol * strain_scale(o); }
 
 std::vector<double> output_times(const RelaxOptions& opt) {
   std::vector<double> t;
-  if (opt.gamma_dot == 0.0) t.push_back(0.0);
-  const double dec = std::log10(opt.t_end / opt.t_min);
+  if (!is_startup(opt)) t.push_back(0.0);
+  const double t_min = first_output_time(opt), t_end = last_output_time(opt);
+  const double dec = std::log10(t_end / t_min);
   const auto n = static_cast<long>(std::floor(dec * opt.samples_per_decade + 1e-9));
-  for (long k = 0; k <= n; ++k)
-    t.push_back(opt.t_min * std::pow(10.0, static_cast<double>(k) / opt.samples_per_decade));
-  if (t.back() < opt.t_end * (1.0 - 1e-12)) t.push_back(opt.t_end);
+  for (long k = 0; k <= n; ++k) t.push_back(t_min * std::pow(10.0, static_cast<double>(k) / opt.samples_per_decade));
+  if (t.back() < t_end * (1.0 - 1e-12)) t.push_back(t_end);
   return t;
 }
 
@@ -46,12 +71,12 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   const bool verlet = opt.integrator == integrate::IntegratorKind::kVerlet;
   integrate::SceneOptions scene = opt.scene;
   if (verlet) scene.events = false;
-  const bool startup = opt.gamma_dot > 0.0;
   const double atol = absolute_tolerance(opt);
   // A grazing pair's dashpot is engaged across |delta| < the absolute tolerance.
   if (scene.events && opt.graze_band) scene.graze_band = atol;
-  integrate::Dynamics dyn(packing, law, startup ? 0.0 : opt.gamma0, scene);
-  if (startup) dyn.set_gamma_dot(opt.gamma_dot);
+  // A start-up's strain grows from 0; a step strain's is imposed at t = 0.
+  integrate::Dynamics dyn(packing, law, strain_at(opt, 0.0), scene);
+  if (is_startup(opt)) dyn.set_gamma_dot(strain_rate(opt));
   const bool resuming = run.y.size() != 0;
   if (resuming && run.y.size() != dyn.size())
     throw FileError(fmt::format("the checkpoint holds {} unknowns; this scene ({} disks, spins {}) has {}",
@@ -87,7 +112,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   PairList initial;
   for (const auto& p : dyn.pairs())
     if (p.delta0 > 0.0) initial.emplace_back(p.i, p.j);
-  auto gamma_at = [&](double t) { return startup ? opt.gamma_dot * t : opt.gamma0; };
+  auto gamma_at = [&](double t) { return strain_at(opt, t); };
   auto record = [&](double t, const Eigen::VectorXd& y) {
     dyn.set_time(t);
     const auto o = dyn.observe(y.data());
@@ -117,7 +142,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     run.samples.push_back(s);
     const auto m = run.samples.size();
     const auto spd = static_cast<std::size_t>(opt.samples_per_decade);
-    if (opt.stop_when_relaxed && m > spd + 1 && t >= 10.0 * opt.t_min) {
+    if (opt.stop_when_relaxed && m > spd + 1 && t >= 10.0 * first_output_time(opt)) {
       const double g_then = run.samples[m - 1 - spd].G_r;
       if (std::abs(s.G_r - g_then) <= opt.relaxed_tol * std::abs(s.G_r)) relaxed = true;
     }

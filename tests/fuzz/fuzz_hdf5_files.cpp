@@ -68,7 +68,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       fuzz::expect_typed_errors("resume", [&] {
         const auto d = io::read_relax(path);
         if (d.packing.size() > 256) return;
-        const bool startup = d.run.options.gamma_dot > 0.0;
+        const bool startup = protocol::is_startup(d.run.options);
         cli::run_relax("", startup ? protocol::startup_keys() : protocol::relax_keys(), path, true, "fuzz",
                        {"max_steps=50", "checkpoint_interval=0"});
       });

@@ -25,7 +25,7 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
 struct RelaxFile {
   State packing;
   double alpha = 2.0;
-  protocol::RelaxRun run;  ///< options are not read back: they are in meta.protocol
+  protocol::RelaxRun run;  ///< of its options only the loading (the rest is in meta.protocol)
   Meta meta;
 };
 RelaxFile read_relax(const std::string& path);

@@ -2,7 +2,7 @@
 // The key table of every protocol: each key of its protocol file (and --flag of the command line)
 // with its type, default, allowed range, units and help text, and the typed run options it
 // resolves to. The defaults are those of the library's option structs (PrepareOptions,
-// RelaxOptions, LinearShear, QuasistaticOptions), read from them: one owner for each default and
+// RelaxOptions with StepStrain or LinearShear, QuasistaticOptions), read from them: one owner for each default and
 // range, used by the command line, the study parser and the tests alike.
 #include <string>
 
@@ -12,14 +12,6 @@
 #include "jamrheo/protocol/relax.hpp"
 
 namespace jamrheo::protocol {
-
-/// Flow start-up's imposed strain (SPEC protocol 4): gamma = gamma_dot t from rest, outputs
-/// log-spaced in strain from gamma_min to gamma_max.
-struct LinearShear {
-  double gamma_dot = 1e-6;  ///< 1 / tau0
-  double gamma_min = 1e-6;  ///< first output strain
-  double gamma_max = 0.1;   ///< final strain
-};
 
 Options prepare_keys();
 Options relax_keys();
@@ -31,7 +23,7 @@ Options quasistatic_keys();
 /// The typed options of resolved keys, with the checks across keys; `origin` names where the
 /// values came from (a file, "relax options") in the messages of InputError.
 minimize::PrepareOptions prepare_from(const Options& o);
-/// For relax_keys() a step strain; for startup_keys() a start-up (RelaxOptions::gamma_dot > 0).
+/// For relax_keys() a StepStrain; for startup_keys() a LinearShear.
 RelaxOptions relax_from(const Options& o, const std::string& origin);
 QuasistaticOptions quasistatic_from(const Options& o, const std::string& origin);
 

@@ -8,6 +8,7 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "jamrheo/core/state.hpp"
@@ -17,17 +18,38 @@
 
 namespace jamrheo::protocol {
 
+/// Stress relaxation's imposed strain (SPEC protocol 3): a step gamma0 at t = 0, held; outputs
+/// at t = 0 and log-spaced in time from t_min to t_end.
+struct StepStrain {
+  double gamma0 = 1e-6;  ///< step strain
+  double t_min = 0.01;   ///< first output time after t = 0, tau0
+  double t_end = 1e5;    ///< last output time, tau0
+};
+
+/// Flow start-up's imposed strain (SPEC protocol 4): gamma = gamma_dot t from rest, every disk
+/// starting with the affine velocity; outputs log-spaced in strain from gamma_min to gamma_max.
+struct LinearShear {
+  double gamma_dot = 1e-6;  ///< 1 / tau0
+  double gamma_min = 1e-6;  ///< first output strain
+  double gamma_max = 0.1;   ///< final strain
+};
+
+inline bool operator==(const StepStrain& a, const StepStrain& b) {
+  return a.gamma0 == b.gamma0 && a.t_min == b.t_min && a.t_end == b.t_end;
+}
+inline bool operator==(const LinearShear& a, const LinearShear& b) {
+  return a.gamma_dot == b.gamma_dot && a.gamma_min == b.gamma_min && a.gamma_max == b.gamma_max;
+}
+
+/// What is done to the packing: a step strain (relaxation) or a constant rate (start-up).
+using Loading = std::variant<StepStrain, LinearShear>;
+
 struct RelaxOptions {
-  double gamma0 = 1e-6;  ///< step strain (relaxation)
-  /// Flow start-up instead (SPEC protocol 4) when > 0: the strain grows as gamma_dot t from 0,
-  /// every disk starting with the affine velocity; outputs are then log-spaced in strain.
-  double gamma_dot = 0.0;
-  double t_min = 0.01;          ///< first output time after t = 0, tau0
-  double t_end = 1e5;           ///< last output time, tau0
+  Loading loading = StepStrain{};
   int samples_per_decade = 20;  ///< log-spaced outputs
   integrate::IntegratorKind integrator = integrate::IntegratorKind::kCvode;
   double rtol = 1e-8;       ///< relative tolerance of the stiff integrator
-  double atol_scale = 1.0;  ///< absolute tolerance = atol_scale * rtol * gamma0 (displacements, velocities, spins)
+  double atol_scale = 1.0;  ///< absolute tolerance = atol_scale * rtol * strain_scale (displacements, velocities, spins)
   int max_order = 5;        ///< highest BDF order
   bool stability_limit_detection = true;
   double dt = 0.01;  ///< Verlet time step, tau0
@@ -46,7 +68,7 @@ struct RelaxSample {
   double t, G_r, sigma_xy, sigma_xx, sigma_yy, sigma_xy_viscous, p, energy, kinetic;
   std::int64_t contacts, events, steps;
   double wall;
-  double gamma = 0.0;                    ///< strain at t (gamma0, or gamma_dot t)
+  double gamma = 0.0;                    ///< strain at t (strain_at)
   std::int64_t n_make = 0, n_break = 0;  ///< contacts made and broken against the packing before t = 0
 };
 
@@ -97,14 +119,24 @@ struct RelaxRun {
   std::size_t next_sample = 0;
 };
 
+/// True for a start-up (LinearShear), false for a step strain.
+bool is_startup(const RelaxOptions& o);
+/// The imposed strain rate: gamma_dot of a start-up, 0 for a step strain.
+double strain_rate(const RelaxOptions& o);
+/// The imposed strain at time t: gamma0, or gamma_dot t.
+double strain_at(const RelaxOptions& o, double t);
+/// The first output time after t = 0 and the last, tau0 (a start-up's gamma_min / gamma_dot and
+/// gamma_max / gamma_dot).
+double first_output_time(const RelaxOptions& o);
+double last_output_time(const RelaxOptions& o);
 /// The strain the displacements and velocities of a run scale with: |gamma0| for a step strain,
-/// gamma_dot t_end (the final strain) for a start-up.
+/// the final strain gamma_max for a start-up.
 double strain_scale(const RelaxOptions& o);
 /// The absolute tolerance of the stiff integrators, atol_scale * rtol * strain_scale.
 double absolute_tolerance(const RelaxOptions& o);
 
-/// The output times: 0 (relaxation only), then samples_per_decade per decade from t_min to
-/// t_end (t_end included).
+/// The output times: 0 (step strain only), then samples_per_decade per decade from the first to
+/// the last output time (included).
 std::vector<double> output_times(const RelaxOptions& opt);
 
 struct RelaxCallbacks {

@@ -57,8 +57,8 @@ TEST_CASE("crossings of a pair that never leaves the band are one episode; its p
 TEST_CASE("the changes of the episodes carry each pair from its mode after the step to its mode at the end") {
   const State s = test::prepared(32, 1e-3, 5);
   protocol::RelaxRun run;
-  run.options.gamma0 = 2e-2;  // large enough for contacts to make, break and graze
-  run.options.t_end = 1e3;
+  const protocol::StepStrain step{2e-2, 0.01, 1e3};  // large enough for contacts to make, break and graze
+  run.options.loading = step;
   run.options.rtol = 1e-8;
   protocol::relax(s, 2.0, run);
   REQUIRE(run.status == protocol::RunStatus::kFinished);
@@ -79,7 +79,7 @@ TEST_CASE("the changes of the episodes carry each pair from its mode after the s
     }
   }
   // Modes after the affine step (the log starts there) and at the end of the run.
-  const integrate::Dynamics d0(s, {2.0, 1.0}, run.options.gamma0, run.options.scene);
+  const integrate::Dynamics d0(s, {2.0, 1.0}, step.gamma0, run.options.scene);
   std::map<std::pair<int, int>, int> mode0, mode1;
   for (std::size_t k = 0; k < d0.pairs().size(); ++k) mode0[{d0.pairs()[k].i, d0.pairs()[k].j}] = d0.modes()[k];
   for (std::size_t k = 0; k < run.pairs.size(); ++k) mode1[{run.pairs[k].i, run.pairs[k].j}] = run.modes[k];

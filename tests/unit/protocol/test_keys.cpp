@@ -78,19 +78,13 @@ TEST_CASE("the key tables resolve, at their defaults, to the library's default o
   };
   const auto r = protocol::relax_from(protocol::relax_keys(), "test");
   same_integrator_and_scene(r);
-  CHECK(r.gamma0 == rd.gamma0);
-  CHECK(r.gamma_dot == 0.0);
-  CHECK(r.t_min == rd.t_min);
-  CHECK(r.t_end == rd.t_end);
+  CHECK(r.loading == protocol::Loading{protocol::StepStrain{}});
   CHECK(r.stop_when_relaxed == rd.stop_when_relaxed);
   CHECK(r.relaxed_tol == rd.relaxed_tol);
 
   const auto su = protocol::relax_from(protocol::startup_keys(), "test");
-  const protocol::LinearShear sd;
   same_integrator_and_scene(su);
-  CHECK(su.gamma_dot == sd.gamma_dot);
-  CHECK(su.t_min == sd.gamma_min / sd.gamma_dot);
-  CHECK(su.t_end == sd.gamma_max / sd.gamma_dot);
+  CHECK(su.loading == protocol::Loading{protocol::LinearShear{}});
 
   const auto q = protocol::quasistatic_from(protocol::quasistatic_keys(), "test");
   const protocol::QuasistaticOptions qd;

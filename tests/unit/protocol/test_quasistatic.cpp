@@ -103,9 +103,7 @@ TEST_CASE("start-up at a slow rate approaches the quasistatic stress-strain curv
   double worst_slow = 0.0, worst_fast = 0.0;
   for (double rate : {1e-9, 1e-4}) {
     protocol::RelaxRun run;
-    run.options.gamma_dot = rate;
-    run.options.t_min = 1e-5 / rate;
-    run.options.t_end = 1e-3 / rate;
+    run.options.loading = protocol::LinearShear{rate, 1e-5, 1e-3};
     run.options.samples_per_decade = 10;
     run.options.rtol = 1e-7;
     protocol::relax(packing64(), 2.0, run);
@@ -134,8 +132,7 @@ TEST_CASE("Hertzian packings relax to G0 and shear quasistatically") {
   po.seed = 4;
   const State s = minimize::prepare_packing(po).state;
   protocol::RelaxRun r;
-  r.options.gamma0 = 1e-8;
-  r.options.t_end = 1e7;
+  r.options.loading = protocol::StepStrain{1e-8, 0.01, 1e7};
   r.options.stop_when_relaxed = true;
   r.options.relaxed_tol = 1e-9;
   r.options.scene.subtract_residual_forces = true;

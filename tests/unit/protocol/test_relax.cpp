@@ -30,6 +30,9 @@ double max_rel_diff(const std::vector<protocol::RelaxSample>& a, const std::vect
   return m;
 }
 
+/// The step strain of a relaxation's options.
+protocol::StepStrain& step(protocol::RelaxOptions& o) { return std::get<protocol::StepStrain>(o.loading); }
+
 protocol::RelaxRun run_relax(const State& s, protocol::RelaxOptions o, const protocol::RelaxCallbacks& cb = {}) {
   protocol::RelaxRun r;
   r.options = o;
@@ -131,8 +134,8 @@ TEST_CASE("without damping the total energy is conserved through contact changes
 
 TEST_CASE("CVODE agrees with the converged velocity-Verlet reference, which converges at first order") {
   protocol::RelaxOptions o;
-  o.gamma0 = 1e-4;
-  o.t_end = 20.0;
+  step(o).gamma0 = 1e-4;
+  step(o).t_end = 20.0;
   o.samples_per_decade = 10;
   o.rtol = 1e-10;
   const auto ref = run_relax(packing16(), o);
@@ -152,13 +155,13 @@ TEST_CASE("CVODE and ESDIRK reproduce the exact linear response from the normal 
   SUBCASE("BDF") {}
   SUBCASE("ESDIRK") { o.integrator = integrate::IntegratorKind::kEsdirk; }
   CAPTURE(name(o.integrator));
-  o.gamma0 = 1e-9;
-  o.t_end = 1e4;
+  step(o).gamma0 = 1e-9;
+  step(o).t_end = 1e4;
   o.samples_per_decade = 5;
   o.rtol = 1e-10;
   o.scene.linearised = true;
   // The full dynamics at this strain resolve forces to ~1e-9 of their change: rtol 1e-8.
-  integrate::Dynamics lin(packing16(), {2.0, 1.0}, o.gamma0, o.scene);
+  integrate::Dynamics lin(packing16(), {2.0, 1.0}, step(o).gamma0, o.scene);
   const integrate::LinearResponse exact(lin);
   const auto cvode_lin = run_relax(packing16(), o);
   o.scene.linearised = false;
@@ -168,7 +171,7 @@ TEST_CASE("CVODE and ESDIRK reproduce the exact linear response from the normal 
   for (std::size_t k = 1; k < cvode_lin.samples.size(); ++k) {
     const auto& s = cvode_lin.samples[k];
     const Eigen::VectorXd y = exact.state(s.t);
-    const double G = lin.observe(y.data()).dsigma(0, 1) / o.gamma0;
+    const double G = lin.observe(y.data()).dsigma(0, 1) / step(o).gamma0;
     worst_lin = std::max(worst_lin, std::abs(s.G_r - G) / std::abs(G));
     worst_full = std::max(worst_full, std::abs(cvode_full.samples[k].G_r - G) / std::abs(G));
   }
@@ -180,19 +183,19 @@ TEST_CASE("CVODE and ESDIRK reproduce the exact linear response from the normal 
 
 TEST_CASE("G_r at long times equals G0 from the Hessian") {
   protocol::RelaxOptions o;
-  o.gamma0 = 1e-8;
-  o.t_end = 1e7;
+  step(o).gamma0 = 1e-8;
+  step(o).t_end = 1e7;
   o.stop_when_relaxed = true;
   o.relaxed_tol = 1e-9;
   const auto r = run_relax(packing16(), o);
   CHECK(r.status == protocol::RunStatus::kRelaxed);
-  CHECK(r.samples.back().t < o.t_end);
+  CHECK(r.samples.back().t < step(o).t_end);
   CHECK(r.samples.back().G_r == doctest::Approx(r.G0).epsilon(1e-6));
   // And G_r(0+) is the affine modulus.
   CHECK(r.samples.front().G_r == doctest::Approx(r.G_affine).epsilon(1e-6));
   // Linear response about the packing: both limits to the precision of the solvers.
   o.scene.linearised = true;
-  o.gamma0 = 1e-6;
+  step(o).gamma0 = 1e-6;
   const auto l = run_relax(packing16(), o);
   CHECK(std::abs(l.samples.back().G_r / l.G0 - 1.0) < 1e-9);
   CHECK(std::abs(l.samples.front().G_r / l.G_affine - 1.0) < 1e-12);
@@ -201,8 +204,8 @@ TEST_CASE("G_r at long times equals G0 from the Hessian") {
 TEST_CASE("at a strain of 1e-10 the full dynamics follow linear response once residual forces are subtracted") {
   const State s = packing(64, 1e-3, 7);
   protocol::RelaxOptions o;
-  o.gamma0 = 1e-10;
-  o.t_end = 1e5;
+  step(o).gamma0 = 1e-10;
+  step(o).t_end = 1e5;
   o.samples_per_decade = 4;
   o.scene.subtract_residual_forces = true;
   const auto full = run_relax(s, o);
@@ -220,13 +223,13 @@ TEST_CASE("start-up at small strain is the superposition of step responses (Eq. 
   // the flow's own within ~tau0, while a step from rest has no such transient. It settles to a
   // constant, so at t >> tau0 sigma / gamma -> (1/t) int_0^t G_r (Eq. 17).
   protocol::RelaxOptions o;
-  o.gamma0 = 1e-9;
-  o.t_min = 0.01;
-  o.t_end = 100.0;
+  step(o).gamma0 = 1e-9;
+  step(o).t_min = 0.01;
+  step(o).t_end = 100.0;
   o.samples_per_decade = 400;
   o.rtol = 1e-9;
   const auto relax = run_relax(packing16(), o);
-  o.gamma_dot = 1e-9;
+  o.loading = protocol::LinearShear{1e-9, 1e-9 * 0.01, 1e-9 * 100.0};
   o.samples_per_decade = 10;
   const auto start = run_relax(packing16(), o);
   REQUIRE(start.status == protocol::RunStatus::kFinished);
@@ -246,7 +249,7 @@ TEST_CASE("start-up at small strain is the superposition of step responses (Eq. 
   auto elastic = [&](const protocol::RelaxSample& x) { return x.sigma_xy - x.sigma_xy_viscous; };
   double worst = 0.0;
   for (std::size_t k = 5; k < S.size(); k += 5) {
-    const double lhs = (elastic(S[k]) - elastic(S[0])) / o.gamma_dot;
+    const double lhs = (elastic(S[k]) - elastic(S[0])) / protocol::strain_rate(o);
     const double rhs = integral(S[0].t, S[k].t);
     worst = std::max(worst, std::abs(lhs - rhs) / std::abs(rhs));
   }
@@ -261,15 +264,12 @@ TEST_CASE("start-up at small strain is the superposition of step responses (Eq. 
 TEST_CASE("a run interrupted, written, read back and resumed equals the uninterrupted run") {
   const State s = packing(32, 1e-3, 5);
   protocol::RelaxOptions o;
-  o.gamma0 = 1e-5;
-  o.t_end = 1e3;
+  step(o).gamma0 = 1e-5;
+  step(o).t_end = 1e3;
   o.rtol = 1e-9;
   SUBCASE("relaxation") {}
-  SUBCASE("start-up") {
-    o.gamma_dot = 1e-6;
-    o.t_min = 1.0;
-  }
-  CAPTURE(o.gamma_dot);
+  SUBCASE("start-up") { o.loading = protocol::LinearShear{1e-6, 1e-6, 1e-3}; }
+  CAPTURE(protocol::is_startup(o));
   const auto whole = run_relax(s, o);
   long steps = 0;
   protocol::RelaxCallbacks cb;
@@ -283,7 +283,8 @@ TEST_CASE("a run interrupted, written, read back and resumed equals the uninterr
   io::write_relax(path, s, 2.0, part, {});
   auto back = io::read_relax(path);
   std::remove(path.c_str());
-  CHECK(back.run.options.gamma_dot == o.gamma_dot);
+  // The loading comes back exactly; the other options are the resuming command's.
+  CHECK(back.run.options.loading == o.loading);
   back.run.options = o;
   CHECK(back.run.y == part.y);
   protocol::relax(back.packing, back.alpha, back.run);
@@ -296,8 +297,8 @@ TEST_CASE("a run interrupted, written, read back and resumed equals the uninterr
 
 TEST_CASE("a solver failure reports time and step size and keeps the data computed so far") {
   protocol::RelaxOptions o;
-  o.gamma0 = 1e-6;
-  o.t_end = 1e3;
+  step(o).gamma0 = 1e-6;
+  step(o).t_end = 1e3;
   o.max_steps = 40;
   protocol::RelaxRun r;
   r.options = o;
