@@ -78,6 +78,9 @@ add_library(jamrheo
   src/io/folder_lock.cpp
   src/io/study_folder.cpp
   src/io/relax_file.cpp
+  src/runner/runs.cpp
+  src/runner/reports.cpp
+  src/runner/sample.cpp
 )
 target_include_directories(jamrheo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(jamrheo SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})

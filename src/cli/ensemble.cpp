@@ -1,30 +1,27 @@
 #include "ensemble.hpp"
 
-#include <fcntl.h>
 #include <fmt/format.h>
 #include <sched.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <sstream>
 #include <thread>
 
-#include "commands.hpp"
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/folder_lock.hpp"
 #include "jamrheo/io/study_folder.hpp"
 #include "jamrheo/protocol/keys.hpp"
+#include "jamrheo/runner/reports.hpp"
+#include "jamrheo/runner/sample.hpp"
 #include "stop_signals.hpp"
 
 #ifdef JAMRHEO_HAVE_MPI
@@ -38,102 +35,17 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// Progress and the final report go to the terminal's stderr even while a sample running in
-/// this process has its output redirected to its log.
-int g_report_fd = 2;
-
+/// Progress and the final report, on stderr.
 template <typename... Args>
 void report(fmt::format_string<Args...> f, Args&&... args) {
-  const std::string s = fmt::format(f, std::forward<Args>(args)...);
-  std::size_t off = 0;
-  while (off < s.size()) {
-    const auto n = ::write(g_report_fd, s.data() + off, s.size() - off);
-    if (n <= 0) break;
-    off += static_cast<std::size_t>(n);
-  }
+  fmt::print(stderr, f, std::forward<Args>(args)...);
+  std::fflush(stderr);
 }
 
 using SampleResult = io::SampleMarker;
 
-/// Redirects stdout and stderr of this process to a file while it lives.
-class Redirect {
- public:
-  explicit Redirect(const fs::path& log) {
-    std::fflush(stdout);
-    std::fflush(stderr);
-    fd_ = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd_ < 0) throw FileError(fmt::format("{}: cannot write the sample's log", log.string()));
-    out_ = ::dup(1);
-    err_ = ::dup(2);
-    ::dup2(fd_, 1);
-    ::dup2(fd_, 2);
-  }
-  ~Redirect() {
-    std::fflush(stdout);
-    std::fflush(stderr);
-    ::dup2(out_, 1);
-    ::dup2(err_, 2);
-    ::close(out_);
-    ::close(err_);
-    ::close(fd_);
-  }
-  Redirect(const Redirect&) = delete;
-  Redirect& operator=(const Redirect&) = delete;
-
- private:
-  int fd_ = -1, out_ = -1, err_ = -1;
-};
-
-/// Run every protocol of one sample in this process; its output goes to <dir>/log.txt.
 SampleResult run_sample(const protocol::Study& st, const protocol::Sample& smp, const fs::path& dir) {
-  const auto t0 = Clock::now();
-  SampleResult r;
-  // A folder without a 'done' marker holds at most an unfinished earlier attempt.
-  if (fs::exists(dir)) fs::remove_all(dir);
-  fs::create_directories(dir);
-  const std::string d = dir.string();
-  {
-    Redirect red(io::StudyFolder::log_file(d));
-    const std::string argv = fmt::format("jamrheo ensemble {} (sample {}, seed {})", st.path, smp.dir(st), smp.seed);
-    try {
-      auto o = protocol::sample_options(st, &smp);
-      const std::string packing = io::StudyFolder::packing_file(d);
-      // A seed whose random start does not reach a stable packing is replaced by the next seed
-      // derived from it: deterministic, and the same whichever worker runs the sample.
-      r.seed_used = smp.seed;
-      for (r.prepare_attempts = 1;; ++r.prepare_attempts) {
-        try {
-          r.exit_code = run_prepare(o.prepare, packing, argv);
-          break;
-        } catch (const ConvergenceError& e) {
-          if (r.prepare_attempts >= st.prepare_attempts) throw;
-          fmt::print(stderr, "jamrheo: seed {} not prepared ({}); trying the next seed\n", r.seed_used, e.what());
-          r.seed_used = protocol::retry_seed(r.seed_used);
-          o.prepare.set("seed", fmt::format("{}", r.seed_used), "the sample's seed");
-        }
-      }
-      for (const auto& p : st.protocols) {
-        if (r.exit_code != kExitOk) break;
-        if (p == "relax") r.exit_code = run_relax(packing, o.relax, io::StudyFolder::relax_file(d), false, argv, {});
-        if (p == "startup")
-          for (std::size_t k = 0; k < o.startup.size() && r.exit_code == kExitOk; ++k)
-            r.exit_code =
-                run_relax(packing, o.startup[k], io::StudyFolder::startup_file(d, st.gamma_dots[k]), false, argv, {});
-        if (p == "quasistatic")
-          r.exit_code = run_quasistatic(packing, o.quasistatic, io::StudyFolder::quasistatic_file(d), argv);
-      }
-      if (r.exit_code == kExitInterrupted) r.message = "interrupted by a signal";
-    } catch (const std::exception& e) {
-      const auto c = classify(e);
-      r.exit_code = c.exit_code;
-      r.message = fmt::format("{}: {}", c.kind, e.what());
-    }
-    if (!r.message.empty()) fmt::print(stderr, "jamrheo: {}\n", r.message);
-  }
-  r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-  r.status = r.exit_code == kExitOk ? "done" : r.exit_code == kExitInterrupted ? "interrupted" : "failed";
-  if (r.status != "interrupted") io::StudyFolder::write_marker(d, st, smp, r);
-  return r;
+  return runner::run_sample(st, smp, dir.string(), [] { return StopSignalGuard::requested(); });
 }
 
 /// Counts and the progress line.
@@ -324,28 +236,9 @@ int run_ensemble(const EnsembleOptions& opt) {
   const auto st = protocol::load_study(opt.study);
   (void)protocol::sample_options(st, nullptr);  // every protocol key checked before any work starts
   const fs::path out(opt.output);
+  const io::StudyFolder folder(out.string());
   if (opt.dry_run) {
-    const auto all = protocol::study_samples(st);
-    std::size_t done = 0, failed = 0;
-    for (const auto& s : all) {
-      const auto status = io::StudyFolder::status((out / s.dir(st)).string());
-      done += status == "done";
-      failed += status == "failed";
-    }
-    fmt::print("study '{}' ({}): {} conditions x {} packings = {} samples; {} done, {} failed in {}\n", st.name,
-               st.path, st.conditions.size(), st.packings, all.size(), done, failed, out.string());
-    fmt::print("  protocols: prepare");
-    for (const auto& p : st.protocols) {
-      fmt::print(", {}", p);
-      if (p == "startup") {
-        std::string rates;
-        for (double g : st.gamma_dots) rates += fmt::format("{}{:g}", rates.empty() ? "" : ", ", g);
-        fmt::print(" (gamma_dot {})", rates);
-      }
-    }
-    fmt::print("\n");
-    for (const auto& c : st.conditions)
-      fmt::print("  {}: N = {}, p = {:g}, alpha = {:g}\n", c.name(), c.N, c.pressure, c.alpha);
+    fmt::print("{}", runner::study_plan_report(st, folder.plan(st, opt.retry_failed), out.string()));
     return kExitOk;
   }
 
@@ -376,34 +269,14 @@ int run_ensemble(const EnsembleOptions& opt) {
     if (rank == 0) {
       fs::create_directories(out);
       lock = std::make_unique<io::FolderLock>(out.string());
-      io::StudyFolder(out.string()).adopt(st);
+      folder.adopt(st);
     }
 #ifdef JAMRHEO_HAVE_MPI
     if (mpi) MPI_Barrier(MPI_COMM_WORLD);
 #endif
-    const auto all = protocol::study_samples(st);
-    std::vector<protocol::Sample> todo;
-    std::size_t skipped = 0;
-    std::vector<std::string> lost;  // folders without a marker: in flight when an earlier run ended
-    for (const auto& s : all) {
-      const auto status = io::StudyFolder::status((out / s.dir(st)).string());
-      if (status == "done" || (status == "failed" && !opt.retry_failed))
-        ++skipped;
-      else
-        todo.push_back(s);
-      if (status.empty() && fs::exists(out / s.dir(st))) lost.push_back(s.dir(st));
-    }
-    if (rank == 0 && !lost.empty()) {
-      std::string list;
-      for (std::size_t k = 0; k < lost.size() && k < 10; ++k) list += (k ? ", " : "") + lost[k];
-      if (lost.size() > 10) list += fmt::format(", and {} more", lost.size() - 10);
-      report(
-          "{}: {} sample{} of an earlier run ended without a result (interrupted, killed, or on a lost MPI rank): {}; "
-          "redone now\n",
-          out.string(), lost.size(), lost.size() == 1 ? "" : "s", list);
-    }
-    g_report_fd = ::dup(2);
-    Tally tally(all.size(), skipped);
+    const auto plan = folder.plan(st, opt.retry_failed);
+    if (rank == 0) report("{}", runner::lost_samples_report(out.string(), plan.lost));
+    Tally tally(plan.all.size(), plan.skipped);
     // A signal wakes the wait for the workers (no SA_RESTART).
     std::optional<StopSignalGuard> stop_guard;
     stop_guard.emplace(true);
@@ -411,17 +284,15 @@ int run_ensemble(const EnsembleOptions& opt) {
     if (rank == 0) {
       workers = opt.workers > 0 ? opt.workers : usable_cores();
       report("{}: study '{}', {} conditions x {} packings = {} samples ({} done before); {} {}\n", out.string(),
-             st.name, st.conditions.size(), st.packings, all.size(), skipped, mpi ? size : workers,
+             st.name, st.conditions.size(), st.packings, plan.all.size(), plan.skipped, mpi ? size : workers,
              fmt::format("{}{}", mpi ? "MPI rank" : "local worker", (mpi ? size : workers) == 1 ? "" : "s"));
     }
 #ifdef JAMRHEO_HAVE_MPI
-    if (mpi) run_mpi(st, todo, out, tally, rank, size);
+    if (mpi) run_mpi(st, plan.todo, out, tally, rank, size);
 #endif
-    if (!mpi) run_local(st, todo, out, workers, tally);
+    if (!mpi) run_local(st, plan.todo, out, workers, tally);
     stop_guard.reset();
     if (rank == 0) rc = tally.summary(out.string());
-    ::close(g_report_fd);
-    g_report_fd = 2;
   } catch (const std::exception& e) {
 #ifdef JAMRHEO_HAVE_MPI
     if (mpi) {

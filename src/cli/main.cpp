@@ -20,39 +20,69 @@ using namespace jamrheo;
 
 namespace {
 
-/// Add every protocol option as a --flag; returns the storage for their values.
-std::map<std::string, std::string>& add_protocol_flags(CLI::App* sub, const protocol::Options& opt,
-                                                       std::map<std::string, std::string>& store) {
-  for (const auto& s : opt.specs()) {
-    std::string help = s.help;
-    if (!s.units.empty()) help += " [" + s.units + "]";
-    help += " (default " + s.default_value;
-    if (const auto range = protocol::interval_text(s); !range.empty()) help += ", in " + range;
-    if (s.fixed_on_resume) help += "; kept on --resume";
-    help += ")";
-    sub->add_option(protocol::flag_name(s.key), store[s.key], help)->type_name(protocol::type_label(s.type));
-  }
-  return store;
-}
+/// A subcommand that runs a protocol: [packing] [protocol file], -o, --set, a --flag per key of
+/// its table (with its type, units, default and range in the help) and, for the dynamics,
+/// --resume.
+struct ProtocolCommand {
+  CLI::App* sub = nullptr;
+  protocol::Options keys;
+  std::map<std::string, std::string> flags;
+  std::string packing, file, output;
+  std::vector<std::string> sets;
+  bool resume = false;
 
-/// Apply the --flags given and the --set assignments; returns them all as key=value.
-std::vector<std::string> apply_flags(CLI::App* sub, protocol::Options& opt,
-                                     const std::map<std::string, std::string>& store,
-                                     const std::vector<std::string>& sets) {
-  std::vector<std::string> given;
-  for (const auto& s : opt.specs()) {
-    const auto flag = protocol::flag_name(s.key);
-    if (sub->count(flag) > 0) {
-      opt.set(s.key, store.at(s.key), "command line " + flag);
-      given.push_back(s.key + "=" + store.at(s.key));
+  ProtocolCommand(CLI::App& app, const char* name, const char* what, protocol::Options table, bool takes_packing,
+                  bool resumable, const char* default_output)
+      : keys(std::move(table)), output(default_output) {
+    sub = app.add_subcommand(name, what);
+    if (takes_packing) {
+      auto* o = sub->add_option("packing", packing, "packing HDF5 file (from prepare or import)");
+      if (!resumable) o->required();
+    }
+    sub->add_option("protocol", file, fmt::format("protocol file (TOML), e.g. protocols/{}.toml", name));
+    sub->add_option("-o,--output", output, fmt::format("output HDF5 file (default {})", output));
+    sub->add_option("--set", sets, "override a protocol key: --set key=value (repeatable)");
+    if (resumable)
+      sub->add_flag("--resume", resume,
+                    "continue the interrupted run in the output file (its options, overridden by the flags given)");
+    for (const auto& s : keys.specs()) {
+      std::string help = s.help;
+      if (!s.units.empty()) help += " [" + s.units + "]";
+      help += " (default " + s.default_value;
+      if (const auto range = protocol::interval_text(s); !range.empty()) help += ", in " + range;
+      if (s.fixed_on_resume) help += "; kept on --resume";
+      help += ")";
+      sub->add_option(protocol::flag_name(s.key), flags[s.key], help)->type_name(protocol::type_label(s.type));
     }
   }
-  for (const auto& a : sets) {
-    opt.set_assignment(a, "command line --set");
-    given.push_back(a);
+
+  /// The keys resolved from the protocol file, the --flags and the --set assignments (on
+  /// --resume the file is not read); returns the flags and assignments given, as key=value.
+  std::vector<std::string> resolve() {
+    if (!file.empty() && !resume) keys.load_file(file);
+    std::vector<std::string> given;
+    for (const auto& s : keys.specs()) {
+      const auto flag = protocol::flag_name(s.key);
+      if (sub->count(flag) > 0) {
+        keys.set(s.key, flags.at(s.key), "command line " + flag);
+        given.push_back(s.key + "=" + flags.at(s.key));
+      }
+    }
+    for (const auto& a : sets) {
+      keys.set_assignment(a, "command line --set");
+      given.push_back(a);
+    }
+    if (sub->get_option_no_throw("--resume") && packing.empty() && !resume)
+      throw InputError(fmt::format("{}: give the packing file (or --resume)", sub->get_name()));
+    return given;
   }
-  return given;
-}
+
+  /// What a relaxation or start-up is asked to do; on --resume the stored keys, with `given` over them.
+  runner::RelaxRequest relax_request(const std::string& argv, protocol::Options fresh) {
+    const auto given = resolve();
+    return {packing, output, resume ? std::move(fresh) : keys, resume, given, argv};
+  }
+};
 
 int run(int argc, char** argv) {
   // Past a file-size limit (ulimit -f) a write then fails with EFBIG, which the HDF5 wrapper
@@ -66,16 +96,8 @@ int run(int argc, char** argv) {
   app.set_version_flag("--version", software_version() + " (" + library_versions() + ")");
   app.require_subcommand(1);
 
-  auto prep_opts = protocol::prepare_keys();
-  std::map<std::string, std::string> prep_store;
-  std::string prep_file, prep_out = "packing.h5";
-  std::vector<std::string> prep_sets;
-  auto* prep =
-      app.add_subcommand("prepare", "random disks minimised to a shear-stabilised packing at a target pressure");
-  prep->add_option("protocol", prep_file, "protocol file (TOML), e.g. protocols/prepare.toml");
-  prep->add_option("-o,--output", prep_out, "output HDF5 file (default packing.h5)");
-  prep->add_option("--set", prep_sets, "override a protocol key: --set key=value (repeatable)");
-  add_protocol_flags(prep, prep_opts, prep_store);
+  ProtocolCommand prep(app, "prepare", "random disks minimised to a shear-stabilised packing at a target pressure",
+                       protocol::prepare_keys(), false, false, "packing.h5");
 
   std::string info_in;
   auto* info = app.add_subcommand("info", "summary of a packing file: p, phi, z, rattlers, energy, residual force, G0");
@@ -98,49 +120,18 @@ int run(int argc, char** argv) {
   imp->add_option("file", imp_in, "text packing")->required();
   imp->add_option("-o,--output", imp_out, "output HDF5 file")->required();
 
-  auto relax_opts = protocol::relax_keys();
-  std::map<std::string, std::string> relax_store;
-  std::string relax_in, relax_file, relax_out = "relax.h5";
-  std::vector<std::string> relax_sets;
-  bool relax_resume = false;
-  auto* rel = app.add_subcommand(
-      "relax", "stress relaxation after a step strain (Hatano protocol): G_r(t) over many decades of time");
-  rel->add_option("packing", relax_in, "packing HDF5 file (from prepare or import)");
-  rel->add_option("protocol", relax_file, "protocol file (TOML), e.g. protocols/relax.toml");
-  rel->add_option("-o,--output", relax_out, "output HDF5 file (default relax.h5)");
-  rel->add_option("--set", relax_sets, "override a protocol key: --set key=value (repeatable)");
-  rel->add_flag("--resume", relax_resume,
-                "continue the interrupted run in the output file (its options, overridden by the flags given)");
-  add_protocol_flags(rel, relax_opts, relax_store);
-
-  auto su_opts = protocol::startup_keys();
-  std::map<std::string, std::string> su_store;
-  std::string su_in, su_file, su_out = "startup.h5";
-  std::vector<std::string> su_sets;
-  bool su_resume = false;
-  auto* su = app.add_subcommand("startup",
-                                "flow start-up: constant strain rate from rest in the affine flow; sigma(gamma), n_cc");
-  su->add_option("packing", su_in, "packing HDF5 file (from prepare or import)");
-  su->add_option("protocol", su_file, "protocol file (TOML), e.g. protocols/startup.toml");
-  su->add_option("-o,--output", su_out, "output HDF5 file (default startup.h5)");
-  su->add_option("--set", su_sets, "override a protocol key: --set key=value (repeatable)");
-  su->add_flag("--resume", su_resume, "continue the interrupted run in the output file");
-  add_protocol_flags(su, su_opts, su_store);
-
-  auto qs_opts = protocol::quasistatic_keys();
-  std::map<std::string, std::string> qs_store;
-  std::string qs_in, qs_file, qs_out = "quasistatic.h5";
-  std::vector<std::string> qs_sets;
-  auto* qs = app.add_subcommand("quasistatic",
-                                "quasistatic shear: strain steps, each followed by re-minimisation; sigma, n_cc");
-  qs->add_option("packing", qs_in, "packing HDF5 file")->required();
-  qs->add_option("protocol", qs_file, "protocol file (TOML), e.g. protocols/quasistatic.toml");
-  qs->add_option("-o,--output", qs_out, "output HDF5 file (default quasistatic.h5)");
-  qs->add_option("--set", qs_sets, "override a protocol key: --set key=value (repeatable)");
-  add_protocol_flags(qs, qs_opts, qs_store);
+  ProtocolCommand rel(app, "relax",
+                      "stress relaxation after a step strain (Hatano protocol): G_r(t) over many decades of time",
+                      protocol::relax_keys(), true, true, "relax.h5");
+  ProtocolCommand su(app, "startup",
+                     "flow start-up: constant strain rate from rest in the affine flow; sigma(gamma), n_cc",
+                     protocol::startup_keys(), true, true, "startup.h5");
+  ProtocolCommand qs(app, "quasistatic",
+                     "quasistatic shear: strain steps, each followed by re-minimisation; sigma, n_cc",
+                     protocol::quasistatic_keys(), true, false, "quasistatic.h5");
 
   std::string ev_in;
-  cli::EventFilter ev_filter;
+  runner::EventFilter ev_filter;
   auto* ev = app.add_subcommand("events", "print the contact-change log of a relaxation file, with a summary");
   ev->add_option("file", ev_in, "relaxation HDF5 file")->required();
   ev->add_option("--kind", ev_filter.kind, "all, make or break (default all)");
@@ -194,30 +185,17 @@ int run(int argc, char** argv) {
   }
 
   try {
-    if (prep->parsed()) {
-      if (!prep_file.empty()) prep_opts.load_file(prep_file);
-      apply_flags(prep, prep_opts, prep_store, prep_sets);
-      return cli::run_prepare(prep_opts, prep_out, argline);
+    if (prep.sub->parsed()) {
+      prep.resolve();
+      return cli::run_prepare(prep.keys, prep.output, argline);
     }
-    if (rel->parsed()) {
-      if (!relax_file.empty() && !relax_resume) relax_opts.load_file(relax_file);
-      const auto given = apply_flags(rel, relax_opts, relax_store, relax_sets);
-      if (relax_in.empty() && !relax_resume) throw InputError("relax: give the packing file (or --resume)");
-      return cli::run_relax(relax_in, relax_resume ? protocol::relax_keys() : relax_opts, relax_out, relax_resume,
-                            argline, given);
+    if (rel.sub->parsed()) return cli::run_relax(rel.relax_request(argline, protocol::relax_keys()));
+    if (su.sub->parsed()) return cli::run_relax(su.relax_request(argline, protocol::startup_keys()));
+    if (qs.sub->parsed()) {
+      qs.resolve();
+      return cli::run_quasistatic(qs.packing, qs.keys, qs.output, argline);
     }
     if (ev->parsed()) return cli::run_events(ev_in, ev_filter);
-    if (su->parsed()) {
-      if (!su_file.empty() && !su_resume) su_opts.load_file(su_file);
-      const auto given = apply_flags(su, su_opts, su_store, su_sets);
-      if (su_in.empty() && !su_resume) throw InputError("startup: give the packing file (or --resume)");
-      return cli::run_relax(su_in, su_resume ? protocol::startup_keys() : su_opts, su_out, su_resume, argline, given);
-    }
-    if (qs->parsed()) {
-      if (!qs_file.empty()) qs_opts.load_file(qs_file);
-      apply_flags(qs, qs_opts, qs_store, qs_sets);
-      return cli::run_quasistatic(qs_in, qs_opts, qs_out, argline);
-    }
     if (an->parsed()) {
       an_opt.plots = !an_no_plots;
       return cli::run_analyze(an_opt);

@@ -55,6 +55,23 @@ std::string StudyFolder::study_file() const { return in(folder_, "study.toml"); 
 std::string StudyFolder::sample_dir(const protocol::Study& st, const protocol::Sample& s) const {
   return in(folder_, s.dir(st));
 }
+StudyPlan StudyFolder::plan(const protocol::Study& st, bool retry_failed) const {
+  StudyPlan p;
+  p.all = protocol::study_samples(st);
+  for (const auto& s : p.all) {
+    const std::string dir = sample_dir(st, s);
+    const auto st_now = status(dir);
+    p.done += st_now == "done";
+    p.failed += st_now == "failed";
+    if (st_now == "done" || (st_now == "failed" && !retry_failed))
+      ++p.skipped;
+    else
+      p.todo.push_back(s);
+    if (st_now.empty() && fs::exists(dir)) p.lost.push_back(s.dir(st));
+  }
+  return p;
+}
+
 std::string StudyFolder::packing_file(const std::string& d) { return in(d, "packing.h5"); }
 std::string StudyFolder::relax_file(const std::string& d) { return in(d, "relax.h5"); }
 std::string StudyFolder::startup_file(const std::string& d, double gamma_dot) {

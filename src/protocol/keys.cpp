@@ -167,8 +167,8 @@ RelaxOptions relax_from(const Options& opt, const std::string& origin) {
     su.gamma_min = opt.get_real("gamma_min");
     su.gamma_max = opt.get_real("gamma_max");
     if (su.gamma_max <= su.gamma_min)
-      throw InputError(fmt::format("{}: gamma_max = {} must be larger than gamma_min = {}", origin, su.gamma_max,
-                                   su.gamma_min));
+      throw InputError(
+          fmt::format("{}: gamma_max = {} must be larger than gamma_min = {}", origin, su.gamma_max, su.gamma_min));
     r.loading = su;
   } else {
     StepStrain st;

@@ -10,11 +10,13 @@
 #include <string>
 
 #include "analyze.hpp"
-#include "commands.hpp"
-#include "jamrheo/protocol/keys.hpp"
 #include "fuzz_support.hpp"
+#include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/io/relax_file.hpp"
+#include "jamrheo/protocol/keys.hpp"
 #include "jamrheo/protocol/study.hpp"
+#include "jamrheo/runner/reports.hpp"
+#include "jamrheo/runner/runs.hpp"
 
 using namespace jamrheo;
 namespace fs = std::filesystem;
@@ -55,12 +57,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   switch (selector % 4) {
     case 0: {
       const auto path = fuzz::write_input("packing.h5", data, size);
-      fuzz::expect_typed_errors("info", [&] { cli::run_info(path); });
+      fuzz::expect_typed_errors("info", [&] { (void)runner::info_report(path, io::read_packing(path)); });
       break;
     }
     case 1: {
       const auto path = fuzz::write_input("relax.h5", data, size);
-      fuzz::expect_typed_errors("events", [&] { cli::run_events(path, cli::EventFilter{}); });
+      fuzz::expect_typed_errors(
+          "events", [&] { (void)runner::events_report(path, io::read_relax(path), runner::EventFilter{}); });
       break;
     }
     case 2: {
@@ -69,8 +72,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const auto d = io::read_relax(path);
         if (d.packing.size() > 256) return;
         const bool startup = protocol::is_startup(d.run.options);
-        cli::run_relax("", startup ? protocol::startup_keys() : protocol::relax_keys(), path, true, "fuzz",
-                       {"max_steps=50", "checkpoint_interval=0"});
+        (void)runner::relax({"",
+                             path,
+                             startup ? protocol::startup_keys() : protocol::relax_keys(),
+                             true,
+                             {"max_steps=50", "checkpoint_interval=0"},
+                             "fuzz"});
       });
       break;
     }

@@ -11,7 +11,7 @@ import sys
 
 # core and geometry form the bottom: State (core/state.hpp) carries the Lees-Edwards box.
 LAYERS = [("core", "geometry"), ("neighbor",), ("physics",), ("minimize",), ("integrate",), ("protocol",),
-          ("analysis",), ("io",), ("cli",)]
+          ("analysis",), ("io",), ("runner",), ("cli",)]
 RANK = {name: k for k, names in enumerate(LAYERS) for name in names}
 
 

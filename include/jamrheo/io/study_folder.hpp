@@ -10,6 +10,7 @@
 //       attempt.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "jamrheo/protocol/study.hpp"
 
@@ -23,6 +24,15 @@ struct SampleMarker {
   double seconds = 0.0;
   std::uint64_t seed_used = 0;  ///< the seed of the packing (after any retried preparation)
   int prepare_attempts = 1;
+};
+
+/// Where a study stands in its folder: which samples are done, failed, to do, and lost (a
+/// folder without a marker: in flight when an earlier run ended).
+struct StudyPlan {
+  std::vector<protocol::Sample> all, todo;
+  std::size_t done = 0, failed = 0;
+  std::size_t skipped = 0;        ///< done, and failed when they are not retried
+  std::vector<std::string> lost;  ///< sample folder names (Sample::dir)
 };
 
 class StudyFolder {
@@ -40,6 +50,9 @@ class StudyFolder {
   /// Create the folder if needed and keep `st` in it: its study.toml is written the first time
   /// and must hold the same text later (InputError otherwise).
   void adopt(const protocol::Study& st) const;
+
+  /// The samples of `st` and their status here; failed ones are to do again when `retry_failed`.
+  StudyPlan plan(const protocol::Study& st, bool retry_failed) const;
 
   /// "done", "failed" or "" for a sample folder.
   static std::string status(const std::string& sample_dir);

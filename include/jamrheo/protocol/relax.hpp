@@ -48,9 +48,10 @@ struct RelaxOptions {
   Loading loading = StepStrain{};
   int samples_per_decade = 20;  ///< log-spaced outputs
   integrate::IntegratorKind integrator = integrate::IntegratorKind::kCvode;
-  double rtol = 1e-8;       ///< relative tolerance of the stiff integrator
-  double atol_scale = 1.0;  ///< absolute tolerance = atol_scale * rtol * strain_scale (displacements, velocities, spins)
-  int max_order = 5;        ///< highest BDF order
+  double rtol = 1e-8;  ///< relative tolerance of the stiff integrator
+  double atol_scale =
+      1.0;            ///< absolute tolerance = atol_scale * rtol * strain_scale (displacements, velocities, spins)
+  int max_order = 5;  ///< highest BDF order
   bool stability_limit_detection = true;
   double dt = 0.01;  ///< Verlet time step, tau0
   integrate::SceneOptions scene;

@@ -1,0 +1,46 @@
+#pragma once
+// The text reports of runs, as the command line prints them and a study's sample logs keep
+// them: what was computed, in the units of SPEC.md, with enough digits to compare runs.
+#include <string>
+
+#include "jamrheo/analysis/study_analysis.hpp"
+#include "jamrheo/io/relax_file.hpp"
+#include "jamrheo/io/study_files.hpp"
+#include "jamrheo/io/study_folder.hpp"
+#include "jamrheo/runner/runs.hpp"
+
+namespace jamrheo::runner {
+
+/// N, box, pressure, stress, packing fraction, contacts, z, rattlers, energy, residual force.
+std::string packing_report(const State& s, const physics::PackingObservables& o);
+/// A prepared packing: the packing report, the pressure reached, G0 and the minimiser's work.
+std::string prepare_report(const std::string& output, const Prepared& p);
+/// A packing file: its packing report and what its summary holds.
+std::string info_report(const std::string& path, const io::PackingData& d);
+/// G_r or sigma / (G0 gamma) at the first and last outputs, contact events, the integrator's work.
+std::string relax_report(const std::string& output, const protocol::RelaxRun& run);
+/// Stress, n_cc, plastic events and the minimiser's work of a quasistatic run.
+std::string quasistatic_report(const std::string& output, const protocol::QuasistaticRun& run);
+
+/// Which contact changes of a relaxation file `jamrheo events` lists.
+struct EventFilter {
+  std::string kind = "all";  ///< all, make, break
+  double t_min = 0.0, t_max = 1e300;
+  long particle = -1;
+  long limit = 50;
+  std::string view = "crossings";  ///< crossings (every root-found crossing) or episodes
+  double band = -1.0;              ///< episodes: |delta| band; < 0: kGrazingBandFraction x mean overlap
+};
+/// The contact-change log of a relaxation file as a table, and a summary; InputError for a
+/// filter outside its allowed values.
+std::string events_report(const std::string& path, const io::RelaxFile& d, const EventFilter& filter);
+
+/// `ensemble --dry-run`: the study's conditions, protocols and what is done in `folder`.
+std::string study_plan_report(const protocol::Study& st, const io::StudyPlan& plan, const std::string& folder);
+/// The samples an earlier run left without a result, which are redone now; "" if none.
+std::string lost_samples_report(const std::string& folder, const std::vector<std::string>& lost);
+
+/// The Markdown report of a study's analysis: conditions, crossovers, exponents against the paper.
+std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& a, const analysis::AnalysisOptions& o);
+
+}  // namespace jamrheo::runner

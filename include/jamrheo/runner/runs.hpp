@@ -1,0 +1,67 @@
+#pragma once
+// A protocol run against its files, the layer the command line and a study's samples call: the
+// keys resolved into the protocol's options, the packing read and checked, the output checked
+// writable before any work, checkpoints and the final file written, an interrupted run resumed
+// from its file. Nothing here prints; reports.hpp turns the results into text.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "jamrheo/io/relax_file.hpp"
+#include "jamrheo/minimize/prepare.hpp"
+#include "jamrheo/physics/observables.hpp"
+#include "jamrheo/protocol/options.hpp"
+#include "jamrheo/protocol/quasistatic.hpp"
+#include "jamrheo/protocol/relax.hpp"
+
+namespace jamrheo::runner {
+
+/// FileError before any computation if `output` cannot be written.
+void check_writable(const std::string& output);
+
+struct Prepared {
+  minimize::PrepareOptions options;
+  minimize::PrepareResult result;
+  physics::PackingObservables observables;
+};
+/// Prepare a packing from resolved prepare_keys() and write it, with its summary, to `output`.
+Prepared prepare(const protocol::Options& keys, const std::string& output, const std::string& argv);
+
+/// What a relaxation or start-up is asked to do.
+struct RelaxRequest {
+  std::string packing;  ///< the packing file (unused on resume)
+  std::string output;
+  /// relax_keys() or startup_keys(): resolved for a new run; on resume the table whose stored
+  /// values the run continues with (the keys given are ignored; `overrides` apply).
+  protocol::Options keys;
+  bool resume = false;
+  std::vector<std::string> overrides;  ///< key=value of the resuming command (check_resume)
+  std::string argv;
+};
+
+struct RelaxHooks {
+  std::function<bool()> should_stop;                        ///< polled after every step
+  std::function<void(const protocol::RelaxRun&)> progress;  ///< about once a second
+  std::function<void(const std::string&)> warning;          ///< before the run starts
+};
+
+struct Relaxed {
+  protocol::RelaxRun run;
+  bool already_complete = false;  ///< resume of a finished run: nothing was done
+};
+
+/// Run, or resume, a relaxation or start-up. The output holds everything computed so far
+/// whatever happens: checkpoints while it runs; when interrupted (status kInterrupted, returned);
+/// on a solver failure (status failed; the ConvergenceError is rethrown).
+Relaxed relax(const RelaxRequest& request, const RelaxHooks& hooks = {});
+
+/// Quasistatic shear of the packing in `packing` with resolved quasistatic_keys(), written to
+/// `output` after every strain; interrupted runs return with status kInterrupted.
+protocol::QuasistaticRun quasistatic(const std::string& packing, const protocol::Options& keys,
+                                     const std::string& output, const std::string& argv,
+                                     const std::function<bool()>& should_stop = {});
+
+/// The exit code a finished run stands for: kExitInterrupted for an interrupted one, else kExitOk.
+int exit_code(protocol::RunStatus status);
+
+}  // namespace jamrheo::runner

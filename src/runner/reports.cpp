@@ -1,0 +1,325 @@
+#include "jamrheo/runner/reports.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <iterator>
+
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/protocol/contact_episodes.hpp"
+
+namespace jamrheo::runner {
+namespace {
+
+/// "value ± se" with the standard error to two significant digits and the value to match.
+std::string pm(double v, double se) {
+  if (!std::isfinite(v)) return "–";
+  if (!std::isfinite(se) || se <= 0.0) return fmt::format("{:.4g}", v);
+  const int digits = std::max(0, 1 - static_cast<int>(std::floor(std::log10(se))));
+  if (std::abs(v) >= 1e-3 && std::abs(v) < 1e5 && digits <= 8)
+    return fmt::format("{:.{}f} ± {:.{}f}", v, digits, se, digits);
+  return fmt::format("{:.3e} ± {:.1e}", v, se);
+}
+
+}  // namespace
+
+std::string packing_report(const State& s, const physics::PackingObservables& o) {
+  std::string text;
+  auto out = std::back_inserter(text);
+  fmt::format_to(out, "  N                 {}\n", s.size());
+  fmt::format_to(out, "  box               {:.10g} x {:.10g}, shear strain gamma = {:.10g}\n", s.box.Lx(), s.box.Ly(),
+                 s.box.gamma());
+  fmt::format_to(out, "  pressure p        {:.10e}\n", o.p);
+  fmt::format_to(out, "  shear stress      {:.3e}  (sigma_xy / p = {:.3e})\n", o.sigma_xy,
+                 o.p != 0 ? o.sigma_xy / o.p : 0.0);
+  fmt::format_to(out, "  packing fraction  {:.10f}\n", o.phi);
+  fmt::format_to(out, "  contacts          {} ({} between non-rattlers)\n", o.contacts, o.net.contacts_backbone);
+  fmt::format_to(out, "  z, delta z        {:.6f}, {:.6f}  (rattlers excluded, z_c = 4)\n", o.net.z, o.net.delta_z);
+  fmt::format_to(out, "  rattlers          {}\n", o.net.n_rattlers);
+  fmt::format_to(out, "  energy            {:.10e}\n", o.energy);
+  fmt::format_to(out, "  residual max|F|   {:.3e}  ({:.3e} of the mean contact force)\n", o.max_force,
+                 o.mean_force > 0 ? o.max_force / o.mean_force : 0.0);
+  return text;
+}
+
+std::string prepare_report(const std::string& output, const Prepared& p) {
+  std::string text;
+  auto out = std::back_inserter(text);
+  const auto& r = p.result;
+  const auto& o = p.observables;
+  fmt::format_to(out, "prepared {} (alpha = {}, seed = {}, target pressure {:.6g})\n", output, p.options.alpha,
+                 p.options.seed, p.options.pressure);
+  text += packing_report(r.state, o);
+  fmt::format_to(out, "  |p - P| / P       {:.3e}\n", std::abs(o.p - p.options.pressure) / p.options.pressure);
+  fmt::format_to(out, "  G0 (Hessian)      {:.10e}   affine {:.6e}\n", r.modulus.G0, r.modulus.G_affine);
+  fmt::format_to(out, "  minimiser         {} FIRE + {} Newton iterations ({} rounds), {:.3f} s\n", r.fire_iterations,
+                 r.newton_iterations, r.attempts, r.seconds);
+  return text;
+}
+
+std::string info_report(const std::string& path, const io::PackingData& d) {
+  std::string text;
+  auto out = std::back_inserter(text);
+  fmt::format_to(out, "{}\n", path);
+  text += packing_report(d.state, physics::observe_packing(d.state, d.alpha));
+  fmt::format_to(out, "  alpha             {}\n", d.alpha);
+  if (d.summary) {
+    const auto& s = *d.summary;
+    if (s.count("pressure_target")) fmt::format_to(out, "  target pressure   {:.6g}\n", s.at("pressure_target"));
+    if (s.count("G0")) fmt::format_to(out, "  G0 (Hessian)      {:.10e}\n", s.at("G0"));
+    if (s.count("seconds"))
+      fmt::format_to(out, "  prepared in       {:.3f} s ({:.0f} FIRE + {:.0f} Newton iterations)\n", s.at("seconds"),
+                     s.count("fire_iterations") ? s.at("fire_iterations") : 0.0,
+                     s.count("newton_iterations") ? s.at("newton_iterations") : 0.0);
+  }
+  if (d.meta.seed >= 0) fmt::format_to(out, "  seed              {}\n", d.meta.seed);
+  return text;
+}
+
+std::string relax_report(const std::string& output, const protocol::RelaxRun& r) {
+  std::string text;
+  auto out = std::back_inserter(text);
+  fmt::format_to(out, "{}: {} ({})\n", output, name(r.status), name(r.options.integrator));
+  if (protocol::is_startup(r.options) && !r.samples.empty()) {
+    const auto& first = r.samples.front();
+    const auto& last = r.samples.back();
+    fmt::format_to(out, "  gamma_dot         {:.3e} / tau0, G0 (Hessian) {:.10e}\n", protocol::strain_rate(r.options),
+                   r.G0);
+    fmt::format_to(out, "  sigma/(G0 gamma)  {:.8f} at gamma = {:.3e};  {:.8f} at gamma = {:.3e}\n", first.G_r / r.G0,
+                   first.gamma, last.G_r / r.G0, last.gamma);
+    fmt::format_to(out, "  sigma_xy          {:.6e} (viscous part {:.3e}), p = {:.6e}\n", last.sigma_xy,
+                   last.sigma_xy_viscous, last.p);
+    fmt::format_to(out, "  n_cc              {:.4f} ({} made, {} broken against t = 0)\n",
+                   protocol::contact_change_density(last.n_make, last.n_break, r.u_build.size()), last.n_make,
+                   last.n_break);
+  } else if (!r.samples.empty()) {
+    const auto& first = r.samples.size() > 1 ? r.samples[1] : r.samples[0];
+    const auto& last = r.samples.back();
+    fmt::format_to(out, "  gamma0            {:.3e}\n", protocol::strain_at(r.options, 0.0));
+    fmt::format_to(out, "  G_r(0)            {:.10e}   (affine modulus from the Hessian {:.10e})\n", r.samples[0].G_r,
+                   r.G_affine);
+    fmt::format_to(out, "  G_r({:.3g})       {:.10e}\n", first.t, first.G_r);
+    fmt::format_to(out, "  G_r({:.3g})       {:.10e}\n", last.t, last.G_r);
+    fmt::format_to(out, "  G0 (Hessian)      {:.10e}   G_r(t_end) / G0 - 1 = {:.3e}\n", r.G0, last.G_r / r.G0 - 1.0);
+    fmt::format_to(out, "  pressure          {:.10e} (before the step {:.10e})\n", last.p, r.p_pre);
+  }
+  long makes = 0, breaks = 0;
+  for (const auto& e : r.events) (e.kind > 0 ? makes : breaks)++;
+  fmt::format_to(out,
+                 "  contact events    {} ({} makes, {} breaks; {} pairs given up as grazing, {} crossings caught at "
+                 "restarts)\n",
+                 r.events.size(), makes, breaks, r.sliding_pairs, r.missed_crossings);
+  const auto& c = r.solver;
+  if (r.options.integrator == integrate::IntegratorKind::kVerlet)
+    fmt::format_to(out, "  Verlet            {} steps of dt = {}\n", r.verlet_steps, r.options.dt);
+  else
+    fmt::format_to(out,
+                   "  {:<17} {} steps, {} RHS, {} setups ({} symbolic), {} Newton iterations, {} error-test "
+                   "and {} convergence failures, {} order reductions, {} restarts\n",
+                   r.options.integrator == integrate::IntegratorKind::kEsdirk ? "ARKODE ESDIRK" : "CVODE BDF", c.steps,
+                   c.rhs_evals, c.linear_setups, c.analyses, c.nonlinear_iterations, c.error_test_failures,
+                   c.nonlinear_failures, c.order_reductions, c.restarts);
+  fmt::format_to(out, "  wall time         {:.2f} s{}\n", r.wall,
+                 r.events.empty() || r.wall <= 0
+                     ? ""
+                     : fmt::format(" ({:.0f} events per second)", static_cast<double>(r.events.size()) / r.wall));
+  if (!r.message.empty()) fmt::format_to(out, "  note              {}\n", r.message);
+  return text;
+}
+
+std::string events_report(const std::string& path, const io::RelaxFile& d, const EventFilter& flt) {
+  std::string text;
+  auto out = std::back_inserter(text);
+  const auto& E = d.run.events;
+  if (flt.kind != "all" && flt.kind != "make" && flt.kind != "break")
+    throw InputError(fmt::format("--kind = '{}' (allowed: all, make, break)", flt.kind));
+  if (flt.view != "crossings" && flt.view != "episodes")
+    throw InputError(fmt::format("--view = '{}' (allowed: crossings, episodes)", flt.view));
+  const double mean_overlap = protocol::mean_contact_overlap(d.packing);
+  const double band = flt.band >= 0.0 ? flt.band : protocol::kGrazingBandFraction * mean_overlap;
+  const auto episodes = protocol::contact_episodes(E, band);
+  long makes = 0, breaks = 0, grazes = 0, shown = 0, matched = 0;
+  auto pass = [&](double t, std::int32_t i, std::int32_t j, int kind) {
+    if (flt.kind == "make" && kind <= 0) return false;
+    if (flt.kind == "break" && kind >= 0) return false;
+    if (t < flt.t_min || t > flt.t_max) return false;
+    if (flt.particle >= 0 && i != flt.particle && j != flt.particle) return false;
+    ++matched;
+    if (flt.limit >= 0 && shown >= flt.limit) return false;
+    ++shown;
+    return true;
+  };
+  for (const auto& e : E) {
+    (e.kind > 0 ? makes : breaks)++;
+    grazes += e.graze;
+  }
+  if (flt.view == "crossings") {
+    fmt::format_to(out, "# {}: {} contact crossings (status {})\n", path, E.size(), name(d.run.status));
+    fmt::format_to(out, "# {:>14} {:>12} {:>6} {:>6} {:>6} {:>12} {:>5} {:>11}\n", "t", "gamma", "i", "j", "kind",
+                   "ddelta/dt", "graze", "excursion");
+    for (const auto& e : E)
+      if (pass(e.t, e.i, e.j, e.kind))
+        fmt::format_to(out, "  {:>14.8e} {:>12.4e} {:>6} {:>6} {:>6} {:>12.4e} {:>5} {:>11.3e}\n", e.t, e.gamma, e.i,
+                       e.j, e.kind > 0 ? "make" : "break", e.rate, e.graze, e.excursion);
+  } else {
+    fmt::format_to(out, "# {}: {} contact crossings in {} episodes (band |delta| < {:.3e}; status {})\n", path,
+                   E.size(), episodes.size(), band, name(d.run.status));
+    // A change is located at the episode's last crossing (t_end); columns 1-7, crossings the 6th.
+    fmt::format_to(out, "# {:>14} {:>14} {:>12} {:>6} {:>6} {:>9} {:>7}\n", "t_start", "t_end", "gamma_end", "i", "j",
+                   "crossings", "change");
+    for (const auto& ep : episodes)
+      if (pass(ep.t_start, ep.i, ep.j, ep.change))
+        fmt::format_to(out, "  {:>14.8e} {:>14.8e} {:>12.4e} {:>6} {:>6} {:>9} {:>7}\n", ep.t_start, ep.t_end,
+                       ep.gamma_end, ep.i, ep.j, ep.crossings,
+                       ep.change > 0   ? "make"
+                       : ep.change < 0 ? "break"
+                                       : "none");
+  }
+  if (matched > shown)
+    fmt::format_to(out, "# ... {} more matching lines (raise --limit to see them)\n", matched - shown);
+  long made = 0, broken = 0, grazing = 0, grazing_crossings = 0;
+  for (const auto& ep : episodes) {
+    if (ep.change > 0) ++made;
+    if (ep.change < 0) ++broken;
+    if (ep.crossings > 1) {
+      ++grazing;
+      grazing_crossings += ep.crossings;
+    }
+  }
+  fmt::format_to(
+      out,
+      "# summary: {} makes, {} breaks ({} crossings, {} within a decade of the pair's previous one); {} match "
+      "the filter\n",
+      makes, breaks, E.size(), grazes, matched);
+  fmt::format_to(out,
+                 "# episodes: {} physical changes ({} made, {} broken) and {} grazing episodes ({} crossings), with "
+                 "|delta| band {:.3e} ({:.1e} x the mean overlap {:.4e})\n",
+                 made + broken, made, broken, grazing, grazing_crossings, band,
+                 mean_overlap > 0 ? band / mean_overlap : 0.0, mean_overlap);
+  if (!E.empty())
+    fmt::format_to(out, "# first contact change at t = {:.8e} tau0, strain {:.4e} ({} of pair {}-{})\n", E.front().t,
+                   E.front().gamma, E.front().kind > 0 ? "make" : "break", E.front().i, E.front().j);
+  else
+    fmt::format_to(out, "# no contact changed\n");
+  return text;
+}
+
+std::string quasistatic_report(const std::string& output, const protocol::QuasistaticRun& run) {
+  std::string text;
+  auto out = std::back_inserter(text);
+  const auto& o = run.options;
+  const auto& last = run.steps.back();
+  long fire = 0, newton = 0;
+  for (const auto& st : run.steps) {
+    fire += st.fire_iterations;
+    newton += st.newton_iterations;
+  }
+  fmt::format_to(out, "{}: {} ({} schedule, {} strains to gamma = {:.4g})\n", output, name(run.status),
+                 name(o.schedule), run.steps.size() - 1, last.gamma);
+  fmt::format_to(out, "  G0 (Hessian)            {:.10e}\n", run.G0);
+  if (run.steps.size() > 1)
+    fmt::format_to(out, "  first step              gamma = {:.3e}: sigma / (G0 gamma) = {:.10f}\n", run.steps[1].gamma,
+                   run.steps[1].dsigma_xy / (run.G0 * run.steps[1].gamma));
+  fmt::format_to(out, "  final                   sigma_xy = {:.6e}, sigma / (G0 gamma) = {:.6f}, p = {:.6e}\n",
+                 last.sigma_xy, last.dsigma_xy / (run.G0 * last.gamma), last.p);
+  fmt::format_to(out,
+                 "  contact changes         n_cc = {:.4f} ({} made, {} broken against gamma = 0); first at gamma = "
+                 "{:.4e}\n",
+                 last.n_cc, last.n_make, last.n_break, run.first_change_gamma);
+  fmt::format_to(out, "  plastic events          {}\n", run.plastic_events);
+  if (run.unjammed_steps > 0)
+    fmt::format_to(
+        out,
+        "  unjammed                at {} of the strains, first at gamma = {:.4e}: no contact carried load there "
+        "(the pressure is too low for this strain; the stress is zero)\n",
+        run.unjammed_steps, run.first_unjammed_gamma);
+  fmt::format_to(out, "  minimiser               {} FIRE + {} Newton iterations, {:.2f} s\n", fire, newton, run.wall);
+  return text;
+}
+
+std::string study_plan_report(const protocol::Study& st, const io::StudyPlan& plan, const std::string& folder) {
+  std::string text;
+  auto out = std::back_inserter(text);
+  fmt::format_to(out, "study '{}' ({}): {} conditions x {} packings = {} samples; {} done, {} failed in {}\n", st.name,
+                 st.path, st.conditions.size(), st.packings, plan.all.size(), plan.done, plan.failed, folder);
+  text += "  protocols: prepare";
+  for (const auto& p : st.protocols) {
+    text += ", " + p;
+    if (p == "startup") {
+      std::string rates;
+      for (double g : st.gamma_dots) rates += fmt::format("{}{:g}", rates.empty() ? "" : ", ", g);
+      fmt::format_to(out, " (gamma_dot {})", rates);
+    }
+  }
+  text += "\n";
+  for (const auto& c : st.conditions)
+    fmt::format_to(out, "  {}: N = {}, p = {:g}, alpha = {:g}\n", c.name(), c.N, c.pressure, c.alpha);
+  return text;
+}
+
+std::string lost_samples_report(const std::string& folder, const std::vector<std::string>& lost) {
+  if (lost.empty()) return "";
+  std::string list;
+  for (std::size_t k = 0; k < lost.size() && k < 10; ++k) list += (k ? ", " : "") + lost[k];
+  if (lost.size() > 10) list += fmt::format(", and {} more", lost.size() - 10);
+  return fmt::format(
+      "{}: {} sample{} of an earlier run ended without a result (interrupted, killed, or on a lost MPI rank): {}; "
+      "redone now\n",
+      folder, lost.size(), lost.size() == 1 ? "" : "s", list);
+}
+
+std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& a, const analysis::AnalysisOptions& o) {
+  std::string r;
+  r += fmt::format("# Analysis of study '{}'\n\n", d.study.name);
+  std::size_t total = 0, failed = 0, missing = 0;
+  for (std::size_t k = 0; k < d.conditions.size(); ++k) {
+    total += d.conditions[k].samples.size();
+    failed += d.failed[k];
+    missing += d.missing[k];
+  }
+  r += fmt::format(
+      "{} conditions, {} finished packings ({} failed, {} not run). Errors are bootstrap standard errors over "
+      "packings ({} replicates). tau*: G_r(tau*) = (1 + {:.4g}) G0 on the ensemble-averaged G_r; "
+      "gamma-dagger(Delta): the quasistatic <sigma - sigma(0)>/(<G0> gamma) has fallen by Delta from its value at "
+      "the smallest strain; gamma*: the start-up curve has come down to 1 + {:.3g}; gamma-dot-dagger: the rate at "
+      "which gamma* reaches gamma-dagger({:.3g}).\n\n",
+      d.conditions.size(), total, failed, missing, o.bootstrap, o.delta_tau, o.delta_star,
+      o.deltas.empty() ? 0.0 : o.deltas[analysis::reference_delta(o)]);
+  r += "## Conditions\n\n| N | p | alpha | packings | G0 | Δz | τ* | ";
+  for (double dl : o.deltas) r += fmt::format("γ†({:g}) | ", dl);
+  r += "γ† median of packings | γ_cc | γ̇† | γ†/τ* |\n|";
+  for (std::size_t k = 0; k < 11 + o.deltas.size(); ++k) r += " --- |";
+  r += "\n";
+  for (std::size_t k = 0; k < d.conditions.size(); ++k) {
+    const auto& c = d.conditions[k];
+    const auto& v = a.conditions[k];
+    const auto& e = a.se[k];
+    r += fmt::format("| {} | {:g} | {:g} | {}{} | {} | {} | {} | ", c.N, c.pressure, c.alpha, c.samples.size(),
+                     d.failed[k] ? fmt::format(" ({} failed)", d.failed[k]) : "", pm(v.G0, e.G0),
+                     pm(v.delta_z, e.delta_z), pm(v.tau_star, e.tau_star));
+    for (std::size_t dl = 0; dl < o.deltas.size(); ++dl) r += pm(v.gamma_dagger[dl], e.gamma_dagger[dl]) + " | ";
+    const std::size_t ref = analysis::reference_delta(o);
+    r += (o.deltas.empty() ? std::string("–") : pm(v.gamma_dagger_median[ref], e.gamma_dagger_median[ref])) + " | ";
+    r += fmt::format("{} | {} | {} |\n", pm(v.gamma_cc, e.gamma_cc), pm(v.gamma_dot_dagger, e.gamma_dot_dagger),
+                     pm(v.gamma_dot_dagger_est, e.gamma_dot_dagger_est));
+  }
+  bool any_startup = false;
+  for (const auto& v : a.conditions) any_startup = any_startup || !v.gamma_star.empty();
+  if (any_startup) {
+    r += "\n### Start-up: γ* per rate\n\n| condition | γ̇ | γ* | γ*/(γ̇ τ*) |\n| --- | --- | --- | --- |\n";
+    for (std::size_t k = 0; k < d.conditions.size(); ++k)
+      for (const auto& [rate, g] : a.conditions[k].gamma_star) {
+        const auto it = a.se[k].gamma_star.find(rate);
+        r += fmt::format("| {} | {:g} | {} | {:.3g} |\n", d.conditions[k].name, rate,
+                         pm(g, it == a.se[k].gamma_star.end() ? NAN : it->second),
+                         g / (rate * a.conditions[k].tau_star));
+      }
+  }
+  r += "\n## Exponents\n\n| quantity | symbol | this study | paper | method |\n| --- | --- | --- | --- | --- |\n";
+  for (const auto& x : a.exponents)
+    r += fmt::format("| {} | {} | {} | {} | {} |\n", x.name, x.symbol, pm(x.value, x.se), x.paper, x.method);
+  r += "\n– : not determined by these conditions (too few, not bracketed, or the protocol was not run).\n";
+  return r;
+}
+
+}  // namespace jamrheo::runner

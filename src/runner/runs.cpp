@@ -1,0 +1,132 @@
+#include "jamrheo/runner/runs.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/io/packing_file.hpp"
+#include "jamrheo/io/quasistatic_file.hpp"
+#include "jamrheo/protocol/keys.hpp"
+
+namespace jamrheo::runner {
+
+void check_writable(const std::string& output) {
+  const std::string probe = output + ".part";
+  std::ofstream f(probe);
+  if (!f)
+    throw FileError(
+        fmt::format("{}: cannot write the output here (does the folder exist and is it writable?)", output));
+  f.close();
+  std::remove(probe.c_str());
+}
+
+Prepared prepare(const protocol::Options& keys, const std::string& output, const std::string& argv) {
+  check_writable(output);
+  Prepared out;
+  out.options = protocol::prepare_from(keys);
+  out.result = minimize::prepare_packing(out.options);
+  const auto& r = out.result;
+  const auto& o = out.observables = physics::observe_packing(r.state, out.options.alpha);
+  io::Summary sum;
+  sum.add("pressure_target", out.options.pressure);
+  sum.add("p", o.p);
+  sum.add("phi", o.phi);
+  sum.add("z", o.net.z);
+  sum.add("delta_z", o.net.delta_z);
+  sum.add("n_rattlers", static_cast<std::int64_t>(o.net.n_rattlers));
+  sum.add("energy", o.energy);
+  sum.add("max_force", o.max_force);
+  sum.add("max_force_rel", o.max_force / o.mean_force);
+  sum.add("sigma_xy", o.sigma_xy);
+  sum.add("G0", r.modulus.G0);
+  sum.add("G_affine", r.modulus.G_affine);
+  sum.add("fire_iterations", static_cast<std::int64_t>(r.fire_iterations));
+  sum.add("newton_iterations", static_cast<std::int64_t>(r.newton_iterations));
+  sum.add("seconds", r.seconds);
+  for (bool b : o.net.rattler) sum.rattler.push_back(b ? 1 : 0);
+  const io::Meta meta{argv, keys.to_toml(), keys.file_text(), keys.get_int("seed")};
+  io::write_packing(output, r.state, out.options.alpha, &sum, meta);
+  return out;
+}
+
+Relaxed relax(const RelaxRequest& rq, const RelaxHooks& hooks) {
+  State packing;
+  double alpha = 2.0;
+  Relaxed out;
+  protocol::RelaxRun& run = out.run;
+  protocol::Options keys = rq.keys;
+  io::Meta meta;
+  if (rq.resume) {
+    if (!std::filesystem::exists(rq.output))
+      throw FileError(
+          fmt::format("{}: --resume needs the output file of an earlier run, and there is none", rq.output));
+    auto d = io::read_relax(rq.output);
+    if (protocol::complete(d.run.status)) {
+      out.run = std::move(d.run);
+      out.already_complete = true;
+      return out;
+    }
+    if (d.run.y.size() == 0) throw FileError(fmt::format("{}: has no /checkpoint to resume from", rq.output));
+    keys.load_text(d.meta.protocol, rq.output + ":/meta/protocol");
+    const protocol::Options stored = keys;
+    for (const auto& a : rq.overrides) keys.set_assignment(a, "command line");
+    protocol::check_resume(stored, keys, rq.output);
+    packing = d.packing;
+    alpha = d.alpha;
+    run = std::move(d.run);
+    run.status = protocol::RunStatus::kRunning;
+    run.message.clear();
+    meta = d.meta;
+    meta.argv += " ; resumed: " + rq.argv;
+  } else {
+    check_writable(rq.output);
+    auto d = io::read_packing(rq.packing);
+    physics::require_jammed(d.state, rq.packing, keys.has("gamma_dot") ? "startup" : "relax");
+    packing = d.state;
+    alpha = d.alpha;
+    meta.argv = rq.argv;
+    meta.seed = d.meta.seed;
+  }
+  run.options = protocol::relax_from(keys, rq.resume ? rq.output : "relax options");
+  meta.protocol = keys.to_toml();
+  if (!rq.resume) meta.protocol_file = keys.file_text();
+  if (run.options.integrator == integrate::IntegratorKind::kModes && packing.size() > 1024)
+    throw InputError(
+        fmt::format("integrator = 'modes' diagonalises a dense {0} x {0} matrix; N = {1} is beyond "
+                    "its range (N <= 1024); use cvode with dynamics = 'linearised'",
+                    5 * packing.size(), packing.size()));
+  if (run.options.integrator == integrate::IntegratorKind::kVerlet && run.options.dt > 0.034 && hooks.warning)
+    hooks.warning(fmt::format("Verlet dt = {} is beyond its stability limit (~0.034 tau0)", run.options.dt));
+
+  protocol::RelaxCallbacks cb;
+  cb.should_stop = hooks.should_stop;
+  cb.progress = hooks.progress;
+  cb.checkpoint = [&](const protocol::RelaxRun& r) { io::write_relax(rq.output, packing, alpha, r, meta); };
+  protocol::relax(packing, alpha, run, cb);
+  if (run.status == protocol::RunStatus::kInterrupted) io::write_relax(rq.output, packing, alpha, run, meta);
+  return out;
+}
+
+protocol::QuasistaticRun quasistatic(const std::string& packing, const protocol::Options& keys,
+                                     const std::string& output, const std::string& argv,
+                                     const std::function<bool()>& should_stop) {
+  check_writable(output);
+  const auto d = io::read_packing(packing);
+  physics::require_jammed(d.state, packing, "quasistatic");
+  protocol::QuasistaticRun run;
+  run.options = protocol::quasistatic_from(keys, "quasistatic options");
+  const io::Meta meta{argv, keys.to_toml(), keys.file_text(), d.meta.seed};
+  auto save = [&](const protocol::QuasistaticRun& r) { io::write_quasistatic(output, d.state, d.alpha, r, meta); };
+  protocol::quasistatic(d.state, d.alpha, run, save, should_stop);
+  save(run);
+  return run;
+}
+
+int exit_code(protocol::RunStatus status) {
+  return status == protocol::RunStatus::kInterrupted ? kExitInterrupted : kExitOk;
+}
+
+}  // namespace jamrheo::runner

@@ -1,0 +1,79 @@
+#include "jamrheo/runner/sample.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/runner/reports.hpp"
+#include "jamrheo/runner/runs.hpp"
+
+namespace fs = std::filesystem;
+
+namespace jamrheo::runner {
+
+io::SampleMarker run_sample(const protocol::Study& st, const protocol::Sample& smp, const std::string& dir,
+                            const std::function<bool()>& should_stop) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  io::SampleMarker r;
+  // A folder without a marker holds at most an unfinished earlier attempt.
+  if (fs::exists(dir)) fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream log(io::StudyFolder::log_file(dir));
+  if (!log) throw FileError(fmt::format("{}: cannot write the sample's log", io::StudyFolder::log_file(dir)));
+  auto note = [&](const std::string& text) { log << text << std::flush; };
+  const std::string argv = fmt::format("jamrheo ensemble {} (sample {}, seed {})", st.path, smp.dir(st), smp.seed);
+  try {
+    auto o = protocol::sample_options(st, &smp);
+    const std::string packing = io::StudyFolder::packing_file(dir);
+    r.seed_used = smp.seed;
+    for (r.prepare_attempts = 1;; ++r.prepare_attempts) {
+      try {
+        note(prepare_report(packing, prepare(o.prepare, packing, argv)));
+        break;
+      } catch (const ConvergenceError& e) {
+        if (r.prepare_attempts >= st.prepare_attempts) throw;
+        note(fmt::format("jamrheo: seed {} not prepared ({}); trying the next seed\n", r.seed_used, e.what()));
+        r.seed_used = protocol::retry_seed(r.seed_used);
+        o.prepare.set("seed", fmt::format("{}", r.seed_used), "the sample's seed");
+      }
+    }
+    RelaxHooks hooks;
+    hooks.should_stop = should_stop;
+    hooks.warning = [&](const std::string& w) { note("warning: " + w + "\n"); };
+    auto relax_to = [&](const protocol::Options& keys, const std::string& output) {
+      const auto done = relax({packing, output, keys, false, {}, argv}, hooks);
+      const int rc = exit_code(done.run.status);
+      if (rc == kExitOk) note(relax_report(output, done.run));
+      return rc;
+    };
+    for (const auto& p : st.protocols) {
+      if (r.exit_code != kExitOk) break;
+      if (p == "relax") r.exit_code = relax_to(o.relax, io::StudyFolder::relax_file(dir));
+      if (p == "startup")
+        for (std::size_t k = 0; k < o.startup.size() && r.exit_code == kExitOk; ++k)
+          r.exit_code = relax_to(o.startup[k], io::StudyFolder::startup_file(dir, st.gamma_dots[k]));
+      if (p == "quasistatic") {
+        const std::string output = io::StudyFolder::quasistatic_file(dir);
+        const auto run = quasistatic(packing, o.quasistatic, output, argv, should_stop);
+        r.exit_code = exit_code(run.status);
+        if (r.exit_code == kExitOk) note(quasistatic_report(output, run));
+      }
+    }
+    if (r.exit_code == kExitInterrupted) r.message = "interrupted by a signal";
+  } catch (const std::exception& e) {
+    const auto c = classify(e);
+    r.exit_code = c.exit_code;
+    r.message = fmt::format("{}: {}", c.kind, e.what());
+  }
+  if (!r.message.empty()) note(fmt::format("jamrheo: {}\n", r.message));
+  r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  r.status = r.exit_code == kExitOk ? "done" : r.exit_code == kExitInterrupted ? "interrupted" : "failed";
+  if (r.status != "interrupted") io::StudyFolder::write_marker(dir, st, smp, r);
+  return r;
+}
+
+}  // namespace jamrheo::runner
