@@ -1,13 +1,11 @@
-#include "analyze.hpp"
+#include "commands.hpp"
 
 #include <fmt/format.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <filesystem>
-#include <fstream>
 
 #include "jamrheo/core/error.hpp"
-#include "jamrheo/io/study_files.hpp"
 #include "jamrheo/runner/reports.hpp"
 
 #ifndef JAMRHEO_PYTHON_DIR
@@ -19,24 +17,9 @@ namespace fs = std::filesystem;
 namespace jamrheo::cli {
 
 int run_analyze(const AnalyzeOptions& opt) {
-  const auto data = io::read_study_data(opt.study_dir);
-  std::size_t total = 0;
-  for (const auto& c : data.conditions) total += c.samples.size();
-  if (total == 0)
-    throw FileError(fmt::format("{}: no finished samples to analyse (run `jamrheo ensemble` first)", opt.study_dir));
-  const fs::path out = opt.output.empty() ? fs::path(opt.study_dir) / "analysis" : fs::path(opt.output);
-  fs::create_directories(out);
-  auto a = analysis::analyse_study(data.conditions, opt.analysis);
-  const std::string h5 = (out / "analysis.h5").string();
-  io::write_analysis(h5, data, a, opt.analysis);
-  const std::string md = runner::study_report(data, a, opt.analysis);
-  {
-    std::ofstream f(out / "report.md");
-    f << md;
-    if (!f) throw FileError(fmt::format("{}: cannot write", (out / "report.md").string()));
-  }
-  fmt::print("{}", md);
-  fmt::print("\nwrote {} and {}\n", h5, (out / "report.md").string());
+  const auto r = runner::analyze(opt.study_dir, opt.output, opt.analysis);
+  fmt::print("{}", r.report);
+  fmt::print("\nwrote {} and {}\n", r.h5, r.report_md);
   if (!opt.plots) return kExitOk;
   const fs::path script = fs::path(JAMRHEO_PYTHON_DIR) / "plot_study.py";
   const char* py = "/usr/bin/python3";
@@ -47,15 +30,15 @@ int run_analyze(const AnalyzeOptions& opt) {
   std::fflush(stdout);
   const pid_t pid = ::fork();
   if (pid == 0) {
-    const std::string s = script.string(), o = out.string();
-    ::execl(py, py, s.c_str(), h5.c_str(), "-o", o.c_str(), static_cast<char*>(nullptr));
+    const std::string s = script.string();
+    ::execl(py, py, s.c_str(), r.h5.c_str(), "-o", r.folder.c_str(), static_cast<char*>(nullptr));
     std::_Exit(127);
   }
   int status = 0;
   ::waitpid(pid, &status, 0);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
     throw FileError(
-        fmt::format("{}: the plots failed ({} {} {} -o {})", out.string(), py, script.string(), h5, out.string()));
+        fmt::format("{}: the plots failed ({} {} {} -o {})", r.folder, py, script.string(), r.h5, r.folder));
   return kExitOk;
 }
 

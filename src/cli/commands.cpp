@@ -7,8 +7,6 @@
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/io/text_packing.hpp"
-#include "jamrheo/minimize/strain_step.hpp"
-#include "jamrheo/physics/modulus.hpp"
 #include "stop_signals.hpp"
 
 namespace jamrheo::cli {
@@ -24,25 +22,13 @@ int run_info(const std::string& path) {
 }
 
 int run_modulus(const std::string& path, double dgamma) {
-  const auto d = io::read_packing(path);
-  const physics::PowerLawContact law{d.alpha, 1.0};
-  const auto o = physics::observe_packing(d.state, d.alpha);
-  if (o.max_force > 1e-9 * o.mean_force && o.max_force > 1e-12)
-    fmt::print(stderr, "warning: {} is not at a force minimum (max|F| = {:.3e}); G0 assumes one\n", path, o.max_force);
-  physics::require_jammed(d.state, path, "modulus");
-  const auto h = physics::shear_modulus_hessian(d.state, law);
-  const auto st = minimize::shear_modulus_step(d.state, law, dgamma);
-  fmt::print("{}\n", path);
-  fmt::print("  G0 (Hessian: affine - non-affine)   {:.12e}   (affine {:.6e}, rattlers {})\n", h.G0, h.G_affine,
-             h.n_rattlers);
-  fmt::print("  G0 (step +/-{:.1e}, re-minimised)   {:.12e}   (Newton iterations {}, max|F| {:.2e})\n", dgamma, st.G0,
-             st.newton_iterations, st.max_force);
-  fmt::print("  relative difference                 {:.3e}\n", std::abs(st.G0 - h.G0) / std::abs(h.G0));
-  if (st.contacts_changed)
-    fmt::print("  note: the step made or broke a contact; the two need not agree (use a smaller --dgamma)\n");
-  if (!st.converged) {
+  const auto m = runner::modulus(path, dgamma);
+  if (m.off_minimum)
+    fmt::print(stderr, "warning: {} is not at a force minimum (max|F| = {:.3e}); G0 assumes one\n", path, m.max_force);
+  fmt::print("{}", runner::modulus_report(path, m));
+  if (!m.step.converged) {
     fmt::print(stderr, "error: re-minimisation after the strain step did not converge (max|F| = {:.3e})\n",
-               st.max_force);
+               m.step.max_force);
     return kExitConvergence;
   }
   return kExitOk;

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "jamrheo/analysis/study_analysis.hpp"
 #include "jamrheo/protocol/options.hpp"
 #include "jamrheo/runner/reports.hpp"
 
@@ -19,5 +20,28 @@ int run_relax(const runner::RelaxRequest& request);
 int run_quasistatic(const std::string& packing, const protocol::Options& opt, const std::string& output,
                     const std::string& argv);
 int run_events(const std::string& path, const runner::EventFilter& filter);
+
+/// `jamrheo ensemble`: every sample of a study, in parallel over local worker processes or
+/// over MPI ranks, each sample's files in its own folder, written as soon as the sample is done.
+struct EnsembleOptions {
+  std::string study;   ///< study file (TOML)
+  std::string output;  ///< study folder
+  int workers = 0;     ///< local worker processes (0: all cores); ignored under MPI
+  bool retry_failed = true;
+  bool dry_run = false;  ///< check the study and list its samples; run nothing
+};
+
+int run_ensemble(const EnsembleOptions& opt);
+
+/// `jamrheo analyze`: the study folder's analysis (runner::analyze) and, with `plots`, the
+/// paper's figures drawn by plot_study.py.
+struct AnalyzeOptions {
+  std::string study_dir;
+  std::string output;  ///< folder (default <study_dir>/analysis)
+  analysis::AnalysisOptions analysis;
+  bool plots = true;
+};
+
+int run_analyze(const AnalyzeOptions& opt);
 
 }  // namespace jamrheo::cli

@@ -1,4 +1,4 @@
-#include "ensemble.hpp"
+#include "commands.hpp"
 
 #include <fmt/format.h>
 #include <sched.h>
@@ -33,8 +33,6 @@ namespace fs = std::filesystem;
 namespace jamrheo::cli {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
 /// Progress and the final report, on stderr.
 template <typename... Args>
 void report(fmt::format_string<Args...> f, Args&&... args) {
@@ -43,49 +41,11 @@ void report(fmt::format_string<Args...> f, Args&&... args) {
 }
 
 using SampleResult = io::SampleMarker;
+using Tally = runner::StudyTally;
 
 SampleResult run_sample(const protocol::Study& st, const protocol::Sample& smp, const fs::path& dir) {
   return runner::run_sample(st, smp, dir.string(), [] { return StopSignalGuard::requested(); });
 }
-
-/// Counts and the progress line.
-class Tally {
- public:
-  Tally(std::size_t total, std::size_t skipped) : total_(total), skipped_(skipped), start_(Clock::now()) {}
-  void started() { ++running_; }
-  void finished(const std::string& name, const SampleResult& r) {
-    --running_;
-    if (r.status == "done") ++done_;
-    if (r.status == "failed") {
-      ++failed_;
-      failures_.emplace_back(name, r.message);
-    }
-    if (r.status == "interrupted") ++interrupted_;
-    const double el = std::chrono::duration<double>(Clock::now() - start_).count();
-    const std::size_t finished_now = done_ + failed_;
-    const std::size_t left = total_ - skipped_ - finished_now;
-    const double eta = finished_now > 0 ? el / static_cast<double>(finished_now) * static_cast<double>(left) : 0.0;
-    report("[{}/{}] {} {} in {:.1f} s{} | running {}, failed {}, elapsed {:.0f} s, ETA {:.0f} s\n",
-           skipped_ + finished_now, total_, name, r.status, r.seconds,
-           r.status == "failed" ? ": " + r.message : std::string(), running_, failed_, el, eta);
-  }
-  int summary(const std::string& out) const {
-    const double el = std::chrono::duration<double>(Clock::now() - start_).count();
-    report("{}: {} samples: {} done now, {} done before, {} failed, {} interrupted; {:.1f} s\n", out, total_, done_,
-           skipped_, failed_, interrupted_, el);
-    for (const auto& [n, m] : failures_) report("  failed {}: {}\n", n, m);
-    if (interrupted_ > 0 || StopSignalGuard::requested()) {
-      report("jamrheo: interrupted; rerun the same command to finish (completed samples are kept)\n");
-      return kExitInterrupted;
-    }
-    return failed_ > 0 ? kExitSamplesFailed : kExitOk;
-  }
-
- private:
-  std::size_t total_, skipped_, running_ = 0, done_ = 0, failed_ = 0, interrupted_ = 0;
-  std::vector<std::pair<std::string, std::string>> failures_;
-  Clock::time_point start_;
-};
 
 void run_local(const protocol::Study& st, const std::vector<protocol::Sample>& todo, const fs::path& out, int workers,
                Tally& tally) {
@@ -143,7 +103,7 @@ void run_local(const protocol::Study& st, const std::vector<protocol::Sample>& t
         io::StudyFolder::write_marker(dir.string(), st, smp, r);
       }
     }
-    tally.finished(smp.dir(st), r);
+    report("{}", tally.finished(smp.dir(st), r));
   }
 }
 
@@ -181,7 +141,7 @@ void run_mpi(const protocol::Study& st, const std::vector<protocol::Sample>& tod
   auto done = [&](long k, const SampleResult& r) {
     std::lock_guard<std::mutex> lk(mu);
     if (r.status == "interrupted") stop = true;
-    tally.finished(todo[static_cast<std::size_t>(k)].dir(st), r);
+    report("{}", tally.finished(todo[static_cast<std::size_t>(k)].dir(st), r));
   };
   auto result_of = [&](long k, int rc) {
     SampleResult r = io::StudyFolder::read_marker((out / todo[static_cast<std::size_t>(k)].dir(st)).string());
@@ -292,7 +252,11 @@ int run_ensemble(const EnsembleOptions& opt) {
 #endif
     if (!mpi) run_local(st, plan.todo, out, workers, tally);
     stop_guard.reset();
-    if (rank == 0) rc = tally.summary(out.string());
+    if (rank == 0) {
+      const auto [text, code] = tally.summary(out.string(), StopSignalGuard::requested());
+      report("{}", text);
+      rc = code;
+    }
   } catch (const std::exception& e) {
 #ifdef JAMRHEO_HAVE_MPI
     if (mpi) {

@@ -8,9 +8,7 @@
 #include <cstdlib>
 #include <map>
 
-#include "analyze.hpp"
 #include "commands.hpp"
-#include "ensemble.hpp"
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/core/version.hpp"
 #include "jamrheo/protocol/contact_episodes.hpp"

@@ -3,10 +3,14 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <iterator>
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/protocol/contact_episodes.hpp"
+
+namespace fs = std::filesystem;
 
 namespace jamrheo::runner {
 namespace {
@@ -73,6 +77,22 @@ std::string info_report(const std::string& path, const io::PackingData& d) {
                      s.count("newton_iterations") ? s.at("newton_iterations") : 0.0);
   }
   if (d.meta.seed >= 0) fmt::format_to(out, "  seed              {}\n", d.meta.seed);
+  return text;
+}
+
+std::string modulus_report(const std::string& path, const Moduli& m) {
+  std::string text;
+  auto out = std::back_inserter(text);
+  const auto& h = m.hessian;
+  const auto& st = m.step;
+  fmt::format_to(out, "{}\n", path);
+  fmt::format_to(out, "  G0 (Hessian: affine - non-affine)   {:.12e}   (affine {:.6e}, rattlers {})\n", h.G0,
+                 h.G_affine, h.n_rattlers);
+  fmt::format_to(out, "  G0 (step +/-{:.1e}, re-minimised)   {:.12e}   (Newton iterations {}, max|F| {:.2e})\n",
+                 m.dgamma, st.G0, st.newton_iterations, st.max_force);
+  fmt::format_to(out, "  relative difference                 {:.3e}\n", std::abs(st.G0 - h.G0) / std::abs(h.G0));
+  if (st.contacts_changed)
+    text += "  note: the step made or broke a contact; the two need not agree (use a smaller --dgamma)\n";
   return text;
 }
 
@@ -319,6 +339,27 @@ std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& 
   for (const auto& x : a.exponents)
     r += fmt::format("| {} | {} | {} | {} | {} |\n", x.name, x.symbol, pm(x.value, x.se), x.paper, x.method);
   r += "\n– : not determined by these conditions (too few, not bracketed, or the protocol was not run).\n";
+  return r;
+}
+
+Analysed analyze(const std::string& study_dir, const std::string& output, const analysis::AnalysisOptions& o) {
+  const auto data = io::read_study_data(study_dir);
+  std::size_t total = 0;
+  for (const auto& c : data.conditions) total += c.samples.size();
+  if (total == 0)
+    throw FileError(fmt::format("{}: no finished samples to analyse (run `jamrheo ensemble` first)", study_dir));
+  Analysed r;
+  const fs::path out = output.empty() ? fs::path(study_dir) / "analysis" : fs::path(output);
+  fs::create_directories(out);
+  r.folder = out.string();
+  r.h5 = (out / "analysis.h5").string();
+  r.report_md = (out / "report.md").string();
+  const auto a = analysis::analyse_study(data.conditions, o);
+  io::write_analysis(r.h5, data, a, o);
+  r.report = study_report(data, a, o);
+  std::ofstream f(r.report_md);
+  f << r.report;
+  if (!f) throw FileError(fmt::format("{}: cannot write", r.report_md));
   return r;
 }
 

@@ -125,6 +125,20 @@ protocol::QuasistaticRun quasistatic(const std::string& packing, const protocol:
   return run;
 }
 
+Moduli modulus(const std::string& packing, double dgamma) {
+  const auto d = io::read_packing(packing);
+  const physics::PowerLawContact law{d.alpha, 1.0};
+  const auto o = physics::observe_packing(d.state, d.alpha);
+  Moduli m;
+  m.dgamma = dgamma;
+  m.max_force = o.max_force;
+  m.off_minimum = o.max_force > 1e-9 * o.mean_force && o.max_force > 1e-12;
+  physics::require_jammed(d.state, packing, "modulus");
+  m.hessian = physics::shear_modulus_hessian(d.state, law);
+  m.step = minimize::shear_modulus_step(d.state, law, dgamma);
+  return m;
+}
+
 int exit_code(protocol::RunStatus status) {
   return status == protocol::RunStatus::kInterrupted ? kExitInterrupted : kExitOk;
 }

@@ -76,4 +76,39 @@ io::SampleMarker run_sample(const protocol::Study& st, const protocol::Sample& s
   return r;
 }
 
+StudyTally::StudyTally(std::size_t total, std::size_t skipped)
+    : total_(total), skipped_(skipped), start_(std::chrono::steady_clock::now()) {}
+
+double StudyTally::elapsed() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+std::string StudyTally::finished(const std::string& name, const io::SampleMarker& r) {
+  --running_;
+  if (r.status == "done") ++done_;
+  if (r.status == "failed") {
+    ++failed_;
+    failures_.emplace_back(name, r.message);
+  }
+  if (r.status == "interrupted") ++interrupted_;
+  const double el = elapsed();
+  const std::size_t finished_now = done_ + failed_;
+  const std::size_t left = total_ - skipped_ - finished_now;
+  const double eta = finished_now > 0 ? el / static_cast<double>(finished_now) * static_cast<double>(left) : 0.0;
+  return fmt::format("[{}/{}] {} {} in {:.1f} s{} | running {}, failed {}, elapsed {:.0f} s, ETA {:.0f} s\n",
+                     skipped_ + finished_now, total_, name, r.status, r.seconds,
+                     r.status == "failed" ? ": " + r.message : std::string(), running_, failed_, el, eta);
+}
+
+std::pair<std::string, int> StudyTally::summary(const std::string& folder, bool stopped) const {
+  std::string text = fmt::format("{}: {} samples: {} done now, {} done before, {} failed, {} interrupted; {:.1f} s\n",
+                                 folder, total_, done_, skipped_, failed_, interrupted_, elapsed());
+  for (const auto& [n, m] : failures_) text += fmt::format("  failed {}: {}\n", n, m);
+  if (interrupted_ > 0 || stopped) {
+    text += "jamrheo: interrupted; rerun the same command to finish (completed samples are kept)\n";
+    return {text, kExitInterrupted};
+  }
+  return {text, failed_ > 0 ? kExitSamplesFailed : kExitOk};
+}
+
 }  // namespace jamrheo::runner

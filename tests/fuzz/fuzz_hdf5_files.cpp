@@ -9,7 +9,7 @@
 #include <fstream>
 #include <string>
 
-#include "analyze.hpp"
+#include "commands.hpp"
 #include "fuzz_support.hpp"
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/io/relax_file.hpp"

@@ -5,7 +5,7 @@
 #include <set>
 #include <string>
 
-#include "ensemble.hpp"
+#include "commands.hpp"
 #include "fuzz_support.hpp"
 #include "jamrheo/protocol/study.hpp"
 

@@ -17,6 +17,8 @@ std::string packing_report(const State& s, const physics::PackingObservables& o)
 std::string prepare_report(const std::string& output, const Prepared& p);
 /// A packing file: its packing report and what its summary holds.
 std::string info_report(const std::string& path, const io::PackingData& d);
+/// G0 both ways, their relative difference, and whether the strain step changed contacts.
+std::string modulus_report(const std::string& path, const Moduli& m);
 /// G_r or sigma / (G0 gamma) at the first and last outputs, contact events, the integrator's work.
 std::string relax_report(const std::string& output, const protocol::RelaxRun& run);
 /// Stress, n_cc, plastic events and the minimiser's work of a quasistatic run.
@@ -42,5 +44,14 @@ std::string lost_samples_report(const std::string& folder, const std::vector<std
 
 /// The Markdown report of a study's analysis: conditions, crossovers, exponents against the paper.
 std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& a, const analysis::AnalysisOptions& o);
+
+/// What `jamrheo analyze` wrote.
+struct Analysed {
+  std::string folder, h5, report_md;
+  std::string report;  ///< the Markdown report's text
+};
+/// Analyse the finished samples of a study folder and write analysis.h5 and report.md to
+/// `output` (default <study_dir>/analysis); FileError if no sample has finished.
+Analysed analyze(const std::string& study_dir, const std::string& output, const analysis::AnalysisOptions& o);
 
 }  // namespace jamrheo::runner

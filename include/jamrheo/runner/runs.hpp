@@ -9,6 +9,8 @@
 
 #include "jamrheo/io/relax_file.hpp"
 #include "jamrheo/minimize/prepare.hpp"
+#include "jamrheo/minimize/strain_step.hpp"
+#include "jamrheo/physics/modulus.hpp"
 #include "jamrheo/physics/observables.hpp"
 #include "jamrheo/protocol/options.hpp"
 #include "jamrheo/protocol/quasistatic.hpp"
@@ -60,6 +62,18 @@ Relaxed relax(const RelaxRequest& request, const RelaxHooks& hooks = {});
 protocol::QuasistaticRun quasistatic(const std::string& packing, const protocol::Options& keys,
                                      const std::string& output, const std::string& argv,
                                      const std::function<bool()>& should_stop = {});
+
+/// G0 of a packing file both ways: from the Hessian, and by strain steps of +/-dgamma with
+/// re-minimisation. `off_minimum` when the packing's residual force exceeds 1e-9 of the mean
+/// contact force (G0 assumes a minimum).
+struct Moduli {
+  physics::HessianModulus hessian;
+  minimize::StepModulus step;
+  double dgamma = 0.0;
+  bool off_minimum = false;
+  double max_force = 0.0;
+};
+Moduli modulus(const std::string& packing, double dgamma);
 
 /// The exit code a finished run stands for: kExitInterrupted for an interrupted one, else kExitOk.
 int exit_code(protocol::RunStatus status);

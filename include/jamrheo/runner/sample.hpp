@@ -3,8 +3,11 @@
 // a stable packing is replaced by the next seed derived from it, protocol::retry_seed), then its
 // protocols in the study's order, each file in the sample's folder (io::StudyFolder), every
 // report and message in its log.
+#include <chrono>
 #include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "jamrheo/io/study_folder.hpp"
 #include "jamrheo/protocol/study.hpp"
@@ -17,5 +20,26 @@ namespace jamrheo::runner {
 /// error's exit code and message.
 io::SampleMarker run_sample(const protocol::Study& st, const protocol::Sample& smp, const std::string& dir,
                             const std::function<bool()>& should_stop = {});
+
+/// Exit code of a study in which some samples failed (the others are complete).
+inline constexpr int kExitSamplesFailed = 6;
+
+/// The counts of a study's run, its progress lines and its closing summary.
+class StudyTally {
+ public:
+  StudyTally(std::size_t total, std::size_t skipped);
+  void started() { ++running_; }
+  /// Count a finished sample; returns its progress line (counts, elapsed time, ETA).
+  std::string finished(const std::string& name, const io::SampleMarker& r);
+  /// The summary of the run, with each failure, and its exit code: kExitInterrupted if a sample
+  /// was interrupted or `stopped`, kExitSamplesFailed if one failed, else kExitOk.
+  std::pair<std::string, int> summary(const std::string& folder, bool stopped) const;
+
+ private:
+  double elapsed() const;
+  std::size_t total_, skipped_, running_ = 0, done_ = 0, failed_ = 0, interrupted_ = 0;
+  std::vector<std::pair<std::string, std::string>> failures_;
+  std::chrono::steady_clock::time_point start_;
+};
 
 }  // namespace jamrheo::runner

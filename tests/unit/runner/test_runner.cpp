@@ -1,0 +1,190 @@
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "helpers.hpp"
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/io/packing_file.hpp"
+#include "jamrheo/protocol/keys.hpp"
+#include "jamrheo/protocol/study.hpp"
+#include "jamrheo/runner/reports.hpp"
+#include "jamrheo/runner/runs.hpp"
+#include "jamrheo/runner/sample.hpp"
+
+using namespace jamrheo;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// A fresh scratch folder for one test.
+fs::path scratch(const char* name) {
+  const fs::path d = fs::temp_directory_path() / (std::string("jamrheo_runner_") + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+/// A packing file: N = 32, p = 1e-3.
+std::string packing_file(const fs::path& dir) {
+  auto keys = protocol::prepare_keys();
+  keys.set("N", "32", "test");
+  keys.set("pressure", "1e-3", "test");
+  keys.set("seed", "5", "test");
+  const std::string path = (dir / "packing.h5").string();
+  runner::prepare(keys, path, "test");
+  return path;
+}
+
+}  // namespace
+
+TEST_CASE("a relaxation interrupted by the runner resumes from its file to the uninterrupted result") {
+  const auto dir = scratch("resume");
+  const std::string packing = packing_file(dir);
+  for (const bool startup : {false, true}) {
+    CAPTURE(startup);
+    auto keys = startup ? protocol::startup_keys() : protocol::relax_keys();
+    keys.set("rtol", "1e-10", "test");
+    if (startup) {
+      keys.set("gamma_dot", "1e-5", "test");
+      keys.set("gamma_max", "1e-2", "test");
+    } else {
+      keys.set("gamma0", "1e-3", "test");
+      keys.set("t_end", "1e3", "test");
+    }
+    const std::string whole_path = (dir / "whole.h5").string(), part_path = (dir / "part.h5").string();
+    const auto whole = runner::relax({packing, whole_path, keys, false, {}, "test"}).run;
+    REQUIRE(whole.status == protocol::RunStatus::kFinished);
+
+    long polls = 0;
+    runner::RelaxHooks stop_early;
+    stop_early.should_stop = [&] { return ++polls == 100; };
+    const auto part = runner::relax({packing, part_path, keys, false, {}, "test"}, stop_early).run;
+    REQUIRE(part.status == protocol::RunStatus::kInterrupted);
+    // The file holds what the interrupted run computed, and the loading exactly.
+    const auto stored = io::read_relax(part_path);
+    CHECK(stored.run.status == protocol::RunStatus::kInterrupted);
+    CHECK(stored.run.samples.size() == part.samples.size());
+    CHECK(stored.run.options.loading == part.options.loading);
+
+    const auto fresh = startup ? protocol::startup_keys() : protocol::relax_keys();
+    // A key that defines the run cannot change on resume; the message names it.
+    const std::string defining = startup ? "gamma_dot" : "gamma0";
+    const std::string msg = test::input_error_of(
+        [&] { runner::relax({"", part_path, fresh, true, {defining + "=2e-3"}, "test"}); });
+    CHECK(msg.find(defining) != std::string::npos);
+
+    const auto resumed = runner::relax({"", part_path, fresh, true, {"checkpoint_interval=0"}, "test"}).run;
+    REQUIRE(resumed.status == protocol::RunStatus::kFinished);
+    CHECK(resumed.options.loading == whole.options.loading);
+    REQUIRE(resumed.samples.size() == whole.samples.size());
+    double worst = 0.0;
+    for (std::size_t k = 1; k < whole.samples.size(); ++k)
+      worst = std::max(worst, std::abs(resumed.samples[k].G_r - whole.samples[k].G_r) / std::abs(whole.samples[k].G_r));
+    MESSAGE("resumed vs uninterrupted, largest relative difference of G_r: " << worst);
+    CHECK(worst < 1e-6);
+    // A finished run is not resumed again.
+    CHECK(runner::relax({"", part_path, fresh, true, {}, "test"}).already_complete);
+    // The report names the file, the status and the integrator.
+    const auto text = runner::relax_report(part_path, resumed);
+    CHECK(text.find(part_path + ": finished (cvode)") == 0);
+  }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("the runner refuses an unwritable output and a missing resume file before any work") {
+  const auto dir = scratch("refuse");
+  const std::string packing = packing_file(dir);
+  const std::string nowhere = (dir / "no" / "such" / "folder" / "r.h5").string();
+  CHECK_THROWS_AS(runner::relax({packing, nowhere, protocol::relax_keys(), false, {}, "test"}), FileError);
+  CHECK_THROWS_AS(runner::relax({"", (dir / "none.h5").string(), protocol::relax_keys(), true, {}, "test"}),
+                  FileError);
+  CHECK_THROWS_AS(runner::quasistatic(packing, protocol::quasistatic_keys(), nowhere, "test"), FileError);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("the events report refuses a filter outside its allowed values, naming them") {
+  const auto dir = scratch("events");
+  const std::string packing = packing_file(dir);
+  auto keys = protocol::relax_keys();
+  keys.set("gamma0", "1e-2", "test");
+  keys.set("t_end", "100", "test");
+  const std::string out = (dir / "r.h5").string();
+  runner::relax({packing, out, keys, false, {}, "test"});
+  const auto d = io::read_relax(out);
+  runner::EventFilter f;
+  f.kind = "sideways";
+  CHECK(test::input_error_of([&] { runner::events_report(out, d, f); }).find("make, break") != std::string::npos);
+  f = {};
+  f.view = "movie";
+  CHECK(test::input_error_of([&] { runner::events_report(out, d, f); }).find("episodes") != std::string::npos);
+  f = {};
+  f.limit = 3;
+  const auto text = runner::events_report(out, d, f);
+  CHECK(text.find(std::to_string(d.run.events.size()) + " contact crossings") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a study's sample runs its protocols into its folder, logs their reports and leaves a marker") {
+  const auto dir = scratch("sample");
+  const auto st = protocol::parse_study(R"(
+[study]
+name = "one"
+seed = 2
+packings = 1
+N = 16
+pressure = 1e-2
+protocols = ["relax", "quasistatic"]
+[relax]
+t_end = 100
+[quasistatic]
+schedule = "log"
+gamma_min = 1e-6
+gamma_max = 1e-3
+steps = 4
+)",
+                                        (dir / "one.toml").string());
+  const auto samples = protocol::study_samples(st);
+  REQUIRE(samples.size() == 1);
+  const std::string sdir = (dir / samples[0].dir(st)).string();
+  const auto m = runner::run_sample(st, samples[0], sdir);
+  CHECK(m.status == "done");
+  CHECK(m.exit_code == kExitOk);
+  CHECK(io::StudyFolder::status(sdir) == "done");
+  CHECK(io::StudyFolder::read_marker(sdir).seed_used == samples[0].seed);
+  for (const auto& f : {io::StudyFolder::packing_file(sdir), io::StudyFolder::relax_file(sdir),
+                        io::StudyFolder::quasistatic_file(sdir)})
+    CHECK(fs::exists(f));
+  const std::string log = test::read_text(io::StudyFolder::log_file(sdir));
+  CHECK(log.find("prepared ") != std::string::npos);
+  CHECK(log.find(io::StudyFolder::relax_file(sdir) + ": finished") != std::string::npos);
+  CHECK(log.find(io::StudyFolder::quasistatic_file(sdir) + ": finished") != std::string::npos);
+
+  // A stop requested before the first step leaves no marker, so that the next run redoes it.
+  const auto stopped = runner::run_sample(st, samples[0], sdir, [] { return true; });
+  CHECK(stopped.status == "interrupted");
+  CHECK(io::StudyFolder::status(sdir).empty());
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a study's tally counts samples and gives the run's exit code") {
+  runner::StudyTally t(4, 1);
+  io::SampleMarker done, failed;
+  done.status = "done";
+  failed.status = "failed";
+  failed.message = "not converged: FIRE budget";
+  t.started();
+  t.started();
+  CHECK(t.finished("c/s1", done).find("[2/4] c/s1 done") == 0);
+  const auto line = t.finished("c/s2", failed);
+  CHECK(line.find("[3/4] c/s2 failed") == 0);
+  CHECK(line.find("FIRE budget") != std::string::npos);
+  const auto [text, code] = t.summary("f", false);
+  CHECK(code == runner::kExitSamplesFailed);
+  CHECK(text.find("failed c/s2: not converged: FIRE budget") != std::string::npos);
+  CHECK(t.summary("f", true).second == kExitInterrupted);
+  runner::StudyTally ok(1, 0);
+  ok.started();
+  ok.finished("c/s0", done);
+  CHECK(ok.summary("f", false).second == kExitOk);
+}
