@@ -4,7 +4,7 @@
 //   <folder>/.lock                 FolderLock while a run writes
 //   <folder>/<condition>/s<index>/ one folder per sample (protocol::Sample::dir):
 //       packing.h5, relax.h5, startup_g<rate>.h5 (protocol::startup_file_name), quasistatic.h5,
-//       log.txt (the sample's stdout and stderr), and once it ended a marker, `done` or
+//       log.txt (the reports and messages of its protocols), and once it ended a marker, `done` or
 //       `failed` (TOML: status, exit_code, message, condition, N, pressure, alpha, index, seed,
 //       seed_used, prepare_attempts, seconds). A folder without a marker holds an unfinished
 //       attempt.
