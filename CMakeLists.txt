@@ -51,6 +51,9 @@ add_library(jamrheo
   src/io/hdf5_file.cpp
   src/io/packing_file.cpp
   src/io/text_packing.cpp
+  src/io/lammps_data.cpp
+  src/io/extxyz.cpp
+  src/io/exchange.cpp
   src/protocol/options.cpp
   src/protocol/keys.cpp
   src/integrate/dynamics.cpp
@@ -145,6 +148,9 @@ if(JAMRHEO_BUILD_TESTS)
   # Long physics validations: opt-in with `ctest -L validation`; the default run is `ctest -LE validation`.
   add_test(NAME validation COMMAND jamrheo_validation)
   set_tests_properties(validation PROPERTIES LABELS "validation" TIMEOUT 7200)
+  # Forces and stress against LAMMPS (Debian's lmp) through an exported data file; skipped without lmp.
+  add_test(NAME lammps COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/validation/lammps_forces.sh $<TARGET_FILE:jamrheo_cli>)
+  set_tests_properties(lammps PROPERTIES LABELS "validation;lammps" SKIP_RETURN_CODE 77)
 
   # The fuzz targets' regression inputs (every crash fuzzing found) and seed corpora, replayed
   # by an ordinary driver in every build; fuzzing itself is scripts/fuzz.sh (JAMRHEO_FUZZ).

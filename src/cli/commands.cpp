@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/io/exchange.hpp"
 #include "jamrheo/io/packing_file.hpp"
-#include "jamrheo/io/text_packing.hpp"
 #include "stop_signals.hpp"
 
 namespace jamrheo::cli {
@@ -34,20 +34,22 @@ int run_modulus(const std::string& path, double dgamma) {
   return kExitOk;
 }
 
-int run_export(const std::string& path, const std::string& output) {
+int run_export(const std::string& path, const std::string& output, const std::string& format) {
+  const auto f = io::exchange_format(output, format);
   const auto d = io::read_packing(path);
-  io::write_text_packing(output, d.state, d.alpha);
-  fmt::print("wrote {} disks to {}\n", d.state.size(), output);
+  io::export_packing(output, d.state, d.alpha, f);
+  fmt::print("wrote {} disks to {} ({})\n", d.state.size(), output, name(f));
   return kExitOk;
 }
 
-int run_import(const std::string& path, const std::string& output, const std::string& argv) {
+int run_import(const std::string& path, const std::string& output, const std::string& format, const std::string& argv) {
   runner::check_writable(output);
-  const auto d = io::read_text_packing(path);
+  const auto f = io::exchange_format(path, format);
+  const auto d = io::import_packing(path, f);
   io::Meta meta;
   meta.argv = argv;
   io::write_packing(output, d.state, d.alpha, nullptr, meta);
-  fmt::print("imported {} disks from {} into {}\n", d.state.size(), path, output);
+  fmt::print("imported {} disks from {} ({}) into {}\n", d.state.size(), path, name(f), output);
   return kExitOk;
 }
 

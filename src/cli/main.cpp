@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/core/version.hpp"
+#include "jamrheo/io/exchange.hpp"
 #include "jamrheo/protocol/contact_episodes.hpp"
 #include "jamrheo/protocol/keys.hpp"
 
@@ -108,15 +109,19 @@ int run(int argc, char** argv) {
   mod->add_option("--dgamma", dgamma, "strain step of the re-minimisation (default 1e-7)")
       ->check(CLI::Range(1e-15, 1e-2));
 
-  std::string exp_in, exp_out;
-  auto* exp = app.add_subcommand("export", "write a packing as plain text (x y radius per line)");
+  std::string exp_in, exp_out, exp_format, imp_in, imp_out, imp_format;
+  const std::string formats = fmt::format(
+      "{} (default: by the file name: .data, .lmp, .lammps LAMMPS data; .xyz, .extxyz extended XYZ; else text)",
+      io::exchange_format_names());
+  auto* exp = app.add_subcommand(
+      "export", "write a packing for other codes: text (x y radius), LAMMPS data (atom style sphere), extended XYZ");
   exp->add_option("file", exp_in, "packing HDF5 file")->required();
-  exp->add_option("-o,--output", exp_out, "output text file")->required();
-
-  std::string imp_in, imp_out;
-  auto* imp = app.add_subcommand("import", "read a plain-text packing into a packing HDF5 file");
-  imp->add_option("file", imp_in, "text packing")->required();
+  exp->add_option("-o,--output", exp_out, "output file")->required();
+  exp->add_option("--format", exp_format, formats);
+  auto* imp = app.add_subcommand("import", "read a packing from text or a LAMMPS data file into a packing HDF5 file");
+  imp->add_option("file", imp_in, "text packing or LAMMPS data file")->required();
   imp->add_option("-o,--output", imp_out, "output HDF5 file")->required();
+  imp->add_option("--format", imp_format, formats);
 
   ProtocolCommand rel(app, "relax",
                       "stress relaxation after a step strain (Hatano protocol): G_r(t) over many decades of time",
@@ -204,8 +209,8 @@ int run(int argc, char** argv) {
     }
     if (info->parsed()) return cli::run_info(info_in);
     if (mod->parsed()) return cli::run_modulus(mod_in, dgamma);
-    if (exp->parsed()) return cli::run_export(exp_in, exp_out);
-    if (imp->parsed()) return cli::run_import(imp_in, imp_out, argline);
+    if (exp->parsed()) return cli::run_export(exp_in, exp_out, exp_format);
+    if (imp->parsed()) return cli::run_import(imp_in, imp_out, imp_format, argline);
   } catch (const std::exception& e) {
     const auto c = classify(e);
     fmt::print(stderr, "jamrheo: {}: {}\n", c.kind, e.what());

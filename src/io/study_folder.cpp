@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/io/text_packing.hpp"
 
 namespace fs = std::filesystem;
 
@@ -28,18 +29,6 @@ std::string toml_string(const std::string& s) {
 }
 
 std::string in(const std::string& dir, const std::string& name) { return (fs::path(dir) / name).string(); }
-
-/// Through a .part file and a rename, so that the file is whole or absent.
-void write_text_atomically(const std::string& path, const std::string& text) {
-  const std::string part = path + ".part";
-  {
-    std::ofstream f(part);
-    if (!f) throw FileError(fmt::format("{}: cannot write", part));
-    f << text;
-    if (!f.flush()) throw FileError(fmt::format("{}: cannot write", part));
-  }
-  fs::rename(part, path);
-}
 
 std::string read_text_file(const std::string& path) {
   std::ifstream f(path);

@@ -12,27 +12,50 @@
 
 namespace jamrheo::io {
 
-void write_text_packing(const std::string& path, const State& s, double alpha) {
-  const std::string tmp = path + ".part";
+void write_text_atomically(const std::string& path, const std::string& text) {
+  const std::string part = path + ".part";
   {
-    std::ofstream out(tmp);
-    if (!out) throw FileError(fmt::format("{}: cannot create the file", path));
-    out << "# jamrheo packing, text format 1: x y radius per line (units: mean diameter)\n";
-    out << fmt::format("# box {:.17g} {:.17g} {:.17g}\n", s.box.Lx(), s.box.Ly(), s.box.gamma());
-    out << fmt::format("# alpha {:.17g}\n", alpha);
-    for (std::size_t i = 0; i < s.size(); ++i)
-      out << fmt::format("{:.17g} {:.17g} {:.17g}\n", s.pos[i].x(), s.pos[i].y(), s.radius[i]);
-    if (!out.flush()) {
-      std::remove(tmp.c_str());
+    std::ofstream f(part);
+    if (!f)
+      throw FileError(fmt::format("{}: cannot create the file (does the folder exist and is it writable?)", path));
+    f << text;
+    if (!f.flush()) {
+      std::remove(part.c_str());
       throw FileError(fmt::format("{}: write failed", path));
     }
   }
   std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
+  std::filesystem::rename(part, path, ec);
   if (ec) {
-    std::remove(tmp.c_str());
+    std::remove(part.c_str());
     throw FileError(fmt::format("{}: cannot write the output ({})", path, ec.message()));
   }
+}
+
+void write_text_packing(const std::string& path, const State& s, double alpha) {
+  std::string text = "# jamrheo packing, text format 1: x y radius per line (units: mean diameter)\n";
+  text += fmt::format("# box {:.17g} {:.17g} {:.17g}\n", s.box.Lx(), s.box.Ly(), s.box.gamma());
+  text += fmt::format("# alpha {:.17g}\n", alpha);
+  for (std::size_t i = 0; i < s.size(); ++i)
+    text += fmt::format("{:.17g} {:.17g} {:.17g}\n", s.pos[i].x(), s.pos[i].y(), s.radius[i]);
+  write_text_atomically(path, text);
+}
+
+void finish_import(PackingData& d, const std::string& path, const std::vector<std::size_t>& disk_line) {
+  const auto& box = d.state.box;
+  for (std::size_t i = 0; i < d.state.size(); ++i) {
+    if (!physics::near_box(box, d.state.pos[i]))
+      throw FileError(fmt::format("{}:{}: the disk at ({}, {}) is more than {:g} box sizes away from the {} x {} box",
+                                  path, disk_line[i], d.state.pos[i].x(), d.state.pos[i].y(), physics::kMaxBoxesAway,
+                                  box.Lx(), box.Ly()));
+    box.wrap(d.state.pos[i]);
+  }
+  d.state.set_at_rest();
+  if (const auto c = physics::find_coincident_pair(d.state))
+    throw FileError(
+        fmt::format("{}: the disks on lines {} and {} are {:.3g} apart, closer than {} of their radius sum "
+                    "(coincident disks have no contact direction)",
+                    path, disk_line[c->i], disk_line[c->j], c->r, physics::kMinCentreSeparation));
 }
 
 PackingData read_text_packing(const std::string& path) {
@@ -74,19 +97,7 @@ PackingData read_text_packing(const std::string& path) {
   if (!have_box) throw FileError(fmt::format("{}: no '# box <Lx> <Ly> <gamma>' header line", path));
   if (d.state.size() < 2) throw FileError(fmt::format("{}: {} disks (need at least 2)", path, d.state.size()));
   d.state.box = geometry::LeesEdwardsBox(Lx, Ly, gamma);
-  for (std::size_t i = 0; i < d.state.size(); ++i) {
-    if (!physics::near_box(d.state.box, d.state.pos[i]))
-      throw FileError(fmt::format("{}:{}: the disk at ({}, {}) is more than {:g} box sizes away from the {} x {} box",
-                                  path, disk_line[i], d.state.pos[i].x(), d.state.pos[i].y(), physics::kMaxBoxesAway,
-                                  Lx, Ly));
-    d.state.box.wrap(d.state.pos[i]);
-  }
-  d.state.set_at_rest();
-  if (const auto c = physics::find_coincident_pair(d.state))
-    throw FileError(
-        fmt::format("{}: the disks on lines {} and {} are {:.3g} apart, closer than {} of their radius sum "
-                    "(coincident disks have no contact direction)",
-                    path, disk_line[c->i], disk_line[c->j], c->r, physics::kMinCentreSeparation));
+  finish_import(d, path, disk_line);
   return d;
 }
 

@@ -22,6 +22,12 @@ PackingObservables observe_packing(const State& s, double alpha) {
           f.contacts};
 }
 
+Vec2Array elastic_forces(const State& s, double alpha) {
+  neighbor::VerletCache nl;
+  nl.update(s);
+  return compute_forces(s, nl.list(), {alpha, 1.0}).force;
+}
+
 void require_jammed(const State& s, const std::string& source, const std::string& what) {
   neighbor::VerletCache nl;
   nl.update(s);

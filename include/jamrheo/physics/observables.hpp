@@ -18,6 +18,9 @@ struct PackingObservables {
 /// The observables of `s` under the power-law contact of exponent alpha (k0 = 1).
 PackingObservables observe_packing(const State& s, double alpha);
 
+/// The elastic contact force on each disk (the packing at rest), k0 = 1.
+Vec2Array elastic_forces(const State& s, double alpha);
+
 /// Refuses (InputError, not_jammed_message) a packing in which no contact carries load, before
 /// a protocol `what` that measures its rigidity starts; `source` names the file.
 void require_jammed(const State& s, const std::string& source, const std::string& what);
