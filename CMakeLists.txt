@@ -54,6 +54,7 @@ add_library(jamrheo
   src/io/lammps_data.cpp
   src/io/extxyz.cpp
   src/io/exchange.cpp
+  src/io/drawing_file.cpp
   src/protocol/options.cpp
   src/protocol/keys.cpp
   src/integrate/dynamics.cpp
@@ -84,6 +85,7 @@ add_library(jamrheo
   src/runner/runs.cpp
   src/runner/reports.cpp
   src/runner/sample.cpp
+  src/runner/draw.cpp
 )
 target_include_directories(jamrheo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(jamrheo SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
@@ -97,7 +99,7 @@ target_link_libraries(jamrheo INTERFACE jamrheo_sanitize)
 
 # The subcommands, as a library of their own: the executable's main wires them to the command
 # line, and the fuzz targets call their readers.
-add_library(jamrheo_commands STATIC src/cli/commands.cpp src/cli/ensemble.cpp src/cli/analyze.cpp
+add_library(jamrheo_commands STATIC src/cli/commands.cpp src/cli/ensemble.cpp src/cli/plots.cpp
                                     src/cli/stop_signals.cpp)
 target_include_directories(jamrheo_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
 target_link_libraries(jamrheo_commands PUBLIC jamrheo fmt::fmt PRIVATE tomlplusplus::tomlplusplus jamrheo_warnings

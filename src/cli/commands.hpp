@@ -6,6 +6,7 @@
 
 #include "jamrheo/analysis/study_analysis.hpp"
 #include "jamrheo/protocol/options.hpp"
+#include "jamrheo/runner/draw.hpp"
 #include "jamrheo/runner/reports.hpp"
 
 namespace jamrheo::cli {
@@ -44,5 +45,9 @@ struct AnalyzeOptions {
 };
 
 int run_analyze(const AnalyzeOptions& opt);
+
+/// `jamrheo draw`: the drawing's data (runner::drawing) next to `output` as <stem>.drawing.h5,
+/// drawn by draw.py into `output` (.png, .pdf or .svg).
+int run_draw(const std::string& file, const std::string& output, const runner::DrawOptions& opt);
 
 }  // namespace jamrheo::cli

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 
 #include "commands.hpp"
@@ -16,6 +17,7 @@
 #include "jamrheo/protocol/keys.hpp"
 
 using namespace jamrheo;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -149,6 +151,17 @@ int run(int argc, char** argv) {
                  fmt::format("episodes: |delta| band (default {:g} x the mean overlap of the packing's contacts)",
                              protocol::kGrazingBandFraction));
 
+  std::string draw_in, draw_out;
+  runner::DrawOptions draw_opt;
+  auto* drw = app.add_subcommand(
+      "draw", "picture of a packing, relaxation or start-up: disks, contact forces, rattlers, contact changes");
+  drw->add_option("file", draw_in, "packing, relaxation or start-up HDF5 file")->required();
+  drw->add_option("-o,--output", draw_out,
+                  "picture (.png, .pdf or .svg; default <file stem>.png); its data go to "
+                  "<stem>.drawing.h5");
+  drw->add_option("--at", draw_opt.at, "a run's last state (its checkpoint) or its start (default last)");
+  drw->add_flag("--displacements", draw_opt.displacements, "arrows of the non-affine displacement since the start");
+
   cli::EnsembleOptions ens_opt;
   bool ens_skip_failed = false;
   auto* ens = app.add_subcommand(
@@ -207,6 +220,8 @@ int run(int argc, char** argv) {
       ens_opt.retry_failed = !ens_skip_failed;
       return cli::run_ensemble(ens_opt);
     }
+    if (drw->parsed())
+      return cli::run_draw(draw_in, draw_out.empty() ? fs::path(draw_in).stem().string() + ".png" : draw_out, draw_opt);
     if (info->parsed()) return cli::run_info(info_in);
     if (mod->parsed()) return cli::run_modulus(mod_in, dgamma);
     if (exp->parsed()) return cli::run_export(exp_in, exp_out, exp_format);

@@ -48,6 +48,26 @@ expect_rc 0 "imported 64" -- "$J" import "$T/p.txt" -o "$T/q.h5"
 a=$("$J" info "$T/p.h5" | grep -E "pressure p|packing fraction|energy")
 b=$("$J" info "$T/q.h5" | grep -E "pressure p|packing fraction|energy")
 [ "$a" = "$b" ] && ok || bad "export/import changed the packing: '$a' vs '$b'"
+# LAMMPS data and extended XYZ.
+expect_rc 0 "wrote 64 disks to .*p.data \(lammps\)" -- "$J" export "$T/p.h5" -o "$T/p.data"
+expect_rc 0 "imported 64 disks from .*p.data \(lammps\)" -- "$J" import "$T/p.data" -o "$T/ql.h5"
+c=$("$J" info "$T/ql.h5" | grep -E "pressure p|packing fraction|energy|box")
+d=$("$J" info "$T/p.h5" | grep -E "pressure p|packing fraction|energy|box")
+[ "$c" = "$d" ] && ok || bad "the LAMMPS round trip changed the packing: '$c' vs '$d'"
+expect_rc 0 "\(xyz\)" -- "$J" export "$T/p.h5" -o "$T/p.xyz"
+[ "$(head -1 "$T/p.xyz")" = "64" ] && grep -q '^Lattice="' "$T/p.xyz" && ok || bad "the XYZ frame lacks its header"
+expect_rc 2 "allowed: text, lammps, xyz" -- "$J" export "$T/p.h5" -o "$T/p.out" --format pdb
+expect_rc 2 "not read back" -- "$J" import "$T/p.xyz" -o "$T/qx.h5"
+printf 'title\n\n2 atoms\n\n0 3 xlo xhi\n0 3 ylo yhi\nAtoms # atomic\n\n1 1 0.5 0.5 0\n2 1 1.5 1.5 0\n' >"$T/bad.data"
+expect_rc 3 "bad.data:7: atom style 'atomic'" -- "$J" import "$T/bad.data" -o "$T/qb.h5"
+# Drawings: the picture, and its data agree with the packing file.
+expect_rc 0 "drew .*pic.png \(packing\)" -- "$J" draw "$T/p.h5" -o "$T/pic.png"
+[ -s "$T/pic.png" ] && ok || bad "draw wrote no picture"
+drawn=$(/usr/bin/python3 -c "
+import h5py,sys; f=h5py.File(sys.argv[1]); print(len(f['/contacts/i']), int(f['/disks/rattler'][:].sum()))" "$T/pic.drawing.h5")
+want=$("$J" info "$T/p.h5" | sed -n -e 's/^  contacts *\([0-9]*\) .*/\1/p' -e 's/^  rattlers *\([0-9]*\)$/\1/p' | tr '\n' ' ' | sed 's/ $//')
+[ "$drawn" = "$want" ] && ok || bad "the drawing's contacts and rattlers '$drawn' are not the file's '$want'"
+expect_rc 2 "no displacements" -- "$J" draw "$T/p.h5" -o "$T/pic2.png" --displacements
 
 # Bad input: the key, the value and the allowed range; exit code 2; no output file.
 expect_rc 2 "N = '1' is out of range; allowed range 2" -- "$J" prepare --N 1 -o "$T/x.h5"
@@ -84,6 +104,8 @@ expect_rc 3 "near.txt: the disks on lines 2 and 3 are 0.005 apart" -- "$J" impor
 # an interruption (SIGINT) resumed to the same G_r as an uninterrupted run.
 PY=/usr/bin/python3
 expect_rc 0 "finished \(cvode\)" -- "$J" relax "$T/p.h5" "$here/protocols/relax.toml" --gamma0 1e-3 --t-end 1e3 -o "$T/r.h5"
+expect_rc 0 "relaxation at t = 1000 tau0, strain 0.001 \(finished\)" -- "$J" draw "$T/r.h5" -o "$T/r.svg" --displacements
+[ -s "$T/r.svg" ] && ok || bad "draw wrote no SVG"
 expect_rc 0 "summary: [0-9]+ makes, [0-9]+ breaks" -- "$J" events "$T/r.h5" --kind break --limit 3
 expect_rc 0 "finished \(verlet\)" -- "$J" relax "$T/p.h5" --integrator verlet --dt 0.02 --t-end 20 -o "$T/v.h5"
 expect_rc 0 "finished \\(modes\\)" -- "$J" relax "$T/p.h5" --integrator modes --dynamics linearised --t-end 1e3 -o "$T/m.h5"

@@ -1,0 +1,22 @@
+#pragma once
+// The content of `jamrheo draw`: a configuration from a packing, relaxation or start-up file, its
+// contact network with forces, rattlers, the images of the disks that cross the cell's faces,
+// and, for a run, the contacts made and broken and the non-affine displacements since its start.
+#include <string>
+
+#include "jamrheo/io/drawing_file.hpp"
+
+namespace jamrheo::runner {
+
+struct DrawOptions {
+  /// Which configuration of a run: "last" (its checkpoint: where it ended or was interrupted)
+  /// or "start" (the packing before t = 0). A packing file has only one.
+  std::string at = "last";
+  bool displacements = false;  ///< the non-affine displacement field since the start
+};
+
+/// InputError for an option outside its values; FileError for a file that is none of these, or
+/// a run without a checkpoint when `at` is "last".
+io::Drawing drawing(const std::string& file, const DrawOptions& o);
+
+}  // namespace jamrheo::runner

@@ -1,0 +1,150 @@
+#include "jamrheo/runner/draw.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/integrate/dynamics.hpp"
+#include "jamrheo/io/hdf5_file.hpp"
+#include "jamrheo/io/packing_file.hpp"
+#include "jamrheo/io/relax_file.hpp"
+#include "jamrheo/neighbor/verlet_cache.hpp"
+#include "jamrheo/physics/interactions.hpp"
+#include "jamrheo/physics/rattlers.hpp"
+#include "jamrheo/protocol/keys.hpp"
+
+namespace jamrheo::runner {
+namespace {
+
+using PairSet = std::set<std::pair<std::int32_t, std::int32_t>>;
+
+PairSet contacts_of(const State& s) {
+  neighbor::VerletCache nl;
+  nl.update(s);
+  PairSet out;
+  for (const auto& p : physics::contact_pairs(s, nl.list())) out.emplace(p.i, p.j);
+  return out;
+}
+
+/// A segment from disk i to the minimum image of disk j.
+void add_segment(io::Segments& seg, const State& s, std::int32_t i, std::int32_t j) {
+  const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+  const Vec2 d = s.box.separation(s.pos[a], s.pos[b]).dr;
+  seg.i.push_back(i);
+  seg.j.push_back(j);
+  seg.x0.push_back(s.pos[a].x());
+  seg.y0.push_back(s.pos[a].y());
+  seg.x1.push_back(s.pos[a].x() + d.x());
+  seg.y1.push_back(s.pos[a].y() + d.y());
+}
+
+/// The disks, their images across the faces, rattlers and the contacts with their forces.
+io::Drawing draw_state(const State& s, double alpha) {
+  io::Drawing d;
+  d.Lx = s.box.Lx();
+  d.Ly = s.box.Ly();
+  d.offset = s.box.offset();
+  d.gamma = s.box.gamma();
+  d.time = s.time;
+  d.alpha = alpha;
+  neighbor::VerletCache nl;
+  nl.update(s);
+  const auto net = physics::analyze_contacts(s.size(), physics::contact_pairs(s, nl.list()));
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    d.x.push_back(s.pos[i].x());
+    d.y.push_back(s.pos[i].y());
+    d.radius.push_back(s.radius[i]);
+    d.rattler.push_back(net.rattler[i] ? 1 : 0);
+    // Images one box up or down (shifted by the offset) and left or right that reach into the box.
+    for (int n = -1; n <= 1; ++n)
+      for (int m = -2; m <= 2; ++m) {
+        if (n == 0 && m == 0) continue;
+        const Vec2 r = s.box.image_position(s.pos[i], n, m);
+        const double R = s.radius[i];
+        if (r.x() + R <= 0 || r.x() - R >= d.Lx || r.y() + R <= 0 || r.y() - R >= d.Ly) continue;
+        d.image_x.push_back(r.x());
+        d.image_y.push_back(r.y());
+        d.image_radius.push_back(R);
+        d.image_of.push_back(static_cast<std::int64_t>(i));
+      }
+  }
+  const physics::PowerLawContact law{alpha, 1.0};
+  physics::for_each_contact(s, nl.list(), [&](const physics::Contact& c) {
+    add_segment(d.contacts, s, c.i, c.j);
+    d.contacts.value.push_back(law.force(c.delta));
+  });
+  return d;
+}
+
+}  // namespace
+
+io::Drawing drawing(const std::string& file, const DrawOptions& o) {
+  if (o.at != "last" && o.at != "start") throw InputError(fmt::format("--at = '{}' (allowed: last, start)", o.at));
+  std::string schema;
+  {
+    const io::Hdf5File f(file, io::Hdf5File::Mode::kRead);
+    schema = f.has_attr("/", "schema") ? f.attr_string("/", "schema") : "";
+  }
+  if (schema == "jamrheo/packing") {
+    const auto p = io::read_packing(file);
+    auto d = draw_state(p.state, p.alpha);
+    d.source = file;
+    d.what = "packing";
+    if (o.displacements)
+      throw InputError(fmt::format("{}: a packing has no displacements to draw (it is its own start)", file));
+    return d;
+  }
+  if (schema != "jamrheo/relax" && schema != "jamrheo/startup")
+    throw FileError(fmt::format(
+        "{}: schema '{}' is not drawn (allowed: jamrheo/packing, jamrheo/relax, jamrheo/startup)", file, schema));
+  const auto r = io::read_relax(file);
+  const bool startup = schema == "jamrheo/startup";
+  if (o.at == "start") {
+    auto d = draw_state(r.packing, r.alpha);
+    d.source = file;
+    d.what = startup ? "start-up: the packing at rest before the flow" : "relaxation: the packing before the step";
+    if (o.displacements) throw InputError(fmt::format("{}: --at start has no displacements (it is the start)", file));
+    return d;
+  }
+  if (r.run.y.size() == 0) throw FileError(fmt::format("{}: has no /checkpoint (the run's last state) to draw", file));
+  // The run's scene (spins, the strain) from the options it ran with.
+  protocol::Options keys = startup ? protocol::startup_keys() : protocol::relax_keys();
+  keys.load_text(r.meta.protocol, file + ":/meta/protocol");
+  auto opt = protocol::relax_from(keys, file);
+  opt.loading = r.run.options.loading;
+  const physics::PowerLawContact law{r.alpha, 1.0};
+  integrate::Dynamics dyn(r.packing, law, protocol::strain_at(opt, 0.0), opt.scene);
+  if (startup) dyn.set_gamma_dot(protocol::strain_rate(opt));
+  if (r.run.y.size() != dyn.size())
+    throw FileError(
+        fmt::format("{}: /checkpoint holds {} unknowns, the run's scene {}", file, r.run.y.size(), dyn.size()));
+  dyn.set_time(r.run.t);
+  const State s = dyn.state(r.run.y.data(), r.run.t);
+  auto d = draw_state(s, r.alpha);
+  d.source = file;
+  d.what = fmt::format("{} at t = {:.4g} tau0, strain {:.4g} ({})", startup ? "start-up" : "relaxation", r.run.t,
+                       protocol::strain_at(opt, r.run.t), name(r.run.status));
+  // The contacts made and broken against the packing before t = 0.
+  const PairSet before = contacts_of(r.packing), now = contacts_of(s);
+  for (const auto& [i, j] : now)
+    if (!before.count({i, j})) {
+      add_segment(d.changes, s, i, j);
+      d.changes.kind.push_back(1);
+    }
+  for (const auto& [i, j] : before)
+    if (!now.count({i, j})) {
+      add_segment(d.changes, s, i, j);
+      d.changes.kind.push_back(-1);
+    }
+  if (o.displacements)
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      d.ux.push_back(r.run.y[static_cast<Eigen::Index>(2 * i)]);
+      d.uy.push_back(r.run.y[static_cast<Eigen::Index>(2 * i + 1)]);
+    }
+  return d;
+}
+
+}  // namespace jamrheo::runner

@@ -1,0 +1,95 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <string>
+
+#include "helpers.hpp"
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/io/packing_file.hpp"
+#include "jamrheo/physics/observables.hpp"
+#include "jamrheo/protocol/keys.hpp"
+#include "jamrheo/runner/draw.hpp"
+#include "jamrheo/runner/runs.hpp"
+
+using namespace jamrheo;
+namespace fs = std::filesystem;
+
+TEST_CASE("a packing's drawing holds its disks, contacts, forces, rattlers and boundary images") {
+  const fs::path dir = fs::temp_directory_path() / "jamrheo_draw_packing";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto keys = protocol::prepare_keys();
+  keys.set("N", "64", "test");
+  keys.set("pressure", "1e-3", "test");
+  const std::string path = (dir / "p.h5").string();
+  const auto prepared = runner::prepare(keys, path, "test");
+  const auto& o = prepared.observables;
+  const auto d = runner::drawing(path, {});
+  CHECK(d.x.size() == 64);
+  CHECK(d.contacts.i.size() == o.contacts);
+  std::size_t rattlers = 0;
+  for (auto r : d.rattler) rattlers += static_cast<std::size_t>(r);
+  CHECK(rattlers == o.net.n_rattlers);
+  // Each contact segment is as long as the pair's separation, and its force is delta^(alpha-1).
+  for (std::size_t k = 0; k < d.contacts.i.size(); ++k) {
+    const auto i = static_cast<std::size_t>(d.contacts.i[k]), j = static_cast<std::size_t>(d.contacts.j[k]);
+    const double len = std::hypot(d.contacts.x1[k] - d.contacts.x0[k], d.contacts.y1[k] - d.contacts.y0[k]);
+    const double rs = d.radius[i] + d.radius[j];
+    CHECK(len < rs);
+    CHECK(d.contacts.value[k] == doctest::Approx(1.0 - len / rs).epsilon(1e-9));
+  }
+  // The images: every disk that crosses a face has one, each a lattice translate of its disk.
+  const auto& s = prepared.result.state;
+  std::set<std::int64_t> imaged(d.image_of.begin(), d.image_of.end());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const double R = s.radius[i];
+    const bool crosses = s.pos[i].x() < R || s.pos[i].x() > d.Lx - R || s.pos[i].y() < R || s.pos[i].y() > d.Ly - R;
+    CHECK(crosses == (imaged.count(static_cast<std::int64_t>(i)) == 1));
+  }
+  for (std::size_t k = 0; k < d.image_of.size(); ++k) {
+    const auto i = static_cast<std::size_t>(d.image_of[k]);
+    const double n = std::round((d.image_y[k] - s.pos[i].y()) / d.Ly);
+    const double m = (d.image_x[k] - s.pos[i].x() - n * d.offset) / d.Lx;
+    CHECK(std::abs(m - std::round(m)) < 1e-12);
+  }
+  CHECK(d.changes.i.empty());
+  CHECK(test::input_error_of([&] { runner::drawing(path, {"last", true}); }).find("no displacements") !=
+        std::string::npos);
+  CHECK(test::input_error_of([&] { runner::drawing(path, {"middle", false}); }).find("last, start") !=
+        std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a start-up's drawing shows its last state, the contacts changed and the non-affine displacements") {
+  const fs::path dir = fs::temp_directory_path() / "jamrheo_draw_startup";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto keys = protocol::prepare_keys();
+  keys.set("N", "64", "test");
+  keys.set("pressure", "1e-3", "test");
+  const std::string packing = (dir / "p.h5").string(), out = (dir / "s.h5").string();
+  const auto p = runner::prepare(keys, packing, "test");
+  auto su = protocol::startup_keys();
+  su.set("gamma_dot", "1e-4", "test");
+  su.set("gamma_max", "0.05", "test");
+  const auto run = runner::relax({packing, out, su, false, {}, "test"}).run;
+  const auto d = runner::drawing(out, {"last", true});
+  CHECK(d.gamma == doctest::Approx(p.result.state.box.gamma() + 0.05).epsilon(1e-12));
+  // The contacts shown are those of the final state; the changes net those of the run's samples.
+  CHECK(static_cast<std::int64_t>(d.contacts.i.size()) == run.samples.back().contacts);
+  std::int64_t made = 0, broken = 0;
+  for (auto k : d.changes.kind) (k > 0 ? made : broken)++;
+  CHECK(made == run.samples.back().n_make);
+  CHECK(broken == run.samples.back().n_break);
+  CHECK(made + broken > 0);
+  REQUIRE(d.ux.size() == 64);
+  CHECK(d.ux[3] == run.y[6]);
+  CHECK(d.uy[3] == run.y[7]);
+  // At the start: the packing, nothing changed.
+  const auto d0 = runner::drawing(out, {"start", false});
+  CHECK(d0.contacts.i.size() == p.observables.contacts);
+  CHECK(d0.changes.i.empty());
+  fs::remove_all(dir);
+}
