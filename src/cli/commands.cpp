@@ -92,8 +92,9 @@ int run_relax(const runner::RelaxRequest& request) {
   return kExitOk;
 }
 
-int run_events(const std::string& path, const runner::EventFilter& filter) {
+int run_events(const std::string& path, const runner::EventFilter& filter, const std::string& plot) {
   fmt::print("{}", runner::events_report(path, io::read_relax(path), filter));
+  if (!plot.empty() && run_plot_script("plot_events.py", path, plot)) fmt::print("# drew {}\n", plot);
   return kExitOk;
 }
 

@@ -21,7 +21,8 @@ int run_import(const std::string& path, const std::string& output, const std::st
 int run_relax(const runner::RelaxRequest& request);
 int run_quasistatic(const std::string& packing, const protocol::Options& opt, const std::string& output,
                     const std::string& argv);
-int run_events(const std::string& path, const runner::EventFilter& filter);
+/// The event table; with `plot` also the picture of plot_events.py.
+int run_events(const std::string& path, const runner::EventFilter& filter, const std::string& plot);
 
 /// `jamrheo ensemble`: every sample of a study, in parallel over local worker processes or
 /// over MPI ranks, each sample's files in its own folder, written as soon as the sample is done.
@@ -45,6 +46,10 @@ struct AnalyzeOptions {
 };
 
 int run_analyze(const AnalyzeOptions& opt);
+
+/// Run src/analysis/<script> on `input` with `-o output`; false (and a note on stderr) if the
+/// script or /usr/bin/python3 is missing, FileError if it fails.
+bool run_plot_script(const char* script, const std::string& input, const std::string& output);
 
 /// `jamrheo draw`: the drawing's data (runner::drawing) next to `output` as <stem>.drawing.h5,
 /// drawn by draw.py into `output` (.png, .pdf or .svg).

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <tuple>
 
 #include "commands.hpp"
 #include "jamrheo/core/error.hpp"
@@ -147,6 +148,10 @@ int run(int argc, char** argv) {
   ev->add_option("--view", ev_filter.view,
                  "crossings (every crossing the root finder located) or episodes (crossings of one pair whose "
                  "|delta| stays within the band in between merged: the physical changes and the grazing episodes)");
+  std::string ev_plot;
+  ev->add_option("--plot", ev_plot,
+                 "also draw the cumulative makes and breaks, the grazing crossings and n_cc against time (strain "
+                 "in a start-up) into this picture (.png, .pdf, .svg)");
   ev->add_option("--band", ev_filter.band,
                  fmt::format("episodes: |delta| band (default {:g} x the mean overlap of the packing's contacts)",
                              protocol::kGrazingBandFraction));
@@ -161,6 +166,10 @@ int run(int argc, char** argv) {
                   "<stem>.drawing.h5");
   drw->add_option("--at", draw_opt.at, "a run's last state (its checkpoint) or its start (default last)");
   drw->add_flag("--displacements", draw_opt.displacements, "arrows of the non-affine displacement since the start");
+  std::string draw_events;
+  drw->add_option("--events", draw_events,
+                  "T1:T2: the pairs whose contact made or broke at times in [T1, T2] (tau0) instead of the net "
+                  "changes since the start");
 
   cli::EnsembleOptions ens_opt;
   bool ens_skip_failed = false;
@@ -211,7 +220,7 @@ int run(int argc, char** argv) {
       qs.resolve();
       return cli::run_quasistatic(qs.packing, qs.keys, qs.output, argline);
     }
-    if (ev->parsed()) return cli::run_events(ev_in, ev_filter);
+    if (ev->parsed()) return cli::run_events(ev_in, ev_filter, ev_plot);
     if (an->parsed()) {
       an_opt.plots = !an_no_plots;
       return cli::run_analyze(an_opt);
@@ -220,8 +229,11 @@ int run(int argc, char** argv) {
       ens_opt.retry_failed = !ens_skip_failed;
       return cli::run_ensemble(ens_opt);
     }
-    if (drw->parsed())
+    if (drw->parsed()) {
+      if (!draw_events.empty())
+        std::tie(draw_opt.events_t_min, draw_opt.events_t_max) = runner::parse_time_window(draw_events, "--events");
       return cli::run_draw(draw_in, draw_out.empty() ? fs::path(draw_in).stem().string() + ".png" : draw_out, draw_opt);
+    }
     if (info->parsed()) return cli::run_info(info_in);
     if (mod->parsed()) return cli::run_modulus(mod_in, dgamma);
     if (exp->parsed()) return cli::run_export(exp_in, exp_out, exp_format);

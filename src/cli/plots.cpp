@@ -17,10 +17,7 @@
 namespace fs = std::filesystem;
 
 namespace jamrheo::cli {
-namespace {
 
-/// Run src/analysis/<script> on `input` with output `output`; false (and a note on stderr) if the
-/// script or the interpreter is missing, FileError if it fails.
 bool run_plot_script(const char* script_name, const std::string& input, const std::string& output) {
   const fs::path script = fs::path(JAMRHEO_PYTHON_DIR) / script_name;
   const char* py = "/usr/bin/python3";
@@ -42,8 +39,6 @@ bool run_plot_script(const char* script_name, const std::string& input, const st
   return true;
 }
 
-}  // namespace
-
 int run_analyze(const AnalyzeOptions& opt) {
   const auto r = runner::analyze(opt.study_dir, opt.output, opt.analysis);
   fmt::print("{}", r.report);
@@ -60,9 +55,10 @@ int run_draw(const std::string& file, const std::string& output, const runner::D
   const bool drawn = run_plot_script("draw.py", data, output);
   std::size_t made = 0;
   for (auto k : d.changes.kind) made += k > 0;
-  fmt::print("{}{} ({}): {} disks, {} contacts, {} contacts made and {} broken since the start; data in {}\n",
+  fmt::print("{}{} ({}): {} disks, {} contacts, {} contacts made and {} broken {}; data in {}\n",
              drawn ? "drew " : "", drawn ? output : file, d.what, d.x.size(), d.contacts.i.size(), made,
-             d.changes.kind.size() - made, data);
+             d.changes.kind.size() - made,
+             opt.events_t_max > opt.events_t_min ? "in the window" : "since the start", data);
   return kExitOk;
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "jamrheo/core/error.hpp"
@@ -81,7 +82,26 @@ io::Drawing draw_state(const State& s, double alpha) {
 
 }  // namespace
 
+std::pair<double, double> parse_time_window(const std::string& text, const std::string& what) {
+  const auto colon = text.find(':');
+  double a = -1, b = -1;
+  try {
+    if (colon != std::string::npos) {
+      std::size_t ua = 0, ub = 0;
+      a = std::stod(text.substr(0, colon), &ua);
+      b = std::stod(text.substr(colon + 1), &ub);
+      if (ua != colon || ub != text.size() - colon - 1) a = b = -1;
+    }
+  } catch (const std::exception&) {
+    a = b = -1;
+  }
+  if (!(a >= 0.0 && b > a && std::isfinite(b)))
+    throw InputError(fmt::format("{} = '{}' (allowed: T1:T2 with 0 <= T1 < T2, in tau0)", what, text));
+  return {a, b};
+}
+
 io::Drawing drawing(const std::string& file, const DrawOptions& o) {
+  const bool window = o.events_t_max > o.events_t_min;
   if (o.at != "last" && o.at != "start") throw InputError(fmt::format("--at = '{}' (allowed: last, start)", o.at));
   std::string schema;
   {
@@ -106,7 +126,9 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
     auto d = draw_state(r.packing, r.alpha);
     d.source = file;
     d.what = startup ? "start-up: the packing at rest before the flow" : "relaxation: the packing before the step";
-    if (o.displacements) throw InputError(fmt::format("{}: --at start has no displacements (it is the start)", file));
+    if (o.displacements || window)
+      throw InputError(
+          fmt::format("{}: --at start has no displacements or events (it is the start); draw them --at last", file));
     return d;
   }
   if (r.run.y.size() == 0) throw FileError(fmt::format("{}: has no /checkpoint (the run's last state) to draw", file));
@@ -127,8 +149,19 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
   d.source = file;
   d.what = fmt::format("{} at t = {:.4g} tau0, strain {:.4g} ({})", startup ? "start-up" : "relaxation", r.run.t,
                        protocol::strain_at(opt, r.run.t), name(r.run.status));
-  // The contacts made and broken against the packing before t = 0.
-  const PairSet before = contacts_of(r.packing), now = contacts_of(s);
+  if (window) {
+    // The pairs that crossed in the window, with the kind of their last crossing there.
+    std::map<std::pair<std::int32_t, std::int32_t>, std::int32_t> last;
+    for (const auto& e : r.run.events)
+      if (e.t >= o.events_t_min && e.t <= o.events_t_max) last[{e.i, e.j}] = e.kind;
+    for (const auto& [pair, kind] : last) {
+      add_segment(d.changes, s, pair.first, pair.second);
+      d.changes.kind.push_back(kind);
+    }
+    d.what += fmt::format("; events at {:.4g} <= t <= {:.4g}", o.events_t_min, o.events_t_max);
+  }
+  // Else the contacts made and broken against the packing before t = 0.
+  const PairSet before = window ? PairSet{} : contacts_of(r.packing), now = window ? PairSet{} : contacts_of(s);
   for (const auto& [i, j] : now)
     if (!before.count({i, j})) {
       add_segment(d.changes, s, i, j);

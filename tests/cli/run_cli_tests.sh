@@ -106,6 +106,16 @@ PY=/usr/bin/python3
 expect_rc 0 "finished \(cvode\)" -- "$J" relax "$T/p.h5" "$here/protocols/relax.toml" --gamma0 1e-3 --t-end 1e3 -o "$T/r.h5"
 expect_rc 0 "relaxation at t = 1000 tau0, strain 0.001 \(finished\)" -- "$J" draw "$T/r.h5" -o "$T/r.svg" --displacements
 [ -s "$T/r.svg" ] && ok || bad "draw wrote no SVG"
+expect_rc 0 "drew .*ev.png" -- "$J" events "$T/r.h5" --limit 0 --plot "$T/ev.png"
+[ -s "$T/ev.png" ] && ok || bad "events --plot wrote no picture"
+# A window of the event log: the pairs drawn are those that crossed in it.
+expect_rc 0 "events at 0 <= t <= 10" -- "$J" draw "$T/r.h5" -o "$T/rw.png" --events 0:10
+nw=$(/usr/bin/python3 -c "
+import h5py,sys; e=h5py.File(sys.argv[1])['/events']; t=e['t'][:]
+print(len({(i,j) for i,j,tt in zip(e['i'][:],e['j'][:],t) if tt<=10}), len(h5py.File(sys.argv[2])['/changes/i']))" "$T/r.h5" "$T/rw.drawing.h5")
+set -- $nw
+[ "$1" = "$2" ] && ok || bad "draw --events 0:10 drew $2 pairs, the log has $1"
+expect_rc 2 "allowed: T1:T2" -- "$J" draw "$T/r.h5" -o "$T/rx.png" --events 10
 expect_rc 0 "summary: [0-9]+ makes, [0-9]+ breaks" -- "$J" events "$T/r.h5" --kind break --limit 3
 expect_rc 0 "finished \(verlet\)" -- "$J" relax "$T/p.h5" --integrator verlet --dt 0.02 --t-end 20 -o "$T/v.h5"
 expect_rc 0 "finished \\(modes\\)" -- "$J" relax "$T/p.h5" --integrator modes --dynamics linearised --t-end 1e3 -o "$T/m.h5"

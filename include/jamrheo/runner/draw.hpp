@@ -3,6 +3,7 @@
 // contact network with forces, rattlers, the images of the disks that cross the cell's faces,
 // and, for a run, the contacts made and broken and the non-affine displacements since its start.
 #include <string>
+#include <utility>
 
 #include "jamrheo/io/drawing_file.hpp"
 
@@ -13,7 +14,14 @@ struct DrawOptions {
   /// or "start" (the packing before t = 0). A packing file has only one.
   std::string at = "last";
   bool displacements = false;  ///< the non-affine displacement field since the start
+  /// When t_max > t_min: instead of the net changes since the start, the pairs whose contact
+  /// made or broke (root-found crossings of the event log) at times in [t_min, t_max], each with
+  /// its last crossing's kind, drawn where the pair sits in the drawn configuration.
+  double events_t_min = 0.0, events_t_max = 0.0;
 };
+
+/// "T1:T2" as the window of DrawOptions (InputError unless 0 <= T1 < T2, naming `what`).
+std::pair<double, double> parse_time_window(const std::string& text, const std::string& what);
 
 /// InputError for an option outside its values; FileError for a file that is none of these, or
 /// a run without a checkpoint when `at` is "last".
