@@ -55,6 +55,7 @@ add_library(jamrheo
   src/io/extxyz.cpp
   src/io/exchange.cpp
   src/io/drawing_file.cpp
+  src/io/h5md.cpp
   src/protocol/options.cpp
   src/protocol/keys.cpp
   src/integrate/dynamics.cpp

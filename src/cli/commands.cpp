@@ -36,9 +36,9 @@ int run_modulus(const std::string& path, double dgamma) {
 
 int run_export(const std::string& path, const std::string& output, const std::string& format) {
   const auto f = io::exchange_format(output, format);
-  const auto d = io::read_packing(path);
-  io::export_packing(output, d.state, d.alpha, f);
-  fmt::print("wrote {} disks to {} ({})\n", d.state.size(), output, name(f));
+  const auto e = runner::export_file(path, output, f);
+  fmt::print("wrote {} disks{} to {} ({})\n", e.disks, e.frames == 1 ? "" : fmt::format(" in {} frames", e.frames),
+             output, name(f));
   return kExitOk;
 }
 

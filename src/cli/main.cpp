@@ -165,6 +165,8 @@ int run(int argc, char** argv) {
                   "picture (.png, .pdf or .svg; default <file stem>.png); its data go to "
                   "<stem>.drawing.h5");
   drw->add_option("--at", draw_opt.at, "a run's last state (its checkpoint) or its start (default last)");
+  drw->add_option("--time", draw_opt.time, "a run's stored frame nearest this time [tau0] (runs with --frame-every)")
+      ->check(CLI::Range(0.0, 1e300));
   drw->add_flag("--displacements", draw_opt.displacements, "arrows of the non-affine displacement since the start");
   std::string draw_events;
   drw->add_option("--events", draw_events,

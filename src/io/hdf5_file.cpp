@@ -80,8 +80,8 @@ std::vector<T> read_dataset(const Hdf5File& f, std::int64_t file, const std::str
   std::size_t n = 1;
   for (auto x : d) {
     if (x != 0 && n > limit / static_cast<std::size_t>(x))
-      throw FileError(fmt::format("{}: dataset '{}' claims more values than the file holds (corrupted)", f.path(),
-                                  name));
+      throw FileError(
+          fmt::format("{}: dataset '{}' claims more values than the file holds (corrupted)", f.path(), name));
     n *= static_cast<std::size_t>(x);
   }
   std::vector<T> out(n);
@@ -273,6 +273,31 @@ void Hdf5File::set_attr(const std::string& object, const std::string& name, cons
   Handle a(H5Acreate2(obj.get(), name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
   const char* data = value.c_str();
   if (!a.ok() || H5Awrite(a.get(), type.get(), &data) < 0)
+    throw FileError(fmt::format("{}: cannot write attribute '{}' of '{}'", path_, name, object));
+}
+
+void Hdf5File::set_attr(const std::string& object, const std::string& name, const std::vector<std::int64_t>& values) {
+  Handle obj = open_object(*this, file_, object);
+  if (H5Aexists(obj.get(), name.c_str()) > 0) H5Adelete(obj.get(), name.c_str());
+  const hsize_t n = values.size();
+  Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  Handle a(H5Acreate2(obj.get(), name.c_str(), H5T_NATIVE_INT64, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!a.ok() || H5Awrite(a.get(), H5T_NATIVE_INT64, values.data()) < 0)
+    throw FileError(fmt::format("{}: cannot write attribute '{}' of '{}'", path_, name, object));
+}
+
+void Hdf5File::set_attr(const std::string& object, const std::string& name, const std::vector<std::string>& values) {
+  Handle obj = open_object(*this, file_, object);
+  if (H5Aexists(obj.get(), name.c_str()) > 0) H5Adelete(obj.get(), name.c_str());
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  const hsize_t n = values.size();
+  Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  Handle a(H5Acreate2(obj.get(), name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  std::vector<const char*> data;
+  for (const auto& v : values) data.push_back(v.c_str());
+  if (!a.ok() || H5Awrite(a.get(), type.get(), data.data()) < 0)
     throw FileError(fmt::format("{}: cannot write attribute '{}' of '{}'", path_, name, object));
 }
 

@@ -146,6 +146,10 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
       const double g_then = run.samples[m - 1 - spd].G_r;
       if (std::abs(s.G_r - g_then) <= opt.relaxed_tol * std::abs(s.G_r)) relaxed = true;
     }
+    // Frames: every frame_every-th output from the first, and the last (also when relaxed early).
+    const auto every = static_cast<std::size_t>(std::max<std::int64_t>(opt.frame_every, 0));
+    if (every > 0 && ((m - 1) % every == 0 || m == times.size() || relaxed))
+      run.frames.push_back({static_cast<std::int64_t>(m - 1), dyn.state(y.data(), t)});
   };
   auto snapshot = [&](double t, const Eigen::VectorXd& y, double h) {
     run.t = t;

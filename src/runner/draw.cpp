@@ -102,6 +102,8 @@ std::pair<double, double> parse_time_window(const std::string& text, const std::
 
 io::Drawing drawing(const std::string& file, const DrawOptions& o) {
   const bool window = o.events_t_max > o.events_t_min;
+  if (o.time >= 0.0 && o.at == "start")
+    throw InputError("--time picks a frame of the run; it cannot go with --at start");
   if (o.at != "last" && o.at != "start") throw InputError(fmt::format("--at = '{}' (allowed: last, start)", o.at));
   std::string schema;
   {
@@ -113,8 +115,9 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
     auto d = draw_state(p.state, p.alpha);
     d.source = file;
     d.what = "packing";
-    if (o.displacements)
-      throw InputError(fmt::format("{}: a packing has no displacements to draw (it is its own start)", file));
+    if (o.displacements || window || o.time >= 0.0)
+      throw InputError(
+          fmt::format("{}: a packing has no frames, displacements or events to draw (it is its own start)", file));
     return d;
   }
   if (schema != "jamrheo/relax" && schema != "jamrheo/startup")
@@ -131,24 +134,41 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
           fmt::format("{}: --at start has no displacements or events (it is the start); draw them --at last", file));
     return d;
   }
-  if (r.run.y.size() == 0) throw FileError(fmt::format("{}: has no /checkpoint (the run's last state) to draw", file));
   // The run's scene (spins, the strain) from the options it ran with.
   protocol::Options keys = startup ? protocol::startup_keys() : protocol::relax_keys();
   keys.load_text(r.meta.protocol, file + ":/meta/protocol");
   auto opt = protocol::relax_from(keys, file);
   opt.loading = r.run.options.loading;
-  const physics::PowerLawContact law{r.alpha, 1.0};
-  integrate::Dynamics dyn(r.packing, law, protocol::strain_at(opt, 0.0), opt.scene);
-  if (startup) dyn.set_gamma_dot(protocol::strain_rate(opt));
-  if (r.run.y.size() != dyn.size())
-    throw FileError(
-        fmt::format("{}: /checkpoint holds {} unknowns, the run's scene {}", file, r.run.y.size(), dyn.size()));
-  dyn.set_time(r.run.t);
-  const State s = dyn.state(r.run.y.data(), r.run.t);
+  State s;
+  double t = r.run.t;
+  std::string which(name(r.run.status));
+  if (o.time >= 0.0) {
+    // The stored frame nearest the time asked for.
+    if (r.run.frames.empty())
+      throw FileError(
+          fmt::format("{}: the run stored no frames to draw at t = {} (run it with --frame-every K)", file, o.time));
+    const auto* best = &r.run.frames.front();
+    for (const auto& fr : r.run.frames)
+      if (std::abs(fr.state.time - o.time) < std::abs(best->state.time - o.time)) best = &fr;
+    s = best->state;
+    t = s.time;
+    which = fmt::format("frame {} of {}", best - r.run.frames.data(), r.run.frames.size());
+  } else {
+    if (r.run.y.size() == 0)
+      throw FileError(fmt::format("{}: has no /checkpoint (the run's last state) to draw", file));
+    const physics::PowerLawContact law{r.alpha, 1.0};
+    integrate::Dynamics dyn(r.packing, law, protocol::strain_at(opt, 0.0), opt.scene);
+    if (startup) dyn.set_gamma_dot(protocol::strain_rate(opt));
+    if (r.run.y.size() != dyn.size())
+      throw FileError(
+          fmt::format("{}: /checkpoint holds {} unknowns, the run's scene {}", file, r.run.y.size(), dyn.size()));
+    dyn.set_time(t);
+    s = dyn.state(r.run.y.data(), t);
+  }
   auto d = draw_state(s, r.alpha);
   d.source = file;
-  d.what = fmt::format("{} at t = {:.4g} tau0, strain {:.4g} ({})", startup ? "start-up" : "relaxation", r.run.t,
-                       protocol::strain_at(opt, r.run.t), name(r.run.status));
+  d.what = fmt::format("{} at t = {:.4g} tau0, strain {:.4g} ({})", startup ? "start-up" : "relaxation", t,
+                       protocol::strain_at(opt, t), which);
   if (window) {
     // The pairs that crossed in the window, with the kind of their last crossing there.
     std::map<std::pair<std::int32_t, std::int32_t>, std::int32_t> last;
@@ -172,11 +192,16 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
       add_segment(d.changes, s, i, j);
       d.changes.kind.push_back(-1);
     }
-  if (o.displacements)
+  if (o.displacements) {
+    // u = r - (r0 + gamma y0 x), the minimum image in the drawn box (|u| < half the box).
+    const double gamma = protocol::strain_at(opt, t);
     for (std::size_t i = 0; i < s.size(); ++i) {
-      d.ux.push_back(r.run.y[static_cast<Eigen::Index>(2 * i)]);
-      d.uy.push_back(r.run.y[static_cast<Eigen::Index>(2 * i + 1)]);
+      const Vec2& r0 = r.packing.pos[i];
+      const Vec2 u = s.box.separation(Vec2(r0.x() + gamma * r0.y(), r0.y()), s.pos[i]).dr;
+      d.ux.push_back(u.x());
+      d.uy.push_back(u.y());
     }
+  }
   return d;
 }
 

@@ -7,6 +7,8 @@
 #include <fstream>
 
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/io/extxyz.hpp"
+#include "jamrheo/io/hdf5_file.hpp"
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/io/quasistatic_file.hpp"
 #include "jamrheo/protocol/keys.hpp"
@@ -137,6 +139,31 @@ Moduli modulus(const std::string& packing, double dgamma) {
   m.hessian = physics::shear_modulus_hessian(d.state, law);
   m.step = minimize::shear_modulus_step(d.state, law, dgamma);
   return m;
+}
+
+Exported export_file(const std::string& file, const std::string& output, io::ExchangeFormat format) {
+  std::string schema;
+  {
+    const io::Hdf5File f(file, io::Hdf5File::Mode::kRead);
+    schema = f.has_attr("/", "schema") ? f.attr_string("/", "schema") : "";
+  }
+  if (schema != "jamrheo/relax" && schema != "jamrheo/startup") {
+    const auto d = io::read_packing(file);
+    io::export_packing(output, d.state, d.alpha, format);
+    return {1, d.state.size()};
+  }
+  const auto r = io::read_relax(file);
+  if (r.run.frames.empty())
+    throw FileError(fmt::format("{}: the run stored no frames (run it with --frame-every K to store them)", file));
+  if (format != io::ExchangeFormat::kXyz) {
+    io::export_packing(output, r.run.frames.back().state, r.alpha, format);
+    return {1, r.packing.size()};
+  }
+  std::vector<io::XyzFrame> frames;
+  for (const auto& fr : r.run.frames)
+    frames.push_back({fr.state, fr.state.time, physics::elastic_forces(fr.state, r.alpha)});
+  io::write_extxyz(output, frames, r.alpha);
+  return {frames.size(), r.packing.size()};
 }
 
 int exit_code(protocol::RunStatus status) {

@@ -67,7 +67,7 @@ drawn=$(/usr/bin/python3 -c "
 import h5py,sys; f=h5py.File(sys.argv[1]); print(len(f['/contacts/i']), int(f['/disks/rattler'][:].sum()))" "$T/pic.drawing.h5")
 want=$("$J" info "$T/p.h5" | sed -n -e 's/^  contacts *\([0-9]*\) .*/\1/p' -e 's/^  rattlers *\([0-9]*\)$/\1/p' | tr '\n' ' ' | sed 's/ $//')
 [ "$drawn" = "$want" ] && ok || bad "the drawing's contacts and rattlers '$drawn' are not the file's '$want'"
-expect_rc 2 "no displacements" -- "$J" draw "$T/p.h5" -o "$T/pic2.png" --displacements
+expect_rc 2 "no frames, displacements" -- "$J" draw "$T/p.h5" -o "$T/pic2.png" --displacements
 
 # Bad input: the key, the value and the allowed range; exit code 2; no output file.
 expect_rc 2 "N = '1' is out of range; allowed range 2" -- "$J" prepare --N 1 -o "$T/x.h5"
@@ -116,6 +116,21 @@ print(len({(i,j) for i,j,tt in zip(e['i'][:],e['j'][:],t) if tt<=10}), len(h5py.
 set -- $nw
 [ "$1" = "$2" ] && ok || bad "draw --events 0:10 drew $2 pairs, the log has $1"
 expect_rc 2 "allowed: T1:T2" -- "$J" draw "$T/r.h5" -o "$T/rx.png" --events 10
+# Frames in the H5MD layout, read by h5py through the H5MD paths alone; XYZ frames; a drawing of one.
+expect_rc 0 "finished" -- "$J" startup "$T/p.h5" --gamma-dot 1e-4 --gamma-max 1e-2 --frame-every 10 -o "$T/sf.h5"
+h5md=$(/usr/bin/python3 -c "
+import h5py,sys; f=h5py.File(sys.argv[1]); a=f['/particles/all']; p=a['position']
+e=a['box/edges/value'][-1]; n=len(a['radius'])
+print(list(f['/h5md'].attrs['version']), a['box'].attrs['dimension'], list(a['box'].attrs['boundary']),
+  p['value'].shape[1:], p['value'].attrs['unit'], p['time'].attrs['unit'], len(p['step']) == len(p['time']) == p['value'].shape[0],
+  abs(e[1][0] - (f['/packing'].attrs['gamma'] + 1e-2) * e[1][1] % e[0][0]) < 1e-9 or abs(abs(e[1][0] - (f['/packing'].attrs['gamma'] + 1e-2) * e[1][1] % e[0][0]) - e[0][0]) < 1e-9)
+" "$T/sf.h5")
+[ "$h5md" = "[1, 1] 2 ['periodic', 'periodic'] (64, 2) mean diameter tau0 True True" ] && ok || bad "H5MD frames: '$h5md'"
+nframes=$(/usr/bin/python3 -c "import h5py,sys; print(len(h5py.File(sys.argv[1])['/particles/all/position/time']))" "$T/sf.h5")
+expect_rc 0 "wrote 64 disks in $nframes frames" -- "$J" export "$T/sf.h5" -o "$T/sf.xyz"
+[ "$(grep -c '^Lattice=' "$T/sf.xyz")" = "$nframes" ] && ok || bad "the XYZ file lacks frames"
+expect_rc 0 "at t = 1 tau0, strain 0.0001 \(frame 4 of $nframes\)" -- "$J" draw "$T/sf.h5" -o "$T/sf.png" --time 1
+expect_rc 3 "stored no frames" -- "$J" export "$T/r.h5" -o "$T/r.xyz"
 expect_rc 0 "summary: [0-9]+ makes, [0-9]+ breaks" -- "$J" events "$T/r.h5" --kind break --limit 3
 expect_rc 0 "finished \(verlet\)" -- "$J" relax "$T/p.h5" --integrator verlet --dt 0.02 --t-end 20 -o "$T/v.h5"
 expect_rc 0 "finished \\(modes\\)" -- "$J" relax "$T/p.h5" --integrator modes --dynamics linearised --t-end 1e3 -o "$T/m.h5"

@@ -37,6 +37,9 @@ class Hdf5File {
   void set_attr(const std::string& object, const std::string& name, const char* value) {
     set_attr(object, name, std::string(value));
   }
+  /// One-dimensional attributes (H5MD's version, a box's boundary).
+  void set_attr(const std::string& object, const std::string& name, const std::vector<std::int64_t>& values);
+  void set_attr(const std::string& object, const std::string& name, const std::vector<std::string>& values);
   bool has_attr(const std::string& object, const std::string& name) const;
   double attr_double(const std::string& object, const std::string& name) const;
   std::int64_t attr_int(const std::string& object, const std::string& name) const;

@@ -61,6 +61,9 @@ struct RelaxOptions {
   /// instead of by the sign of delta.
   bool graze_band = false;
   std::int64_t max_pair_events = 20;   ///< events of one pair within a decade of time before it is declared grazing
+  /// A configuration frame (positions, velocities, spins, box) at every frame_every-th output,
+  /// counting from the first, and at the last (0: none).
+  std::int64_t frame_every = 0;
   double checkpoint_interval = 600.0;  ///< wall seconds between checkpoints (0: none)
   std::int64_t max_steps = 0;          ///< integrator step budget (0: none); exceeding it is a failure
 };
@@ -94,11 +97,18 @@ inline std::uint64_t pair_key(std::int32_t i, std::int32_t j) {
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) | static_cast<std::uint32_t>(j);
 }
 
+/// A configuration at one of the output times.
+struct Frame {
+  std::int64_t sample = 0;  ///< index into RelaxRun::samples
+  State state;              ///< positions wrapped into the box, velocities in the lab frame, spins
+};
+
 /// Everything a run has computed, and what is needed to continue it.
 struct RelaxRun {
   RelaxOptions options;
   std::vector<RelaxSample> samples;
   std::vector<ContactEvent> events;
+  std::vector<Frame> frames;             ///< with RelaxOptions::frame_every
   integrate::SolverStats solver;         ///< of the stiff integrators
   long verlet_steps = 0, rhs_evals = 0;  ///< Verlet's steps and right-hand sides
   double sigma_pre = 0.0, p_pre = 0.0;   ///< pre-step shear stress and pressure

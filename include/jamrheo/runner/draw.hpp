@@ -13,6 +13,8 @@ struct DrawOptions {
   /// Which configuration of a run: "last" (its checkpoint: where it ended or was interrupted)
   /// or "start" (the packing before t = 0). A packing file has only one.
   std::string at = "last";
+  /// >= 0: a run's stored frame nearest this time (RelaxOptions::frame_every) instead.
+  double time = -1.0;
   bool displacements = false;  ///< the non-affine displacement field since the start
   /// When t_max > t_min: instead of the net changes since the start, the pairs whose contact
   /// made or broke (root-found crossings of the event log) at times in [t_min, t_max], each with

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "jamrheo/io/exchange.hpp"
 #include "jamrheo/io/relax_file.hpp"
 #include "jamrheo/minimize/prepare.hpp"
 #include "jamrheo/minimize/strain_step.hpp"
@@ -74,6 +75,14 @@ struct Moduli {
   double max_force = 0.0;
 };
 Moduli modulus(const std::string& packing, double dgamma);
+
+/// `jamrheo export`: a packing file in `format`; or a relaxation's or start-up's frames
+/// (RelaxOptions::frame_every): all of them as extended XYZ, the last in text or LAMMPS data.
+/// FileError for a run without frames.
+struct Exported {
+  std::size_t frames = 0, disks = 0;
+};
+Exported export_file(const std::string& file, const std::string& output, io::ExchangeFormat format);
 
 /// The exit code a finished run stands for: kExitInterrupted for an interrupted one, else kExitOk.
 int exit_code(protocol::RunStatus status);

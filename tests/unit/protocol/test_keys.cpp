@@ -73,6 +73,7 @@ TEST_CASE("the key tables resolve, at their defaults, to the library's default o
     CHECK(r.scene.subtract_residual_forces == rd.scene.subtract_residual_forces);
     CHECK(r.graze_band == rd.graze_band);
     CHECK(r.max_pair_events == rd.max_pair_events);
+    CHECK(r.frame_every == rd.frame_every);
     CHECK(r.checkpoint_interval == rd.checkpoint_interval);
     CHECK(r.max_steps == rd.max_steps);
   };
@@ -173,7 +174,8 @@ TEST_CASE("--resume keeps the keys that define a run, and only those") {
                                        "skin",
                                        "subtract_residual_forces",
                                        "graze_band",
-                                       "max_pair_events"};
+                                       "max_pair_events",
+                                       "frame_every"};
   CHECK(fixed == defining);
   const auto stored = protocol::relax_keys();
   auto longer = stored;

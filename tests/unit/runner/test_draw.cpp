@@ -55,10 +55,13 @@ TEST_CASE("a packing's drawing holds its disks, contacts, forces, rattlers and b
     CHECK(std::abs(m - std::round(m)) < 1e-12);
   }
   CHECK(d.changes.i.empty());
-  CHECK(test::input_error_of([&] { runner::drawing(path, {"last", true}); }).find("no displacements") !=
+  runner::DrawOptions with_u;
+  with_u.displacements = true;
+  CHECK(test::input_error_of([&] { runner::drawing(path, with_u); }).find("no frames, displacements") !=
         std::string::npos);
-  CHECK(test::input_error_of([&] { runner::drawing(path, {"middle", false}); }).find("last, start") !=
-        std::string::npos);
+  runner::DrawOptions middle;
+  middle.at = "middle";
+  CHECK(test::input_error_of([&] { runner::drawing(path, middle); }).find("last, start") != std::string::npos);
   fs::remove_all(dir);
 }
 
@@ -74,8 +77,11 @@ TEST_CASE("a start-up's drawing shows its last state, the contacts changed and t
   auto su = protocol::startup_keys();
   su.set("gamma_dot", "1e-4", "test");
   su.set("gamma_max", "0.05", "test");
+  su.set("frame_every", "20", "test");
   const auto run = runner::relax({packing, out, su, false, {}, "test"}).run;
-  const auto d = runner::drawing(out, {"last", true});
+  runner::DrawOptions last;
+  last.displacements = true;
+  const auto d = runner::drawing(out, last);
   CHECK(d.gamma == doctest::Approx(p.result.state.box.gamma() + 0.05).epsilon(1e-12));
   // The contacts shown are those of the final state; the changes net those of the run's samples.
   CHECK(static_cast<std::int64_t>(d.contacts.i.size()) == run.samples.back().contacts);
@@ -85,10 +91,29 @@ TEST_CASE("a start-up's drawing shows its last state, the contacts changed and t
   CHECK(broken == run.samples.back().n_break);
   CHECK(made + broken > 0);
   REQUIRE(d.ux.size() == 64);
-  CHECK(d.ux[3] == run.y[6]);
-  CHECK(d.uy[3] == run.y[7]);
+  // The displacement drawn is the integrator's u (to rounding in the positions, ~1e-15 L).
+  for (std::size_t i = 0; i < 64; ++i) {
+    CHECK(std::abs(d.ux[i] - run.y[static_cast<Eigen::Index>(2 * i)]) < 1e-12);
+    CHECK(std::abs(d.uy[i] - run.y[static_cast<Eigen::Index>(2 * i + 1)]) < 1e-12);
+  }
+  // The last frame is the last state: the same picture.
+  REQUIRE(run.frames.size() >= 3);
+  runner::DrawOptions at_end = last;
+  at_end.time = 1e9;
+  const auto df = runner::drawing(out, at_end);
+  CHECK(df.contacts.i == d.contacts.i);
+  CHECK(df.changes.kind == d.changes.kind);
+  for (std::size_t i = 0; i < 64; ++i) CHECK(std::abs(df.ux[i] - d.ux[i]) < 1e-12);
+  // A middle frame: its time, and fewer contact changes than at the end.
+  runner::DrawOptions mid;
+  mid.time = run.frames[1].state.time;
+  const auto dm = runner::drawing(out, mid);
+  CHECK(dm.time == run.frames[1].state.time);
+  CHECK(dm.changes.kind.size() <= d.changes.kind.size());
   // At the start: the packing, nothing changed.
-  const auto d0 = runner::drawing(out, {"start", false});
+  runner::DrawOptions start;
+  start.at = "start";
+  const auto d0 = runner::drawing(out, start);
   CHECK(d0.contacts.i.size() == p.observables.contacts);
   CHECK(d0.changes.i.empty());
   fs::remove_all(dir);

@@ -45,6 +45,7 @@ TEST_CASE("a relaxation interrupted by the runner resumes from its file to the u
     CAPTURE(startup);
     auto keys = startup ? protocol::startup_keys() : protocol::relax_keys();
     keys.set("rtol", "1e-10", "test");
+    keys.set("frame_every", "7", "test");
     if (startup) {
       keys.set("gamma_dot", "1e-5", "test");
       keys.set("gamma_max", "1e-2", "test");
@@ -83,6 +84,23 @@ TEST_CASE("a relaxation interrupted by the runner resumes from its file to the u
       worst = std::max(worst, std::abs(resumed.samples[k].G_r - whole.samples[k].G_r) / std::abs(whole.samples[k].G_r));
     MESSAGE("resumed vs uninterrupted, largest relative difference of G_r: " << worst);
     CHECK(worst < 1e-6);
+    // Frames: every 7th output and the last, the same whether the run was interrupted or not;
+    // those of the first segment come back from the file's H5MD frames.
+    REQUIRE(resumed.frames.size() == whole.frames.size());
+    CHECK(resumed.frames.back().sample + 1 == static_cast<std::int64_t>(whole.samples.size()));
+    double worst_pos = 0.0;
+    for (std::size_t k = 0; k < whole.frames.size(); ++k) {
+      CHECK(resumed.frames[k].sample == whole.frames[k].sample);
+      CHECK((resumed.frames[k].sample % 7 == 0 || k + 1 == whole.frames.size()));
+      CHECK(resumed.frames[k].state.time == whole.frames[k].state.time);
+      CHECK(resumed.frames[k].state.box.gamma() == whole.frames[k].state.box.gamma());
+      for (std::size_t i = 0; i < whole.frames[k].state.size(); ++i)
+        worst_pos = std::max(worst_pos, (resumed.frames[k].state.pos[i] - whole.frames[k].state.pos[i]).norm());
+    }
+    MESSAGE("frames of the resumed run vs uninterrupted, largest position difference: " << worst_pos);
+    CHECK(worst_pos < 1e-9);
+    // The frames of the interrupted part are read back exactly.
+    for (std::size_t k = 0; k < part.frames.size(); ++k) CHECK(stored.run.frames[k].state.pos == part.frames[k].state.pos);
     // A finished run is not resumed again.
     CHECK(runner::relax({"", part_path, fresh, true, {}, "test"}).already_complete);
     // The report names the file, the status and the integrator.

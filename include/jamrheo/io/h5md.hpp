@@ -1,0 +1,39 @@
+#pragma once
+// Configuration frames in the H5MD layout (H5MD 1.1, https://www.nongnu.org/h5md/), inside a
+// jamrheo file, so that H5MD readers load them:
+//   /h5md                       attrs version = [1, 1]; groups author (name), creator (name, version)
+//   /particles/all/box          attrs dimension = 2, boundary = ["periodic", "periodic"]
+//   /particles/all/box/edges/   step, time, value (F x 2 x 2): the cell's vectors as rows,
+//                               (Lx, 0) and (s, Ly), s the Lees–Edwards offset gamma Ly mod Lx:
+//                               the image one box up sits at (x + s, y + Ly)
+//   /particles/all/position/    step, time, value (F x N x 2), positions in [0, Lx) x [0, Ly)
+//   /particles/all/velocity/    step, time, value (F x N x 2), lab frame (the affine flow included)
+//   /particles/all/angular_velocity/  step, time, value (F x N), with spins
+//   /particles/all/radius       N, time-independent
+// `step` is the integrator's step count at the frame, `time` the time in tau0; every value
+// carries its unit (attribute `unit`: "mean diameter", "mean diameter / tau0", "1 / tau0").
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "jamrheo/core/state.hpp"
+#include "jamrheo/io/hdf5_file.hpp"
+
+namespace jamrheo::io {
+
+/// Write frames of one system (the same disks in each; `spins`: write the angular velocities).
+void write_h5md(Hdf5File& f, const std::vector<std::int64_t>& step, const std::vector<double>& time,
+                const std::vector<const State*>& frames, bool spins);
+
+struct H5mdFrames {
+  std::vector<std::int64_t> step;
+  std::vector<double> time;
+  std::vector<Vec2Array> pos, vel;
+  std::vector<std::vector<double>> omega;  ///< empty when the file has none
+  std::vector<double> Lx, Ly, offset;
+};
+/// The frames of a file written by write_h5md (none if it has no /particles/all); FileError for
+/// inconsistent shapes, naming the file.
+H5mdFrames read_h5md(const Hdf5File& f, std::size_t n_disks);
+
+}  // namespace jamrheo::io

@@ -1,0 +1,105 @@
+#include "jamrheo/io/h5md.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdlib>
+
+#include "jamrheo/core/error.hpp"
+#include "jamrheo/core/version.hpp"
+
+namespace jamrheo::io {
+namespace {
+
+constexpr const char* kAll = "/particles/all";
+
+/// A time-dependent H5MD element: step, time and value.
+void element(Hdf5File& f, const std::string& g, const std::vector<std::int64_t>& step, const std::vector<double>& time,
+             const std::vector<double>& value, const std::vector<std::uint64_t>& dims, const char* unit) {
+  f.create_group(g);
+  const auto nf = static_cast<std::uint64_t>(step.size());
+  f.write(g + "/step", step, {nf});
+  f.write(g + "/time", time, {nf});
+  f.set_attr(g + "/time", "unit", "tau0");
+  f.write(g + "/value", value, dims);
+  f.set_attr(g + "/value", "unit", unit);
+}
+
+}  // namespace
+
+void write_h5md(Hdf5File& f, const std::vector<std::int64_t>& step, const std::vector<double>& time,
+                const std::vector<const State*>& frames, bool spins) {
+  if (frames.empty()) return;
+  f.create_group("/h5md");
+  f.set_attr("/h5md", "version", std::vector<std::int64_t>{1, 1});
+  f.create_group("/h5md/author");
+  const char* user = std::getenv("USER");
+  f.set_attr("/h5md/author", "name", user != nullptr && *user != '\0' ? user : "unknown");
+  f.create_group("/h5md/creator");
+  f.set_attr("/h5md/creator", "name", "jamrheo");
+  f.set_attr("/h5md/creator", "version", software_version());
+  if (!f.exists("/particles")) f.create_group("/particles");
+  f.create_group(kAll);
+  const std::string all = kAll;
+  f.create_group(all + "/box");
+  f.set_attr(all + "/box", "dimension", std::int64_t{2});
+  f.set_attr(all + "/box", "boundary", std::vector<std::string>{"periodic", "periodic"});
+  f.set_attr(all + "/box", "lees_edwards",
+             "edges rows are (Lx, 0) and (s, Ly): the image one box up sits at (x + s, y + Ly), s = gamma Ly mod Lx");
+  const std::size_t n = frames.front()->size();
+  const auto nf = static_cast<std::uint64_t>(frames.size());
+  std::vector<double> edges, pos, vel, omega;
+  for (const State* s : frames) {
+    if (s->size() != n) throw InputError("H5MD frames of different sizes");
+    edges.insert(edges.end(), {s->box.Lx(), 0.0, s->box.offset(), s->box.Ly()});
+    for (std::size_t i = 0; i < n; ++i) {
+      pos.insert(pos.end(), {s->pos[i].x(), s->pos[i].y()});
+      vel.insert(vel.end(), {s->vel[i].x(), s->vel[i].y()});
+      if (spins) omega.push_back(s->omega[i]);
+    }
+  }
+  element(f, all + "/box/edges", step, time, edges, {nf, 2, 2}, "mean diameter");
+  element(f, all + "/position", step, time, pos, {nf, n, 2}, "mean diameter");
+  element(f, all + "/velocity", step, time, vel, {nf, n, 2}, "mean diameter / tau0");
+  if (spins) element(f, all + "/angular_velocity", step, time, omega, {nf, n}, "1 / tau0");
+  f.write(all + "/radius", frames.front()->radius, {n});
+  f.set_attr(all + "/radius", "unit", "mean diameter");
+}
+
+H5mdFrames read_h5md(const Hdf5File& f, std::size_t n_disks) {
+  H5mdFrames r;
+  const std::string all = kAll;
+  if (!f.exists(all + "/position")) return r;
+  r.step = f.read_ints(all + "/position/step");
+  r.time = f.read_doubles(all + "/position/time");
+  const std::size_t nf = r.step.size();
+  std::vector<std::uint64_t> dp, dv, de, dw;
+  const auto pos = f.read_doubles(all + "/position/value", &dp);
+  const auto vel = f.read_doubles(all + "/velocity/value", &dv);
+  const auto edges = f.read_doubles(all + "/box/edges/value", &de);
+  const bool spins = f.exists(all + "/angular_velocity");
+  const auto omega = spins ? f.read_doubles(all + "/angular_velocity/value", &dw) : std::vector<double>{};
+  const std::vector<std::uint64_t> want{nf, n_disks, 2};
+  if (r.time.size() != nf || dp != want || dv != want || de != std::vector<std::uint64_t>{nf, 2, 2} ||
+      (spins && dw != std::vector<std::uint64_t>{nf, n_disks}))
+    throw FileError(
+        fmt::format("{}: {} datasets of inconsistent shapes (for {} frames of {} disks)", f.path(), all, nf, n_disks));
+  for (std::size_t k = 0; k < nf; ++k) {
+    Vec2Array p(n_disks), v(n_disks);
+    for (std::size_t i = 0; i < n_disks; ++i) {
+      const std::size_t o = 2 * (k * n_disks + i);
+      p[i] = Vec2(pos[o], pos[o + 1]);
+      v[i] = Vec2(vel[o], vel[o + 1]);
+    }
+    r.pos.push_back(std::move(p));
+    r.vel.push_back(std::move(v));
+    if (spins)
+      r.omega.emplace_back(omega.begin() + static_cast<std::ptrdiff_t>(k * n_disks),
+                           omega.begin() + static_cast<std::ptrdiff_t>((k + 1) * n_disks));
+    r.Lx.push_back(edges[4 * k]);
+    r.offset.push_back(edges[4 * k + 2]);
+    r.Ly.push_back(edges[4 * k + 3]);
+  }
+  return r;
+}
+
+}  // namespace jamrheo::io
