@@ -14,12 +14,13 @@ constexpr const char* kAll = "/particles/all";
 
 /// A time-dependent H5MD element: step, time and value.
 void element(Hdf5File& f, const std::string& g, const std::vector<std::int64_t>& step, const std::vector<double>& time,
-             const std::vector<double>& value, const std::vector<std::uint64_t>& dims, const char* unit) {
+             const std::vector<double>& value, const std::vector<std::uint64_t>& dims, const char* unit,
+             const char* time_unit) {
   f.create_group(g);
   const auto nf = static_cast<std::uint64_t>(step.size());
   f.write(g + "/step", step, {nf});
   f.write(g + "/time", time, {nf});
-  f.set_attr(g + "/time", "unit", "tau0");
+  if (time_unit != nullptr) f.set_attr(g + "/time", "unit", time_unit);
   f.write(g + "/value", value, dims);
   f.set_attr(g + "/value", "unit", unit);
 }
@@ -27,7 +28,7 @@ void element(Hdf5File& f, const std::string& g, const std::vector<std::int64_t>&
 }  // namespace
 
 void write_h5md(Hdf5File& f, const std::vector<std::int64_t>& step, const std::vector<double>& time,
-                const std::vector<const State*>& frames, bool spins) {
+                const std::vector<const State*>& frames, bool spins, const char* time_unit) {
   if (frames.empty()) return;
   f.create_group("/h5md");
   f.set_attr("/h5md", "version", std::vector<std::int64_t>{1, 1});
@@ -57,10 +58,10 @@ void write_h5md(Hdf5File& f, const std::vector<std::int64_t>& step, const std::v
       if (spins) omega.push_back(s->omega[i]);
     }
   }
-  element(f, all + "/box/edges", step, time, edges, {nf, 2, 2}, "mean diameter");
-  element(f, all + "/position", step, time, pos, {nf, n, 2}, "mean diameter");
-  element(f, all + "/velocity", step, time, vel, {nf, n, 2}, "mean diameter / tau0");
-  if (spins) element(f, all + "/angular_velocity", step, time, omega, {nf, n}, "1 / tau0");
+  element(f, all + "/box/edges", step, time, edges, {nf, 2, 2}, "mean diameter", time_unit);
+  element(f, all + "/position", step, time, pos, {nf, n, 2}, "mean diameter", time_unit);
+  element(f, all + "/velocity", step, time, vel, {nf, n, 2}, "mean diameter / tau0", time_unit);
+  if (spins) element(f, all + "/angular_velocity", step, time, omega, {nf, n}, "1 / tau0", time_unit);
   f.write(all + "/radius", frames.front()->radius, {n});
   f.set_attr(all + "/radius", "unit", "mean diameter");
 }
@@ -100,6 +101,52 @@ H5mdFrames read_h5md(const Hdf5File& f, std::size_t n_disks) {
     r.Ly.push_back(edges[4 * k + 3]);
   }
   return r;
+}
+
+void write_frames(Hdf5File& f, const std::string& group, const std::vector<protocol::Frame>& frames,
+                  const std::vector<std::int64_t>& step, bool spins, const char* time_unit) {
+  if (frames.empty()) return;
+  std::vector<std::int64_t> sample;
+  std::vector<double> time, box_gamma;
+  std::vector<const State*> states;
+  for (const auto& fr : frames) {
+    time.push_back(fr.state.time);
+    sample.push_back(fr.sample);
+    box_gamma.push_back(fr.state.box.gamma());
+    states.push_back(&fr.state);
+  }
+  write_h5md(f, step, time, states, spins, time_unit);
+  const auto nf = static_cast<std::uint64_t>(frames.size());
+  f.write(group + "/frame_sample", sample, {nf}, "", "the output or strain step of each frame in /particles/all");
+  f.write(group + "/frame_gamma", box_gamma, {nf}, "",
+          "the Lees-Edwards strain of each frame's box (the packing's plus the imposed strain)");
+}
+
+std::vector<protocol::Frame> read_frames(const Hdf5File& f, const std::string& group, const State& packing,
+                                         double gamma_dot, std::size_t n_outputs) {
+  std::vector<protocol::Frame> out;
+  if (!f.exists(group + "/frame_sample")) return out;
+  const auto sample = f.read_ints(group + "/frame_sample");
+  const auto box_gamma = f.read_doubles(group + "/frame_gamma");
+  const auto fr = read_h5md(f, packing.size());
+  if (sample.size() != fr.step.size() || box_gamma.size() != fr.step.size())
+    throw FileError(
+        fmt::format("{}: {}/frame_sample and /particles/all hold different numbers of frames", f.path(), group));
+  for (std::size_t m = 0; m < sample.size(); ++m) {
+    if (sample[m] < 0 || static_cast<std::size_t>(sample[m]) >= n_outputs)
+      throw FileError(fmt::format("{}: frame {} is of output {} (the file has {})", f.path(), m, sample[m], n_outputs));
+    protocol::Frame frame;
+    frame.sample = sample[m];
+    State& s = frame.state;
+    s = packing;
+    s.time = fr.time[m];
+    s.box = geometry::LeesEdwardsBox(fr.Lx[m], fr.Ly[m], box_gamma[m], gamma_dot);
+    s.pos = fr.pos[m];
+    s.vel = fr.vel[m];
+    s.omega = fr.omega.empty() ? std::vector<double>(s.size(), 0.0) : fr.omega[m];
+    out.push_back(std::move(frame));
+  }
+  return out;
 }
 
 }  // namespace jamrheo::io

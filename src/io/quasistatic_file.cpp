@@ -1,5 +1,6 @@
 #include "jamrheo/io/quasistatic_file.hpp"
 
+#include "jamrheo/io/h5md.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
 
 namespace jamrheo::io {
@@ -90,6 +91,10 @@ void write_quasistatic(const std::string& path, const State& packing, double alp
     f.write("/events/i", i, {ne}, "", "first disk");
     f.write("/events/j", j, {ne}, "", "second disk");
     f.write("/events/kind", kind, {ne}, "", "+1 made, -1 broken since the previous step");
+    // Frames: H5MD step = the strain step, time = the strain (a quasistatic run has no time).
+    std::vector<std::int64_t> frame_steps;
+    for (const auto& fr : run.frames) frame_steps.push_back(fr.sample);
+    write_frames(f, g, run.frames, frame_steps, false, nullptr);
   });
 }
 

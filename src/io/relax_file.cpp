@@ -128,24 +128,12 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     f.write("/events/steps", icolumn(E, [](auto& e) { return e.steps; }), {ne}, "",
             "integrator steps taken before the crossing (-1: not recorded)");
 
-    if (!run.frames.empty()) {
-      std::vector<std::int64_t> step, sample;
-      std::vector<double> time, box_gamma;
-      std::vector<const State*> states;
-      for (const auto& fr : run.frames) {
-        const auto k = static_cast<std::size_t>(fr.sample);
-        step.push_back(k < S.size() ? S[k].steps : 0);
-        time.push_back(fr.state.time);
-        sample.push_back(fr.sample);
-        box_gamma.push_back(fr.state.box.gamma());
-        states.push_back(&fr.state);
-      }
-      write_h5md(f, step, time, states, run.options.scene.spins);
-      const auto nf = static_cast<std::uint64_t>(run.frames.size());
-      f.write(G + "/frame_sample", sample, {nf}, "", "the output (index into t) of each frame in /particles/all");
-      f.write(G + "/frame_gamma", box_gamma, {nf}, "",
-              "the Lees-Edwards strain of each frame's box (the packing's plus the imposed strain)");
+    std::vector<std::int64_t> frame_steps;
+    for (const auto& fr : run.frames) {
+      const auto k = static_cast<std::size_t>(fr.sample);
+      frame_steps.push_back(k < S.size() ? S[k].steps : 0);
     }
+    write_frames(f, G, run.frames, frame_steps, run.options.scene.spins);
 
     const auto& c = run.solver;
     f.create_group("/solver");
@@ -295,28 +283,7 @@ RelaxFile read_relax(const std::string& path) {
   cs.setup_seconds = f.attr_double("/solver", "setup_seconds");
   cs.solve_seconds = f.attr_double("/solver", "solve_seconds");
   r.verlet_steps = f.attr_int("/solver", "verlet_steps");
-  if (f.exists(G + "/frame_sample")) {
-    const auto sample = f.read_ints(G + "/frame_sample");
-    const auto box_gamma = f.read_doubles(G + "/frame_gamma");
-    const auto fr = read_h5md(f, d.packing.size());
-    if (sample.size() != fr.step.size() || box_gamma.size() != fr.step.size())
-      throw FileError(fmt::format("{}: {}/frame_sample and /particles/all hold different numbers of frames", path, G));
-    for (std::size_t m = 0; m < sample.size(); ++m) {
-      if (sample[m] < 0 || static_cast<std::size_t>(sample[m]) >= r.samples.size())
-        throw FileError(
-            fmt::format("{}: frame {} is of output {} (the file has {})", path, m, sample[m], r.samples.size()));
-      protocol::Frame frame;
-      frame.sample = sample[m];
-      State& s = frame.state;
-      s = d.packing;
-      s.time = fr.time[m];
-      s.box = geometry::LeesEdwardsBox(fr.Lx[m], fr.Ly[m], box_gamma[m], protocol::strain_rate(r.options));
-      s.pos = fr.pos[m];
-      s.vel = fr.vel[m];
-      s.omega = fr.omega.empty() ? std::vector<double>(s.size(), 0.0) : fr.omega[m];
-      r.frames.push_back(std::move(frame));
-    }
-  }
+  r.frames = read_frames(f, G, d.packing, protocol::strain_rate(r.options), r.samples.size());
   if (f.exists("/checkpoint")) {
     r.t = f.attr_double("/checkpoint", "t");
     r.last_step = f.attr_double("/checkpoint", "last_step");

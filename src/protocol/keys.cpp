@@ -142,6 +142,8 @@ Options quasistatic_keys() {
           real("fire_tol", d.fire_tol, 0, 1, "", "FIRE hands over to Newton at max|F| < fire_tol x mean force", true),
           integer("max_fire_iterations", d.max_fire_iterations, 1, 1e12, "FIRE budget per step"),
           real("plastic_tol", d.plastic_tol, 0, 1, "", "relative energy drop that counts as a plastic event"),
+          integer("frame_every", d.frame_every, 0, 1e9,
+                  "store a configuration frame (H5MD, /particles) at every k-th strain and the last (0: none)"),
       });
 }
 
@@ -240,6 +242,7 @@ QuasistaticOptions quasistatic_from(const Options& opt, const std::string& origi
   o.fire_tol = opt.get_real("fire_tol");
   o.max_fire_iterations = opt.get_int("max_fire_iterations");
   o.plastic_tol = opt.get_real("plastic_tol");
+  o.frame_every = opt.get_int("frame_every");
   if (o.schedule == StrainSchedule::kLog && o.gamma_min >= o.gamma_max)
     throw InputError(fmt::format("{}: gamma_min = {} must be below gamma_max = {}", origin, o.gamma_min, o.gamma_max));
   return o;

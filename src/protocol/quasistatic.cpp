@@ -148,6 +148,12 @@ void quasistatic(const State& packing, double alpha, QuasistaticRun& run,
     e_prev = st.energy;
     previous = now;
     run.steps.push_back(st);
+    const auto every = static_cast<std::size_t>(std::max<std::int64_t>(opt.frame_every, 0));
+    if (every > 0 && (k % every == 0 || k + 1 == strains.size())) {
+      State frame = s;
+      frame.time = st.gamma;  // a quasistatic run has no time: its frames are labelled by the strain
+      run.frames.push_back({static_cast<std::int64_t>(k), std::move(frame)});
+    }
     run.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     if (after_step) after_step(run);
     if (should_stop && should_stop() && k + 1 < strains.size()) {

@@ -9,6 +9,7 @@
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/integrate/dynamics.hpp"
+#include "jamrheo/io/h5md.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/io/relax_file.hpp"
@@ -80,6 +81,71 @@ io::Drawing draw_state(const State& s, double alpha) {
   return d;
 }
 
+/// The contacts made and broken since `packing` (unless `window`: the changes are then the event
+/// log's, added by the caller) and, when asked, the non-affine displacements at imposed strain gamma.
+void add_changes_and_displacements(io::Drawing& d, const State& packing, const State& s, double gamma,
+                                   const DrawOptions& o, bool window) {
+  // Unless a window of the event log gives the changes: the contacts made and broken since the packing.
+  const PairSet before = window ? PairSet{} : contacts_of(packing), now = window ? PairSet{} : contacts_of(s);
+  for (const auto& [i, j] : now)
+    if (!before.count({i, j})) {
+      add_segment(d.changes, s, i, j);
+      d.changes.kind.push_back(1);
+    }
+  for (const auto& [i, j] : before)
+    if (!now.count({i, j})) {
+      add_segment(d.changes, s, i, j);
+      d.changes.kind.push_back(-1);
+    }
+  if (o.displacements) {
+    // u = r - (r0 + gamma y0 x), the minimum image in the drawn box (|u| < half the box).
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const Vec2& r0 = packing.pos[i];
+      const Vec2 u = s.box.separation(Vec2(r0.x() + gamma * r0.y(), r0.y()), s.pos[i]).dr;
+      d.ux.push_back(u.x());
+      d.uy.push_back(u.y());
+    }
+  }
+}
+
+/// The stored frame nearest `time` (a strain for quasistatic runs).
+const protocol::Frame& nearest_frame(const std::vector<protocol::Frame>& frames, double time, const std::string& file) {
+  if (frames.empty())
+    throw FileError(
+        fmt::format("{}: the run stored no frames to draw at {} (run it with --frame-every K)", file, time));
+  const auto* best = &frames.front();
+  for (const auto& fr : frames)
+    if (std::abs(fr.state.time - time) < std::abs(best->state.time - time)) best = &fr;
+  return *best;
+}
+
+/// A quasistatic file: its packing, or a stored frame (the last by default).
+io::Drawing draw_quasistatic(const std::string& file, const DrawOptions& o) {
+  if (o.events_t_max > o.events_t_min)
+    throw InputError(fmt::format("{}: --events windows a time; a quasistatic run has strain steps instead", file));
+  const io::Hdf5File f(file, io::Hdf5File::Mode::kRead);
+  double alpha = 2.0;
+  const State packing = io::read_packing_group(f, "/packing", &alpha);
+  const auto n_steps = f.read_doubles("/quasistatic/gamma").size();
+  if (o.at == "start") {
+    if (o.displacements) throw InputError(fmt::format("{}: --at start has no displacements (it is the start)", file));
+    auto d = draw_state(packing, alpha);
+    d.source = file;
+    d.what = "quasistatic shear: the packing at gamma = 0";
+    return d;
+  }
+  const auto frames = io::read_frames(f, "/quasistatic", packing, 0.0, n_steps);
+  if (frames.empty())
+    throw FileError(fmt::format("{}: the run stored no frames to draw (run it with --frame-every K)", file));
+  const auto& fr = o.time >= 0.0 ? nearest_frame(frames, o.time, file) : frames.back();
+  auto d = draw_state(fr.state, alpha);
+  d.source = file;
+  d.what = fmt::format("quasistatic shear at gamma = {:.4g} (step {}, frame {} of {})", fr.state.time, fr.sample,
+                       &fr - frames.data(), frames.size());
+  add_changes_and_displacements(d, packing, fr.state, fr.state.time, o, false);
+  return d;
+}
+
 }  // namespace
 
 std::pair<double, double> parse_time_window(const std::string& text, const std::string& what) {
@@ -120,9 +186,11 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
           fmt::format("{}: a packing has no frames, displacements or events to draw (it is its own start)", file));
     return d;
   }
+  if (schema == "jamrheo/quasistatic") return draw_quasistatic(file, o);
   if (schema != "jamrheo/relax" && schema != "jamrheo/startup")
     throw FileError(fmt::format(
-        "{}: schema '{}' is not drawn (allowed: jamrheo/packing, jamrheo/relax, jamrheo/startup)", file, schema));
+        "{}: schema '{}' is not drawn (allowed: jamrheo/packing, jamrheo/relax, jamrheo/startup, jamrheo/quasistatic)",
+        file, schema));
   const auto r = io::read_relax(file);
   const bool startup = schema == "jamrheo/startup";
   if (o.at == "start") {
@@ -143,13 +211,7 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
   double t = r.run.t;
   std::string which(name(r.run.status));
   if (o.time >= 0.0) {
-    // The stored frame nearest the time asked for.
-    if (r.run.frames.empty())
-      throw FileError(
-          fmt::format("{}: the run stored no frames to draw at t = {} (run it with --frame-every K)", file, o.time));
-    const auto* best = &r.run.frames.front();
-    for (const auto& fr : r.run.frames)
-      if (std::abs(fr.state.time - o.time) < std::abs(best->state.time - o.time)) best = &fr;
+    const auto* best = &nearest_frame(r.run.frames, o.time, file);
     s = best->state;
     t = s.time;
     which = fmt::format("frame {} of {}", best - r.run.frames.data(), r.run.frames.size());
@@ -180,28 +242,7 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
     }
     d.what += fmt::format("; events at {:.4g} <= t <= {:.4g}", o.events_t_min, o.events_t_max);
   }
-  // Else the contacts made and broken against the packing before t = 0.
-  const PairSet before = window ? PairSet{} : contacts_of(r.packing), now = window ? PairSet{} : contacts_of(s);
-  for (const auto& [i, j] : now)
-    if (!before.count({i, j})) {
-      add_segment(d.changes, s, i, j);
-      d.changes.kind.push_back(1);
-    }
-  for (const auto& [i, j] : before)
-    if (!now.count({i, j})) {
-      add_segment(d.changes, s, i, j);
-      d.changes.kind.push_back(-1);
-    }
-  if (o.displacements) {
-    // u = r - (r0 + gamma y0 x), the minimum image in the drawn box (|u| < half the box).
-    const double gamma = protocol::strain_at(opt, t);
-    for (std::size_t i = 0; i < s.size(); ++i) {
-      const Vec2& r0 = r.packing.pos[i];
-      const Vec2 u = s.box.separation(Vec2(r0.x() + gamma * r0.y(), r0.y()), s.pos[i]).dr;
-      d.ux.push_back(u.x());
-      d.uy.push_back(u.y());
-    }
-  }
+  add_changes_and_displacements(d, r.packing, s, protocol::strain_at(opt, t), o, window);
   return d;
 }
 

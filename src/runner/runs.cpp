@@ -8,6 +8,7 @@
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/extxyz.hpp"
+#include "jamrheo/io/h5md.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/io/quasistatic_file.hpp"
@@ -147,23 +148,33 @@ Exported export_file(const std::string& file, const std::string& output, io::Exc
     const io::Hdf5File f(file, io::Hdf5File::Mode::kRead);
     schema = f.has_attr("/", "schema") ? f.attr_string("/", "schema") : "";
   }
-  if (schema != "jamrheo/relax" && schema != "jamrheo/startup") {
+  State packing;
+  double alpha = 2.0;
+  std::vector<protocol::Frame> frames;
+  if (schema == "jamrheo/relax" || schema == "jamrheo/startup") {
+    auto r = io::read_relax(file);
+    packing = std::move(r.packing);
+    alpha = r.alpha;
+    frames = std::move(r.run.frames);
+  } else if (schema == "jamrheo/quasistatic") {
+    const io::Hdf5File f(file, io::Hdf5File::Mode::kRead);
+    packing = io::read_packing_group(f, "/packing", &alpha);
+    frames = io::read_frames(f, "/quasistatic", packing, 0.0, f.read_doubles("/quasistatic/gamma").size());
+  } else {
     const auto d = io::read_packing(file);
     io::export_packing(output, d.state, d.alpha, format);
     return {1, d.state.size()};
   }
-  const auto r = io::read_relax(file);
-  if (r.run.frames.empty())
+  if (frames.empty())
     throw FileError(fmt::format("{}: the run stored no frames (run it with --frame-every K to store them)", file));
   if (format != io::ExchangeFormat::kXyz) {
-    io::export_packing(output, r.run.frames.back().state, r.alpha, format);
-    return {1, r.packing.size()};
+    io::export_packing(output, frames.back().state, alpha, format);
+    return {1, packing.size()};
   }
-  std::vector<io::XyzFrame> frames;
-  for (const auto& fr : r.run.frames)
-    frames.push_back({fr.state, fr.state.time, physics::elastic_forces(fr.state, r.alpha)});
-  io::write_extxyz(output, frames, r.alpha);
-  return {frames.size(), r.packing.size()};
+  std::vector<io::XyzFrame> xyz;
+  for (const auto& fr : frames) xyz.push_back({fr.state, fr.state.time, physics::elastic_forces(fr.state, alpha)});
+  io::write_extxyz(output, xyz, alpha);
+  return {xyz.size(), packing.size()};
 }
 
 int exit_code(protocol::RunStatus status) {

@@ -202,6 +202,12 @@ expect_rc 0 "finished \\(log schedule, 40 strains" -- "$J" quasistatic "$T/p.h5"
 st=$($PY -c "import h5py,sys; f=h5py.File(sys.argv[1]); print(len(f['/quasistatic/gamma']), f['/quasistatic'].attrs['status'])" "$T/q.h5")
 [ "$st" = "41 finished" ] && ok || bad "quasistatic file: '$st'"
 expect_rc 2 "schedule = 'random' \\(allowed: fixed, log\\)" -- "$J" quasistatic "$T/p.h5" --schedule random -o "$T/x.h5"
+expect_rc 0 "finished" -- "$J" quasistatic "$T/p.h5" --steps 20 --frame-every 10 -o "$T/qf.h5"
+expect_rc 0 "quasistatic shear at gamma = 0.01 \\(step 20, frame 2 of 3\\)" -- "$J" draw "$T/qf.h5" -o "$T/qf.png"
+expect_rc 0 "wrote 64 disks in 3 frames" -- "$J" export "$T/qf.h5" -o "$T/qf.xyz"
+qt=$(/usr/bin/python3 -c "import h5py,sys; t=h5py.File(sys.argv[1])['/particles/all/position/time']; print(['%.3g' % x for x in t[:]], 'unit' in t.attrs)" "$T/qf.h5")
+[ "$qt" = "['0', '2.07e-06', '0.01'] False" ] && ok || bad "quasistatic frames are labelled '$qt'"
+expect_rc 3 "stored no frames" -- "$J" draw "$T/q.h5" -o "$T/qx.png"
 expect_rc 2 "gamma_min = 0.1 must be below gamma_max" -- "$J" quasistatic "$T/p.h5" --gamma-min 0.1 -o "$T/x.h5"
 
 # Every protocol file shipped in protocols/ loads and runs (shortened); studies are checked.

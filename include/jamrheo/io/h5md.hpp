@@ -10,7 +10,8 @@
 //   /particles/all/velocity/    step, time, value (F x N x 2), lab frame (the affine flow included)
 //   /particles/all/angular_velocity/  step, time, value (F x N), with spins
 //   /particles/all/radius       N, time-independent
-// `step` is the integrator's step count at the frame, `time` the time in tau0; every value
+// `step` is the integrator's step count at the frame, `time` the time in tau0 (for quasistatic
+// shear: the strain step and the strain, without a unit); every value
 // carries its unit (attribute `unit`: "mean diameter", "mean diameter / tau0", "1 / tau0").
 #include <cstdint>
 #include <string>
@@ -18,12 +19,14 @@
 
 #include "jamrheo/core/state.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
+#include "jamrheo/protocol/frame.hpp"
 
 namespace jamrheo::io {
 
-/// Write frames of one system (the same disks in each; `spins`: write the angular velocities).
+/// Write frames of one system (the same disks in each; `spins`: write the angular velocities;
+/// `time_unit`: the unit of `time`, nullptr for none, as for the strain labelling quasistatic frames).
 void write_h5md(Hdf5File& f, const std::vector<std::int64_t>& step, const std::vector<double>& time,
-                const std::vector<const State*>& frames, bool spins);
+                const std::vector<const State*>& frames, bool spins, const char* time_unit = "tau0");
 
 struct H5mdFrames {
   std::vector<std::int64_t> step;
@@ -35,5 +38,16 @@ struct H5mdFrames {
 /// The frames of a file written by write_h5md (none if it has no /particles/all); FileError for
 /// inconsistent shapes, naming the file.
 H5mdFrames read_h5md(const Hdf5File& f, std::size_t n_disks);
+
+/// A run's frames: the H5MD elements above (`step[k]` the H5MD step of frame k) and, in the
+/// run's group, frame_sample (each frame's output or strain step) and frame_gamma (its box's
+/// accumulated strain).
+void write_frames(Hdf5File& f, const std::string& group, const std::vector<protocol::Frame>& frames,
+                  const std::vector<std::int64_t>& step, bool spins, const char* time_unit = "tau0");
+/// The frames written by write_frames, each a copy of `packing` (radii) with its positions,
+/// velocities, spins and box (strain rate `gamma_dot`); none if the group has no frame_sample.
+/// FileError for frames that do not fit `n_outputs` outputs or each other.
+std::vector<protocol::Frame> read_frames(const Hdf5File& f, const std::string& group, const State& packing,
+                                         double gamma_dot, std::size_t n_outputs);
 
 }  // namespace jamrheo::io

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "jamrheo/core/state.hpp"
+#include "jamrheo/protocol/frame.hpp"
 #include "jamrheo/protocol/run_status.hpp"
 
 namespace jamrheo::protocol {
@@ -33,6 +34,9 @@ struct QuasistaticOptions {
   double fire_tol = 1e-8;    ///< FIRE hands over to Newton at max|F| < fire_tol x mean contact force
   std::int64_t max_fire_iterations = 10'000'000;  ///< per step
   double plastic_tol = 1e-12;                     ///< an energy drop larger than plastic_tol x energy counts as plastic
+  /// A configuration frame at every frame_every-th strain, counting from gamma = 0, and at the
+  /// last (0: none); its H5MD time is the strain.
+  std::int64_t frame_every = 0;
 };
 
 struct QuasistaticStep {
@@ -53,6 +57,7 @@ struct QuasistaticRun {
   QuasistaticOptions options;
   std::vector<QuasistaticStep> steps;  ///< steps[0] is gamma = 0
   std::vector<StepContactChange> changes;
+  std::vector<Frame> frames;         ///< with QuasistaticOptions::frame_every; Frame::sample indexes steps
   double G0 = 0.0;                   ///< Hessian, for sigma / (G0 gamma)
   double first_change_gamma = -1.0;  ///< strain of the first contact change (-1: none)
   std::int64_t plastic_events = 0;

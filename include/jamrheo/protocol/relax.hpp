@@ -14,6 +14,7 @@
 #include "jamrheo/core/state.hpp"
 #include "jamrheo/integrate/dynamics.hpp"
 #include "jamrheo/integrate/integrator.hpp"
+#include "jamrheo/protocol/frame.hpp"
 #include "jamrheo/protocol/run_status.hpp"
 
 namespace jamrheo::protocol {
@@ -60,7 +61,7 @@ struct RelaxOptions {
   /// Pairs given up as grazing engage their dashpot across |delta| < atol (SceneOptions::graze_band)
   /// instead of by the sign of delta.
   bool graze_band = false;
-  std::int64_t max_pair_events = 20;   ///< events of one pair within a decade of time before it is declared grazing
+  std::int64_t max_pair_events = 20;  ///< events of one pair within a decade of time before it is declared grazing
   /// A configuration frame (positions, velocities, spins, box) at every frame_every-th output,
   /// counting from the first, and at the last (0: none).
   std::int64_t frame_every = 0;
@@ -96,12 +97,6 @@ struct ContactEvent {
 inline std::uint64_t pair_key(std::int32_t i, std::int32_t j) {
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) | static_cast<std::uint32_t>(j);
 }
-
-/// A configuration at one of the output times.
-struct Frame {
-  std::int64_t sample = 0;  ///< index into RelaxRun::samples
-  State state;              ///< positions wrapped into the box, velocities in the lab frame, spins
-};
 
 /// Everything a run has computed, and what is needed to continue it.
 struct RelaxRun {

@@ -76,8 +76,8 @@ struct Moduli {
 };
 Moduli modulus(const std::string& packing, double dgamma);
 
-/// `jamrheo export`: a packing file in `format`; or a relaxation's or start-up's frames
-/// (RelaxOptions::frame_every): all of them as extended XYZ, the last in text or LAMMPS data.
+/// `jamrheo export`: a packing file in `format`; or a run's frames (frame_every of a relaxation,
+/// start-up or quasistatic run): all of them as extended XYZ, the last in text or LAMMPS data.
 /// FileError for a run without frames.
 struct Exported {
   std::size_t frames = 0, disks = 0;

@@ -97,6 +97,7 @@ TEST_CASE("the key tables resolve, at their defaults, to the library's default o
   CHECK(q.fire_tol == qd.fire_tol);
   CHECK(q.max_fire_iterations == qd.max_fire_iterations);
   CHECK(q.plastic_tol == qd.plastic_tol);
+  CHECK(q.frame_every == qd.frame_every);
 }
 
 TEST_CASE("the protocol files of the defaults hold exactly the defaults") {

@@ -11,6 +11,7 @@
 #include "jamrheo/physics/observables.hpp"
 #include "jamrheo/protocol/keys.hpp"
 #include "jamrheo/runner/draw.hpp"
+#include "jamrheo/io/exchange.hpp"
 #include "jamrheo/runner/runs.hpp"
 
 using namespace jamrheo;
@@ -116,5 +117,34 @@ TEST_CASE("a start-up's drawing shows its last state, the contacts changed and t
   const auto d0 = runner::drawing(out, start);
   CHECK(d0.contacts.i.size() == p.observables.contacts);
   CHECK(d0.changes.i.empty());
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a quasistatic run's frames: the last drawn with the run's contacts and changes, exported as XYZ") {
+  const fs::path dir = fs::temp_directory_path() / "jamrheo_draw_quasistatic";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto keys = protocol::prepare_keys();
+  keys.set("N", "64", "test");
+  keys.set("pressure", "1e-3", "test");
+  const std::string packing = (dir / "p.h5").string(), out = (dir / "q.h5").string();
+  runner::prepare(keys, packing, "test");
+  auto qk = protocol::quasistatic_keys();
+  qk.set("gamma_max", "0.05", "test");
+  qk.set("steps", "30", "test");
+  qk.set("frame_every", "8", "test");
+  const auto run = runner::quasistatic(packing, qk, out, "test");
+  REQUIRE(run.frames.size() == 5);  // steps 0, 8, 16, 24 and the last, 30
+  CHECK(run.frames.back().sample == 30);
+  const auto d = runner::drawing(out, {});
+  CHECK(d.time == run.steps.back().gamma);
+  CHECK(static_cast<std::int64_t>(d.contacts.i.size()) == run.steps.back().contacts);
+  std::int64_t made = 0, broken = 0;
+  for (auto k : d.changes.kind) (k > 0 ? made : broken)++;
+  CHECK(made == run.steps.back().n_make);
+  CHECK(broken == run.steps.back().n_break);
+  const auto e = runner::export_file(out, (dir / "q.xyz").string(), io::ExchangeFormat::kXyz);
+  CHECK(e.frames == 5);
+  CHECK(e.disks == 64);
   fs::remove_all(dir);
 }
