@@ -32,8 +32,8 @@ def main():
     Lx, Ly, s = A["Lx"], A["Ly"], A["offset"]
     disks, images, contacts, changes = g["disks"], g["images"], g["contacts"], g["changes"]
     n = len(disks["x"])
-    # Line widths and arrow density adapt to N: a contact of the mean force is about a tenth of a
-    # disk across on the page whatever N is.
+    # Line widths and arrow density adapt to N: a contact of the mean force is about a twelfth of
+    # a disk across on the page (at most 3 points), the strongest at most four times that.
     size = 7.0
     points_per_diameter = size * 72 / max(Lx, Ly)
     fig, ax = plt.subplots(figsize=(size, size * Ly / Lx))
@@ -49,10 +49,11 @@ def main():
         ax.add_collection(PatchCollection(ghost, facecolors=ic, edgecolors="#999999", linewidths=edge, alpha=0.45))
     if len(contacts["force"]):
         fmean = np.mean(contacts["force"])
-        lw = 0.08 * points_per_diameter * contacts["force"] / fmean
+        mean_width = min(0.08 * points_per_diameter, 3.0)  # points
+        lw = mean_width * contacts["force"] / fmean
         seg = np.stack([np.column_stack([contacts["x0"], contacts["y0"]]),
                         np.column_stack([contacts["x1"], contacts["y1"]])], axis=1)
-        ax.add_collection(LineCollection(seg, linewidths=np.clip(lw, 0.2, None), colors="#222222"))
+        ax.add_collection(LineCollection(seg, linewidths=np.clip(lw, 0.2, 4 * mean_width), colors="#222222"))
     made = changes["kind"] > 0
     for sel, colour, label in ((made, "#1a9850", "made"), (~made, "#d73027", "broken")):
         if np.any(sel):
