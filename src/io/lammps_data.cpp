@@ -120,6 +120,9 @@ PackingData read_lammps_data(const std::string& path) {
     }
   }
   if (n_atoms < 0) throw FileError(fmt::format("{}: no '<N> atoms' header line", path));
+  if (static_cast<std::size_t>(n_atoms) > lines.size())
+    throw FileError(fmt::format("{}: {} atoms in the header, but the file has only {} lines", path, n_atoms,
+                                lines.size()));
   if (!have_x || !have_y) throw FileError(fmt::format("{}: no 'xlo xhi' or 'ylo yhi' header line", path));
   const double Lx = xhi - xlo, Ly = yhi - ylo;
   // The accumulated strain: the title's, when it gives this tilt (mod Lx, to rounding).

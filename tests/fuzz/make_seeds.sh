@@ -17,11 +17,16 @@ cd "$T"
   -o startup_partial.h5 >/dev/null || true
 "$J" quasistatic packing.h5 --schedule log --gamma-min 1e-6 --gamma-max 1e-3 --steps 6 -o quasistatic.h5 >/dev/null
 "$J" export packing.h5 -o packing.txt >/dev/null
+"$J" export packing.h5 -o packing.data >/dev/null
 
 rm -rf "$seeds"
 mkdir -p "$seeds/fuzz_text_packing" "$seeds/fuzz_hdf5_files" "$seeds/study" "$seeds/fuzz_protocol_toml" \
-  "$seeds/fuzz_study_toml"
+  "$seeds/fuzz_study_toml" "$seeds/fuzz_lammps_data"
 cp packing.txt "$seeds/fuzz_text_packing/"
+cp packing.data "$seeds/fuzz_lammps_data/jamrheo.data"
+# As LAMMPS's write_data writes it: origin elsewhere, tilt, image flags, velocities.
+printf 'LAMMPS data file via write_data\n\n2 atoms\n1 atom types\n\n-1 2 xlo xhi\n10 13 ylo yhi\n-0.5 0.5 zlo zhi\n0.5 0 0 xy xz yz\n\nAtoms # sphere\n\n2 1 1 1.5 0.7 12.95 0 0 0 0\n1 1 1 1.5 0.0 10.05 0 1 -1 0\n\nVelocities\n\n1 0 0 0 0 0 0\n2 0 0 0 0 0 0\n' \
+  >"$seeds/fuzz_lammps_data/lammps.data"
 cp "$here/../../protocols/"*.toml "$seeds/fuzz_protocol_toml/"
 cp "$here/../../protocols/"*.toml "$seeds/fuzz_study_toml/"
 # The first byte picks the reader (see fuzz_hdf5_files.cpp). The files' checksum seals are
