@@ -17,15 +17,24 @@
 using namespace jamrheo;
 namespace fs = std::filesystem;
 
-TEST_CASE("a packing's drawing holds its disks, contacts, forces, rattlers and boundary images") {
-  const fs::path dir = fs::temp_directory_path() / "jamrheo_draw_packing";
+namespace {
+
+/// A fresh folder and a packing in it (N = 64, p = 1e-3) at <folder>/p.h5.
+runner::Prepared packing_in(const fs::path& dir) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   auto keys = protocol::prepare_keys();
   keys.set("N", "64", "test");
   keys.set("pressure", "1e-3", "test");
+  return runner::prepare(keys, (dir / "p.h5").string(), "test");
+}
+
+}  // namespace
+
+TEST_CASE("a packing's drawing holds its disks, contacts, forces, rattlers and boundary images") {
+  const fs::path dir = fs::temp_directory_path() / "jamrheo_draw_packing";
+  const auto prepared = packing_in(dir);
   const std::string path = (dir / "p.h5").string();
-  const auto prepared = runner::prepare(keys, path, "test");
   const auto& o = prepared.observables;
   const auto d = runner::drawing(path, {});
   CHECK(d.x.size() == 64);
@@ -68,13 +77,8 @@ TEST_CASE("a packing's drawing holds its disks, contacts, forces, rattlers and b
 
 TEST_CASE("a start-up's drawing shows its last state, the contacts changed and the non-affine displacements") {
   const fs::path dir = fs::temp_directory_path() / "jamrheo_draw_startup";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  auto keys = protocol::prepare_keys();
-  keys.set("N", "64", "test");
-  keys.set("pressure", "1e-3", "test");
+  const auto p = packing_in(dir);
   const std::string packing = (dir / "p.h5").string(), out = (dir / "s.h5").string();
-  const auto p = runner::prepare(keys, packing, "test");
   auto su = protocol::startup_keys();
   su.set("gamma_dot", "1e-4", "test");
   su.set("gamma_max", "0.05", "test");
@@ -122,13 +126,8 @@ TEST_CASE("a start-up's drawing shows its last state, the contacts changed and t
 
 TEST_CASE("a quasistatic run's frames: the last drawn with the run's contacts and changes, exported as XYZ") {
   const fs::path dir = fs::temp_directory_path() / "jamrheo_draw_quasistatic";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  auto keys = protocol::prepare_keys();
-  keys.set("N", "64", "test");
-  keys.set("pressure", "1e-3", "test");
+  packing_in(dir);
   const std::string packing = (dir / "p.h5").string(), out = (dir / "q.h5").string();
-  runner::prepare(keys, packing, "test");
   auto qk = protocol::quasistatic_keys();
   qk.set("gamma_max", "0.05", "test");
   qk.set("steps", "30", "test");
