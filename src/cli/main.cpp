@@ -8,7 +8,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
-#include <tuple>
 
 #include "commands.hpp"
 #include "jamrheo/core/error.hpp"
@@ -22,21 +21,51 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// A subcommand that runs a protocol: [packing] [protocol file], -o, --set, a --flag per key of
-/// its table (with its type, units, default and range in the help) and, for the dynamics,
-/// --resume.
+/// A --flag for every key of a table, with its type, units, default and range in the help.
+struct KeyFlags {
+  CLI::App* sub;
+  protocol::Options keys;
+  std::map<std::string, std::string> values;
+
+  KeyFlags(CLI::App* app, protocol::Options table) : sub(app), keys(std::move(table)) {
+    for (const auto& s : keys.specs()) {
+      std::string help = s.help;
+      if (!s.units.empty()) help += " [" + s.units + "]";
+      help += " (default " + s.default_value;
+      if (const auto range = protocol::interval_text(s); !range.empty()) help += ", in " + range;
+      if (s.fixed_on_resume) help += "; kept on --resume";
+      help += ")";
+      sub->add_option(protocol::flag_name(s.key), values[s.key], help)->type_name(protocol::type_label(s.type));
+    }
+  }
+  /// Set the keys whose flags were given; returns them as key=value.
+  std::vector<std::string> apply() {
+    std::vector<std::string> given;
+    for (const auto& s : keys.specs())
+      if (const auto flag = protocol::flag_name(s.key); sub->count(flag) > 0) {
+        keys.set(s.key, values.at(s.key), "command line " + flag);
+        given.push_back(s.key + "=" + values.at(s.key));
+      }
+    return given;
+  }
+};
+
+/// A subcommand that runs a protocol: [packing] [protocol file], -o, --set, its key flags and,
+/// for the dynamics, --resume.
 struct ProtocolCommand {
   CLI::App* sub = nullptr;
-  protocol::Options keys;
-  std::map<std::string, std::string> flags;
   std::string packing, file, output;
   std::vector<std::string> sets;
   bool resume = false;
+  KeyFlags flags;
 
   ProtocolCommand(CLI::App& app, const char* name, const char* what, protocol::Options table, bool takes_packing,
                   bool resumable, const char* default_output)
-      : keys(std::move(table)), output(default_output) {
-    sub = app.add_subcommand(name, what);
+      : sub(app.add_subcommand(name, what)),
+        output(default_output),
+        flags(common_options(name, takes_packing, resumable), std::move(table)) {}
+  /// The options before the key flags (the members they bind are initialised by then).
+  CLI::App* common_options(const char* name, bool takes_packing, bool resumable) {
     if (takes_packing) {
       auto* o = sub->add_option("packing", packing, "packing HDF5 file (from prepare or import)");
       if (!resumable) o->required();
@@ -47,31 +76,17 @@ struct ProtocolCommand {
     if (resumable)
       sub->add_flag("--resume", resume,
                     "continue the interrupted run in the output file (its options, overridden by the flags given)");
-    for (const auto& s : keys.specs()) {
-      std::string help = s.help;
-      if (!s.units.empty()) help += " [" + s.units + "]";
-      help += " (default " + s.default_value;
-      if (const auto range = protocol::interval_text(s); !range.empty()) help += ", in " + range;
-      if (s.fixed_on_resume) help += "; kept on --resume";
-      help += ")";
-      sub->add_option(protocol::flag_name(s.key), flags[s.key], help)->type_name(protocol::type_label(s.type));
-    }
+    return sub;
   }
+  const protocol::Options& keys() const { return flags.keys; }
 
   /// The keys resolved from the protocol file, the --flags and the --set assignments (on
   /// --resume the file is not read); returns the flags and assignments given, as key=value.
   std::vector<std::string> resolve() {
-    if (!file.empty() && !resume) keys.load_file(file);
-    std::vector<std::string> given;
-    for (const auto& s : keys.specs()) {
-      const auto flag = protocol::flag_name(s.key);
-      if (sub->count(flag) > 0) {
-        keys.set(s.key, flags.at(s.key), "command line " + flag);
-        given.push_back(s.key + "=" + flags.at(s.key));
-      }
-    }
+    if (!file.empty() && !resume) flags.keys.load_file(file);
+    auto given = flags.apply();
     for (const auto& a : sets) {
-      keys.set_assignment(a, "command line --set");
+      flags.keys.set_assignment(a, "command line --set");
       given.push_back(a);
     }
     if (sub->get_option_no_throw("--resume") && packing.empty() && !resume)
@@ -82,7 +97,7 @@ struct ProtocolCommand {
   /// What a relaxation or start-up is asked to do; on --resume the stored keys, with `given` over them.
   runner::RelaxRequest relax_request(const std::string& argv, protocol::Options fresh) {
     const auto given = resolve();
-    return {packing, output, resume ? std::move(fresh) : keys, resume, given, argv};
+    return {packing, output, resume ? std::move(fresh) : keys(), resume, given, argv};
   }
 };
 
@@ -136,42 +151,25 @@ int run(int argc, char** argv) {
                      "quasistatic shear: strain steps, each followed by re-minimisation; sigma, n_cc",
                      protocol::quasistatic_keys(), true, false, "quasistatic.h5");
 
-  std::string ev_in;
-  runner::EventFilter ev_filter;
+  std::string ev_in, ev_plot;
   auto* ev = app.add_subcommand("events", "print the contact-change log of a relaxation file, with a summary");
-  ev->add_option("file", ev_in, "relaxation HDF5 file")->required();
-  ev->add_option("--kind", ev_filter.kind, "all, make or break (default all)");
-  ev->add_option("--t-min", ev_filter.t_min, "earliest time shown [tau0]");
-  ev->add_option("--t-max", ev_filter.t_max, "latest time shown [tau0]");
-  ev->add_option("--particle", ev_filter.particle, "only events of this disk (index)");
-  ev->add_option("--limit", ev_filter.limit, "at most this many lines (default 50; -1: all)");
-  ev->add_option("--view", ev_filter.view,
-                 "crossings (every crossing the root finder located) or episodes (crossings of one pair whose "
-                 "|delta| stays within the band in between merged: the physical changes and the grazing episodes)");
-  std::string ev_plot;
+  ev->add_option("file", ev_in, "relaxation or start-up HDF5 file")->required();
   ev->add_option("--plot", ev_plot,
                  "also draw the cumulative makes and breaks, the grazing crossings and n_cc against time (strain "
                  "in a start-up) into this picture (.png, .pdf, .svg)");
-  ev->add_option("--band", ev_filter.band,
-                 fmt::format("episodes: |delta| band (default {:g} x the mean overlap of the packing's contacts)",
-                             protocol::kGrazingBandFraction));
+  KeyFlags ev_flags(ev, runner::event_filter_keys());
 
   std::string draw_in, draw_out;
-  runner::DrawOptions draw_opt;
-  auto* drw = app.add_subcommand(
-      "draw", "picture of a packing, relaxation or start-up: disks, contact forces, rattlers, contact changes");
-  drw->add_option("file", draw_in, "packing, relaxation or start-up HDF5 file")->required();
+  auto* drw =
+      app.add_subcommand("draw",
+                         "picture of a packing, relaxation, start-up or quasistatic run: disks, contact forces, "
+                         "rattlers, contact changes");
+  drw->add_option("file", draw_in, "packing, relaxation, start-up or quasistatic HDF5 file")->required();
   drw->add_option("-o,--output", draw_out,
-                  "picture (.png, .pdf or .svg; default <file stem>.png); its data go to "
-                  "<stem>.drawing.h5");
-  drw->add_option("--at", draw_opt.at, "a run's last state (its checkpoint) or its start (default last)");
-  drw->add_option("--time", draw_opt.time, "a run's stored frame nearest this time [tau0] (runs with --frame-every)")
-      ->check(CLI::Range(0.0, 1e300));
-  drw->add_flag("--displacements", draw_opt.displacements, "arrows of the non-affine displacement since the start");
-  std::string draw_events;
-  drw->add_option("--events", draw_events,
-                  "T1:T2: the pairs whose contact made or broke at times in [T1, T2] (tau0) instead of the net "
-                  "changes since the start");
+                  "picture (.png, .pdf or .svg; default <file stem>.png); its data go to <stem>.drawing.h5");
+  KeyFlags draw_flags(drw, runner::draw_keys());
+  bool draw_u = false;
+  drw->add_flag("--displacements", draw_u, "arrows of the non-affine displacement since the start");
 
   cli::EnsembleOptions ens_opt;
   bool ens_skip_failed = false;
@@ -190,18 +188,11 @@ int run(int argc, char** argv) {
   auto* an = app.add_subcommand("analyze", "ensemble averages, crossovers, scaling collapses and exponents of a study");
   an->add_option("study_dir", an_opt.study_dir, "study folder written by `jamrheo ensemble`")->required();
   an->add_option("-o,--output", an_opt.output, "output folder (default <study_dir>/analysis)");
-  an->add_option("--bootstrap", an_opt.analysis.bootstrap, "bootstrap replicates for the error bars (default 200)")
-      ->check(CLI::Range(0, 100000));
-  an->add_option("--delta-tau", an_opt.analysis.delta_tau, "tau*: G_r(tau*) = (1 + delta) G0 (default 1/e)")
-      ->check(CLI::Range(1e-6, 100.0));
-  an->add_option("--deltas", an_opt.analysis.deltas, "gamma-dagger(Delta) for these Delta (default 0.05 0.1 0.2)")
+  an->add_option(
+        "--deltas", an_opt.analysis.deltas,
+        fmt::format("gamma-dagger(Delta) for these Delta (default {})", fmt::join(an_opt.analysis.deltas, " ")))
       ->check(CLI::Range(1e-6, 0.999));
-  an->add_option("--delta-star", an_opt.analysis.delta_star,
-                 "gamma*: start-up sigma/(G0 gamma) down to 1 + delta (default 0.1)")
-      ->check(CLI::Range(1e-6, 100.0));
-  an->add_option("--bins-per-decade", an_opt.analysis.bins_per_decade, "log bins of the averages (default 20)")
-      ->check(CLI::Range(1, 1000));
-  an->add_option("--seed", an_opt.analysis.seed, "seed of the bootstrap (default 1)");
+  KeyFlags an_flags(an, runner::analysis_keys());
   an->add_flag("--no-plots", an_no_plots, "write the analysis file and the report only");
 
   try {
@@ -214,17 +205,24 @@ int run(int argc, char** argv) {
   try {
     if (prep.sub->parsed()) {
       prep.resolve();
-      return cli::run_prepare(prep.keys, prep.output, argline);
+      return cli::run_prepare(prep.keys(), prep.output, argline);
     }
     if (rel.sub->parsed()) return cli::run_relax(rel.relax_request(argline, protocol::relax_keys()));
     if (su.sub->parsed()) return cli::run_relax(su.relax_request(argline, protocol::startup_keys()));
     if (qs.sub->parsed()) {
       qs.resolve();
-      return cli::run_quasistatic(qs.packing, qs.keys, qs.output, argline);
+      return cli::run_quasistatic(qs.packing, qs.keys(), qs.output, argline);
     }
-    if (ev->parsed()) return cli::run_events(ev_in, ev_filter, ev_plot);
+    if (ev->parsed()) {
+      ev_flags.apply();
+      return cli::run_events(ev_in, runner::event_filter_from(ev_flags.keys), ev_plot);
+    }
     if (an->parsed()) {
       an_opt.plots = !an_no_plots;
+      an_flags.apply();
+      const auto deltas = an_opt.analysis.deltas;
+      an_opt.analysis = runner::analysis_from(an_flags.keys);
+      an_opt.analysis.deltas = deltas;
       return cli::run_analyze(an_opt);
     }
     if (ens->parsed()) {
@@ -232,9 +230,10 @@ int run(int argc, char** argv) {
       return cli::run_ensemble(ens_opt);
     }
     if (drw->parsed()) {
-      if (!draw_events.empty())
-        std::tie(draw_opt.events_t_min, draw_opt.events_t_max) = runner::parse_time_window(draw_events, "--events");
-      return cli::run_draw(draw_in, draw_out.empty() ? fs::path(draw_in).stem().string() + ".png" : draw_out, draw_opt);
+      draw_flags.apply();
+      auto o = runner::draw_from(draw_flags.keys);
+      o.displacements = draw_u;
+      return cli::run_draw(draw_in, draw_out.empty() ? fs::path(draw_in).stem().string() + ".png" : draw_out, o);
     }
     if (info->parsed()) return cli::run_info(info_in);
     if (mod->parsed()) return cli::run_modulus(mod_in, dgamma);

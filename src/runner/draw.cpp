@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/integrate/dynamics.hpp"
@@ -147,6 +148,30 @@ io::Drawing draw_quasistatic(const std::string& file, const DrawOptions& o) {
 }
 
 }  // namespace
+
+protocol::Options draw_keys() {
+  using T = protocol::OptionSpec::Type;
+  const DrawOptions d;
+  return protocol::Options(
+      "draw", {
+                  {"at", T::kString, d.at, -1e308, 1e308, "", "a run's last state (its checkpoint) or its start"},
+                  {"time", T::kReal, fmt::format("{}", d.time), -1, 1e308, "tau0",
+                   "a run's stored frame nearest this time (the strain for quasistatic runs; runs with frame_every); "
+                   "-1: none"},
+                  {"events", T::kString, "", -1e308, 1e308, "",
+                   "T1:T2: the pairs whose contact made or broke at times in [T1, T2] (tau0) instead of the net "
+                   "changes since the start"},
+              });
+}
+
+DrawOptions draw_from(const protocol::Options& k) {
+  DrawOptions o;
+  o.at = k.get_string("at");
+  o.time = k.get_real("time");
+  if (const auto w = k.get_string("events"); !w.empty())
+    std::tie(o.events_t_min, o.events_t_max) = parse_time_window(w, "--events");
+  return o;
+}
 
 std::pair<double, double> parse_time_window(const std::string& text, const std::string& what) {
   const auto colon = text.find(':');

@@ -147,6 +147,41 @@ std::string relax_report(const std::string& output, const protocol::RelaxRun& r)
   return text;
 }
 
+protocol::Options event_filter_keys() {
+  using T = protocol::OptionSpec::Type;
+  const EventFilter d;
+  auto spec = [](const char* key, T type, std::string def, double lo, double hi, const char* units, std::string help) {
+    return protocol::OptionSpec{key, type, std::move(def), lo, hi, units, std::move(help), false};
+  };
+  return protocol::Options(
+      "events",
+      {
+          spec("kind", T::kString, d.kind, -1e308, 1e308, "", "all, make or break"),
+          spec("t_min", T::kReal, fmt::format("{}", d.t_min), 0, 1e308, "tau0", "earliest time shown"),
+          spec("t_max", T::kReal, fmt::format("{}", d.t_max), 0, 1e308, "tau0", "latest time shown"),
+          spec("particle", T::kInt, fmt::format("{}", d.particle), -1, 1e15, "", "only events of this disk (-1: all)"),
+          spec("limit", T::kInt, fmt::format("{}", d.limit), -1, 1e15, "", "at most this many lines (-1: all)"),
+          spec("view", T::kString, d.view, -1e308, 1e308, "",
+               "crossings (every crossing the root finder located) or episodes (crossings of one pair whose |delta| "
+               "stays within the band in between merged: the physical changes and the grazing episodes)"),
+          spec("band", T::kReal, fmt::format("{}", d.band), -1, 1, "",
+               fmt::format("episodes: |delta| band (-1: {:g} x the mean overlap of the packing's contacts)",
+                           protocol::kGrazingBandFraction)),
+      });
+}
+
+EventFilter event_filter_from(const protocol::Options& k) {
+  EventFilter f;
+  f.kind = k.get_string("kind");
+  f.t_min = k.get_real("t_min");
+  f.t_max = k.get_real("t_max");
+  f.particle = static_cast<long>(k.get_int("particle"));
+  f.limit = static_cast<long>(k.get_int("limit"));
+  f.view = k.get_string("view");
+  f.band = k.get_real("band");
+  return f;
+}
+
 std::string events_report(const std::string& path, const io::RelaxFile& d, const EventFilter& flt) {
   std::string text;
   auto out = std::back_inserter(text);
@@ -340,6 +375,40 @@ std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& 
     r += fmt::format("| {} | {} | {} | {} | {} |\n", x.name, x.symbol, pm(x.value, x.se), x.paper, x.method);
   r += "\n– : not determined by these conditions (too few, not bracketed, or the protocol was not run).\n";
   return r;
+}
+
+protocol::Options analysis_keys() {
+  using T = protocol::OptionSpec::Type;
+  const analysis::AnalysisOptions d;
+  auto real = [](const char* key, double def, double lo, double hi, const char* units, const char* help) {
+    return protocol::OptionSpec{key, T::kReal, fmt::format("{}", def), lo, hi, units, help, false};
+  };
+  auto integer = [](const char* key, std::int64_t def, double lo, double hi, const char* help) {
+    return protocol::OptionSpec{key, T::kInt, fmt::format("{}", def), lo, hi, "", help, false};
+  };
+  return protocol::Options(
+      "analyze",
+      {
+          integer("bootstrap", d.bootstrap, 0, 1e5, "bootstrap replicates for the error bars (0: none)"),
+          real("delta_tau", d.delta_tau, 1e-6, 100, "", "tau*: G_r(tau*) = (1 + delta_tau) G0 (paper: 1/e)"),
+          real("delta_star", d.delta_star, 1e-6, 100, "", "gamma*: start-up sigma/(G0 gamma) down to 1 + delta_star"),
+          integer("bins_per_decade", d.bins_per_decade, 1, 1000, "log bins of the averages"),
+          real("theta_t_min", d.theta_t_min, 0, 1e12, "tau0", "fit of theta: from this time on"),
+          real("theta_s_max", d.theta_s_max, 1e-12, 1e12, "", "fit of theta: up to this t / tau*"),
+          integer("seed", static_cast<std::int64_t>(d.seed), 0, 9007199254740991.0, "seed of the bootstrap"),
+      });
+}
+
+analysis::AnalysisOptions analysis_from(const protocol::Options& k) {
+  analysis::AnalysisOptions a;
+  a.bootstrap = static_cast<int>(k.get_int("bootstrap"));
+  a.delta_tau = k.get_real("delta_tau");
+  a.delta_star = k.get_real("delta_star");
+  a.bins_per_decade = static_cast<int>(k.get_int("bins_per_decade"));
+  a.theta_t_min = k.get_real("theta_t_min");
+  a.theta_s_max = k.get_real("theta_s_max");
+  a.seed = static_cast<std::uint64_t>(k.get_int("seed"));
+  return a;
 }
 
 Analysed analyze(const std::string& study_dir, const std::string& output, const analysis::AnalysisOptions& o) {

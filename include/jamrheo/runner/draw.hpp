@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "jamrheo/io/drawing_file.hpp"
+#include "jamrheo/protocol/options.hpp"
 
 namespace jamrheo::runner {
 
@@ -21,6 +22,11 @@ struct DrawOptions {
   /// its last crossing's kind, drawn where the pair sits in the drawn configuration.
   double events_t_min = 0.0, events_t_max = 0.0;
 };
+
+/// The valued flags of `jamrheo draw` (DrawOptions but for the switch `displacements`), with
+/// their defaults, ranges and help ("events" as text, T1:T2), and the options they give.
+protocol::Options draw_keys();
+DrawOptions draw_from(const protocol::Options& keys);
 
 /// "T1:T2" as the window of DrawOptions (InputError unless 0 <= T1 < T2, naming `what`).
 std::pair<double, double> parse_time_window(const std::string& text, const std::string& what);

@@ -7,6 +7,7 @@
 #include "jamrheo/io/relax_file.hpp"
 #include "jamrheo/io/study_files.hpp"
 #include "jamrheo/io/study_folder.hpp"
+#include "jamrheo/protocol/options.hpp"
 #include "jamrheo/runner/runs.hpp"
 
 namespace jamrheo::runner {
@@ -33,6 +34,9 @@ struct EventFilter {
   std::string view = "crossings";  ///< crossings (every root-found crossing) or episodes
   double band = -1.0;              ///< episodes: |delta| band; < 0: kGrazingBandFraction x mean overlap
 };
+/// The flags of `jamrheo events`, with EventFilter's defaults, ranges and help.
+protocol::Options event_filter_keys();
+EventFilter event_filter_from(const protocol::Options& keys);
 /// The contact-change log of a relaxation file as a table, and a summary; InputError for a
 /// filter outside its allowed values.
 std::string events_report(const std::string& path, const io::RelaxFile& d, const EventFilter& filter);
@@ -44,6 +48,11 @@ std::string lost_samples_report(const std::string& folder, const std::vector<std
 
 /// The Markdown report of a study's analysis: conditions, crossovers, exponents against the paper.
 std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& a, const analysis::AnalysisOptions& o);
+
+/// The keys of the analysis (AnalysisOptions but for the list of Deltas), with the struct's
+/// defaults, their ranges and help: the flags of `jamrheo analyze`.
+protocol::Options analysis_keys();
+analysis::AnalysisOptions analysis_from(const protocol::Options& keys);
 
 /// What `jamrheo analyze` wrote.
 struct Analysed {

@@ -10,6 +10,7 @@
 #include "jamrheo/protocol/study.hpp"
 #include "jamrheo/runner/reports.hpp"
 #include "jamrheo/runner/runs.hpp"
+#include "jamrheo/runner/draw.hpp"
 #include "jamrheo/runner/sample.hpp"
 
 using namespace jamrheo;
@@ -205,4 +206,33 @@ TEST_CASE("a study's tally counts samples and gives the run's exit code") {
   ok.started();
   ok.finished("c/s0", done);
   CHECK(ok.summary("f", false).second == kExitOk);
+}
+
+TEST_CASE("the flag tables of events, draw and analyze give their structs' defaults") {
+  const runner::EventFilter ed;
+  const auto e = runner::event_filter_from(runner::event_filter_keys());
+  CHECK(e.kind == ed.kind);
+  CHECK(e.t_min == ed.t_min);
+  CHECK(e.t_max == ed.t_max);
+  CHECK(e.particle == ed.particle);
+  CHECK(e.limit == ed.limit);
+  CHECK(e.view == ed.view);
+  CHECK(e.band == ed.band);
+  const runner::DrawOptions dd;
+  const auto d = runner::draw_from(runner::draw_keys());
+  CHECK(d.at == dd.at);
+  CHECK(d.time == dd.time);
+  CHECK(d.events_t_max == dd.events_t_max);
+  const analysis::AnalysisOptions ad;
+  const auto a = runner::analysis_from(runner::analysis_keys());
+  CHECK(a.bootstrap == ad.bootstrap);
+  CHECK(a.delta_tau == ad.delta_tau);
+  CHECK(a.delta_star == ad.delta_star);
+  CHECK(a.bins_per_decade == ad.bins_per_decade);
+  CHECK(a.theta_t_min == ad.theta_t_min);
+  CHECK(a.theta_s_max == ad.theta_s_max);
+  CHECK(a.seed == ad.seed);
+  auto bad = runner::draw_keys();
+  bad.set("events", "3:1", "test");
+  CHECK(test::input_error_of([&] { runner::draw_from(bad); }).find("0 <= T1 < T2") != std::string::npos);
 }
