@@ -95,9 +95,9 @@ struct ProtocolCommand {
   }
 
   /// What a relaxation or start-up is asked to do; on --resume the stored keys, with `given` over them.
-  runner::RelaxRequest relax_request(const std::string& argv, protocol::Options fresh) {
+  runner::RelaxRequest relax_request(const std::string& argv, const protocol::Options& fresh) {
     const auto given = resolve();
-    return {packing, output, resume ? std::move(fresh) : keys(), resume, given, argv};
+    return {packing, output, resume ? fresh : keys(), resume, given, argv};
   }
 };
 

@@ -296,6 +296,7 @@ void Hdf5File::set_attr(const std::string& object, const std::string& name, cons
   Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
   Handle a(H5Acreate2(obj.get(), name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
   std::vector<const char*> data;
+  data.reserve(values.size());
   for (const auto& v : values) data.push_back(v.c_str());
   if (!a.ok() || H5Awrite(a.get(), type.get(), data.data()) < 0)
     throw FileError(fmt::format("{}: cannot write attribute '{}' of '{}'", path_, name, object));

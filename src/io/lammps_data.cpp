@@ -105,14 +105,12 @@ PackingData read_lammps_data(const std::string& path) {
     } else if (w.size() == 4 && w[2] == "ylo" && w[3] == "yhi") {
       if (!parse_double(w[0], ylo) || !parse_double(w[1], yhi) || !(yhi > ylo)) throw bad("'ylo yhi' needs yhi > ylo");
       have_y = true;
-    } else if (w.size() == 4 && w[2] == "zlo" && w[3] == "zhi") {
-      // the z extent of a 2D system is free
     } else if (w.size() == 6 && w[3] == "xy" && w[4] == "xz" && w[5] == "yz") {
       if (!parse_double(w[0], xy) || !parse_double(w[1], b) || !parse_double(w[2], c))
         throw bad("'xy xz yz' needs three numbers");
       if (b != 0.0 || c != 0.0) throw bad("a 2D packing has no xz or yz tilt (both must be 0)");
-    } else if (w.size() >= 2 && w[w.size() - 1] == "types") {
-      // atom, bond, ... types: the type is a label here
+    } else if ((w.size() == 4 && w[2] == "zlo" && w[3] == "zhi") || (w.size() >= 2 && w.back() == "types")) {
+      // the z extent of a 2D system is free; atom (bond, ...) types are labels here
     } else if (std::isalpha(static_cast<unsigned char>(w[0][0]))) {
       break;  // a section
     } else {
@@ -121,8 +119,8 @@ PackingData read_lammps_data(const std::string& path) {
   }
   if (n_atoms < 0) throw FileError(fmt::format("{}: no '<N> atoms' header line", path));
   if (static_cast<std::size_t>(n_atoms) > lines.size())
-    throw FileError(fmt::format("{}: {} atoms in the header, but the file has only {} lines", path, n_atoms,
-                                lines.size()));
+    throw FileError(
+        fmt::format("{}: {} atoms in the header, but the file has only {} lines", path, n_atoms, lines.size()));
   if (!have_x || !have_y) throw FileError(fmt::format("{}: no 'xlo xhi' or 'ylo yhi' header line", path));
   const double Lx = xhi - xlo, Ly = yhi - ylo;
   // The accumulated strain: the title's, when it gives this tilt (mod Lx, to rounding).

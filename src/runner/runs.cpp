@@ -172,6 +172,7 @@ Exported export_file(const std::string& file, const std::string& output, io::Exc
     return {1, packing.size()};
   }
   std::vector<io::XyzFrame> xyz;
+  xyz.reserve(frames.size());
   for (const auto& fr : frames) xyz.push_back({fr.state, fr.state.time, physics::elastic_forces(fr.state, alpha)});
   io::write_extxyz(output, xyz, alpha);
   return {xyz.size(), packing.size()};
