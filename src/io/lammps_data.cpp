@@ -97,7 +97,8 @@ PackingData read_lammps_data(const std::string& path) {
     if (w.empty()) continue;
     double a = 0, b = 0, c = 0;
     if (w.size() == 2 && w[1] == "atoms") {
-      if (!parse_double(w[0], a) || a < 2 || a != std::floor(a)) throw bad("'<N> atoms' needs an integer N >= 2");
+      if (!parse_double(w[0], a) || a < 2 || a > 1e12 || a != std::floor(a))
+        throw bad("'<N> atoms' needs an integer N, 2 <= N <= 1e12");
       n_atoms = static_cast<long>(a);
     } else if (w.size() == 4 && w[2] == "xlo" && w[3] == "xhi") {
       if (!parse_double(w[0], xlo) || !parse_double(w[1], xhi) || !(xhi > xlo)) throw bad("'xlo xhi' needs xhi > xlo");
