@@ -44,10 +44,7 @@ double last_output_time(const RelaxOptions& o) {
   return std::get<StepStrain>(o.loading).t_end;
 }
 
-double strain_scale(const RelaxOptions& o) {
-  if (const auto* s = std::get_if<LinearShear>(&o.loading)) return s->gamma_max;
-  return std::abs(std::get<StepStrain>(o.loading).gamma0);
-}
+double strain_scale(const RelaxOptions& o) { return std::abs(strain_at(o, last_output_time(o))); }
 
 double absolute_tolerance(const RelaxOptions& o) { return o.atol_scale * o.rtol * strain_scale(o); }
 

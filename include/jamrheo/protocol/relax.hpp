@@ -135,8 +135,8 @@ double strain_at(const RelaxOptions& o, double t);
 /// gamma_max / gamma_dot).
 double first_output_time(const RelaxOptions& o);
 double last_output_time(const RelaxOptions& o);
-/// The strain the displacements and velocities of a run scale with: |gamma0| for a step strain,
-/// the final strain gamma_max for a start-up.
+/// The strain the displacements and velocities of a run scale with: the imposed strain at the
+/// last output time (|gamma0| for a step strain, gamma_dot times the final time for a start-up).
 double strain_scale(const RelaxOptions& o);
 /// The absolute tolerance of the stiff integrators, atol_scale * rtol * strain_scale.
 double absolute_tolerance(const RelaxOptions& o);
