@@ -175,6 +175,11 @@ Meta read_meta(const Hdf5File& f) {
   return m;
 }
 
+std::string schema_of(const std::string& path) {
+  const Hdf5File f(path, Hdf5File::Mode::kRead);
+  return f.has_attr("/", "schema") ? f.attr_string("/", "schema") : "";
+}
+
 PackingData read_packing(const std::string& path) {
   Hdf5File f(path, Hdf5File::Mode::kRead);
   if (!f.has_attr("/", "schema") || f.attr_string("/", "schema") != "jamrheo/packing")

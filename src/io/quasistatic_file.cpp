@@ -1,5 +1,8 @@
 #include "jamrheo/io/quasistatic_file.hpp"
 
+#include <fmt/format.h>
+
+#include "jamrheo/core/error.hpp"
 #include "jamrheo/io/h5md.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
 
@@ -96,6 +99,17 @@ void write_quasistatic(const std::string& path, const State& packing, double alp
     for (const auto& fr : run.frames) frame_steps.push_back(fr.sample);
     write_frames(f, g, run.frames, frame_steps, false, nullptr);
   });
+}
+
+QuasistaticFrames read_quasistatic_frames(const std::string& path) {
+  if (schema_of(path) != "jamrheo/quasistatic")
+    throw FileError(
+        fmt::format("{}: not a jamrheo quasistatic file (attribute /schema is not 'jamrheo/quasistatic')", path));
+  const Hdf5File f(path, Hdf5File::Mode::kRead);
+  QuasistaticFrames q;
+  q.packing = read_packing_group(f, "/packing", &q.alpha);
+  q.frames = read_frames(f, "/quasistatic", q.packing, 0.0, f.read_doubles("/quasistatic/gamma").size());
+  return q;
 }
 
 }  // namespace jamrheo::io

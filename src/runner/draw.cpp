@@ -5,43 +5,49 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <set>
 #include <tuple>
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/integrate/dynamics.hpp"
-#include "jamrheo/io/h5md.hpp"
-#include "jamrheo/io/hdf5_file.hpp"
 #include "jamrheo/io/packing_file.hpp"
+#include "jamrheo/io/quasistatic_file.hpp"
 #include "jamrheo/io/relax_file.hpp"
 #include "jamrheo/neighbor/verlet_cache.hpp"
 #include "jamrheo/physics/interactions.hpp"
 #include "jamrheo/physics/rattlers.hpp"
 #include "jamrheo/protocol/keys.hpp"
+#include "jamrheo/protocol/quasistatic.hpp"
 
 namespace jamrheo::runner {
 namespace {
 
-using PairSet = std::set<std::pair<std::int32_t, std::int32_t>>;
+using PairList = std::vector<std::pair<std::int32_t, std::int32_t>>;
 
-PairSet contacts_of(const State& s) {
+/// The contacts of `s`, sorted (protocol::diff_contacts compares two such lists).
+PairList contacts_of(const State& s) {
   neighbor::VerletCache nl;
   nl.update(s);
-  PairSet out;
-  for (const auto& p : physics::contact_pairs(s, nl.list())) out.emplace(p.i, p.j);
+  PairList out;
+  for (const auto& p : physics::contact_pairs(s, nl.list())) out.emplace_back(p.i, p.j);
   return out;
 }
 
-/// A segment from disk i to the minimum image of disk j.
-void add_segment(io::Segments& seg, const State& s, std::int32_t i, std::int32_t j) {
-  const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
-  const Vec2 d = s.box.separation(s.pos[a], s.pos[b]).dr;
+/// A segment from disk i along d (to the minimum image of disk j).
+void add_segment(io::Segments& seg, const State& s, std::int32_t i, std::int32_t j, const Vec2& d) {
+  const auto a = static_cast<std::size_t>(i);
   seg.i.push_back(i);
   seg.j.push_back(j);
   seg.x0.push_back(s.pos[a].x());
   seg.y0.push_back(s.pos[a].y());
   seg.x1.push_back(s.pos[a].x() + d.x());
   seg.y1.push_back(s.pos[a].y() + d.y());
+}
+
+/// A segment from disk i to the minimum image of disk j, with its kind.
+void add_change(io::Segments& seg, const State& s, std::int32_t i, std::int32_t j, std::int64_t kind) {
+  add_segment(seg, s, i, j,
+              s.box.separation(s.pos[static_cast<std::size_t>(i)], s.pos[static_cast<std::size_t>(j)]).dr);
+  seg.kind.push_back(kind);
 }
 
 /// The disks, their images across the faces, rattlers and the contacts with their forces.
@@ -76,36 +82,27 @@ io::Drawing draw_state(const State& s, double alpha) {
   }
   const physics::PowerLawContact law{alpha, 1.0};
   physics::for_each_contact(s, nl.list(), [&](const physics::Contact& c) {
-    add_segment(d.contacts, s, c.i, c.j);
+    add_segment(d.contacts, s, c.i, c.j, c.dr);
     d.contacts.value.push_back(law.force(c.delta));
   });
   return d;
 }
 
-/// The contacts made and broken since `packing` (unless `window`: the changes are then the event
-/// log's, added by the caller) and, when asked, the non-affine displacements at imposed strain gamma.
-void add_changes_and_displacements(io::Drawing& d, const State& packing, const State& s, double gamma,
-                                   const DrawOptions& o, bool window) {
-  // Unless a window of the event log gives the changes: the contacts made and broken since the packing.
-  const PairSet before = window ? PairSet{} : contacts_of(packing), now = window ? PairSet{} : contacts_of(s);
-  for (const auto& [i, j] : now)
-    if (!before.count({i, j})) {
-      add_segment(d.changes, s, i, j);
-      d.changes.kind.push_back(1);
-    }
-  for (const auto& [i, j] : before)
-    if (!now.count({i, j})) {
-      add_segment(d.changes, s, i, j);
-      d.changes.kind.push_back(-1);
-    }
-  if (o.displacements) {
-    // u = r - (r0 + gamma y0 x), the minimum image in the drawn box (|u| < half the box).
-    for (std::size_t i = 0; i < s.size(); ++i) {
-      const Vec2& r0 = packing.pos[i];
-      const Vec2 u = s.box.separation(Vec2(r0.x() + gamma * r0.y(), r0.y()), s.pos[i]).dr;
-      d.ux.push_back(u.x());
-      d.uy.push_back(u.y());
-    }
+/// The contacts made and broken between `packing` and `s`.
+void add_net_changes(io::Drawing& d, const State& packing, const State& s) {
+  const auto changed = protocol::diff_contacts(contacts_of(packing), contacts_of(s));
+  for (const auto& [i, j] : changed.made) add_change(d.changes, s, i, j, 1);
+  for (const auto& [i, j] : changed.broken) add_change(d.changes, s, i, j, -1);
+}
+
+/// u = r - (r0 + gamma y0 x): the non-affine displacement at imposed strain gamma, as the
+/// minimum image in the drawn box (|u| < half the box).
+void add_displacements(io::Drawing& d, const State& packing, const State& s, double gamma) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const Vec2& r0 = packing.pos[i];
+    const Vec2 u = s.box.separation(Vec2(r0.x() + gamma * r0.y(), r0.y()), s.pos[i]).dr;
+    d.ux.push_back(u.x());
+    d.uy.push_back(u.y());
   }
 }
 
@@ -124,10 +121,10 @@ const protocol::Frame& nearest_frame(const std::vector<protocol::Frame>& frames,
 io::Drawing draw_quasistatic(const std::string& file, const DrawOptions& o) {
   if (o.events_t_max > o.events_t_min)
     throw InputError(fmt::format("{}: --events windows a time; a quasistatic run has strain steps instead", file));
-  const io::Hdf5File f(file, io::Hdf5File::Mode::kRead);
-  double alpha = 2.0;
-  const State packing = io::read_packing_group(f, "/packing", &alpha);
-  const auto n_steps = f.read_doubles("/quasistatic/gamma").size();
+  const auto q = io::read_quasistatic_frames(file);
+  const State& packing = q.packing;
+  const auto& frames = q.frames;
+  const double alpha = q.alpha;
   if (o.at == "start") {
     if (o.displacements) throw InputError(fmt::format("{}: --at start has no displacements (it is the start)", file));
     auto d = draw_state(packing, alpha);
@@ -135,7 +132,6 @@ io::Drawing draw_quasistatic(const std::string& file, const DrawOptions& o) {
     d.what = "quasistatic shear: the packing at gamma = 0";
     return d;
   }
-  const auto frames = io::read_frames(f, "/quasistatic", packing, 0.0, n_steps);
   if (frames.empty())
     throw FileError(fmt::format("{}: the run stored no frames to draw (run it with --frame-every K)", file));
   const auto& fr = o.time >= 0.0 ? nearest_frame(frames, o.time, file) : frames.back();
@@ -143,7 +139,8 @@ io::Drawing draw_quasistatic(const std::string& file, const DrawOptions& o) {
   d.source = file;
   d.what = fmt::format("quasistatic shear at gamma = {:.4g} (step {}, frame {} of {})", fr.state.time, fr.sample,
                        &fr - frames.data(), frames.size());
-  add_changes_and_displacements(d, packing, fr.state, fr.state.time, o, false);
+  add_net_changes(d, packing, fr.state);
+  if (o.displacements) add_displacements(d, packing, fr.state, fr.state.time);
   return d;
 }
 
@@ -196,19 +193,15 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
   if (o.time >= 0.0 && o.at == "start")
     throw InputError("--time picks a frame of the run; it cannot go with --at start");
   if (o.at != "last" && o.at != "start") throw InputError(fmt::format("--at = '{}' (allowed: last, start)", o.at));
-  std::string schema;
-  {
-    const io::Hdf5File f(file, io::Hdf5File::Mode::kRead);
-    schema = f.has_attr("/", "schema") ? f.attr_string("/", "schema") : "";
-  }
+  const std::string schema = io::schema_of(file);
   if (schema == "jamrheo/packing") {
+    if (o.displacements || window || o.time >= 0.0)
+      throw InputError(
+          fmt::format("{}: a packing has no frames, displacements or events to draw (it is its own start)", file));
     const auto p = io::read_packing(file);
     auto d = draw_state(p.state, p.alpha);
     d.source = file;
     d.what = "packing";
-    if (o.displacements || window || o.time >= 0.0)
-      throw InputError(
-          fmt::format("{}: a packing has no frames, displacements or events to draw (it is its own start)", file));
     return d;
   }
   if (schema == "jamrheo/quasistatic") return draw_quasistatic(file, o);
@@ -219,12 +212,12 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
   const auto r = io::read_relax(file);
   const bool startup = schema == "jamrheo/startup";
   if (o.at == "start") {
-    auto d = draw_state(r.packing, r.alpha);
-    d.source = file;
-    d.what = startup ? "start-up: the packing at rest before the flow" : "relaxation: the packing before the step";
     if (o.displacements || window)
       throw InputError(
           fmt::format("{}: --at start has no displacements or events (it is the start); draw them --at last", file));
+    auto d = draw_state(r.packing, r.alpha);
+    d.source = file;
+    d.what = startup ? "start-up: the packing at rest before the flow" : "relaxation: the packing before the step";
     return d;
   }
   // The run's scene (spins, the strain) from the options it ran with.
@@ -261,13 +254,12 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
     std::map<std::pair<std::int32_t, std::int32_t>, std::int32_t> last;
     for (const auto& e : r.run.events)
       if (e.t >= o.events_t_min && e.t <= o.events_t_max) last[{e.i, e.j}] = e.kind;
-    for (const auto& [pair, kind] : last) {
-      add_segment(d.changes, s, pair.first, pair.second);
-      d.changes.kind.push_back(kind);
-    }
+    for (const auto& [pair, kind] : last) add_change(d.changes, s, pair.first, pair.second, kind);
     d.what += fmt::format("; events at {:.4g} <= t <= {:.4g}", o.events_t_min, o.events_t_max);
+  } else {
+    add_net_changes(d, r.packing, s);
   }
-  add_changes_and_displacements(d, r.packing, s, protocol::strain_at(opt, t), o, window);
+  if (o.displacements) add_displacements(d, r.packing, s, protocol::strain_at(opt, t));
   return d;
 }
 

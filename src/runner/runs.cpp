@@ -8,8 +8,6 @@
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/extxyz.hpp"
-#include "jamrheo/io/h5md.hpp"
-#include "jamrheo/io/hdf5_file.hpp"
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/io/quasistatic_file.hpp"
 #include "jamrheo/protocol/keys.hpp"
@@ -143,11 +141,7 @@ Moduli modulus(const std::string& packing, double dgamma) {
 }
 
 Exported export_file(const std::string& file, const std::string& output, io::ExchangeFormat format) {
-  std::string schema;
-  {
-    const io::Hdf5File f(file, io::Hdf5File::Mode::kRead);
-    schema = f.has_attr("/", "schema") ? f.attr_string("/", "schema") : "";
-  }
+  const std::string schema = io::schema_of(file);
   State packing;
   double alpha = 2.0;
   std::vector<protocol::Frame> frames;
@@ -157,9 +151,10 @@ Exported export_file(const std::string& file, const std::string& output, io::Exc
     alpha = r.alpha;
     frames = std::move(r.run.frames);
   } else if (schema == "jamrheo/quasistatic") {
-    const io::Hdf5File f(file, io::Hdf5File::Mode::kRead);
-    packing = io::read_packing_group(f, "/packing", &alpha);
-    frames = io::read_frames(f, "/quasistatic", packing, 0.0, f.read_doubles("/quasistatic/gamma").size());
+    auto q = io::read_quasistatic_frames(file);
+    packing = std::move(q.packing);
+    alpha = q.alpha;
+    frames = std::move(q.frames);
   } else {
     const auto d = io::read_packing(file);
     io::export_packing(output, d.state, d.alpha, format);

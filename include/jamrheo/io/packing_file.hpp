@@ -49,6 +49,9 @@ struct PackingData {
 void write_packing(const std::string& path, const State& s, double alpha, const Summary* summary, const Meta& meta);
 PackingData read_packing(const std::string& path);
 
+/// The /schema attribute of a jamrheo HDF5 file ("" if it has none): which reader it is for.
+std::string schema_of(const std::string& path);
+
 class Hdf5File;
 /// Pieces shared by every output schema: /meta, a packing group, and atomic writing (the
 /// file appears under `path` only when `body` has written all of it).

@@ -6,6 +6,8 @@
 //                     its value at gamma = 0), sigma_over_G0_gamma, p, energy, z, contacts, n_make,
 //                     n_break, n_cc, changed, fire_iterations, newton_iterations, max_force, plastic
 //   /events           step, gamma, i, j, kind (+1 made, -1 broken since the previous step)
+//   /h5md, /particles frames with frame_every (h5md.hpp; time = the strain), and
+//                     /quasistatic/frame_sample, frame_gamma
 #include <string>
 
 #include "jamrheo/io/packing_file.hpp"
@@ -17,5 +19,14 @@ inline constexpr std::int64_t kQuasistaticSchemaVersion = 1;
 
 void write_quasistatic(const std::string& path, const State& packing, double alpha, const protocol::QuasistaticRun& run,
                        const Meta& meta);
+
+/// What a quasistatic file holds of configurations: its packing (gamma = 0) and the frames
+/// stored with QuasistaticOptions::frame_every (h5md.hpp; none without).
+struct QuasistaticFrames {
+  State packing;
+  double alpha = 2.0;
+  std::vector<protocol::Frame> frames;
+};
+QuasistaticFrames read_quasistatic_frames(const std::string& path);
 
 }  // namespace jamrheo::io
