@@ -27,8 +27,8 @@ void element(Hdf5File& f, const std::string& g, const std::vector<std::int64_t>&
 
 }  // namespace
 
-void write_h5md(Hdf5File& f, const std::vector<std::int64_t>& step, const std::vector<double>& time,
-                const std::vector<const State*>& frames, bool spins, const char* time_unit) {
+void write_frames(Hdf5File& f, const std::string& group, const std::vector<protocol::Frame>& frames,
+                  const std::vector<std::int64_t>& step, bool spins, const char* time_unit) {
   if (frames.empty()) return;
   f.create_group("/h5md");
   f.set_attr("/h5md", "version", std::vector<std::int64_t>{1, 1});
@@ -46,77 +46,29 @@ void write_h5md(Hdf5File& f, const std::vector<std::int64_t>& step, const std::v
   f.set_attr(all + "/box", "boundary", std::vector<std::string>{"periodic", "periodic"});
   f.set_attr(all + "/box", "lees_edwards",
              "edges rows are (Lx, 0) and (s, Ly): the image one box up sits at (x + s, y + Ly), s = gamma Ly mod Lx");
-  const std::size_t n = frames.front()->size();
+  const std::size_t n = frames.front().state.size();
   const auto nf = static_cast<std::uint64_t>(frames.size());
-  std::vector<double> edges, pos, vel, omega;
-  for (const State* s : frames) {
-    if (s->size() != n) throw InputError("H5MD frames of different sizes");
-    edges.insert(edges.end(), {s->box.Lx(), 0.0, s->box.offset(), s->box.Ly()});
+  std::vector<std::int64_t> sample;
+  std::vector<double> time, box_gamma, edges, pos, vel, omega;
+  for (const auto& fr : frames) {
+    const State& s = fr.state;
+    if (s.size() != n) throw InputError("H5MD frames of different sizes");
+    sample.push_back(fr.sample);
+    time.push_back(s.time);
+    box_gamma.push_back(s.box.gamma());
+    edges.insert(edges.end(), {s.box.Lx(), 0.0, s.box.offset(), s.box.Ly()});
     for (std::size_t i = 0; i < n; ++i) {
-      pos.insert(pos.end(), {s->pos[i].x(), s->pos[i].y()});
-      vel.insert(vel.end(), {s->vel[i].x(), s->vel[i].y()});
-      if (spins) omega.push_back(s->omega[i]);
+      pos.insert(pos.end(), {s.pos[i].x(), s.pos[i].y()});
+      vel.insert(vel.end(), {s.vel[i].x(), s.vel[i].y()});
+      if (spins) omega.push_back(s.omega[i]);
     }
   }
   element(f, all + "/box/edges", step, time, edges, {nf, 2, 2}, "mean diameter", time_unit);
   element(f, all + "/position", step, time, pos, {nf, n, 2}, "mean diameter", time_unit);
   element(f, all + "/velocity", step, time, vel, {nf, n, 2}, "mean diameter / tau0", time_unit);
   if (spins) element(f, all + "/angular_velocity", step, time, omega, {nf, n}, "1 / tau0", time_unit);
-  f.write(all + "/radius", frames.front()->radius, {n});
+  f.write(all + "/radius", frames.front().state.radius, {n});
   f.set_attr(all + "/radius", "unit", "mean diameter");
-}
-
-H5mdFrames read_h5md(const Hdf5File& f, std::size_t n_disks) {
-  H5mdFrames r;
-  const std::string all = kAll;
-  if (!f.exists(all + "/position")) return r;
-  r.step = f.read_ints(all + "/position/step");
-  r.time = f.read_doubles(all + "/position/time");
-  const std::size_t nf = r.step.size();
-  std::vector<std::uint64_t> dp, dv, de, dw;
-  const auto pos = f.read_doubles(all + "/position/value", &dp);
-  const auto vel = f.read_doubles(all + "/velocity/value", &dv);
-  const auto edges = f.read_doubles(all + "/box/edges/value", &de);
-  const bool spins = f.exists(all + "/angular_velocity");
-  const auto omega = spins ? f.read_doubles(all + "/angular_velocity/value", &dw) : std::vector<double>{};
-  const std::vector<std::uint64_t> want{nf, n_disks, 2};
-  if (r.time.size() != nf || dp != want || dv != want || de != std::vector<std::uint64_t>{nf, 2, 2} ||
-      (spins && dw != std::vector<std::uint64_t>{nf, n_disks}))
-    throw FileError(
-        fmt::format("{}: {} datasets of inconsistent shapes (for {} frames of {} disks)", f.path(), all, nf, n_disks));
-  for (std::size_t k = 0; k < nf; ++k) {
-    Vec2Array p(n_disks), v(n_disks);
-    for (std::size_t i = 0; i < n_disks; ++i) {
-      const std::size_t o = 2 * (k * n_disks + i);
-      p[i] = Vec2(pos[o], pos[o + 1]);
-      v[i] = Vec2(vel[o], vel[o + 1]);
-    }
-    r.pos.push_back(std::move(p));
-    r.vel.push_back(std::move(v));
-    if (spins)
-      r.omega.emplace_back(omega.begin() + static_cast<std::ptrdiff_t>(k * n_disks),
-                           omega.begin() + static_cast<std::ptrdiff_t>((k + 1) * n_disks));
-    r.Lx.push_back(edges[4 * k]);
-    r.offset.push_back(edges[4 * k + 2]);
-    r.Ly.push_back(edges[4 * k + 3]);
-  }
-  return r;
-}
-
-void write_frames(Hdf5File& f, const std::string& group, const std::vector<protocol::Frame>& frames,
-                  const std::vector<std::int64_t>& step, bool spins, const char* time_unit) {
-  if (frames.empty()) return;
-  std::vector<std::int64_t> sample;
-  std::vector<double> time, box_gamma;
-  std::vector<const State*> states;
-  for (const auto& fr : frames) {
-    time.push_back(fr.state.time);
-    sample.push_back(fr.sample);
-    box_gamma.push_back(fr.state.box.gamma());
-    states.push_back(&fr.state);
-  }
-  write_h5md(f, step, time, states, spins, time_unit);
-  const auto nf = static_cast<std::uint64_t>(frames.size());
   f.write(group + "/frame_sample", sample, {nf}, "", "the output or strain step of each frame in /particles/all");
   f.write(group + "/frame_gamma", box_gamma, {nf}, "",
           "the Lees-Edwards strain of each frame's box (the packing's plus the imposed strain)");
@@ -126,24 +78,38 @@ std::vector<protocol::Frame> read_frames(const Hdf5File& f, const std::string& g
                                          double gamma_dot, std::size_t n_outputs) {
   std::vector<protocol::Frame> out;
   if (!f.exists(group + "/frame_sample")) return out;
+  const std::string all = kAll;
+  const std::size_t n = packing.size();
   const auto sample = f.read_ints(group + "/frame_sample");
   const auto box_gamma = f.read_doubles(group + "/frame_gamma");
-  const auto fr = read_h5md(f, packing.size());
-  if (sample.size() != fr.step.size() || box_gamma.size() != fr.step.size())
-    throw FileError(
-        fmt::format("{}: {}/frame_sample and /particles/all hold different numbers of frames", f.path(), group));
-  for (std::size_t m = 0; m < sample.size(); ++m) {
-    if (sample[m] < 0 || static_cast<std::size_t>(sample[m]) >= n_outputs)
-      throw FileError(fmt::format("{}: frame {} is of output {} (the file has {})", f.path(), m, sample[m], n_outputs));
+  const auto time = f.read_doubles(all + "/position/time");
+  const std::size_t nf = sample.size();
+  std::vector<std::uint64_t> dp, dv, de, dw;
+  const auto pos = f.read_doubles(all + "/position/value", &dp);
+  const auto vel = f.read_doubles(all + "/velocity/value", &dv);
+  const auto edges = f.read_doubles(all + "/box/edges/value", &de);
+  const bool spins = f.exists(all + "/angular_velocity");
+  const auto omega = spins ? f.read_doubles(all + "/angular_velocity/value", &dw) : std::vector<double>{};
+  const std::vector<std::uint64_t> want{nf, n, 2};
+  if (box_gamma.size() != nf || time.size() != nf || dp != want || dv != want ||
+      de != std::vector<std::uint64_t>{nf, 2, 2} || (spins && dw != std::vector<std::uint64_t>{nf, n}))
+    throw FileError(fmt::format("{}: {}/frame_sample and the {} datasets do not hold {} frames of {} disks", f.path(),
+                                group, all, nf, n));
+  for (std::size_t k = 0; k < nf; ++k) {
+    if (sample[k] < 0 || static_cast<std::size_t>(sample[k]) >= n_outputs)
+      throw FileError(fmt::format("{}: frame {} is of output {} (the file has {})", f.path(), k, sample[k], n_outputs));
     protocol::Frame frame;
-    frame.sample = sample[m];
+    frame.sample = sample[k];
     State& s = frame.state;
     s = packing;
-    s.time = fr.time[m];
-    s.box = geometry::LeesEdwardsBox(fr.Lx[m], fr.Ly[m], box_gamma[m], gamma_dot);
-    s.pos = fr.pos[m];
-    s.vel = fr.vel[m];
-    s.omega = fr.omega.empty() ? std::vector<double>(s.size(), 0.0) : fr.omega[m];
+    s.time = time[k];
+    s.box = geometry::LeesEdwardsBox(edges[4 * k], edges[4 * k + 3], box_gamma[k], gamma_dot);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t o = 2 * (k * n + i);
+      s.pos[i] = Vec2(pos[o], pos[o + 1]);
+      s.vel[i] = Vec2(vel[o], vel[o + 1]);
+      s.omega[i] = spins ? omega[k * n + i] : 0.0;
+    }
     out.push_back(std::move(frame));
   }
   return out;

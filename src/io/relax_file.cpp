@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <variant>
 
 #include "jamrheo/core/error.hpp"
@@ -205,11 +206,14 @@ RelaxFile read_relax(const std::string& path) {
   auto& r = d.run;
   // Files written before the loading was stored whole hold the rest of it in /meta/protocol.
   const bool su = schema == "jamrheo/startup";
+  std::optional<protocol::Options> stored;  // parsed once, if an attribute is missing
   auto loading = [&](const char* key) {
     if (f.has_attr(G, key)) return f.attr_double(G, key);
-    protocol::Options o = su ? protocol::startup_keys() : protocol::relax_keys();
-    o.load_text(d.meta.protocol, path + ":/meta/protocol");
-    return o.get_real(key);
+    if (!stored) {
+      stored = su ? protocol::startup_keys() : protocol::relax_keys();
+      stored->load_text(d.meta.protocol, path + ":/meta/protocol");
+    }
+    return stored->get_real(key);
   };
   if (su)
     r.options.loading = protocol::LinearShear{loading("gamma_dot"), loading("gamma_min"), loading("gamma_max")};

@@ -23,24 +23,10 @@
 
 namespace jamrheo::io {
 
-/// Write frames of one system (the same disks in each; `spins`: write the angular velocities;
-/// `time_unit`: the unit of `time`, nullptr for none, as for the strain labelling quasistatic frames).
-void write_h5md(Hdf5File& f, const std::vector<std::int64_t>& step, const std::vector<double>& time,
-                const std::vector<const State*>& frames, bool spins, const char* time_unit = "tau0");
-
-struct H5mdFrames {
-  std::vector<std::int64_t> step;
-  std::vector<double> time;
-  std::vector<Vec2Array> pos, vel;
-  std::vector<std::vector<double>> omega;  ///< empty when the file has none
-  std::vector<double> Lx, Ly, offset;
-};
-/// The frames of a file written by write_h5md (none if it has no /particles/all); FileError for
-/// inconsistent shapes, naming the file.
-H5mdFrames read_h5md(const Hdf5File& f, std::size_t n_disks);
-
-/// A run's frames: the H5MD elements above (`step[k]` the H5MD step of frame k) and, in the
-/// run's group, frame_sample (each frame's output or strain step) and frame_gamma (its box's
+/// A run's frames (the same disks in each): the H5MD elements above, `step[k]` the H5MD step of
+/// frame k, `spins` whether to write the angular velocities, `time_unit` the unit of the frames'
+/// times (nullptr: none, as for the strain that labels quasistatic frames); and, in the run's
+/// group, frame_sample (each frame's output or strain step) and frame_gamma (its box's
 /// accumulated strain).
 void write_frames(Hdf5File& f, const std::string& group, const std::vector<protocol::Frame>& frames,
                   const std::vector<std::int64_t>& step, bool spins, const char* time_unit = "tau0");

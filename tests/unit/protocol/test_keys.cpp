@@ -131,24 +131,20 @@ TEST_CASE("cross-key checks name the keys and where they came from") {
   auto r = protocol::relax_keys();
   r.set("t_min", "10", "test");
   r.set("t_end", "5", "test");
-  try {
-    protocol::relax_from(r, "r.toml");
-    FAIL("no error");
-  } catch (const InputError& e) {
-    CHECK(std::string(e.what()).find("r.toml: t_end = 5 must be larger than t_min = 10") != std::string::npos);
-  }
+  CHECK(test::input_error_of([&] {
+          protocol::relax_from(r, "r.toml");
+        }).find("r.toml: t_end = 5 must be larger than t_min = 10") != std::string::npos);
   auto s = protocol::startup_keys();
   s.set("gamma_min", "0.5", "test");
   s.set("gamma_max", "0.1", "test");
-  CHECK_THROWS_AS(protocol::relax_from(s, "s.toml"), InputError);
+  CHECK(test::input_error_of([&] {
+          protocol::relax_from(s, "s.toml");
+        }).find("s.toml: gamma_max = 0.1 must be larger than gamma_min = 0.5") != std::string::npos);
   auto i = protocol::relax_keys();
   i.set("integrator", "rk4", "test");
-  try {
-    protocol::relax_from(i, "i.toml");
-    FAIL("no error");
-  } catch (const InputError& e) {
-    CHECK(std::string(e.what()).find("(allowed: cvode, esdirk, verlet, modes)") != std::string::npos);
-  }
+  CHECK(test::input_error_of([&] {
+          protocol::relax_from(i, "i.toml");
+        }).find("(allowed: cvode, esdirk, verlet, modes)") != std::string::npos);
   auto q = protocol::quasistatic_keys();
   q.set("gamma_min", "0.1", "test");
   q.set("gamma_max", "0.01", "test");
@@ -162,21 +158,10 @@ TEST_CASE("--resume keeps the keys that define a run, and only those") {
   for (const auto& keys : {protocol::relax_keys(), protocol::startup_keys()})
     for (const auto& s : keys.specs())
       if (s.fixed_on_resume) fixed.insert(s.key);
-  const std::set<std::string> defining{"gamma0",
-                                       "t_min",
-                                       "gamma_dot",
-                                       "gamma_min",
-                                       "samples_per_decade",
-                                       "integrator",
-                                       "spins",
-                                       "kinetic_stress",
-                                       "events",
-                                       "dynamics",
-                                       "skin",
-                                       "subtract_residual_forces",
-                                       "graze_band",
-                                       "max_pair_events",
-                                       "frame_every"};
+  const std::set<std::string> defining{
+      "gamma0",         "t_min",  "gamma_dot", "gamma_min", "samples_per_decade",       "integrator", "spins",
+      "kinetic_stress", "events", "dynamics",  "skin",      "subtract_residual_forces", "graze_band", "max_pair_events",
+      "frame_every"};
   CHECK(fixed == defining);
   const auto stored = protocol::relax_keys();
   auto longer = stored;
