@@ -71,6 +71,7 @@ add_library(jamrheo
   src/integrate/linear_response.cpp
   src/protocol/run_status.cpp
   src/protocol/relax.cpp
+  src/protocol/oscillation.cpp
   src/protocol/contact_episodes.cpp
   src/protocol/contact_events.cpp
   src/protocol/quasistatic.cpp
@@ -83,7 +84,9 @@ add_library(jamrheo
   src/io/folder_lock.cpp
   src/io/study_folder.cpp
   src/io/relax_file.cpp
+  src/io/sweep_file.cpp
   src/runner/runs.cpp
+  src/runner/oscillate.cpp
   src/runner/reports.cpp
   src/runner/sample.cpp
   src/runner/draw.cpp

@@ -98,6 +98,29 @@ int run_events(const std::string& path, const runner::EventFilter& filter, const
   return kExitOk;
 }
 
+int run_oscillate(const runner::OscillateRequest& request) {
+  const StopSignalGuard stop_guard;
+  runner::RelaxHooks hooks;
+  hooks.should_stop = [] { return StopSignalGuard::requested(); };
+  hooks.warning = [](const std::string& w) { fmt::print(stderr, "warning: {}\n", w); };
+  bool header = false;
+  auto line = [&](const runner::OscillatePoint& p, double G0) {
+    if (!header) {
+      fmt::print("{}\n", runner::oscillation_header());
+      header = true;
+    }
+    fmt::print("{}\n", runner::oscillation_line(p, G0));
+    std::fflush(stdout);
+  };
+  const auto done = runner::oscillate(request, hooks, line);
+  if (done.interrupted) {
+    fmt::print(stderr, "jamrheo: interrupted; {} holds the points finished; continue with --resume\n", request.output);
+    return kExitInterrupted;
+  }
+  fmt::print("{}", runner::oscillation_report(request.output, done));
+  return kExitOk;
+}
+
 int run_quasistatic(const std::string& packing, const protocol::Options& opt, const std::string& output,
                     const std::string& argv) {
   const StopSignalGuard stop_guard;

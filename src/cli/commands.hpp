@@ -7,6 +7,7 @@
 #include "jamrheo/analysis/study_analysis.hpp"
 #include "jamrheo/protocol/options.hpp"
 #include "jamrheo/runner/draw.hpp"
+#include "jamrheo/runner/oscillate.hpp"
 #include "jamrheo/runner/reports.hpp"
 
 namespace jamrheo::cli {
@@ -19,6 +20,8 @@ int run_export(const std::string& path, const std::string& output, const std::st
 int run_import(const std::string& path, const std::string& output, const std::string& format, const std::string& argv);
 /// A relaxation or start-up (runner::RelaxRequest), with a progress line on a terminal.
 int run_relax(const runner::RelaxRequest& request);
+/// An oscillation or sweep (runner::oscillate), a line per point.
+int run_oscillate(const runner::OscillateRequest& request);
 int run_quasistatic(const std::string& packing, const protocol::Options& opt, const std::string& output,
                     const std::string& argv);
 /// The event table; with `plot` also the picture of plot_events.py.

@@ -147,6 +147,13 @@ int run(int argc, char** argv) {
   ProtocolCommand su(app, "startup",
                      "flow start-up: constant strain rate from rest in the affine flow; sigma(gamma), n_cc",
                      protocol::startup_keys(), true, true, "startup.h5");
+  ProtocolCommand osc(app, "oscillate",
+                      "oscillatory shear gamma0 sin(omega t) from rest in the affine flow: G', G'', harmonics, "
+                      "Lissajous curves; frequency and amplitude sweeps",
+                      protocol::oscillate_keys(), true, true, "oscillate.h5");
+  bool osc_linear = false;
+  osc.sub->add_flag("--linear", osc_linear,
+                    "G'(omega), G''(omega) of the linearised dynamics alone (frequency domain, exact; no time domain)");
   ProtocolCommand qs(app, "quasistatic",
                      "quasistatic shear: strain steps, each followed by re-minimisation; sigma, n_cc",
                      protocol::quasistatic_keys(), true, false, "quasistatic.h5");
@@ -209,6 +216,10 @@ int run(int argc, char** argv) {
     }
     if (rel.sub->parsed()) return cli::run_relax(rel.relax_request(argline, protocol::relax_keys()));
     if (su.sub->parsed()) return cli::run_relax(su.relax_request(argline, protocol::startup_keys()));
+    if (osc.sub->parsed()) {
+      osc.resolve();
+      return cli::run_oscillate({osc.packing, osc.output, osc.keys(), osc.resume, osc_linear, argline});
+    }
     if (qs.sub->parsed()) {
       qs.resolve();
       return cli::run_quasistatic(qs.packing, qs.keys(), qs.output, argline);

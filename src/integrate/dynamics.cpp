@@ -15,7 +15,7 @@ Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, do
     : n_(packing.size()),
       law_(law),
       gamma_(gamma),
-      gamma_start_(gamma),
+      path_{gamma},
       opt_(opt),
       box0_(packing.box),
       box_(packing.box) {
@@ -37,9 +37,24 @@ Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, do
 }
 
 void Dynamics::set_gamma_dot(double gamma_dot) {
-  if (opt_.linearised && gamma_dot != 0.0)
-    throw std::invalid_argument("the linearised scene is built for a fixed strain");
-  gamma_dot_ = gamma_dot;
+  StrainPath p = path_;
+  p.rate = gamma_dot;
+  set_path(p);
+}
+
+void Dynamics::set_path(const StrainPath& path) {
+  path_ = path;
+  gamma_dot_ = path_.rate_at(0.0);
+}
+
+Eigen::VectorXd Dynamics::strain_forcing() const {
+  if (!linear_) throw std::logic_error("strain_forcing: the full dynamics are not linear in the strain");
+  return linear_->strain_forcing();
+}
+
+Eigen::VectorXd Dynamics::rate_forcing() const {
+  if (!linear_) throw std::logic_error("rate_forcing: the full dynamics are not linear in the strain");
+  return linear_->rate_forcing();
 }
 
 Mat2 Dynamics::linear_stiffness(const ReferencePair& p) const {
@@ -246,7 +261,7 @@ std::vector<int> Dynamics::root_directions() const {
 
 void Dynamics::rhs(const double* y, double* ydot) const {
   if (linear_) {
-    linear_->rhs(y, ydot);
+    linear_->rhs(*this, y, ydot);
     return;
   }
   nonlinear_rhs(y, ydot);

@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <Eigen/SparseLU>
 #include <cmath>
 #include <stdexcept>
 
@@ -9,6 +10,8 @@ namespace jamrheo::integrate {
 
 LinearResponse::LinearResponse(const Dynamics& d) {
   if (!d.options().linearised) throw std::invalid_argument("LinearResponse needs a linearised scene");
+  if (d.path().rate != 0.0 || d.path().amplitude != 0.0)
+    throw std::invalid_argument("LinearResponse: the eigenmode solution is that of a step strain");
   const Index n = d.size();
   const std::size_t np = d.particles();
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
@@ -62,6 +65,48 @@ Eigen::VectorXd LinearResponse::state(double t) const {
     c[k] = phi * z_[k];
   }
   return (V_ * c).real();
+}
+
+std::vector<std::complex<double>> complex_modulus(const Dynamics& dyn, const std::vector<double>& omegas) {
+  if (!dyn.options().linearised) throw std::invalid_argument("complex_modulus needs a linearised scene");
+  using Cplx = std::complex<double>;
+  using SpC = Eigen::SparseMatrix<Cplx>;
+  const Index n = dyn.size();
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
+  const Eigen::SparseMatrix<double> J = dyn.jacobian(zero.data());
+  const Eigen::VectorXd b = dyn.strain_forcing(), c = dyn.rate_forcing();
+  // The stress change is linear in (y, gamma, gamma_dot) less a constant (the stress of contacts
+  // the linearised scene leaves out): evaluate it on a copy at a chosen strain and rate.
+  Dynamics e = dyn;
+  auto dsigma = [&](const Eigen::VectorXd& y, double gamma, double rate) {
+    e.set_path(StrainPath{gamma, 0.0, rate});
+    e.set_time(0.0);
+    return e.observe(y.data()).dsigma(0, 1);
+  };
+  const double s00 = dsigma(zero, 0.0, 0.0);
+  SpC I(n, n);
+  I.setIdentity();
+  const SpC Jc = J.cast<Cplx>();
+  Eigen::SparseLU<SpC> lu;
+  std::vector<Cplx> out;
+  out.reserve(omegas.size());
+  bool analysed = false;
+  for (double w : omegas) {
+    if (!(w > 0.0) || !std::isfinite(w)) throw std::invalid_argument("complex_modulus: omega must be positive");
+    const SpC A = Cplx(0.0, w) * I - Jc;
+    if (!analysed) {
+      lu.analyzePattern(A);
+      analysed = true;
+    }
+    lu.factorize(A);
+    if (lu.info() != Eigen::Success) throw std::runtime_error("complex_modulus: the sparse LU factorisation failed");
+    const Eigen::VectorXcd rhs = b.cast<Cplx>() + Cplx(0.0, w) * c.cast<Cplx>();
+    const Eigen::VectorXcd y = lu.solve(rhs);
+    const double re = dsigma(y.real(), 1.0, 0.0) - s00;
+    const double im = dsigma(y.imag(), 0.0, w) - s00;
+    out.emplace_back(re, im);
+  }
+  return out;
 }
 
 }  // namespace jamrheo::integrate

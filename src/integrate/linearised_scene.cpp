@@ -21,15 +21,26 @@ LinearisedScene::LinearisedScene(Dynamics& d) {
   // J0: the Jacobian of the full dynamics at the packing, with the frozen modes.
   d.opt_.events = true;
   const double strain = d.gamma_;
+  f0_strain_ = strain != 0.0 ? strain : 1.0;
   d.gamma_ = 0.0;
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(d.size_);
   f0_ = Eigen::VectorXd::Zero(d.size_);
   J0_ = d.nonlinear_jacobian(zero.data());
+  // c: the right-hand side at the packing at unit rate. Without the packing's own forces, which
+  // the linearised scene leaves out, nothing else acts there, so this is the dashpot term exactly.
+  const bool subtract = d.opt_.subtract_residual_forces;
+  const double rate = d.gamma_dot_;
+  d.opt_.subtract_residual_forces = true;
+  d.gamma_dot_ = 1.0;
+  c_ = Eigen::VectorXd::Zero(d.size_);
+  d.nonlinear_rhs(zero.data(), c_.data());
+  d.opt_.subtract_residual_forces = subtract;
+  d.gamma_dot_ = rate;
   d.gamma_ = strain;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     if (!mode[k]) continue;
     const auto& p = pairs[k];
-    const Vec2 df = d.linear_stiffness(p) * Vec2(strain * p.d0.y(), 0.0);
+    const Vec2 df = d.linear_stiffness(p) * Vec2(f0_strain_ * p.d0.y(), 0.0);
     const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
     f0_[d.v_index(i)] += df.x() / d.mass_[i];
     f0_[d.v_index(i) + 1] += df.y() / d.mass_[i];
@@ -39,10 +50,14 @@ LinearisedScene::LinearisedScene(Dynamics& d) {
   d.opt_.events = false;
 }
 
-void LinearisedScene::rhs(const double* y, double* ydot) const {
+void LinearisedScene::rhs(const Dynamics& d, const double* y, double* ydot) const {
   Eigen::Map<const Eigen::VectorXd> yv(y, f0_.size());
   Eigen::Map<Eigen::VectorXd> out(ydot, f0_.size());
-  out = f0_ + J0_ * yv;
+  if (d.gamma_ == f0_strain_)
+    out = f0_ + J0_ * yv;
+  else
+    out = (d.gamma_ / f0_strain_) * f0_ + J0_ * yv;
+  if (d.gamma_dot_ != 0.0) out += d.gamma_dot_ * c_;
 }
 
 // Every frozen contact is in the pattern, at the packing's geometry.

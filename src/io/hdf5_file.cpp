@@ -336,4 +336,27 @@ std::string Hdf5File::attr_string(const std::string& object, const std::string& 
   return s;
 }
 
+std::vector<std::string> Hdf5File::attr_strings(const std::string& object, const std::string& name) const {
+  Handle obj = open_object(*this, file_, object);
+  Handle a(H5Aopen(obj.get(), name.c_str(), H5P_DEFAULT), H5Aclose);
+  if (!a.ok()) throw FileError(fmt::format("{}: attribute '{}' of '{}' is missing", path_, name, object));
+  Handle type(H5Aget_type(a.get()), H5Tclose);
+  Handle space(H5Aget_space(a.get()), H5Sclose);
+  if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) <= 0 ||
+      H5Sget_simple_extent_ndims(space.get()) != 1)
+    throw FileError(fmt::format("{}: attribute '{}' of '{}' is not a list of strings", path_, name, object));
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+  std::vector<char*> buf(static_cast<std::size_t>(n), nullptr);
+  if (n > 0 && H5Aread(a.get(), type.get(), buf.data()) < 0)
+    throw FileError(fmt::format("{}: attribute '{}' of '{}' is unreadable", path_, name, object));
+  std::vector<std::string> out;
+  out.reserve(buf.size());
+  for (char* b : buf) {
+    out.emplace_back(b ? b : "");
+    if (b) H5free_memory(b);
+  }
+  return out;
+}
+
 }  // namespace jamrheo::io

@@ -11,6 +11,7 @@
 #include "jamrheo/io/h5md.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
 #include "jamrheo/protocol/keys.hpp"
+#include "jamrheo/protocol/oscillation.hpp"
 #include "jamrheo/protocol/quasistatic.hpp"
 
 namespace jamrheo::io {
@@ -43,14 +44,48 @@ std::string scene_text(const protocol::RelaxOptions& o) {
                      s.subtract_residual_forces ? ", residual forces of the packing subtracted" : "");
 }
 
+void write_cycles(Hdf5File& f, const std::string& C, const std::vector<protocol::CycleResult>& R, double G0) {
+  const auto nc = static_cast<std::uint64_t>(R.size());
+  f.create_group(C);
+  auto w = [&](const char* name, const std::vector<double>& v, const char* units, const char* what) {
+    f.write(C + "/" + name, v, {nc}, units, what);
+  };
+  auto wi = [&](const char* name, const std::vector<std::int64_t>& v, const char* what) {
+    f.write(C + "/" + name, v, {nc}, "", what);
+  };
+  wi("cycle", icolumn(R, [](auto& r) { return r.cycle; }), "cycle (0: the first period)");
+  w("t_start", column(R, [](auto& r) { return r.t_start; }), "tau0", "time the cycle starts");
+  w("G_storage", column(R, [](auto& r) { return r.G_storage; }), "k0",
+    "G': first harmonic of sigma_xy - sigma_pre in phase with the strain, over gamma0");
+  w("G_loss", column(R, [](auto& r) { return r.G_loss; }), "k0",
+    "G'': first harmonic in phase with the strain rate, over gamma0");
+  w("G_storage_over_G0", column(R, [G0](auto& r) { return r.G_storage / G0; }), "", "G' / G0");
+  w("G_loss_over_G0", column(R, [G0](auto& r) { return r.G_loss / G0; }), "", "G'' / G0");
+  w("I3_over_I1", column(R, [](auto& r) { return r.I3; }), "", "third harmonic over the first, |sigma_3| / |sigma_1|");
+  w("I5_over_I1", column(R, [](auto& r) { return r.I5; }), "", "fifth harmonic over the first");
+  w("sigma_mean", column(R, [](auto& r) { return r.sigma_mean; }), "k0",
+    "mean of sigma_xy - sigma_pre over the cycle");
+  w("sigma_drift", column(R, [](auto& r) { return r.sigma_drift; }), "k0",
+    "change of sigma_xy across the cycle (a transient; removed as a linear drift before the harmonics)");
+  w("dissipated", column(R, [](auto& r) { return r.dissipated; }), "k0",
+    "energy dissipated per unit area in the cycle, the loop integral of sigma d gamma");
+  w("n_cc", column(R, [](auto& r) { return r.n_cc; }), "",
+    "(N_make + N_break) / N at the cycle's end against the packing before t = 0");
+  wi("makes", icolumn(R, [](auto& r) { return r.makes; }), "contacts made (events) within the cycle");
+  wi("breaks", icolumn(R, [](auto& r) { return r.breaks; }), "contacts broken (events) within the cycle");
+  wi("steps", icolumn(R, [](auto& r) { return r.steps; }), "integrator steps within the cycle");
+  w("wall", column(R, [](auto& r) { return r.wall; }), "s", "wall time of the cycle");
+}
+
 }  // namespace
 
 void write_relax(const std::string& path, const State& packing, double alpha, const protocol::RelaxRun& run,
                  const Meta& meta) {
   write_atomically(path, [&](Hdf5File& f) {
     const bool su = protocol::is_startup(run.options);
-    const std::string G = su ? "/startup" : "/relax";
-    f.set_attr("/", "schema", su ? "jamrheo/startup" : "jamrheo/relax");
+    const bool osc = protocol::is_oscillation(run.options);
+    const std::string G = osc ? "/oscillate" : su ? "/startup" : "/relax";
+    f.set_attr("/", "schema", osc ? "jamrheo/oscillate" : su ? "jamrheo/startup" : "jamrheo/relax");
     f.set_attr("/", "schema_version", kRelaxSchemaVersion);
     write_meta(f, meta);
     write_packing_group(f, "/packing", packing, alpha);
@@ -62,6 +97,12 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
       f.set_attr(G, "gamma0", st->gamma0);
       f.set_attr(G, "t_min", st->t_min);
       f.set_attr(G, "t_end", st->t_end);
+    } else if (const auto* os = std::get_if<protocol::Oscillation>(&run.options.loading)) {
+      f.set_attr(G, "gamma0", os->gamma0);
+      f.set_attr(G, "omega", os->omega);
+      f.set_attr(G, "cycles", os->cycles);
+      f.set_attr(G, "points_per_cycle", os->points_per_cycle);
+      f.set_attr(G, "period", protocol::period(*os));
     } else {
       const auto& ls = std::get<protocol::LinearShear>(run.options.loading);
       f.set_attr(G, "gamma_min", ls.gamma_min);
@@ -86,8 +127,14 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
       f.write(G + "/" + name, v, {ns}, units, what);
     };
     w("t", column(S, [](auto& s) { return s.t; }), "tau0",
-      su ? "time since the start of the flow" : "time since the step strain");
+      osc  ? "time since the start of the oscillation"
+      : su ? "time since the start of the flow"
+           : "time since the step strain");
     w("gamma", column(S, [](auto& s) { return s.gamma; }), "", "strain");
+    if (osc) {
+      const auto strain = protocol::strain_path(run.options);
+      w("gamma_dot", column(S, [&strain](auto& s) { return strain.rate_at(s.t); }), "1 / tau0", "strain rate");
+    }
     const double G0v = run.G0;
     w("sigma_over_G0_gamma", column(S, [G0v](auto& s) { return s.G_r / G0v; }), "",
       "effective modulus (sigma_xy - sigma_pre) / (G0 gamma)");
@@ -97,7 +144,9 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     f.write(G + "/n_make", icolumn(S, [](auto& s) { return s.n_make; }), {ns}, "", "contacts made against t = 0");
     f.write(G + "/n_break", icolumn(S, [](auto& s) { return s.n_break; }), {ns}, "", "contacts broken against t = 0");
     w("G_r", column(S, [](auto& s) { return s.G_r; }), "k0",
-      su ? "(sigma_xy - sigma_pre) / gamma" : "relaxation modulus (sigma_xy - sigma_pre) / gamma0");
+      osc  ? "(sigma_xy - sigma_pre) / gamma0, gamma0 the strain amplitude"
+      : su ? "(sigma_xy - sigma_pre) / gamma"
+           : "relaxation modulus (sigma_xy - sigma_pre) / gamma0");
     w("sigma_xy", column(S, [](auto& s) { return s.sigma_xy; }), "k0", "shear stress (Eq. 5), tension positive");
     w("sigma_xx", column(S, [](auto& s) { return s.sigma_xx; }), "k0", "normal stress xx");
     w("sigma_yy", column(S, [](auto& s) { return s.sigma_yy; }), "k0", "normal stress yy");
@@ -111,6 +160,8 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     f.write(G + "/contacts", icolumn(S, [](auto& s) { return s.contacts; }), {ns}, "", "pairs with positive overlap");
     f.write(G + "/events", icolumn(S, [](auto& s) { return s.events; }), {ns}, "", "contact events so far");
     f.write(G + "/steps", icolumn(S, [](auto& s) { return s.steps; }), {ns}, "", "integrator steps so far");
+
+    if (osc) write_cycles(f, G + "/cycles", protocol::cycle_results(run, packing.size()), run.G0);
 
     const auto& E = run.events;
     const auto ne = static_cast<std::uint64_t>(E.size());
@@ -192,11 +243,13 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
 RelaxFile read_relax(const std::string& path) {
   Hdf5File f(path, Hdf5File::Mode::kRead);
   const std::string schema = f.has_attr("/", "schema") ? f.attr_string("/", "schema") : "";
-  if (schema != "jamrheo/relax" && schema != "jamrheo/startup")
+  if (schema != "jamrheo/relax" && schema != "jamrheo/startup" && schema != "jamrheo/oscillate")
     throw FileError(fmt::format(
-        "{}: not a jamrheo relaxation or start-up file (attribute /schema is not 'jamrheo/relax' or 'jamrheo/startup')",
+        "{}: not a jamrheo relaxation, start-up or oscillation file (attribute /schema is not 'jamrheo/relax', "
+        "'jamrheo/startup' or 'jamrheo/oscillate')",
         path));
-  const std::string G = schema == "jamrheo/startup" ? "/startup" : "/relax";
+  const bool osc = schema == "jamrheo/oscillate";
+  const std::string G = osc ? "/oscillate" : schema == "jamrheo/startup" ? "/startup" : "/relax";
   if (f.attr_int("/", "schema_version") != kRelaxSchemaVersion)
     throw FileError(fmt::format("{}: relax schema version {} is not supported (this build reads version {})", path,
                                 f.attr_int("/", "schema_version"), kRelaxSchemaVersion));
@@ -215,7 +268,10 @@ RelaxFile read_relax(const std::string& path) {
     }
     return stored->get_real(key);
   };
-  if (su)
+  if (osc)
+    r.options.loading = protocol::Oscillation{f.attr_double(G, "gamma0"), f.attr_double(G, "omega"),
+                                              f.attr_int(G, "cycles"), f.attr_int(G, "points_per_cycle")};
+  else if (su)
     r.options.loading = protocol::LinearShear{loading("gamma_dot"), loading("gamma_min"), loading("gamma_max")};
   else
     r.options.loading = protocol::StepStrain{loading("gamma0"), loading("t_min"), loading("t_end")};

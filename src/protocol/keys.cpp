@@ -129,6 +129,59 @@ Options startup_keys() {
   return Options("startup", std::move(specs));
 }
 
+Options oscillate_keys() {
+  const Oscillation d;
+  const OscillationSweep sw;
+  std::vector<OptionSpec> specs{
+      fixed(real("gamma0", d.gamma0, 1e-12, 0.5, "", "strain amplitude (the first of an amplitude sweep)")),
+      fixed(real("omega", d.omega, 1e-12, 10, "1 / tau0", "angular frequency (the first of a frequency sweep)")),
+      fixed(integer("cycles", d.cycles, 1, 1e6, "periods 2 pi / omega")),
+      fixed(integer("points_per_cycle", d.points_per_cycle, 64, 1e6,
+                    "outputs per period (the stress waveform and the Lissajous curves)")),
+      real("omega_max", sw.omega_max, 0, 10, "1 / tau0",
+           "frequency sweep: log-spaced frequencies from omega to omega_max (0: omega alone)"),
+      integer("omegas_per_decade", sw.omegas_per_decade, 1, 100, "frequency sweep: frequencies per decade"),
+      real("gamma0_max", sw.gamma0_max, 0, 0.5, "",
+           "amplitude sweep: log-spaced amplitudes from gamma0 to gamma0_max (0: gamma0 alone)"),
+      integer("gamma0s_per_decade", sw.gamma0s_per_decade, 1, 100, "amplitude sweep: amplitudes per decade"),
+  };
+  for (auto& s : integrator_and_scene_keys())
+    if (s.key != "samples_per_decade") specs.push_back(std::move(s));
+  return Options("oscillate", std::move(specs));
+}
+
+namespace {
+/// From lo to hi, per_decade per decade, hi included; lo alone when hi is 0.
+std::vector<double> log_sweep(double lo, double hi, std::int64_t per_decade) {
+  std::vector<double> v{lo};
+  if (hi == 0.0) return v;
+  const double dec = std::log10(hi / lo);
+  const auto n = static_cast<std::int64_t>(std::floor(dec * static_cast<double>(per_decade) + 1e-9));
+  for (std::int64_t k = 1; k <= n; ++k)
+    v.push_back(lo * std::pow(10.0, static_cast<double>(k) / static_cast<double>(per_decade)));
+  if (v.back() < hi * (1.0 - 1e-12)) v.push_back(hi);
+  return v;
+}
+}  // namespace
+
+OscillationSweep oscillation_sweep_from(const Options& opt, const std::string& origin) {
+  OscillationSweep sw;
+  sw.omega_max = opt.get_real("omega_max");
+  sw.omegas_per_decade = opt.get_int("omegas_per_decade");
+  sw.gamma0_max = opt.get_real("gamma0_max");
+  sw.gamma0s_per_decade = opt.get_int("gamma0s_per_decade");
+  const double omega = opt.get_real("omega"), gamma0 = opt.get_real("gamma0");
+  if (sw.omega_max != 0.0 && sw.omega_max <= omega)
+    throw InputError(fmt::format("{}: omega_max = {} must be above omega = {} (or 0: no frequency sweep)", origin,
+                                 sw.omega_max, omega));
+  if (sw.gamma0_max != 0.0 && sw.gamma0_max <= gamma0)
+    throw InputError(fmt::format("{}: gamma0_max = {} must be above gamma0 = {} (or 0: no amplitude sweep)", origin,
+                                 sw.gamma0_max, gamma0));
+  for (double g : log_sweep(gamma0, sw.gamma0_max, sw.gamma0s_per_decade))
+    for (double w : log_sweep(omega, sw.omega_max, sw.omegas_per_decade)) sw.points.push_back({w, g});
+  return sw;
+}
+
 Options quasistatic_keys() {
   const QuasistaticOptions d;
   return Options(
@@ -165,7 +218,14 @@ minimize::PrepareOptions prepare_from(const Options& o) {
 
 RelaxOptions relax_from(const Options& opt, const std::string& origin) {
   RelaxOptions r;
-  if (opt.has("gamma_dot")) {
+  if (opt.has("omega")) {
+    Oscillation os;
+    os.gamma0 = opt.get_real("gamma0");
+    os.omega = opt.get_real("omega");
+    os.cycles = opt.get_int("cycles");
+    os.points_per_cycle = opt.get_int("points_per_cycle");
+    r.loading = os;
+  } else if (opt.has("gamma_dot")) {
     LinearShear su;
     su.gamma_dot = opt.get_real("gamma_dot");
     su.gamma_min = opt.get_real("gamma_min");
@@ -183,13 +243,18 @@ RelaxOptions relax_from(const Options& opt, const std::string& origin) {
       throw InputError(fmt::format("{}: t_end = {} must be larger than t_min = {}", origin, st.t_end, st.t_min));
     r.loading = st;
   }
-  r.samples_per_decade = static_cast<int>(opt.get_int("samples_per_decade"));
+  if (opt.has("samples_per_decade")) r.samples_per_decade = static_cast<int>(opt.get_int("samples_per_decade"));
   const std::string integrator = opt.get_string("integrator");
   const auto kind = integrate::parse_integrator_kind(integrator);
   if (!kind)
     throw InputError(
         fmt::format("{}: integrator = '{}' (allowed: {})", origin, integrator, integrate::integrator_kind_names()));
   r.integrator = *kind;
+  if (is_oscillation(r) && r.integrator == integrate::IntegratorKind::kModes)
+    throw InputError(fmt::format(
+        "{}: integrator = 'modes' is the eigenmode solution of a step strain; an oscillation's linear response "
+        "comes from `jamrheo oscillate --linear`",
+        origin));
   r.rtol = opt.get_real("rtol");
   r.atol_scale = opt.get_real("atol_scale");
   r.max_order = static_cast<int>(opt.get_int("max_order"));

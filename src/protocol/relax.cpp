@@ -23,33 +23,53 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 }  // namespace
 
 bool is_startup(const RelaxOptions& o) { return std::holds_alternative<LinearShear>(o.loading); }
+bool is_oscillation(const RelaxOptions& o) { return std::holds_alternative<Oscillation>(o.loading); }
 
-double strain_rate(const RelaxOptions& o) {
-  const auto* s = std::get_if<LinearShear>(&o.loading);
-  return s ? s->gamma_dot : 0.0;
+integrate::StrainPath strain_path(const RelaxOptions& o) {
+  integrate::StrainPath p;
+  if (const auto* s = std::get_if<LinearShear>(&o.loading)) {
+    p.rate = s->gamma_dot;
+  } else if (const auto* c = std::get_if<Oscillation>(&o.loading)) {
+    p.amplitude = c->gamma0;
+    p.omega = c->omega;
+  } else {
+    p.gamma = std::get<StepStrain>(o.loading).gamma0;
+  }
+  return p;
 }
 
-double strain_at(const RelaxOptions& o, double t) {
-  if (const auto* s = std::get_if<LinearShear>(&o.loading)) return s->gamma_dot * t;
-  return std::get<StepStrain>(o.loading).gamma0;
-}
+double strain_rate(const RelaxOptions& o) { return strain_path(o).rate_at(0.0); }
+
+double strain_at(const RelaxOptions& o, double t) { return strain_path(o).gamma_at(t); }
 
 double first_output_time(const RelaxOptions& o) {
   if (const auto* s = std::get_if<LinearShear>(&o.loading)) return s->gamma_min / s->gamma_dot;
+  if (const auto* c = std::get_if<Oscillation>(&o.loading))
+    return period(*c) / static_cast<double>(c->points_per_cycle);
   return std::get<StepStrain>(o.loading).t_min;
 }
 
 double last_output_time(const RelaxOptions& o) {
   if (const auto* s = std::get_if<LinearShear>(&o.loading)) return s->gamma_max / s->gamma_dot;
+  if (const auto* c = std::get_if<Oscillation>(&o.loading)) return period(*c) * static_cast<double>(c->cycles);
   return std::get<StepStrain>(o.loading).t_end;
 }
 
-double strain_scale(const RelaxOptions& o) { return std::abs(strain_at(o, last_output_time(o))); }
+double strain_scale(const RelaxOptions& o) {
+  if (const auto* c = std::get_if<Oscillation>(&o.loading)) return std::abs(c->gamma0);
+  return std::abs(strain_at(o, last_output_time(o)));
+}
 
 double absolute_tolerance(const RelaxOptions& o) { return o.atol_scale * o.rtol * strain_scale(o); }
 
 std::vector<double> output_times(const RelaxOptions& opt) {
   std::vector<double> t;
+  if (const auto* c = std::get_if<Oscillation>(&opt.loading)) {
+    const std::int64_t n = c->cycles * c->points_per_cycle;
+    for (std::int64_t k = 0; k <= n; ++k)
+      t.push_back(period(*c) * (static_cast<double>(k) / static_cast<double>(c->points_per_cycle)));
+    return t;
+  }
   if (!is_startup(opt)) t.push_back(0.0);
   const double t_min = first_output_time(opt), t_end = last_output_time(opt);
   const double dec = std::log10(t_end / t_min);
@@ -73,7 +93,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   if (scene.events && opt.graze_band) scene.graze_band = atol;
   // A start-up's strain grows from 0; a step strain's is imposed at t = 0.
   integrate::Dynamics dyn(packing, law, strain_at(opt, 0.0), scene);
-  if (is_startup(opt)) dyn.set_gamma_dot(strain_rate(opt));
+  if (is_startup(opt) || is_oscillation(opt)) dyn.set_path(strain_path(opt));
   const bool resuming = run.y.size() != 0;
   if (resuming && run.y.size() != dyn.size())
     throw FileError(fmt::format("the checkpoint holds {} unknowns; this scene ({} disks, spins {}) has {}",
@@ -127,8 +147,12 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     s.sigma_xx = o.sigma(0, 0);
     s.sigma_yy = o.sigma(1, 1);
     s.sigma_xy_viscous = o.sigma_viscous(0, 1);
-    // The change resolved pair by pair, not a difference of sums; start-up: sigma / gamma.
-    s.G_r = s.gamma > 0.0 ? o.dsigma(0, 1) / s.gamma : 0.0;
+    // The change resolved pair by pair, not a difference of sums; start-up: sigma / gamma; an
+    // oscillation: sigma / gamma0.
+    if (const auto* c = std::get_if<Oscillation>(&opt.loading))
+      s.G_r = o.dsigma(0, 1) / c->gamma0;
+    else
+      s.G_r = s.gamma > 0.0 ? o.dsigma(0, 1) / s.gamma : 0.0;
     s.p = physics::pressure(o.sigma);
     s.energy = o.energy;
     s.kinetic = o.kinetic;

@@ -85,7 +85,10 @@ Relaxed relax(const RelaxRequest& rq, const RelaxHooks& hooks) {
   } else {
     check_writable(rq.output);
     auto d = io::read_packing(rq.packing);
-    physics::require_jammed(d.state, rq.packing, keys.has("gamma_dot") ? "startup" : "relax");
+    physics::require_jammed(d.state, rq.packing,
+                            keys.has("omega")       ? "oscillate"
+                            : keys.has("gamma_dot") ? "startup"
+                                                    : "relax");
     packing = d.state;
     alpha = d.alpha;
     meta.argv = rq.argv;

@@ -16,6 +16,7 @@
 // right-hand side reads instead of the sign of the overlap; root functions on the overlaps
 // locate the crossings, and the caller flips modes there and restarts the integrator.
 #include <Eigen/SparseCore>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -66,6 +67,24 @@ struct Observation {
   std::size_t contacts = 0;           ///< pairs with positive overlap
 };
 
+/// The strain imposed on the reference as a function of time,
+/// gamma(t) = gamma + rate (t - t0) + amplitude sin(omega t): a fixed strain (rate and amplitude
+/// 0), a constant rate from t0 (start-up, a leg of a reversal) or an oscillation. Each leg of a
+/// piecewise history is its own path, set when the integrator restarts at the leg's start, so
+/// that the path is smooth wherever the integrator evaluates it.
+struct StrainPath {
+  double gamma = 0.0;
+  double t0 = 0.0;
+  double rate = 0.0;
+  double amplitude = 0.0;
+  double omega = 0.0;  ///< angular frequency, 1 / tau0
+  double gamma_at(double t) const {
+    const double g = gamma + rate * (t - t0);
+    return amplitude == 0.0 ? g : g + amplitude * std::sin(omega * t);
+  }
+  double rate_at(double t) const { return amplitude == 0.0 ? rate : rate + amplitude * omega * std::cos(omega * t); }
+};
+
 class LinearisedScene;
 
 class Dynamics {
@@ -84,9 +103,18 @@ class Dynamics {
   /// with gamma_dot Ly, and velocities are taken relative to the affine flow of the reference,
   /// v_lab = gamma_dot y0 x + w. Zero (the default) is a fixed strain.
   void set_gamma_dot(double gamma_dot);
+  /// Any imposed strain history (StrainPath). The disks are carried by the affine flow of the
+  /// reference, gamma_dot(t) y0 x, and their motion relative to it obeys Newton's equations with
+  /// the contact forces (the homogeneous driving of start-up, for a rate that varies in time).
+  void set_path(const StrainPath& path);
+  const StrainPath& path() const { return path_; }
+  /// The strain rate at the time of the last set_time.
   double gamma_dot() const { return gamma_dot_; }
-  /// Move the reference to time t (start-up); every evaluation uses the reference of the last call.
-  void set_time(double t) const { gamma_ = gamma_start_ + gamma_dot_ * t; }
+  /// Move the reference to time t; every evaluation uses the reference of the last call.
+  void set_time(double t) const {
+    gamma_ = path_.gamma_at(t);
+    gamma_dot_ = path_.rate_at(t);
+  }
   double area() const { return box0_.area(); }
   Index u_index(std::size_t i) const { return static_cast<Index>(2 * i); }
   Index v_index(std::size_t i) const { return static_cast<Index>(2 * n_ + 2 * i); }
@@ -107,6 +135,11 @@ class Dynamics {
   Index reduced_size() const { return static_cast<Index>(opt_.spins ? 3 * n_ : 2 * n_); }
   /// Mass of reduced unknown k (m_i for velocities, I_i for spins).
   double reduced_mass(Index k) const;
+
+  /// A linearised scene's forcing by the strain and by its rate, f = J0 y + gamma b + gamma_dot c:
+  /// b (per unit strain) and c (per unit rate). std::logic_error for the full dynamics.
+  Eigen::VectorXd strain_forcing() const;
+  Eigen::VectorXd rate_forcing() const;
 
   /// Stress, energies and contacts at y.
   Observation observe(const double* y) const;
@@ -205,9 +238,9 @@ class Dynamics {
   std::size_t n_ = 0;
   Index size_ = 0;
   physics::PowerLawContact law_;
-  mutable double gamma_ = 0.0;  ///< current strain of the reference
-  double gamma_start_ = 0.0;
-  double gamma_dot_ = 0.0;
+  mutable double gamma_ = 0.0;      ///< current strain of the reference
+  mutable double gamma_dot_ = 0.0;  ///< current strain rate
+  StrainPath path_;
   double gamma_build_ = 0.0;  ///< reference strain at the last rebuild
   SceneOptions opt_;
   geometry::LeesEdwardsBox box0_;  ///< box of the reference packing

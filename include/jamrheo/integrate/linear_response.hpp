@@ -7,6 +7,7 @@
 // N up to a few hundred.
 #include <Eigen/Core>
 #include <complex>
+#include <vector>
 
 #include "jamrheo/integrate/dynamics.hpp"
 #include "jamrheo/integrate/integrator.hpp"
@@ -15,7 +16,7 @@ namespace jamrheo::integrate {
 
 class LinearResponse {
  public:
-  /// `dyn` must be a linearised scene.
+  /// `dyn` must be a linearised scene at a fixed strain (a step).
   explicit LinearResponse(const Dynamics& dyn);
   /// The unknowns at time t.
   Eigen::VectorXd state(double t) const;
@@ -27,6 +28,15 @@ class LinearResponse {
   Eigen::VectorXcd lambda_, z_;
   double slowest_rate_ = 0.0;
 };
+
+/// The complex shear modulus G*(omega) = G'(omega) + i G''(omega) of the linearised dynamics
+/// `dyn` (a linearised scene) in the periodic steady state of gamma(t) = Re(gamma0 e^(i omega t)):
+/// the stress change Re(G* gamma0 e^(i omega t)) that the exact solution of
+/// (i omega - J0) y = b + i omega c carries (Dynamics::strain_forcing, rate_forcing), by a sparse
+/// LU factorisation per frequency (O(N^1.5) in 2D, N = 1024 in a fraction of a second). In
+/// linear response this is i omega times the Fourier transform of the relaxation modulus of the
+/// same dynamics. For sin(omega t): sigma = gamma0 (G' sin + G'' cos).
+std::vector<std::complex<double>> complex_modulus(const Dynamics& dyn, const std::vector<double>& omegas);
 
 /// The eigenmode solution behind the Integrator interface: advance_to(t) goes straight to t, and
 /// interpolate() evaluates the solution at any time. The solution is a function of time alone:

@@ -44,6 +44,8 @@ class Hdf5File {
   double attr_double(const std::string& object, const std::string& name) const;
   std::int64_t attr_int(const std::string& object, const std::string& name) const;
   std::string attr_string(const std::string& object, const std::string& name) const;
+  /// A one-dimensional attribute of variable-length strings.
+  std::vector<std::string> attr_strings(const std::string& object, const std::string& name) const;
 
  private:
   std::string path_;

@@ -4,7 +4,9 @@
 // resolves to. The defaults are those of the library's option structs (PrepareOptions,
 // RelaxOptions with StepStrain or LinearShear, QuasistaticOptions), read from them: one owner for each default and
 // range, used by the command line, the study parser and the tests alike.
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "jamrheo/minimize/prepare.hpp"
 #include "jamrheo/protocol/options.hpp"
@@ -18,12 +20,31 @@ Options relax_keys();
 /// The relax keys of the integrator and the scene, with gamma_dot, gamma_min and gamma_max in
 /// place of gamma0 and the times (and without the relaxation-only keys).
 Options startup_keys();
+/// Oscillation: gamma0, omega, cycles and points_per_cycle, the sweep keys, and the keys of the
+/// integrator and the scene (no samples_per_decade: the outputs are points_per_cycle per period).
+Options oscillate_keys();
 Options quasistatic_keys();
+
+/// The points of a frequency and amplitude sweep (the grid of both; a single point when neither
+/// sweeps), frequencies running fastest.
+struct OscillationPoint {
+  double omega = 0.0, gamma0 = 0.0;
+};
+struct OscillationSweep {
+  double omega_max = 0.0;  ///< 0: no frequency sweep
+  std::int64_t omegas_per_decade = 2;
+  double gamma0_max = 0.0;  ///< 0: no amplitude sweep
+  std::int64_t gamma0s_per_decade = 2;
+  std::vector<OscillationPoint> points;
+  bool sweeps() const { return points.size() > 1 || omega_max != 0.0 || gamma0_max != 0.0; }
+};
+OscillationSweep oscillation_sweep_from(const Options& o, const std::string& origin);
 
 /// The typed options of resolved keys, with the checks across keys; `origin` names where the
 /// values came from (a file, "relax options") in the messages of InputError.
 minimize::PrepareOptions prepare_from(const Options& o);
-/// For relax_keys() a StepStrain; for startup_keys() a LinearShear.
+/// For relax_keys() a StepStrain; for startup_keys() a LinearShear; for oscillate_keys() an
+/// Oscillation (of the keys gamma0 and omega; the sweep's points are oscillation_sweep_from).
 RelaxOptions relax_from(const Options& o, const std::string& origin);
 QuasistaticOptions quasistatic_from(const Options& o, const std::string& origin);
 

@@ -35,6 +35,17 @@ struct LinearShear {
   double gamma_max = 0.1;   ///< final strain
 };
 
+/// Oscillatory shear (SAOS to LAOS): gamma = gamma0 sin(omega t) from rest in the affine flow
+/// (every disk starting with the affine velocity gamma0 omega y), for a number of cycles; outputs
+/// at points_per_cycle equal times per cycle from t = 0, so that each cycle's harmonics are the
+/// discrete Fourier transform of its samples.
+struct Oscillation {
+  double gamma0 = 1e-6;                 ///< strain amplitude
+  double omega = 1e-3;                  ///< angular frequency, 1 / tau0
+  std::int64_t cycles = 5;              ///< periods 2 pi / omega
+  std::int64_t points_per_cycle = 64;  ///< outputs per cycle
+};
+
 inline bool operator==(const StepStrain& a, const StepStrain& b) {
   return a.gamma0 == b.gamma0 && a.t_min == b.t_min && a.t_end == b.t_end;
 }
@@ -42,8 +53,16 @@ inline bool operator==(const LinearShear& a, const LinearShear& b) {
   return a.gamma_dot == b.gamma_dot && a.gamma_min == b.gamma_min && a.gamma_max == b.gamma_max;
 }
 
-/// What is done to the packing: a step strain (relaxation) or a constant rate (start-up).
-using Loading = std::variant<StepStrain, LinearShear>;
+/// The period 2 pi / omega, tau0.
+inline double period(const Oscillation& c) { return 2.0 * kPi / c.omega; }
+
+inline bool operator==(const Oscillation& a, const Oscillation& b) {
+  return a.gamma0 == b.gamma0 && a.omega == b.omega && a.cycles == b.cycles && a.points_per_cycle == b.points_per_cycle;
+}
+
+/// What is done to the packing: a step strain (relaxation), a constant rate (start-up) or an
+/// oscillation.
+using Loading = std::variant<StepStrain, LinearShear, Oscillation>;
 
 struct RelaxOptions {
   Loading loading = StepStrain{};
@@ -125,24 +144,31 @@ struct RelaxRun {
   std::size_t next_sample = 0;
 };
 
-/// True for a start-up (LinearShear), false for a step strain.
+/// True for a start-up (LinearShear), false for a step strain or an oscillation.
 bool is_startup(const RelaxOptions& o);
-/// The imposed strain rate: gamma_dot of a start-up, 0 for a step strain.
+bool is_oscillation(const RelaxOptions& o);
+/// The imposed strain as a function of time (the Dynamics' StrainPath): fixed at gamma0, gamma_dot t,
+/// or gamma0 sin(omega t).
+integrate::StrainPath strain_path(const RelaxOptions& o);
+/// The imposed strain rate at t = 0: gamma_dot of a start-up, gamma0 omega of an oscillation, 0 for
+/// a step strain.
 double strain_rate(const RelaxOptions& o);
-/// The imposed strain at time t: gamma0, or gamma_dot t.
+/// The imposed strain at time t (strain_path).
 double strain_at(const RelaxOptions& o, double t);
 /// The first output time after t = 0 and the last, tau0 (a start-up's gamma_min / gamma_dot and
-/// gamma_max / gamma_dot).
+/// gamma_max / gamma_dot; an oscillation's period / points_per_cycle and cycles periods).
 double first_output_time(const RelaxOptions& o);
 double last_output_time(const RelaxOptions& o);
 /// The strain the displacements and velocities of a run scale with: the imposed strain at the
-/// last output time (|gamma0| for a step strain, gamma_dot times the final time for a start-up).
+/// last output time (|gamma0| for a step strain, gamma_dot times the final time for a start-up),
+/// the amplitude gamma0 of an oscillation.
 double strain_scale(const RelaxOptions& o);
 /// The absolute tolerance of the stiff integrators, atol_scale * rtol * strain_scale.
 double absolute_tolerance(const RelaxOptions& o);
 
 /// The output times: 0 (step strain only), then samples_per_decade per decade from the first to
-/// the last output time (included).
+/// the last output time (included); an oscillation's k T / points_per_cycle, k = 0 ... cycles
+/// points_per_cycle, with T = 2 pi / omega.
 std::vector<double> output_times(const RelaxOptions& opt);
 
 struct RelaxCallbacks {
