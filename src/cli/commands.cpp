@@ -98,7 +98,7 @@ int run_events(const std::string& path, const runner::EventFilter& filter, const
   return kExitOk;
 }
 
-int run_oscillate(const runner::OscillateRequest& request) {
+int run_oscillate(const runner::OscillateRequest& request, const std::string& plot) {
   const StopSignalGuard stop_guard;
   runner::RelaxHooks hooks;
   hooks.should_stop = [] { return StopSignalGuard::requested(); };
@@ -118,6 +118,7 @@ int run_oscillate(const runner::OscillateRequest& request) {
     return kExitInterrupted;
   }
   fmt::print("{}", runner::oscillation_report(request.output, done));
+  if (!plot.empty() && run_plot_script("plot_oscillation.py", request.output, plot)) fmt::print("# drew {}\n", plot);
   return kExitOk;
 }
 

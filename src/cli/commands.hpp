@@ -20,8 +20,9 @@ int run_export(const std::string& path, const std::string& output, const std::st
 int run_import(const std::string& path, const std::string& output, const std::string& format, const std::string& argv);
 /// A relaxation or start-up (runner::RelaxRequest), with a progress line on a terminal.
 int run_relax(const runner::RelaxRequest& request);
-/// An oscillation or sweep (runner::oscillate), a line per point.
-int run_oscillate(const runner::OscillateRequest& request);
+/// An oscillation or sweep (runner::oscillate), a line per point; with `plot` also the picture
+/// of plot_oscillation.py.
+int run_oscillate(const runner::OscillateRequest& request, const std::string& plot);
 int run_quasistatic(const std::string& packing, const protocol::Options& opt, const std::string& output,
                     const std::string& argv);
 /// The event table; with `plot` also the picture of plot_events.py.

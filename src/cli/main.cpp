@@ -152,8 +152,11 @@ int run(int argc, char** argv) {
                       "Lissajous curves; frequency and amplitude sweeps",
                       protocol::oscillate_keys(), true, true, "oscillate.h5");
   bool osc_linear = false;
+  std::string osc_plot;
   osc.sub->add_flag("--linear", osc_linear,
                     "G'(omega), G''(omega) of the linearised dynamics alone (frequency domain, exact; no time domain)");
+  osc.sub->add_option("--plot", osc_plot,
+                      "also draw G', G'' against omega (a sweep) or the Lissajous curves (one run) into this picture");
   ProtocolCommand qs(app, "quasistatic",
                      "quasistatic shear: strain steps, each followed by re-minimisation; sigma, n_cc",
                      protocol::quasistatic_keys(), true, false, "quasistatic.h5");
@@ -218,7 +221,7 @@ int run(int argc, char** argv) {
     if (su.sub->parsed()) return cli::run_relax(su.relax_request(argline, protocol::startup_keys()));
     if (osc.sub->parsed()) {
       osc.resolve();
-      return cli::run_oscillate({osc.packing, osc.output, osc.keys(), osc.resume, osc_linear, argline});
+      return cli::run_oscillate({osc.packing, osc.output, osc.keys(), osc.resume, osc_linear, argline}, osc_plot);
     }
     if (qs.sub->parsed()) {
       qs.resolve();

@@ -145,8 +145,17 @@ Options oscillate_keys() {
            "amplitude sweep: log-spaced amplitudes from gamma0 to gamma0_max (0: gamma0 alone)"),
       integer("gamma0s_per_decade", sw.gamma0s_per_decade, 1, 100, "amplitude sweep: amplitudes per decade"),
   };
-  for (auto& s : integrator_and_scene_keys())
-    if (s.key != "samples_per_decade") specs.push_back(std::move(s));
+  for (auto& s : integrator_and_scene_keys()) {
+    if (s.key == "samples_per_decade") continue;
+    // A cycle at omega = 1e-8 lasts 6e8 tau0, over which the packing's residual forces (~1e-15)
+    // move its rattlers by as much as the strain moves the disks: spurious contact changes
+    // and a G'' of the wrong sign. An oscillation treats the packing as an exact equilibrium.
+    if (s.key == "subtract_residual_forces") {
+      s.default_value = "true";
+      s.help += " (default true for an oscillation: over cycles of 1e8 tau0 and more they drive rattlers)";
+    }
+    specs.push_back(std::move(s));
+  }
   return Options("oscillate", std::move(specs));
 }
 

@@ -205,23 +205,29 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
     return d;
   }
   if (schema == "jamrheo/quasistatic") return draw_quasistatic(file, o);
-  if (schema != "jamrheo/relax" && schema != "jamrheo/startup")
-    throw FileError(fmt::format(
-        "{}: schema '{}' is not drawn (allowed: jamrheo/packing, jamrheo/relax, jamrheo/startup, jamrheo/quasistatic)",
-        file, schema));
+  if (schema != "jamrheo/relax" && schema != "jamrheo/startup" && schema != "jamrheo/oscillate")
+    throw FileError(
+        fmt::format("{}: schema '{}' is not drawn (allowed: jamrheo/packing, jamrheo/relax, jamrheo/startup, "
+                    "jamrheo/oscillate, jamrheo/quasistatic)",
+                    file, schema));
   const auto r = io::read_relax(file);
-  const bool startup = schema == "jamrheo/startup";
+  const bool startup = schema == "jamrheo/startup", osc = schema == "jamrheo/oscillate";
+  const char* run_name = osc ? "oscillation" : startup ? "start-up" : "relaxation";
   if (o.at == "start") {
     if (o.displacements || window)
       throw InputError(
           fmt::format("{}: --at start has no displacements or events (it is the start); draw them --at last", file));
     auto d = draw_state(r.packing, r.alpha);
     d.source = file;
-    d.what = startup ? "start-up: the packing at rest before the flow" : "relaxation: the packing before the step";
+    d.what = startup ? "start-up: the packing at rest before the flow"
+             : osc   ? "oscillation: the packing before the first cycle"
+                     : "relaxation: the packing before the step";
     return d;
   }
   // The run's scene (spins, the strain) from the options it ran with.
-  protocol::Options keys = startup ? protocol::startup_keys() : protocol::relax_keys();
+  protocol::Options keys = osc       ? protocol::oscillate_keys()
+                           : startup ? protocol::startup_keys()
+                                     : protocol::relax_keys();
   keys.load_text(r.meta.protocol, file + ":/meta/protocol");
   auto opt = protocol::relax_from(keys, file);
   opt.loading = r.run.options.loading;
@@ -238,7 +244,7 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
       throw FileError(fmt::format("{}: has no /checkpoint (the run's last state) to draw", file));
     const physics::PowerLawContact law{r.alpha, 1.0};
     integrate::Dynamics dyn(r.packing, law, protocol::strain_at(opt, 0.0), opt.scene);
-    if (startup) dyn.set_gamma_dot(protocol::strain_rate(opt));
+    dyn.set_path(protocol::strain_path(opt));
     if (r.run.y.size() != dyn.size())
       throw FileError(
           fmt::format("{}: /checkpoint holds {} unknowns, the run's scene {}", file, r.run.y.size(), dyn.size()));
@@ -247,7 +253,7 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
   }
   auto d = draw_state(s, r.alpha);
   d.source = file;
-  d.what = fmt::format("{} at t = {:.4g} tau0, strain {:.4g} ({})", startup ? "start-up" : "relaxation", t,
+  d.what = fmt::format("{} at t = {:.4g} tau0, strain {:.4g} ({})", run_name, t,
                        protocol::strain_at(opt, t), which);
   if (window) {
     // The pairs that crossed in the window, with the kind of their last crossing there.

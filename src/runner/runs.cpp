@@ -148,7 +148,7 @@ Exported export_file(const std::string& file, const std::string& output, io::Exc
   State packing;
   double alpha = 2.0;
   std::vector<protocol::Frame> frames;
-  if (schema == "jamrheo/relax" || schema == "jamrheo/startup") {
+  if (schema == "jamrheo/relax" || schema == "jamrheo/startup" || schema == "jamrheo/oscillate") {
     auto r = io::read_relax(file);
     packing = std::move(r.packing);
     alpha = r.alpha;

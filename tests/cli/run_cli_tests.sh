@@ -210,6 +210,29 @@ qt=$(/usr/bin/python3 -c "import h5py,sys; t=h5py.File(sys.argv[1])['/particles/
 expect_rc 3 "stored no frames" -- "$J" draw "$T/q.h5" -o "$T/qx.png"
 expect_rc 2 "gamma_min = 0.1 must be below gamma_max" -- "$J" quasistatic "$T/p.h5" --gamma-min 0.1 -o "$T/x.h5"
 
+# Oscillation: one run, a sweep with its table, the linear response alone, resume, plots, errors.
+expect_rc 0 "1.000e-02  1.000e-07" -- "$J" oscillate "$T/p.h5" --omega 1e-2 --gamma0 1e-7 --cycles 3 -o "$T/o.h5" --plot "$T/o.png"
+st=$($PY -c "
+import h5py,sys
+f=h5py.File(sys.argv[1]); g=f['/oscillate']; c=g['cycles']
+print(f.attrs['schema'], g.attrs['status'], len(g['t']), len(c['G_storage']), g['gamma_dot'].attrs['units'],
+      abs(c['G_storage'][-1]/g.attrs['G0'] - 1) < 0.2)" "$T/o.h5")
+[ "$st" = "jamrheo/oscillate finished 193 3 1 / tau0 True" ] && ok || bad "oscillation file: '$st'"
+[ -s "$T/o.png" ] && ok || bad "no Lissajous picture"
+expect_rc 0 "the sweep's table" -- "$J" oscillate "$T/p.h5" --omega 1e-3 --omega-max 1e-1 --omegas-per-decade 1 --gamma0 1e-7 --cycles 2 -o "$T/sw.h5"
+st=$($PY -c "
+import h5py,sys
+f=h5py.File(sys.argv[1]); t=f['/sweep/table']; cols=list(t.attrs['columns'])
+print(f.attrs['schema'], t.shape[0], f['/sweep'].attrs['complete'], cols[:4], list(f['/sweep'].attrs['files'])[2])" "$T/sw.h5")
+[ "$st" = "jamrheo/oscillate-sweep 3 3 ['omega', 'gamma0', 'G_storage', 'G_loss'] sw/002_omega1.000e-01_gamma01.000e-07.h5" ] && ok || bad "sweep file: '$st'"
+expect_rc 0 "\(done earlier\)" -- "$J" oscillate "$T/p.h5" --omega 1e-3 --omega-max 1e-1 --omegas-per-decade 1 --gamma0 1e-7 --cycles 2 -o "$T/sw.h5" --resume
+expect_rc 0 "drew" -- "$J" oscillate "$T/p.h5" --omega 1e-6 --omega-max 1 --linear -o "$T/lin.h5" --plot "$T/lin.png"
+expect_rc 0 "oscillation at t = " -- "$J" draw "$T/o.h5" -o "$T/od.png"
+expect_rc 0 "0 contact crossings \\(status finished\\)" -- "$J" events "$T/o.h5"
+expect_rc 2 "omega_max = 0.0001 must be above omega = 0.001" -- "$J" oscillate "$T/p.h5" --omega-max 1e-4 -o "$T/x.h5"
+expect_rc 2 "points_per_cycle = '16' is out of range" -- "$J" oscillate "$T/p.h5" --points-per-cycle 16 -o "$T/x.h5"
+expect_rc 2 "oscillate --linear" -- "$J" oscillate "$T/p.h5" --integrator modes -o "$T/x.h5"
+
 # Every protocol file shipped in protocols/ loads and runs (shortened); studies are checked.
 "$J" prepare --N 32 --pressure 1e-2 -o "$T/tiny.h5" >/dev/null
 for f in "$here"/protocols/*.toml; do
@@ -221,6 +244,7 @@ for f in "$here"/protocols/*.toml; do
     prepare*) args=(prepare "$f" --N 16) ;;
     *relax*) args=(relax "$T/tiny.h5" "$f" --t-end 1 --set t_min=0.1) ;;
     *startup*) args=(startup "$T/tiny.h5" "$f" --set gamma_max=2e-6 --set gamma_min=1e-6) ;;
+    *oscillate*) args=(oscillate "$T/tiny.h5" "$f" --cycles 1 --omega 0.1 --omega-max 0 --gamma0 1e-6 --gamma0-max 0) ;;
     *) args=(quasistatic "$T/tiny.h5" "$f" --steps 3 --gamma-max 0.002) ;;
   esac
   expect_rc 0 "" -- "$J" "${args[@]}" -o "$T/proto.h5"
