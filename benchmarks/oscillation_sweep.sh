@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # A frequency sweep in the time domain, 10 frequencies omega = 1e-9 ... 1 per tau0 (one a decade)
 # x 5 cycles at N = 256, p = 1e-3, gamma0 = 1e-6, with CVODE (the default integrator), against
-# velocity Verlet at its stability limit (dt = 0.03 tau0), timed over whole cycles at omega = 1
-# and 1e-2 in the same run and extrapolated to the others by its step count, 5 cycles x 2 pi /
-# (omega dt). Per frequency: CVODE's steps, steps per cycle, contact events and wall seconds; its
+# velocity Verlet at its stability limit (dt = 0.03 tau0), timed over two whole cycles at omega =
+# 1 and 1e-2 in the same run and extrapolated to the others by its step count, 5 cycles x 2 pi /
+# (omega dt); the second cycle's G' and G'' of both against each other at omega = 1e-2. Per frequency: CVODE's steps, steps per cycle, contact events and wall seconds; its
 # G' and G'' of the last cycle against G* of the linearised dynamics; Verlet's steps and seconds.
 # Usage: benchmarks/oscillation_sweep.sh [build/jamrheo] [out/oscillation]   (about 2 minutes)
 set -euo pipefail
@@ -18,7 +18,7 @@ start=$(date +%s.%N)
   --checkpoint-interval 0 -o sweep.h5 >/dev/null
 end=$(date +%s.%N)
 for w in 1 1e-2; do
-  "$J" oscillate p256_1e-3.h5 --omega $w --gamma0 1e-6 --cycles 1 --integrator verlet --dt 0.03 \
+  "$J" oscillate p256_1e-3.h5 --omega $w --gamma0 1e-6 --cycles 2 --integrator verlet --dt 0.03 \
     --checkpoint-interval 0 -o verlet_$w.h5 >/dev/null
 done
 /usr/bin/python3 - "$start" "$end" <<'EOP'
@@ -35,11 +35,13 @@ for w in ("1", "1e-2"):
     per_step.append(v["/oscillate"].attrs["wall_seconds"] / v["/solver"].attrs["verlet_steps"])
     if w == "1e-2":
         c = v["/oscillate/cycles"]
-        k = np.argmin(np.abs(tab["omega"] - 1e-2))
-        verr = abs(c["G_storage"][-1] - tab["G_storage_linear"][k]) / abs(tab["G_storage_linear"][k])
+        k = int(np.argmin(np.abs(tab["omega"] - 1e-2)))
+        files = [x.decode() if isinstance(x, bytes) else x for x in f["/sweep"].attrs["files"]]
+        cv = h5py.File(files[k], "r")["/oscillate/cycles"]
+        derr = [abs(c[q][1] - cv[q][1]) / abs(cv[q][1]) for q in ("G_storage", "G_loss")]
 sec = float(np.median(per_step))
-print(f"Verlet, dt = 0.03: {sec * 1e6:.1f} us per step (median of whole cycles at omega = 1 and 1e-2); its G' of the"
-      f" first cycle at omega = 1e-2 against the linear response: {verr:.1e} (relative)\n")
+print(f"Verlet, dt = 0.03: {sec * 1e6:.1f} us per step (median over two cycles at omega = 1 and 1e-2); its second"
+      f" cycle at omega = 1e-2 against CVODE's: G' {derr[0]:.1e}, G'' {derr[1]:.1e} (relative)\n")
 print("| omega tau0 | CVODE steps | steps / cycle | events | CVODE s | G'/G0 | G'/G' lin - 1 | G''/G'' lin - 1 "
       "| Verlet steps | Verlet s | Verlet / CVODE |")
 print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")

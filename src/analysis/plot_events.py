@@ -24,9 +24,9 @@ def main():
     a = ap.parse_args()
     with h5py.File(a.file, "r") as f:
         schema = f.attrs.get("schema")
-        if schema not in ("jamrheo/relax", "jamrheo/startup", "jamrheo/oscillate"):
-            sys.exit(f"{a.file}: not a relaxation, start-up or oscillation file")
-        g = {"jamrheo/startup": "/startup", "jamrheo/oscillate": "/oscillate"}.get(schema, "/relax")
+        if schema not in ("jamrheo/relax", "jamrheo/startup", "jamrheo/oscillate", "jamrheo/reversal"):
+            sys.exit(f"{a.file}: not a relaxation, start-up, reversal or oscillation file")
+        g = "/" + schema.split("/")[1]
         ev = {k: f["/events"][k][()] for k in ("t", "gamma", "kind", "graze")}
         t, gamma, ncc = f[g]["t"][()], f[g]["gamma"][()], f[g]["n_cc"][()]
     startup = schema == "jamrheo/startup"

@@ -147,6 +147,10 @@ int run(int argc, char** argv) {
   ProtocolCommand su(app, "startup",
                      "flow start-up: constant strain rate from rest in the affine flow; sigma(gamma), n_cc",
                      protocol::startup_keys(), true, true, "startup.h5");
+  ProtocolCommand rev(app, "reverse",
+                      "shear reversal: start-up to gamma_reverse, the rate reversed to gamma_end (and back); sigma, "
+                      "n_cc against the network at the turn",
+                      protocol::reverse_keys(), true, true, "reverse.h5");
   ProtocolCommand osc(app, "oscillate",
                       "oscillatory shear gamma0 sin(omega t) from rest in the affine flow: G', G'', harmonics, "
                       "Lissajous curves; frequency and amplitude sweeps",
@@ -219,6 +223,7 @@ int run(int argc, char** argv) {
     }
     if (rel.sub->parsed()) return cli::run_relax(rel.relax_request(argline, protocol::relax_keys()));
     if (su.sub->parsed()) return cli::run_relax(su.relax_request(argline, protocol::startup_keys()));
+    if (rev.sub->parsed()) return cli::run_relax(rev.relax_request(argline, protocol::reverse_keys()));
     if (osc.sub->parsed()) {
       osc.resolve();
       return cli::run_oscillate({osc.packing, osc.output, osc.keys(), osc.resume, osc_linear, argline}, osc_plot);

@@ -81,7 +81,8 @@ void Dynamics::complete(ReferencePair& p) const {
 // Everything is computed as the packing before the strain plus the change that the strain and
 // the displacements make, dr = d0 + D with D = (gamma d0_y, 0) + u_j - u_i:
 //   delta = delta0 - (r - r0) / S,  r - r0 = (2 d0 . D + D . D) / (r + r0).
-// Changes are then resolved to relative precision however small they are; computing
+// Changes are then resolved to relative precision however small they are, and the forces take
+// the change delta - delta0 as computed, not as a difference of overlaps; computing
 // 1 - |dr| / S directly resolves them only to ~1e-16 absolute, a relative noise of 1e-7 on
 // the forces of a 1e-9 strain, which no integrator tolerance can get below.
 Dynamics::PairGeometry Dynamics::geometry(const ReferencePair& p, const double* y, double gamma) const {
@@ -92,7 +93,8 @@ Dynamics::PairGeometry Dynamics::geometry(const ReferencePair& p, const double* 
   g.delta_pos = Vec2(gamma * p.d0.y() + (uj[0] - ui[0]), uj[1] - ui[1]);
   g.dr = p.d0 + g.delta_pos;
   g.r = g.dr.norm();
-  g.delta = p.delta0 - (2.0 * p.d0.dot(g.delta_pos) + g.delta_pos.squaredNorm()) / ((g.r + p.r0) * g.rs);
+  g.ddelta = -(2.0 * p.d0.dot(g.delta_pos) + g.delta_pos.squaredNorm()) / ((g.r + p.r0) * g.rs);
+  g.delta = p.delta0 + g.ddelta;
   g.rhat = g.dr / g.r;
   return g;
 }
@@ -102,7 +104,7 @@ Dynamics::PairGeometry Dynamics::geometry(const ReferencePair& p, const double* 
 /// rhat - rhat0 = D / r - d0 (r - r0) / (r r0).
 Vec2 Dynamics::force_change(const ReferencePair& p, const PairGeometry& g) const {
   const ExtendedLaw lw{law_};
-  const double dd = g.delta - p.delta0;
+  const double dd = g.ddelta;
   double dphi;
   if (law_.alpha == 2.0) {
     dphi = dd;
@@ -112,7 +114,7 @@ Vec2 Dynamics::force_change(const ReferencePair& p, const PairGeometry& g) const
   } else {
     dphi = lw.force(g.delta) - lw.force(p.delta0);
   }
-  const double dr = p.delta0 - g.delta;  // (r - r0) / S
+  const double dr = -g.ddelta;  // (r - r0) / S
   const Vec2 drhat = g.delta_pos / g.r - p.d0 * (dr * g.rs / (g.r * p.r0));
   return -dphi * g.rhat - lw.force(p.delta0) * drhat;
 }

@@ -84,8 +84,9 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
   write_atomically(path, [&](Hdf5File& f) {
     const bool su = protocol::is_startup(run.options);
     const bool osc = protocol::is_oscillation(run.options);
-    const std::string G = osc ? "/oscillate" : su ? "/startup" : "/relax";
-    f.set_attr("/", "schema", osc ? "jamrheo/oscillate" : su ? "jamrheo/startup" : "jamrheo/relax");
+    const bool rev = protocol::is_reversal(run.options);
+    const std::string G = osc ? "/oscillate" : rev ? "/reversal" : su ? "/startup" : "/relax";
+    f.set_attr("/", "schema", "jamrheo" + G);
     f.set_attr("/", "schema_version", kRelaxSchemaVersion);
     write_meta(f, meta);
     write_packing_group(f, "/packing", packing, alpha);
@@ -97,6 +98,13 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
       f.set_attr(G, "gamma0", st->gamma0);
       f.set_attr(G, "t_min", st->t_min);
       f.set_attr(G, "t_end", st->t_end);
+    } else if (const auto* rv = std::get_if<protocol::ShearReversal>(&run.options.loading)) {
+      f.set_attr(G, "gamma_min", rv->gamma_min);
+      f.set_attr(G, "gamma_reverse", rv->gamma_reverse);
+      f.set_attr(G, "gamma_end", rv->gamma_end);
+      f.set_attr(G, "legs", rv->legs);
+      const auto turns = protocol::turning_times(run.options);
+      f.write(G + "/turns", turns, {static_cast<std::uint64_t>(turns.size())}, "tau0", "times the rate reverses");
     } else if (const auto* os = std::get_if<protocol::Oscillation>(&run.options.loading)) {
       f.set_attr(G, "gamma0", os->gamma0);
       f.set_attr(G, "omega", os->omega);
@@ -127,13 +135,24 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
       f.write(G + "/" + name, v, {ns}, units, what);
     };
     w("t", column(S, [](auto& s) { return s.t; }), "tau0",
-      osc  ? "time since the start of the oscillation"
-      : su ? "time since the start of the flow"
-           : "time since the step strain");
+      osc         ? "time since the start of the oscillation"
+      : su || rev ? "time since the start of the flow"
+                  : "time since the step strain");
     w("gamma", column(S, [](auto& s) { return s.gamma; }), "", "strain");
-    if (osc) {
-      const auto strain = protocol::strain_path(run.options);
-      w("gamma_dot", column(S, [&strain](auto& s) { return strain.rate_at(s.t); }), "1 / tau0", "strain rate");
+    if (osc || rev) {
+      const auto& o = run.options;
+      w("gamma_dot", column(S, [&o](auto& s) { return protocol::strain_path(o, s.t).rate_at(s.t); }), "1 / tau0",
+        "strain rate (at a turn: that of the leg it starts)");
+    }
+    if (rev) {
+      f.write(G + "/n_make_turn", icolumn(S, [](auto& s) { return s.n_make_turn; }), {ns}, "",
+              "contacts made against the network at the last turn (0 before the first)");
+      f.write(G + "/n_break_turn", icolumn(S, [](auto& s) { return s.n_break_turn; }), {ns}, "",
+              "contacts broken against the network at the last turn");
+      const std::size_t N = packing.size();
+      w("n_cc_turn",
+        column(S, [N](auto& s) { return protocol::contact_change_density(s.n_make_turn, s.n_break_turn, N); }), "",
+        "(N_make + N_break) / N against the network at the last turn");
     }
     const double G0v = run.G0;
     w("sigma_over_G0_gamma", column(S, [G0v](auto& s) { return s.G_r / G0v; }), "",
@@ -144,9 +163,10 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     f.write(G + "/n_make", icolumn(S, [](auto& s) { return s.n_make; }), {ns}, "", "contacts made against t = 0");
     f.write(G + "/n_break", icolumn(S, [](auto& s) { return s.n_break; }), {ns}, "", "contacts broken against t = 0");
     w("G_r", column(S, [](auto& s) { return s.G_r; }), "k0",
-      osc  ? "(sigma_xy - sigma_pre) / gamma0, gamma0 the strain amplitude"
-      : su ? "(sigma_xy - sigma_pre) / gamma"
-           : "relaxation modulus (sigma_xy - sigma_pre) / gamma0");
+      osc   ? "(sigma_xy - sigma_pre) / gamma0, gamma0 the strain amplitude"
+      : rev ? "(sigma_xy - sigma_pre) / gamma_reverse"
+      : su  ? "(sigma_xy - sigma_pre) / gamma"
+            : "relaxation modulus (sigma_xy - sigma_pre) / gamma0");
     w("sigma_xy", column(S, [](auto& s) { return s.sigma_xy; }), "k0", "shear stress (Eq. 5), tension positive");
     w("sigma_xx", column(S, [](auto& s) { return s.sigma_xx; }), "k0", "normal stress xx");
     w("sigma_yy", column(S, [](auto& s) { return s.sigma_yy; }), "k0", "normal stress yy");
@@ -236,6 +256,11 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
         ub.push_back(u.y());
       }
       f.write("/checkpoint/u_build", ub, {static_cast<std::uint64_t>(run.u_build.size()), 2});
+      if (rev) {
+        const auto nt = static_cast<std::uint64_t>(run.turn_contacts.size());
+        f.write("/checkpoint/turn_i", icolumn(run.turn_contacts, [](auto& q) { return q.first; }), {nt});
+        f.write("/checkpoint/turn_j", icolumn(run.turn_contacts, [](auto& q) { return q.second; }), {nt});
+      }
     }
   });
 }
@@ -243,13 +268,14 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
 RelaxFile read_relax(const std::string& path) {
   Hdf5File f(path, Hdf5File::Mode::kRead);
   const std::string schema = f.has_attr("/", "schema") ? f.attr_string("/", "schema") : "";
-  if (schema != "jamrheo/relax" && schema != "jamrheo/startup" && schema != "jamrheo/oscillate")
+  if (schema != "jamrheo/relax" && schema != "jamrheo/startup" && schema != "jamrheo/oscillate" &&
+      schema != "jamrheo/reversal")
     throw FileError(fmt::format(
-        "{}: not a jamrheo relaxation, start-up or oscillation file (attribute /schema is not 'jamrheo/relax', "
-        "'jamrheo/startup' or 'jamrheo/oscillate')",
+        "{}: not a jamrheo relaxation, start-up, reversal or oscillation file (attribute /schema is not "
+        "'jamrheo/relax', 'jamrheo/startup', 'jamrheo/reversal' or 'jamrheo/oscillate')",
         path));
-  const bool osc = schema == "jamrheo/oscillate";
-  const std::string G = osc ? "/oscillate" : schema == "jamrheo/startup" ? "/startup" : "/relax";
+  const bool osc = schema == "jamrheo/oscillate", rev = schema == "jamrheo/reversal";
+  const std::string G = schema.substr(std::string("jamrheo").size());
   if (f.attr_int("/", "schema_version") != kRelaxSchemaVersion)
     throw FileError(fmt::format("{}: relax schema version {} is not supported (this build reads version {})", path,
                                 f.attr_int("/", "schema_version"), kRelaxSchemaVersion));
@@ -268,7 +294,11 @@ RelaxFile read_relax(const std::string& path) {
     }
     return stored->get_real(key);
   };
-  if (osc)
+  if (rev)
+    r.options.loading = protocol::ShearReversal{f.attr_double(G, "gamma_dot"), f.attr_double(G, "gamma_min"),
+                                                f.attr_double(G, "gamma_reverse"), f.attr_double(G, "gamma_end"),
+                                                f.attr_int(G, "legs")};
+  else if (osc)
     r.options.loading = protocol::Oscillation{f.attr_double(G, "gamma0"), f.attr_double(G, "omega"),
                                               f.attr_int(G, "cycles"), f.attr_int(G, "points_per_cycle")};
   else if (su)
@@ -304,9 +334,12 @@ RelaxFile read_relax(const std::string& path) {
     if (v->size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
   for (const auto* v : {&nm, &nb, &c, &ev, &st})
     if (v->size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
+  const auto nmt = rev ? f.read_ints(G + "/n_make_turn") : std::vector<std::int64_t>(ns, 0);
+  const auto nbt = rev ? f.read_ints(G + "/n_break_turn") : std::vector<std::int64_t>(ns, 0);
+  if (nmt.size() != ns || nbt.size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
   for (std::size_t i = 0; i < t.size(); ++i)
-    r.samples.push_back(
-        {t[i], Gr[i], sxy[i], sxx[i], syy[i], sv[i], p[i], e[i], k[i], c[i], ev[i], st[i], w[i], gm[i], nm[i], nb[i]});
+    r.samples.push_back({t[i], Gr[i], sxy[i], sxx[i], syy[i], sv[i], p[i], e[i], k[i], c[i], ev[i], st[i], w[i], gm[i],
+                         nm[i], nb[i], nmt[i], nbt[i]});
   const auto et = f.read_doubles("/events/t"), eg = f.read_doubles("/events/gamma"),
              er = f.read_doubles("/events/rate");
   const auto ei = f.read_ints("/events/i"), ej = f.read_ints("/events/j"), ek = f.read_ints("/events/kind"),
@@ -383,6 +416,17 @@ RelaxFile read_relax(const std::string& path) {
       r.sliding.push_back(static_cast<std::uint8_t>(sl[i]));
     }
     for (std::size_t i = 0; i < d.packing.size(); ++i) r.u_build.emplace_back(ub[2 * i], ub[2 * i + 1]);
+    if (rev && f.exists("/checkpoint/turn_i")) {
+      const auto ti = f.read_ints("/checkpoint/turn_i"), tj = f.read_ints("/checkpoint/turn_j");
+      if (tj.size() != ti.size()) throw FileError(fmt::format("{}: /checkpoint/turn_i and turn_j differ in length", path));
+      for (std::size_t i = 0; i < ti.size(); ++i) {
+        const auto ni = static_cast<std::int64_t>(n);
+        if (ti[i] < 0 || ti[i] >= ni || tj[i] < 0 || tj[i] >= ni)
+          throw FileError(fmt::format("{}: /checkpoint/turn_i, turn_j entry {} is not a pair of the N = {} disks", path,
+                                      i, n));
+        r.turn_contacts.emplace_back(static_cast<std::int32_t>(ti[i]), static_cast<std::int32_t>(tj[i]));
+      }
+    }
   }
   return d;
 }

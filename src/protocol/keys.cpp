@@ -129,6 +129,19 @@ Options startup_keys() {
   return Options("startup", std::move(specs));
 }
 
+Options reverse_keys() {
+  const ShearReversal d;
+  std::vector<OptionSpec> specs{
+      fixed(real("gamma_dot", d.gamma_dot, 1e-14, 1, "1 / tau0", "magnitude of the imposed strain rate")),
+      fixed(real("gamma_min", d.gamma_min, 0, 10, "", "first output, in strain travelled since a leg's start", true)),
+      fixed(real("gamma_reverse", d.gamma_reverse, 0, 10, "", "the strain where the rate reverses", true)),
+      fixed(real("gamma_end", d.gamma_end, -10, 10, "", "the strain where the reversed leg ends")),
+      fixed(integer("legs", d.legs, 2, 3, "2: forward and back; 3: and forward again to gamma_reverse")),
+  };
+  for (auto& s : integrator_and_scene_keys()) specs.push_back(std::move(s));
+  return Options("reverse", std::move(specs));
+}
+
 Options oscillate_keys() {
   const Oscillation d;
   const OscillationSweep sw;
@@ -227,7 +240,18 @@ minimize::PrepareOptions prepare_from(const Options& o) {
 
 RelaxOptions relax_from(const Options& opt, const std::string& origin) {
   RelaxOptions r;
-  if (opt.has("omega")) {
+  if (opt.has("gamma_reverse")) {
+    ShearReversal rv;
+    rv.gamma_dot = opt.get_real("gamma_dot");
+    rv.gamma_min = opt.get_real("gamma_min");
+    rv.gamma_reverse = opt.get_real("gamma_reverse");
+    rv.gamma_end = opt.get_real("gamma_end");
+    rv.legs = opt.get_int("legs");
+    if (rv.gamma_reverse <= rv.gamma_min)
+      throw InputError(fmt::format("{}: gamma_reverse = {} must be larger than gamma_min = {}", origin,
+                                   rv.gamma_reverse, rv.gamma_min));
+    r.loading = rv;
+  } else if (opt.has("omega")) {
     Oscillation os;
     os.gamma0 = opt.get_real("gamma0");
     os.omega = opt.get_real("omega");

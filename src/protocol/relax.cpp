@@ -29,6 +29,8 @@ integrate::StrainPath strain_path(const RelaxOptions& o) {
   integrate::StrainPath p;
   if (const auto* s = std::get_if<LinearShear>(&o.loading)) {
     p.rate = s->gamma_dot;
+  } else if (const auto* r = std::get_if<ShearReversal>(&o.loading)) {
+    p.rate = r->gamma_dot;
   } else if (const auto* c = std::get_if<Oscillation>(&o.loading)) {
     p.amplitude = c->gamma0;
     p.omega = c->omega;
@@ -38,12 +40,63 @@ integrate::StrainPath strain_path(const RelaxOptions& o) {
   return p;
 }
 
+namespace {
+/// A reversal's legs (each leg's path and the time it starts; legs of zero length left out) and
+/// the time the last one ends.
+struct Legs {
+  std::vector<std::pair<double, integrate::StrainPath>> legs;
+  double t_end = 0.0;
+};
+Legs reversal_legs(const ShearReversal& r) {
+  Legs out;
+  integrate::StrainPath p;
+  p.rate = r.gamma_dot;
+  out.legs.emplace_back(0.0, p);
+  double t = r.gamma_reverse / r.gamma_dot;
+  const double ends[] = {r.gamma_end, r.gamma_reverse};
+  for (std::int64_t k = 1; k < r.legs; ++k) {
+    const double from = out.legs.back().second.gamma_at(t), to = ends[k - 1];
+    if (to == from) continue;
+    integrate::StrainPath q;
+    q.gamma = from;  // continuous across the turn to the last digit
+    q.t0 = t;
+    q.rate = to > from ? r.gamma_dot : -r.gamma_dot;
+    out.legs.emplace_back(t, q);
+    t += std::abs(to - from) / r.gamma_dot;
+  }
+  out.t_end = t;
+  return out;
+}
+}  // namespace
+
+bool is_reversal(const RelaxOptions& o) { return std::holds_alternative<ShearReversal>(o.loading); }
+
+std::vector<double> turning_times(const RelaxOptions& o) {
+  std::vector<double> t;
+  if (const auto* r = std::get_if<ShearReversal>(&o.loading))
+    for (const auto& [t0, p] : reversal_legs(*r).legs)
+      if (t0 > 0.0) t.push_back(t0);
+  return t;
+}
+
+integrate::StrainPath strain_path(const RelaxOptions& o, double t) {
+  if (const auto* r = std::get_if<ShearReversal>(&o.loading)) {
+    const auto legs = reversal_legs(*r).legs;
+    integrate::StrainPath p = legs.front().second;
+    for (const auto& [t0, q] : legs)
+      if (t >= t0) p = q;
+    return p;
+  }
+  return strain_path(o);
+}
+
 double strain_rate(const RelaxOptions& o) { return strain_path(o).rate_at(0.0); }
 
-double strain_at(const RelaxOptions& o, double t) { return strain_path(o).gamma_at(t); }
+double strain_at(const RelaxOptions& o, double t) { return strain_path(o, t).gamma_at(t); }
 
 double first_output_time(const RelaxOptions& o) {
   if (const auto* s = std::get_if<LinearShear>(&o.loading)) return s->gamma_min / s->gamma_dot;
+  if (const auto* r = std::get_if<ShearReversal>(&o.loading)) return r->gamma_min / r->gamma_dot;
   if (const auto* c = std::get_if<Oscillation>(&o.loading))
     return period(*c) / static_cast<double>(c->points_per_cycle);
   return std::get<StepStrain>(o.loading).t_min;
@@ -51,12 +104,15 @@ double first_output_time(const RelaxOptions& o) {
 
 double last_output_time(const RelaxOptions& o) {
   if (const auto* s = std::get_if<LinearShear>(&o.loading)) return s->gamma_max / s->gamma_dot;
+  if (const auto* r = std::get_if<ShearReversal>(&o.loading)) return reversal_legs(*r).t_end;
   if (const auto* c = std::get_if<Oscillation>(&o.loading)) return period(*c) * static_cast<double>(c->cycles);
   return std::get<StepStrain>(o.loading).t_end;
 }
 
 double strain_scale(const RelaxOptions& o) {
   if (const auto* c = std::get_if<Oscillation>(&o.loading)) return std::abs(c->gamma0);
+  if (const auto* r = std::get_if<ShearReversal>(&o.loading))
+    return std::max(std::abs(r->gamma_reverse), std::abs(r->gamma_end));
   return std::abs(strain_at(o, last_output_time(o)));
 }
 
@@ -64,6 +120,25 @@ double absolute_tolerance(const RelaxOptions& o) { return o.atol_scale * o.rtol 
 
 std::vector<double> output_times(const RelaxOptions& opt) {
   std::vector<double> t;
+  if (const auto* r = std::get_if<ShearReversal>(&opt.loading)) {
+    // Each leg: log-spaced in the strain travelled since its start, and its end.
+    auto turns = turning_times(opt);
+    turns.push_back(last_output_time(opt));
+    const double t_min = r->gamma_min / r->gamma_dot;
+    double start = 0.0;
+    for (double end : turns) {
+      // As a start-up's outputs, from the leg's start; a turn is an output itself.
+      const double dec = std::log10((end - start) / t_min);
+      const auto n = static_cast<long>(std::floor(dec * opt.samples_per_decade + 1e-9));
+      for (long k = 0; k <= n; ++k) {
+        const double tk = start + t_min * std::pow(10.0, static_cast<double>(k) / opt.samples_per_decade);
+        t.push_back(tk >= end * (1.0 - 1e-12) ? end : tk);
+      }
+      if (t.back() < end) t.push_back(end);
+      start = end;
+    }
+    return t;
+  }
   if (const auto* c = std::get_if<Oscillation>(&opt.loading)) {
     const std::int64_t n = c->cycles * c->points_per_cycle;
     for (std::int64_t k = 0; k <= n; ++k)
@@ -93,7 +168,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   if (scene.events && opt.graze_band) scene.graze_band = atol;
   // A start-up's strain grows from 0; a step strain's is imposed at t = 0.
   integrate::Dynamics dyn(packing, law, strain_at(opt, 0.0), scene);
-  if (is_startup(opt) || is_oscillation(opt)) dyn.set_path(strain_path(opt));
+  if (!std::holds_alternative<StepStrain>(opt.loading)) dyn.set_path(strain_path(opt, run.t));
   const bool resuming = run.y.size() != 0;
   if (resuming && run.y.size() != dyn.size())
     throw FileError(fmt::format("the checkpoint holds {} unknowns; this scene ({} disks, spins {}) has {}",
@@ -143,6 +218,11 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     const auto d = diff_contacts(initial, now);
     s.n_make = static_cast<std::int64_t>(d.made.size());
     s.n_break = static_cast<std::int64_t>(d.broken.size());
+    if (!run.turn_contacts.empty()) {
+      const auto dt = diff_contacts(run.turn_contacts, now);
+      s.n_make_turn = static_cast<std::int64_t>(dt.made.size());
+      s.n_break_turn = static_cast<std::int64_t>(dt.broken.size());
+    }
     s.sigma_xy = o.sigma(0, 1);
     s.sigma_xx = o.sigma(0, 0);
     s.sigma_yy = o.sigma(1, 1);
@@ -151,6 +231,8 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     // oscillation: sigma / gamma0.
     if (const auto* c = std::get_if<Oscillation>(&opt.loading))
       s.G_r = o.dsigma(0, 1) / c->gamma0;
+    else if (const auto* rv = std::get_if<ShearReversal>(&opt.loading))
+      s.G_r = o.dsigma(0, 1) / rv->gamma_reverse;
     else
       s.G_r = s.gamma > 0.0 ? o.dsigma(0, 1) / s.gamma : 0.0;
     s.p = physics::pressure(o.sigma);
@@ -243,7 +325,14 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     run.next_sample = 1;
   }
 
-  const double t_stop = times.back();
+  // The integrator stops at every turn of the imposed rate and restarts there on the next leg.
+  const auto turns = turning_times(opt);
+  auto stop_after = [&](double t) {
+    for (double b : turns)
+      if (b > t) return b;
+    return times.back();
+  };
+  double t_stop = stop_after(run.t);
   in.start(run.t, run.y, run.last_step, t_stop);
   Eigen::VectorXd ytmp;
   int failures_in_row = 0;
@@ -298,6 +387,18 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
         if (make == (dyn.modes()[k] != 0)) continue;
         log_crossing(k, make, t, y);
       }
+      restart = true;
+    }
+    if (t >= t_stop && t_stop < times.back()) {
+      // A turn: the next leg's path; the contacts now are those n_cc counts from until the next.
+      std::vector<std::pair<std::int32_t, std::int32_t>> now;
+      for (std::size_t k = 0; k < dyn.pairs().size(); ++k)
+        if (dyn.overlap(k, y.data()) > 0.0) now.emplace_back(dyn.pairs()[k].i, dyn.pairs()[k].j);
+      std::sort(now.begin(), now.end());
+      run.turn_contacts = std::move(now);
+      dyn.set_path(strain_path(opt, t));
+      dyn.set_time(t);
+      t_stop = stop_after(t);
       restart = true;
     }
     if (dyn.pairs_stale(y.data())) {

@@ -205,27 +205,30 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
     return d;
   }
   if (schema == "jamrheo/quasistatic") return draw_quasistatic(file, o);
-  if (schema != "jamrheo/relax" && schema != "jamrheo/startup" && schema != "jamrheo/oscillate")
+  if (schema != "jamrheo/relax" && schema != "jamrheo/startup" && schema != "jamrheo/oscillate" &&
+      schema != "jamrheo/reversal")
     throw FileError(
         fmt::format("{}: schema '{}' is not drawn (allowed: jamrheo/packing, jamrheo/relax, jamrheo/startup, "
-                    "jamrheo/oscillate, jamrheo/quasistatic)",
+                    "jamrheo/reversal, jamrheo/oscillate, jamrheo/quasistatic)",
                     file, schema));
   const auto r = io::read_relax(file);
-  const bool startup = schema == "jamrheo/startup", osc = schema == "jamrheo/oscillate";
-  const char* run_name = osc ? "oscillation" : startup ? "start-up" : "relaxation";
+  const bool startup = schema == "jamrheo/startup", osc = schema == "jamrheo/oscillate",
+             rev = schema == "jamrheo/reversal";
+  const char* run_name = osc ? "oscillation" : rev ? "shear reversal" : startup ? "start-up" : "relaxation";
   if (o.at == "start") {
     if (o.displacements || window)
       throw InputError(
           fmt::format("{}: --at start has no displacements or events (it is the start); draw them --at last", file));
     auto d = draw_state(r.packing, r.alpha);
     d.source = file;
-    d.what = startup ? "start-up: the packing at rest before the flow"
+    d.what = startup || rev ? "start-up: the packing at rest before the flow"
              : osc   ? "oscillation: the packing before the first cycle"
                      : "relaxation: the packing before the step";
     return d;
   }
   // The run's scene (spins, the strain) from the options it ran with.
   protocol::Options keys = osc       ? protocol::oscillate_keys()
+                           : rev     ? protocol::reverse_keys()
                            : startup ? protocol::startup_keys()
                                      : protocol::relax_keys();
   keys.load_text(r.meta.protocol, file + ":/meta/protocol");
@@ -244,7 +247,7 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
       throw FileError(fmt::format("{}: has no /checkpoint (the run's last state) to draw", file));
     const physics::PowerLawContact law{r.alpha, 1.0};
     integrate::Dynamics dyn(r.packing, law, protocol::strain_at(opt, 0.0), opt.scene);
-    dyn.set_path(protocol::strain_path(opt));
+    dyn.set_path(protocol::strain_path(opt, t));
     if (r.run.y.size() != dyn.size())
       throw FileError(
           fmt::format("{}: /checkpoint holds {} unknowns, the run's scene {}", file, r.run.y.size(), dyn.size()));

@@ -86,7 +86,8 @@ Relaxed relax(const RelaxRequest& rq, const RelaxHooks& hooks) {
     check_writable(rq.output);
     auto d = io::read_packing(rq.packing);
     physics::require_jammed(d.state, rq.packing,
-                            keys.has("omega")       ? "oscillate"
+                            keys.has("gamma_reverse") ? "reverse"
+                            : keys.has("omega")       ? "oscillate"
                             : keys.has("gamma_dot") ? "startup"
                                                     : "relax");
     packing = d.state;
@@ -148,7 +149,8 @@ Exported export_file(const std::string& file, const std::string& output, io::Exc
   State packing;
   double alpha = 2.0;
   std::vector<protocol::Frame> frames;
-  if (schema == "jamrheo/relax" || schema == "jamrheo/startup" || schema == "jamrheo/oscillate") {
+  if (schema == "jamrheo/relax" || schema == "jamrheo/startup" || schema == "jamrheo/oscillate" ||
+      schema == "jamrheo/reversal") {
     auto r = io::read_relax(file);
     packing = std::move(r.packing);
     alpha = r.alpha;

@@ -194,6 +194,9 @@ class Dynamics {
   struct PairGeometry {
     Vec2 dr, rhat, delta_pos;  ///< delta_pos: dr - d0, the affine plus non-affine change
     double r, rs, delta;
+    /// delta - delta0 from delta_pos itself, not as a difference of the two overlaps (which
+    /// would leave it an absolute error of ~1e-16 delta0, not a relative one).
+    double ddelta;
   };
   /// A pair as every evaluation sees it: its geometry, whether it is in contact (by mode, or by
   /// sign), the engagement of its dashpot (0..1), and its disks.

@@ -20,6 +20,9 @@ Options relax_keys();
 /// The relax keys of the integrator and the scene, with gamma_dot, gamma_min and gamma_max in
 /// place of gamma0 and the times (and without the relaxation-only keys).
 Options startup_keys();
+/// Shear reversal: gamma_dot, gamma_min, gamma_reverse, gamma_end, legs, and the keys of the
+/// integrator and the scene.
+Options reverse_keys();
 /// Oscillation: gamma0, omega, cycles and points_per_cycle, the sweep keys, and the keys of the
 /// integrator and the scene (no samples_per_decade: the outputs are points_per_cycle per period).
 Options oscillate_keys();
@@ -43,7 +46,8 @@ OscillationSweep oscillation_sweep_from(const Options& o, const std::string& ori
 /// The typed options of resolved keys, with the checks across keys; `origin` names where the
 /// values came from (a file, "relax options") in the messages of InputError.
 minimize::PrepareOptions prepare_from(const Options& o);
-/// For relax_keys() a StepStrain; for startup_keys() a LinearShear; for oscillate_keys() an
+/// For relax_keys() a StepStrain; for startup_keys() a LinearShear; for reverse_keys() a
+/// ShearReversal; for oscillate_keys() an
 /// Oscillation (of the keys gamma0 and omega; the sweep's points are oscillation_sweep_from).
 RelaxOptions relax_from(const Options& o, const std::string& origin);
 QuasistaticOptions quasistatic_from(const Options& o, const std::string& origin);

@@ -53,6 +53,19 @@ inline bool operator==(const LinearShear& a, const LinearShear& b) {
   return a.gamma_dot == b.gamma_dot && a.gamma_min == b.gamma_min && a.gamma_max == b.gamma_max;
 }
 
+/// Shear reversal (the Bauschinger test): a start-up at gamma_dot to gamma_reverse, then the
+/// rate reversed until gamma_end, and with legs = 3 back again to gamma_reverse. At each turn the
+/// affine flow reverses and carries every disk's velocity with it (the velocities relative to it
+/// are continuous), as a start-up starts every disk in the affine flow. Outputs log-spaced in the
+/// strain travelled since the leg's start, from gamma_min, and at each leg's end.
+struct ShearReversal {
+  double gamma_dot = 1e-6;      ///< 1 / tau0, the rate's magnitude
+  double gamma_min = 1e-6;      ///< first output, in strain since a leg's start
+  double gamma_reverse = 0.01;  ///< where the rate reverses
+  double gamma_end = 0.0;       ///< where the reversed leg ends
+  std::int64_t legs = 2;        ///< 2, or 3: back to gamma_reverse again
+};
+
 /// The period 2 pi / omega, tau0.
 inline double period(const Oscillation& c) { return 2.0 * kPi / c.omega; }
 
@@ -60,9 +73,14 @@ inline bool operator==(const Oscillation& a, const Oscillation& b) {
   return a.gamma0 == b.gamma0 && a.omega == b.omega && a.cycles == b.cycles && a.points_per_cycle == b.points_per_cycle;
 }
 
-/// What is done to the packing: a step strain (relaxation), a constant rate (start-up) or an
-/// oscillation.
-using Loading = std::variant<StepStrain, LinearShear, Oscillation>;
+inline bool operator==(const ShearReversal& a, const ShearReversal& b) {
+  return a.gamma_dot == b.gamma_dot && a.gamma_min == b.gamma_min && a.gamma_reverse == b.gamma_reverse &&
+         a.gamma_end == b.gamma_end && a.legs == b.legs;
+}
+
+/// What is done to the packing: a step strain (relaxation), a constant rate (start-up), an
+/// oscillation or a shear reversal.
+using Loading = std::variant<StepStrain, LinearShear, Oscillation, ShearReversal>;
 
 struct RelaxOptions {
   Loading loading = StepStrain{};
@@ -94,6 +112,8 @@ struct RelaxSample {
   double wall;
   double gamma = 0.0;                    ///< strain at t (strain_at)
   std::int64_t n_make = 0, n_break = 0;  ///< contacts made and broken against the packing before t = 0
+  /// Shear reversal: contacts made and broken against the network at the last turn (0 before it).
+  std::int64_t n_make_turn = 0, n_break_turn = 0;
 };
 
 /// A contact that made (kind +1) or broke (kind -1), located by root finding.
@@ -142,13 +162,21 @@ struct RelaxRun {
   Vec2Array u_build;
   double last_step = 0.0;
   std::size_t next_sample = 0;
+  /// Shear reversal: the pairs in contact at the last turn (for n_make_turn, n_break_turn).
+  std::vector<std::pair<std::int32_t, std::int32_t>> turn_contacts;
 };
 
 /// True for a start-up (LinearShear), false for a step strain or an oscillation.
 bool is_startup(const RelaxOptions& o);
 bool is_oscillation(const RelaxOptions& o);
+bool is_reversal(const RelaxOptions& o);
+/// The times the imposed strain rate jumps (a reversal's turns; legs of zero length left out),
+/// in (0, last_output_time); none for the other loadings.
+std::vector<double> turning_times(const RelaxOptions& o);
+/// The strain path in effect at t: the leg that contains t (a turn belongs to the leg it starts).
+integrate::StrainPath strain_path(const RelaxOptions& o, double t);
 /// The imposed strain as a function of time (the Dynamics' StrainPath): fixed at gamma0, gamma_dot t,
-/// or gamma0 sin(omega t).
+/// or gamma0 sin(omega t); a reversal's first leg.
 integrate::StrainPath strain_path(const RelaxOptions& o);
 /// The imposed strain rate at t = 0: gamma_dot of a start-up, gamma0 omega of an oscillation, 0 for
 /// a step strain.
