@@ -233,6 +233,18 @@ expect_rc 2 "omega_max = 0.0001 must be above omega = 0.001" -- "$J" oscillate "
 expect_rc 2 "points_per_cycle = '16' is out of range" -- "$J" oscillate "$T/p.h5" --points-per-cycle 16 -o "$T/x.h5"
 expect_rc 2 "oscillate --linear" -- "$J" oscillate "$T/p.h5" --integrator modes -o "$T/x.h5"
 
+# Shear reversal: the turns, n_cc against the network at the turn, resume, draw, errors.
+expect_rc 0 "reversed at gamma = 0.01 \\(t = 100, 300\\)" -- "$J" reverse "$T/p.h5" --gamma-dot 1e-4 --gamma-reverse 0.01 --gamma-end -0.01 --legs 3 -o "$T/rv.h5"
+st=$($PY -c "
+import h5py,sys
+f=h5py.File(sys.argv[1]); g=f['/reversal']
+print(f.attrs['schema'], list(g['turns'][:]), round(float(g['gamma'][-1]), 12), g['n_cc_turn'][0], g['n_cc_turn'][-1] > 0)" "$T/rv.h5")
+[ "$st" = "jamrheo/reversal [100.0, 300.0] 0.01 0.0 True" ] && ok || bad "reversal file: '$st'"
+expect_rc 0 "already finished" -- "$J" reverse --resume -o "$T/rv.h5"
+expect_rc 0 "shear reversal at t = 500 tau0, strain 0.01" -- "$J" draw "$T/rv.h5" -o "$T/rv.png"
+expect_rc 2 "gamma_reverse = 1e-07 must be larger than gamma_min = 1e-06" -- "$J" reverse "$T/p.h5" --gamma-reverse 1e-7 -o "$T/x.h5"
+expect_rc 2 "legs = '4' is out of range" -- "$J" reverse "$T/p.h5" --legs 4 -o "$T/x.h5"
+
 # Every protocol file shipped in protocols/ loads and runs (shortened); studies are checked.
 "$J" prepare --N 32 --pressure 1e-2 -o "$T/tiny.h5" >/dev/null
 for f in "$here"/protocols/*.toml; do
@@ -244,6 +256,7 @@ for f in "$here"/protocols/*.toml; do
     prepare*) args=(prepare "$f" --N 16) ;;
     *relax*) args=(relax "$T/tiny.h5" "$f" --t-end 1 --set t_min=0.1) ;;
     *startup*) args=(startup "$T/tiny.h5" "$f" --set gamma_max=2e-6 --set gamma_min=1e-6) ;;
+    *reverse*) args=(reverse "$T/tiny.h5" "$f" --gamma-dot 1e-3 --gamma-reverse 1e-4 --gamma-min 1e-5) ;;
     *oscillate*) args=(oscillate "$T/tiny.h5" "$f" --cycles 1 --omega 0.1 --omega-max 0 --gamma0 1e-6 --gamma0-max 0) ;;
     *) args=(quasistatic "$T/tiny.h5" "$f" --steps 3 --gamma-max 0.002) ;;
   esac

@@ -178,3 +178,102 @@ TEST_CASE("oscillation keys: the sweep grid, and errors naming the key and the r
   CHECK(test::input_error_of([&] { m.set("points_per_cycle", "32", "test"); }).find("points_per_cycle") !=
         std::string::npos);
 }
+
+namespace {
+
+protocol::RelaxRun run_loading(const State& s, protocol::Loading l, double rtol, bool linearised = false,
+                               int samples_per_decade = 20, const protocol::RelaxCallbacks& cb = {}) {
+  protocol::RelaxRun r;
+  r.options.loading = l;
+  r.options.rtol = rtol;
+  r.options.samples_per_decade = samples_per_decade;
+  r.options.scene.linearised = linearised;
+  protocol::relax(s, 2.0, r, cb);
+  return r;
+}
+
+/// sigma_xy - sigma_pre of a run at time t, by quadratic interpolation in log t between outputs.
+double stress_at(const protocol::RelaxRun& r, double t) {
+  const auto& S = r.samples;
+  std::size_t k = 1;
+  while (k + 2 < S.size() && S[k + 1].t < t) ++k;
+  const double x = std::log(t), x0 = std::log(S[k - 1].t), x1 = std::log(S[k].t), x2 = std::log(S[k + 1].t);
+  const double y0 = S[k - 1].sigma_xy, y1 = S[k].sigma_xy, y2 = S[k + 1].sigma_xy;
+  const double v = y0 * (x - x1) * (x - x2) / ((x0 - x1) * (x0 - x2)) + y1 * (x - x0) * (x - x2) / ((x1 - x0) * (x1 - x2)) +
+                   y2 * (x - x0) * (x - x1) / ((x2 - x0) * (x2 - x1));
+  return v - r.sigma_pre;
+}
+
+}  // namespace
+
+TEST_CASE("a reversal whose reversed leg has no length is the start-up, bit for bit") {
+  const State s = test::prepared(32, 1e-3, 5);
+  const auto su = run_loading(s, protocol::LinearShear{1e-5, 1e-6, 5e-4}, 1e-8);
+  const auto rv = run_loading(s, protocol::ShearReversal{1e-5, 1e-6, 5e-4, 5e-4, 2}, 1e-8);
+  CHECK(protocol::turning_times(rv.options).empty());
+  REQUIRE(rv.samples.size() == su.samples.size());
+  for (std::size_t k = 0; k < su.samples.size(); ++k) {
+    CHECK(rv.samples[k].t == su.samples[k].t);
+    CHECK(rv.samples[k].sigma_xy == su.samples[k].sigma_xy);
+  }
+  CHECK(rv.events.size() == su.events.size());
+  CHECK(rv.solver.steps == su.solver.steps);
+}
+
+TEST_CASE("in linear response a reversal is the superposition of two start-ups, sigma(t) = S(t) - 2 S(t - t1)") {
+  // Linearised dynamics: forward at 1e-7 to 1e-6 (t1 = 10 tau0, inside the transient), back to 0.
+  const State s = test::prepared(32, 1e-2, 4);
+  const double rate = 1e-7, g1 = 1e-6, t1 = g1 / rate;
+  const auto su = run_loading(s, protocol::LinearShear{rate, 1e-10, 2.5 * g1}, 1e-11, true, 400);
+  const auto rv = run_loading(s, protocol::ShearReversal{rate, 1e-9, g1, 0.0, 2}, 1e-11, true, 5);
+  REQUIRE(protocol::turning_times(rv.options).size() == 1);
+  CHECK(protocol::turning_times(rv.options)[0] == doctest::Approx(t1).epsilon(1e-14));
+  double worst = 0.0, scale = 0.0;
+  std::size_t compared = 0;
+  for (const auto& x : rv.samples) {
+    const double dsig = x.sigma_xy - rv.sigma_pre;
+    scale = std::max(scale, std::abs(dsig));
+    if (x.t <= t1 * (1.0 + 1e-3)) {
+      worst = std::max(worst, std::abs(dsig - stress_at(su, x.t)));
+    } else {
+      worst = std::max(worst, std::abs(dsig - (stress_at(su, x.t) - 2.0 * stress_at(su, x.t - t1))));
+      ++compared;
+    }
+  }
+  MESSAGE("largest departure from superposition: " << worst / scale << " of the largest stress change");
+  CHECK(compared > 10);
+  CHECK(worst < 1e-5 * scale);
+  CHECK(std::abs(rv.samples.back().gamma) < 1e-18);
+}
+
+TEST_CASE("a reversal interrupted after its turn, written, read back and resumed equals the uninterrupted run") {
+  const State s = test::prepared(32, 1e-3, 5);
+  const protocol::ShearReversal rv{1e-4, 1e-5, 1e-2, -1e-2, 3};
+  const auto whole = run_loading(s, rv, 1e-8);
+  REQUIRE(protocol::turning_times(whole.options).size() == 2);
+  long steps = 0;
+  protocol::RelaxCallbacks cb;
+  const long stop_at = whole.solver.steps / 2;  // past the first turn (a third of the way)
+  cb.should_stop = [&] { return ++steps == stop_at; };
+  auto part = run_loading(s, rv, 1e-8, false, 20, cb);
+  REQUIRE(part.status == protocol::RunStatus::kInterrupted);
+  REQUIRE(part.t > protocol::turning_times(whole.options)[0]);
+  const std::string path = "test_resume_reversal.h5";
+  io::write_relax(path, s, 2.0, part, {});
+  auto back = io::read_relax(path);
+  std::remove(path.c_str());
+  CHECK(back.run.options.loading == part.options.loading);
+  CHECK(back.run.turn_contacts == part.turn_contacts);
+  back.run.options = part.options;
+  protocol::relax(back.packing, back.alpha, back.run);
+  REQUIRE(back.run.samples.size() == whole.samples.size());
+  double smax = 0.0, diff = 0.0;
+  for (std::size_t k = 0; k < whole.samples.size(); ++k) {
+    smax = std::max(smax, std::abs(whole.samples[k].sigma_xy - whole.sigma_pre));
+    diff = std::max(diff, std::abs(whole.samples[k].sigma_xy - back.run.samples[k].sigma_xy));
+  }
+  CHECK(diff < 1e-5 * smax);
+  CHECK(back.run.samples.back().n_make_turn + back.run.samples.back().n_break_turn ==
+        whole.samples.back().n_make_turn + whole.samples.back().n_break_turn);
+  CHECK(whole.samples.back().n_make_turn + whole.samples.back().n_break_turn > 0);
+}
