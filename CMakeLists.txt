@@ -77,6 +77,7 @@ add_library(jamrheo
   src/protocol/quasistatic.cpp
   src/protocol/study.cpp
   src/analysis/statistics.cpp
+  src/analysis/oscillation.cpp
   src/analysis/collapse.cpp
   src/analysis/study_analysis.cpp
   src/io/quasistatic_file.cpp

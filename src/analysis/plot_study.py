@@ -267,6 +267,36 @@ def fig8(conds, out):
     save(fig, out, "fig8_startup")
 
 
+def fig_oscillation(conds, out):
+    """Ensemble-mean G'/G0 and G''/G0 against omega tau* at the smallest amplitude, every
+    condition at the largest N, with the crossover frequencies marked; and against omega tau0."""
+    cs = with_data(conds, "oscillate")
+    if not cs:
+        return print("fig_oscillation: no oscillation data; skipped")
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for c, col in zip(cs, colours(len(cs))):
+        o = c["g"]["oscillate"]
+        w, g0 = o["omega"][:], o["gamma0"][:]
+        sel = g0 == g0.min()
+        w = w[sel]
+        for ax, x in ((a, w), (b, w * c["tau"])):
+            if ax is b and not np.isfinite(c["tau"]):
+                continue
+            ax.errorbar(x, o["G_storage"][:][sel] / c["G0"], yerr=o["G_storage_se"][:][sel] / c["G0"], fmt="o-",
+                        ms=3, color=col, label=f"G', p = {c['p']:.2g}")
+            ax.errorbar(x, o["G_loss"][:][sel] / c["G0"], yerr=o["G_loss_se"][:][sel] / c["G0"], fmt="s--", ms=3,
+                        color=col, label=f"G''")
+        cg, wc = o["crossover_gamma0"][:], o["omega_c"][:]
+        k = np.argmin(cg)
+        if np.isfinite(wc[k]):
+            a.axvline(wc[k], color=col, lw=0.6, ls=":")
+    a.set(xscale="log", yscale="log", xlabel=r"$\omega \tau_0$", ylabel=r"$\langle G'\rangle/G_0$, $\langle G''\rangle/G_0$",
+          title=f"Oscillatory shear, N = {cs[0]['N']}, smallest $\\gamma_0$")
+    b.set(xscale="log", yscale="log", xlabel=r"$\omega \tau^*$", title=r"against $\omega\tau^*$ (where $\tau^*$ is known)")
+    a.legend(fontsize=7, ncol=2)
+    save(fig, out, "fig_oscillation")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("analysis")
@@ -280,6 +310,7 @@ def main():
     fig6(conds, deltas, a.out)
     fig7(conds, ex, a.out)
     fig8(conds, a.out)
+    fig_oscillation(conds, a.out)
 
 
 if __name__ == "__main__":

@@ -36,8 +36,10 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
   std::vector<double> g0, z, dz, first;
   std::vector<Curve> relax, qs, ncc, mk, br;
   std::map<double, std::vector<Curve>> su, su_t;
+  std::vector<const std::vector<OscillationPoint>*> osc;
   for (std::size_t i : idx) {
     const auto& s = c.samples[i];
+    if (!s.osc.empty()) osc.push_back(&s.osc);
     g0.push_back(s.G0);
     z.push_back(s.z);
     dz.push_back(s.delta_z);
@@ -52,6 +54,7 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
     for (const auto& [rate, cv] : s.startup) su[rate].push_back(cv);
     for (const auto& [rate, cv] : s.startup_t) su_t[rate].push_back(cv);
   }
+  if (!osc.empty()) r.osc = average_oscillations(osc);
   // A relaxation stopped once G_r had settled holds its last value up to the longest run, so
   // that the late-time average does not switch between subsets of packings.
   {
@@ -345,6 +348,24 @@ StudyAnalysis analyse_study(const std::vector<ConditionData>& conds, const Analy
       s.gamma_dagger[d] = sd([d](const ConditionResult& r) { return r.gamma_dagger[d]; });
       s.gamma_dagger_median[d] = sd([d](const ConditionResult& r) { return r.gamma_dagger_median[d]; });
     }
+    // The oscillation's means and crossovers, point by point (a replicate lacking a point: NaN).
+    const auto& mo = a.conditions[c].osc;
+    s.osc = mo;
+    for (std::size_t k = 0; k < mo.omega.size(); ++k) {
+      auto at = [&mo, k](const ConditionResult& r, bool loss) {
+        for (std::size_t q = 0; q < r.osc.omega.size(); ++q)
+          if (r.osc.omega[q] == mo.omega[k] && r.osc.gamma0[q] == mo.gamma0[k])
+            return loss ? r.osc.G_loss[q] : r.osc.G_storage[q];
+        return kNaN;
+      };
+      s.osc.G_storage[k] = sd([&at](const ConditionResult& r) { return at(r, false); });
+      s.osc.G_loss[k] = sd([&at](const ConditionResult& r) { return at(r, true); });
+    }
+    for (auto& [g0, w] : s.osc.omega_c)
+      w = sd([g0 = g0](const ConditionResult& r) {
+        const auto it = r.osc.omega_c.find(g0);
+        return it == r.osc.omega_c.end() ? kNaN : it->second;
+      });
     for (const auto& [rate, g] : a.conditions[c].gamma_star) {
       (void)g;
       s.gamma_star[rate] = sd([rate = rate](const ConditionResult& r) {

@@ -9,6 +9,7 @@
 #include "jamrheo/io/hdf5_file.hpp"
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/io/study_folder.hpp"
+#include "jamrheo/io/sweep_file.hpp"
 #include "jamrheo/protocol/run_status.hpp"
 
 namespace fs = std::filesystem;
@@ -59,6 +60,22 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st)
       s.qs_break = curve(g, per_N(f.read_ints("/quasistatic/n_break"), N));
       const double fc = f.attr_double("/quasistatic", "first_change_gamma");
       if (fc > 0.0) s.first_change = fc;
+    }
+    if (p == "oscillate") {
+      const std::string file = StudyFolder::oscillate_file(dir.string());
+      Hdf5File f(file, Hdf5File::Mode::kRead);
+      if (f.attr_string("/", "schema") == "jamrheo/oscillate") {  // one point: its last cycle
+        const auto gs = f.read_doubles("/oscillate/cycles/G_storage"), gl = f.read_doubles("/oscillate/cycles/G_loss");
+        if (!gs.empty() && gl.size() == gs.size())
+          s.osc.push_back({f.attr_double("/oscillate", "omega"), f.attr_double("/oscillate", "gamma0"), gs.back(),
+                           gl.back()});
+      } else {
+        f.close();
+        const auto sw = read_sweep(file);
+        const auto w = sw.column("omega", file), g0 = sw.column("gamma0", file), gs = sw.column("G_storage", file),
+                   gl = sw.column("G_loss", file);
+        for (std::size_t k = 0; k < w.size(); ++k) s.osc.push_back({w[k], g0[k], gs[k], gl[k]});
+      }
     }
     if (p == "startup")
       for (double rate : st.gamma_dots) {
@@ -201,6 +218,31 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
         f.write(g + "/quasistatic/n_cc_se", r.qs_ncc.se, {n}, "", "standard error");
         f.write(g + "/quasistatic/n_make", r.qs_make.mean, {n}, "", "mean N_make / N");
         f.write(g + "/quasistatic/n_break", r.qs_break.mean, {n}, "", "mean N_break / N");
+      }
+      if (!r.osc.omega.empty()) {
+        const auto& o = r.osc;
+        const auto& e = a.se[k].osc;
+        const auto no = static_cast<std::uint64_t>(o.omega.size());
+        const std::string G = g + "/oscillate";
+        f.create_group(G);
+        f.write(G + "/omega", o.omega, {no}, "1 / tau0", "angular frequency");
+        f.write(G + "/gamma0", o.gamma0, {no}, "", "strain amplitude");
+        f.write(G + "/G_storage", o.G_storage, {no}, "k0", "mean G' over packings (last cycle)");
+        f.write(G + "/G_storage_se", e.G_storage, {no}, "k0", "bootstrap standard error");
+        f.write(G + "/G_loss", o.G_loss, {no}, "k0", "mean G'' over packings (last cycle)");
+        f.write(G + "/G_loss_se", e.G_loss, {no}, "k0", "bootstrap standard error");
+        std::vector<std::int64_t> n(o.n.begin(), o.n.end());
+        f.write(G + "/n", n, {no}, "", "packings behind each mean");
+        std::vector<double> g0, wc, wc_se;
+        for (const auto& [amp, w] : o.omega_c) {
+          g0.push_back(amp);
+          wc.push_back(w);
+          wc_se.push_back(e.omega_c.count(amp) ? e.omega_c.at(amp) : kNaN);
+        }
+        const auto ncross = static_cast<std::uint64_t>(g0.size());
+        f.write(G + "/crossover_gamma0", g0, {ncross}, "", "strain amplitude of each crossover");
+        f.write(G + "/omega_c", wc, {ncross}, "1 / tau0", "crossover frequency where <G''> = <G'> (NaN: not bracketed)");
+        f.write(G + "/omega_c_se", wc_se, {ncross}, "1 / tau0", "bootstrap standard error");
       }
       if (!r.startup.empty()) {
         f.create_group(g + "/startup");

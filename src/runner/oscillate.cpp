@@ -219,4 +219,30 @@ std::string oscillation_report(const std::string& output, const Oscillated& o) {
   return text;
 }
 
+std::string oscillation_study_section(const io::StudyData& d, const analysis::StudyAnalysis& a) {
+  std::string r;
+  for (std::size_t k = 0; k < a.conditions.size(); ++k) {
+    const auto& o = a.conditions[k].osc;
+    const auto& e = a.se[k].osc;
+    const double G0 = a.conditions[k].G0;
+    for (const auto& [g0, wc] : o.omega_c) {
+      std::size_t lo = o.omega.size(), hi = 0;
+      for (std::size_t q = 0; q < o.omega.size(); ++q)
+        if (o.gamma0[q] == g0) {
+          if (lo == o.omega.size()) lo = q;
+          hi = q;
+        }
+      if (lo == o.omega.size()) continue;
+      if (r.empty())
+        r = "\n### Oscillation: the crossover G'' = G' of the ensemble means\n\n| condition | γ0 | ω_c τ0 | ω_c ± se | "
+            "ω range | <G'>/G0, <G''>/G0 at the lowest ω | at the highest ω |\n| --- | --- | --- | --- | --- | --- | --- |\n";
+      const double se = e.omega_c.count(g0) ? e.omega_c.at(g0) : std::nan("");
+      r += fmt::format("| {} | {:.3g} | {:.4g} | ± {:.2g} | {:.3g} … {:.3g} | {:.4g}, {:.4g} | {:.4g}, {:.4g} |\n",
+                       d.conditions[k].name, g0, wc, se, o.omega[lo], o.omega[hi], o.G_storage[lo] / G0,
+                       o.G_loss[lo] / G0, o.G_storage[hi] / G0, o.G_loss[hi] / G0);
+    }
+  }
+  return r;
+}
+
 }  // namespace jamrheo::runner

@@ -1,5 +1,7 @@
 #include "jamrheo/runner/reports.hpp"
 
+#include "jamrheo/runner/oscillate.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -380,6 +382,7 @@ std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& 
                          g / (rate * a.conditions[k].tau_star));
       }
   }
+  r += oscillation_study_section(d, a);
   r += "\n## Exponents\n\n| quantity | symbol | this study | paper | method |\n| --- | --- | --- | --- | --- |\n";
   for (const auto& x : a.exponents)
     r += fmt::format("| {} | {} | {} | {} | {} |\n", x.name, x.symbol, pm(x.value, x.se), x.paper, x.method);

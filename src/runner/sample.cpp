@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/runner/oscillate.hpp"
 #include "jamrheo/runner/reports.hpp"
 #include "jamrheo/runner/runs.hpp"
 
@@ -56,6 +57,16 @@ io::SampleMarker run_sample(const protocol::Study& st, const protocol::Sample& s
       if (p == "startup")
         for (std::size_t k = 0; k < o.startup.size() && r.exit_code == kExitOk; ++k)
           r.exit_code = relax_to(o.startup[k], io::StudyFolder::startup_file(dir, st.gamma_dots[k]));
+      if (p == "oscillate") {
+        const std::string output = io::StudyFolder::oscillate_file(dir);
+        const auto done = oscillate({packing, output, o.oscillate, false, false, argv}, hooks);
+        r.exit_code = done.interrupted ? kExitInterrupted : kExitOk;
+        if (r.exit_code == kExitOk) {
+          std::string text = oscillation_header() + "\n";
+          for (const auto& pt : done.points) text += oscillation_line(pt, done.G0) + "\n";
+          note(text + oscillation_report(output, done));
+        }
+      }
       if (p == "quasistatic") {
         const std::string output = io::StudyFolder::quasistatic_file(dir);
         const auto run = quasistatic(packing, o.quasistatic, output, argv, should_stop);

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "jamrheo/analysis/oscillation.hpp"
 #include "jamrheo/analysis/statistics.hpp"
 
 namespace jamrheo::analysis {
@@ -23,6 +24,7 @@ struct SampleData {
   double first_change = std::numeric_limits<double>::quiet_NaN();
   std::map<double, Curve> startup;      ///< rate -> (sigma - sigma(0)) / gamma against gamma
   std::map<double, Curve> startup_t;    ///< rate -> the same against t
+  std::vector<OscillationPoint> osc;    ///< oscillation: each sweep point's last cycle
 };
 
 struct ConditionData {
@@ -51,6 +53,7 @@ struct ConditionResult {
   Averaged qs, qs_ncc, qs_make, qs_break;     ///< <sigma - sigma(0)>/gamma; n_cc; makes; breaks
   std::map<double, Averaged> startup;         ///< rate -> <sigma - sigma(0)>/gamma against gamma
   std::map<double, Averaged> startup_t;       ///< rate -> the same against t
+  OscillationAverage osc;                     ///< <G'>, <G''> against (omega, gamma0); omega_c
   double tau_star = 0.0;                      ///< NaN: not resolved
   std::vector<double> gamma_dagger;           ///< one per AnalysisOptions::deltas
   /// The median over packings of each packing's own gamma-dagger(Delta) (its sigma/(G0 gamma)

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "jamrheo/analysis/study_analysis.hpp"
+#include "jamrheo/io/study_files.hpp"
 #include "jamrheo/protocol/keys.hpp"
 #include "jamrheo/protocol/oscillation.hpp"
 #include "jamrheo/runner/runs.hpp"
@@ -54,6 +56,11 @@ Oscillated oscillate(const OscillateRequest& request, const RelaxHooks& hooks = 
 std::string oscillation_header();
 std::string oscillation_line(const OscillatePoint& p, double G0);
 std::string oscillation_report(const std::string& output, const Oscillated& o);
+
+/// The oscillation part of a study's report: per condition and amplitude, the crossover
+/// frequency of <G''> = <G'> with its bootstrap error, and <G'>/G0, <G''>/G0 at the lowest and
+/// highest frequency; "" when no condition ran the oscillation.
+std::string oscillation_study_section(const io::StudyData& d, const analysis::StudyAnalysis& a);
 
 /// The file of sweep point k in the sweep's folder.
 std::string sweep_point_file(const std::string& sweep_output, std::size_t k, const protocol::OscillationPoint& p);

@@ -197,3 +197,44 @@ TEST_CASE("a synthetic ensemble gives back its planted crossovers, with bootstra
   CHECK(a_p.replicates == 100);
   CHECK(std::isnan(find("first contact change against N").value));  // one N: not determined
 }
+
+TEST_CASE("oscillation ensembles: means per (omega, gamma0) and the crossover G'' = G' of a Kelvin-Voigt-Maxwell model") {
+  // G* = G0 + i omega eta + Maxwell: G' = G0 + G1 w^2 t^2 / (1 + w^2 t^2), G'' = eta w + G1 w t / (1 + w^2 t^2).
+  auto model = [](double w, double G0, double eta) {
+    const double G1 = 4.0, t = 10.0, x = w * t;
+    return std::pair<double, double>{G0 + G1 * x * x / (1 + x * x), eta * w + G1 * x / (1 + x * x)};
+  };
+  std::vector<std::vector<jamrheo::analysis::OscillationPoint>> packings(2);
+  for (int k = 0; k <= 60; ++k) {
+    const double w = std::pow(10.0, -4.0 + 0.1 * k);
+    for (int s = 0; s < 2; ++s) {
+      const auto [gs, gl] = model(w, s ? 1.2 : 0.8, 0.5);
+      packings[s].push_back({w, 1e-6, gs, gl});
+      packings[s].push_back({w, 1e-3, 0.5 * gs, gl});
+    }
+  }
+  packings[1].push_back({1e-5, 1e-6, std::nan(""), 1.0});  // a NaN point is skipped
+  const auto a = jamrheo::analysis::average_oscillations({&packings[0], &packings[1]});
+  REQUIRE(a.omega.size() == 2 * 61 + 1);
+  CHECK(a.gamma0.front() == 1e-6);
+  CHECK(a.omega.front() == 1e-5);
+  CHECK(a.n.front() == 0);
+  CHECK(a.n[1] == 2);
+  const auto mean = model(a.omega[1], 1.0, 0.5);
+  CHECK(a.G_storage[1] == doctest::Approx(mean.first).epsilon(1e-14));
+  CHECK(a.G_loss[1] == doctest::Approx(mean.second).epsilon(1e-14));
+  // The exact crossover of the mean model, by bisection in log omega.
+  auto exact = [&](double scale, double from, double to) {
+    double lo = std::log(from), hi = std::log(to);
+    for (int it = 0; it < 200; ++it) {
+      const double m = 0.5 * (lo + hi);
+      const auto g = model(std::exp(m), 1.0, 0.5);
+      (g.second < scale * g.first ? lo : hi) = m;
+    }
+    return std::exp(lo);
+  };
+  // G' = G'' once, near 10 per tau0; with G' halved first near 0.03 (it crosses back later).
+  CHECK(a.omega_c.at(1e-6) == doctest::Approx(exact(1.0, 1.0, 100.0)).epsilon(2e-3));
+  CHECK(a.omega_c.at(1e-3) == doctest::Approx(exact(0.5, 1e-3, 0.1)).epsilon(2e-3));
+  CHECK(std::isnan(jamrheo::analysis::crossover_frequency({1.0, 2.0}, {1.0, 1.0}, {0.1, 0.2})));
+}
