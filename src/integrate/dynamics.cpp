@@ -12,13 +12,7 @@ namespace jamrheo::integrate {
 using kernel::ExtendedLaw;
 
 Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, double gamma, const SceneOptions& opt)
-    : n_(packing.size()),
-      law_(law),
-      gamma_(gamma),
-      path_{gamma},
-      opt_(opt),
-      box0_(packing.box),
-      box_(packing.box) {
+    : n_(packing.size()), law_(law), gamma_(gamma), path_{gamma}, opt_(opt), box0_(packing.box), box_(packing.box) {
   box_.set_gamma(box0_.gamma() + gamma);
   box_.set_gamma_dot(0.0);
   r0_ = packing.pos;

@@ -63,8 +63,7 @@ void write_cycles(Hdf5File& f, const std::string& C, const std::vector<protocol:
   w("G_loss_over_G0", column(R, [G0](auto& r) { return r.G_loss / G0; }), "", "G'' / G0");
   w("I3_over_I1", column(R, [](auto& r) { return r.I3; }), "", "third harmonic over the first, |sigma_3| / |sigma_1|");
   w("I5_over_I1", column(R, [](auto& r) { return r.I5; }), "", "fifth harmonic over the first");
-  w("sigma_mean", column(R, [](auto& r) { return r.sigma_mean; }), "k0",
-    "mean of sigma_xy - sigma_pre over the cycle");
+  w("sigma_mean", column(R, [](auto& r) { return r.sigma_mean; }), "k0", "mean of sigma_xy - sigma_pre over the cycle");
   w("sigma_drift", column(R, [](auto& r) { return r.sigma_drift; }), "k0",
     "change of sigma_xy across the cycle (a transient; removed as a linear drift before the harmonics)");
   w("dissipated", column(R, [](auto& r) { return r.dissipated; }), "k0",
@@ -270,10 +269,10 @@ RelaxFile read_relax(const std::string& path) {
   const std::string schema = f.has_attr("/", "schema") ? f.attr_string("/", "schema") : "";
   if (schema != "jamrheo/relax" && schema != "jamrheo/startup" && schema != "jamrheo/oscillate" &&
       schema != "jamrheo/reversal")
-    throw FileError(fmt::format(
-        "{}: not a jamrheo relaxation, start-up, reversal or oscillation file (attribute /schema is not "
-        "'jamrheo/relax', 'jamrheo/startup', 'jamrheo/reversal' or 'jamrheo/oscillate')",
-        path));
+    throw FileError(
+        fmt::format("{}: not a jamrheo relaxation, start-up, reversal or oscillation file (attribute /schema is not "
+                    "'jamrheo/relax', 'jamrheo/startup', 'jamrheo/reversal' or 'jamrheo/oscillate')",
+                    path));
   const bool osc = schema == "jamrheo/oscillate", rev = schema == "jamrheo/reversal";
   const std::string G = schema.substr(std::string("jamrheo").size());
   if (f.attr_int("/", "schema_version") != kRelaxSchemaVersion)
@@ -336,7 +335,8 @@ RelaxFile read_relax(const std::string& path) {
     if (v->size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
   const auto nmt = rev ? f.read_ints(G + "/n_make_turn") : std::vector<std::int64_t>(ns, 0);
   const auto nbt = rev ? f.read_ints(G + "/n_break_turn") : std::vector<std::int64_t>(ns, 0);
-  if (nmt.size() != ns || nbt.size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
+  if (nmt.size() != ns || nbt.size() != ns)
+    throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
   for (std::size_t i = 0; i < t.size(); ++i)
     r.samples.push_back({t[i], Gr[i], sxy[i], sxx[i], syy[i], sv[i], p[i], e[i], k[i], c[i], ev[i], st[i], w[i], gm[i],
                          nm[i], nb[i], nmt[i], nbt[i]});
@@ -418,12 +418,13 @@ RelaxFile read_relax(const std::string& path) {
     for (std::size_t i = 0; i < d.packing.size(); ++i) r.u_build.emplace_back(ub[2 * i], ub[2 * i + 1]);
     if (rev && f.exists("/checkpoint/turn_i")) {
       const auto ti = f.read_ints("/checkpoint/turn_i"), tj = f.read_ints("/checkpoint/turn_j");
-      if (tj.size() != ti.size()) throw FileError(fmt::format("{}: /checkpoint/turn_i and turn_j differ in length", path));
+      if (tj.size() != ti.size())
+        throw FileError(fmt::format("{}: /checkpoint/turn_i and turn_j differ in length", path));
       for (std::size_t i = 0; i < ti.size(); ++i) {
         const auto ni = static_cast<std::int64_t>(n);
         if (ti[i] < 0 || ti[i] >= ni || tj[i] < 0 || tj[i] >= ni)
-          throw FileError(fmt::format("{}: /checkpoint/turn_i, turn_j entry {} is not a pair of the N = {} disks", path,
-                                      i, n));
+          throw FileError(
+              fmt::format("{}: /checkpoint/turn_i, turn_j entry {} is not a pair of the N = {} disks", path, i, n));
         r.turn_contacts.emplace_back(static_cast<std::int32_t>(ti[i]), static_cast<std::int32_t>(tj[i]));
       }
     }

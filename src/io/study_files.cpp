@@ -67,8 +67,8 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st)
       if (f.attr_string("/", "schema") == "jamrheo/oscillate") {  // one point: its last cycle
         const auto gs = f.read_doubles("/oscillate/cycles/G_storage"), gl = f.read_doubles("/oscillate/cycles/G_loss");
         if (!gs.empty() && gl.size() == gs.size())
-          s.osc.push_back({f.attr_double("/oscillate", "omega"), f.attr_double("/oscillate", "gamma0"), gs.back(),
-                           gl.back()});
+          s.osc.push_back(
+              {f.attr_double("/oscillate", "omega"), f.attr_double("/oscillate", "gamma0"), gs.back(), gl.back()});
       } else {
         f.close();
         const auto sw = read_sweep(file);
@@ -241,7 +241,8 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
         }
         const auto ncross = static_cast<std::uint64_t>(g0.size());
         f.write(G + "/crossover_gamma0", g0, {ncross}, "", "strain amplitude of each crossover");
-        f.write(G + "/omega_c", wc, {ncross}, "1 / tau0", "crossover frequency where <G''> = <G'> (NaN: not bracketed)");
+        f.write(G + "/omega_c", wc, {ncross}, "1 / tau0",
+                "crossover frequency where <G''> = <G'> (NaN: not bracketed)");
         f.write(G + "/omega_c_se", wc_se, {ncross}, "1 / tau0", "bootstrap standard error");
       }
       if (!r.startup.empty()) {

@@ -40,7 +40,8 @@ SweepFile read_sweep(const std::string& path) {
   Hdf5File f(path, Hdf5File::Mode::kRead);
   const std::string schema = f.has_attr("/", "schema") ? f.attr_string("/", "schema") : "";
   if (schema != "jamrheo/oscillate-sweep")
-    throw FileError(fmt::format("{}: not a jamrheo sweep file (attribute /schema is not 'jamrheo/oscillate-sweep')", path));
+    throw FileError(
+        fmt::format("{}: not a jamrheo sweep file (attribute /schema is not 'jamrheo/oscillate-sweep')", path));
   if (f.attr_int("/", "schema_version") != kSweepSchemaVersion)
     throw FileError(fmt::format("{}: sweep schema version {} is not supported (this build reads version {})", path,
                                 f.attr_int("/", "schema_version"), kSweepSchemaVersion));
@@ -74,8 +75,8 @@ std::vector<double> SweepFile::column(const std::string& name, const std::string
       for (const auto& r : table.rows) v.push_back(r[c]);
       return v;
     }
-  throw FileError(fmt::format("{}: /sweep/table has no column '{}' (columns: {})", path, name,
-                              fmt::join(table.columns, ", ")));
+  throw FileError(
+      fmt::format("{}: /sweep/table has no column '{}' (columns: {})", path, name, fmt::join(table.columns, ", ")));
 }
 
 }  // namespace jamrheo::io

@@ -222,8 +222,8 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
     auto d = draw_state(r.packing, r.alpha);
     d.source = file;
     d.what = startup || rev ? "start-up: the packing at rest before the flow"
-             : osc   ? "oscillation: the packing before the first cycle"
-                     : "relaxation: the packing before the step";
+             : osc          ? "oscillation: the packing before the first cycle"
+                            : "relaxation: the packing before the step";
     return d;
   }
   // The run's scene (spins, the strain) from the options it ran with.
@@ -256,8 +256,7 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
   }
   auto d = draw_state(s, r.alpha);
   d.source = file;
-  d.what = fmt::format("{} at t = {:.4g} tau0, strain {:.4g} ({})", run_name, t,
-                       protocol::strain_at(opt, t), which);
+  d.what = fmt::format("{} at t = {:.4g} tau0, strain {:.4g} ({})", run_name, t, protocol::strain_at(opt, t), which);
   if (window) {
     // The pairs that crossed in the window, with the kind of their last crossing there.
     std::map<std::pair<std::int32_t, std::int32_t>, std::int32_t> last;

@@ -25,6 +25,7 @@ std::map<double, std::complex<double>> linear_moduli(const State& packing, doubl
                                                      const protocol::RelaxOptions& ro,
                                                      const std::vector<protocol::OscillationPoint>& pts) {
   std::vector<double> omegas;
+  omegas.reserve(pts.size());
   for (const auto& p : pts) omegas.push_back(p.omega);
   std::map<double, std::complex<double>> out;
   integrate::SceneOptions scene = ro.scene;
@@ -90,8 +91,8 @@ std::vector<double> row_of(const OscillatePoint& p, double G0) {
           p.linear.imag()};
 }
 
-void write_table(const std::string& path, const State& packing, double alpha, const Oscillated& o,
-                 std::size_t n_points, bool time_domain, const io::Meta& meta) {
+void write_table(const std::string& path, const State& packing, double alpha, const Oscillated& o, std::size_t n_points,
+                 bool time_domain, const io::Meta& meta) {
   io::SweepTable t;
   for (const auto& c : kColumns) {
     t.columns.emplace_back(c.name);
@@ -157,12 +158,12 @@ Oscillated oscillate(const OscillateRequest& rq, const RelaxHooks& hooks,
     dir.replace_extension();
     std::error_code ec;
     fs::create_directories(dir, ec);
-    if (ec) throw FileError(fmt::format("{}: cannot create the folder of the sweep's runs ({})", dir.string(), ec.message()));
+    if (ec)
+      throw FileError(fmt::format("{}: cannot create the folder of the sweep's runs ({})", dir.string(), ec.message()));
   }
   for (std::size_t k = 0; k < sweep.points.size(); ++k) {
     const auto& pt = sweep.points[k];
-    RelaxRequest r{rq.packing, out.sweep ? sweep_point_file(rq.output, k, pt) : rq.output, rq.keys, false, {},
-                   rq.argv};
+    RelaxRequest r{rq.packing, out.sweep ? sweep_point_file(rq.output, k, pt) : rq.output, rq.keys, false, {}, rq.argv};
     r.keys.set("omega", fmt::format("{}", pt.omega), "the sweep");
     r.keys.set("gamma0", fmt::format("{}", pt.gamma0), "the sweep");
     r.keys.set("omega_max", "0", "the sweep");
@@ -178,7 +179,8 @@ Oscillated oscillate(const OscillateRequest& rq, const RelaxHooks& hooks,
     out.points.push_back(p);
     const bool stopped = done.run.status == protocol::RunStatus::kInterrupted;
     if (stopped) out.points.pop_back();
-    if (out.sweep && !out.points.empty()) write_table(rq.output, d.state, d.alpha, out, sweep.points.size(), true, meta);
+    if (out.sweep && !out.points.empty())
+      write_table(rq.output, d.state, d.alpha, out, sweep.points.size(), true, meta);
     if (stopped) {
       out.interrupted = true;
       return out;
@@ -235,7 +237,8 @@ std::string oscillation_study_section(const io::StudyData& d, const analysis::St
       if (lo == o.omega.size()) continue;
       if (r.empty())
         r = "\n### Oscillation: the crossover G'' = G' of the ensemble means\n\n| condition | γ0 | ω_c τ0 | ω_c ± se | "
-            "ω range | <G'>/G0, <G''>/G0 at the lowest ω | at the highest ω |\n| --- | --- | --- | --- | --- | --- | --- |\n";
+            "ω range | <G'>/G0, <G''>/G0 at the lowest ω | at the highest ω |\n| --- | --- | --- | --- | --- | --- | "
+            "--- |\n";
       const double se = e.omega_c.count(g0) ? e.omega_c.at(g0) : std::nan("");
       r += fmt::format("| {} | {:.3g} | {:.4g} | ± {:.2g} | {:.3g} … {:.3g} | {:.4g}, {:.4g} | {:.4g}, {:.4g} |\n",
                        d.conditions[k].name, g0, wc, se, o.omega[lo], o.omega[hi], o.G_storage[lo] / G0,

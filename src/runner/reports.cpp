@@ -117,9 +117,11 @@ std::string relax_report(const std::string& output, const protocol::RelaxRun& r)
   } else if (protocol::is_reversal(r.options) && !r.samples.empty()) {
     const auto& last = r.samples.back();
     const auto& rv = std::get<protocol::ShearReversal>(r.options.loading);
-    fmt::format_to(out, "  gamma_dot         {:.3e} / tau0, reversed at gamma = {:.4g} (t = {}), G0 (Hessian) {:.10e}\n",
+    fmt::format_to(out,
+                   "  gamma_dot         {:.3e} / tau0, reversed at gamma = {:.4g} (t = {}), G0 (Hessian) {:.10e}\n",
                    rv.gamma_dot, rv.gamma_reverse, fmt::join(protocol::turning_times(r.options), ", "), r.G0);
-    fmt::format_to(out, "  at the end        gamma = {:.6g}, sigma_xy - sigma_pre = {:.6e}, n_cc {:.4f} against t = 0, "
+    fmt::format_to(out,
+                   "  at the end        gamma = {:.6g}, sigma_xy - sigma_pre = {:.6e}, n_cc {:.4f} against t = 0, "
                    "{:.4f} against the last turn\n",
                    last.gamma, last.sigma_xy - r.sigma_pre,
                    protocol::contact_change_density(last.n_make, last.n_break, r.u_build.size()),

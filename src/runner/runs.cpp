@@ -88,8 +88,8 @@ Relaxed relax(const RelaxRequest& rq, const RelaxHooks& hooks) {
     physics::require_jammed(d.state, rq.packing,
                             keys.has("gamma_reverse") ? "reverse"
                             : keys.has("omega")       ? "oscillate"
-                            : keys.has("gamma_dot") ? "startup"
-                                                    : "relax");
+                            : keys.has("gamma_dot")   ? "startup"
+                                                      : "relax");
     packing = d.state;
     alpha = d.alpha;
     meta.argv = rq.argv;

@@ -15,7 +15,7 @@ struct OscillationPoint {
 struct OscillationAverage {
   /// One entry per (omega, gamma0) any packing has, ordered by gamma0 then omega.
   std::vector<double> omega, gamma0, G_storage, G_loss;
-  std::vector<std::size_t> n;     ///< packings behind each mean (NaN values are skipped)
+  std::vector<std::size_t> n;        ///< packings behind each mean (NaN values are skipped)
   std::map<double, double> omega_c;  ///< gamma0 -> crossover frequency of the means (NaN: not bracketed)
 };
 

@@ -16,15 +16,15 @@ namespace jamrheo::analysis {
 /// What one packing contributes (NaN / empty where its protocol was not run).
 struct SampleData {
   double G0 = 0.0, p = 0.0, z = 0.0, delta_z = 0.0;
-  Curve relax;                          ///< G_r(t)
-  bool relax_settled = false;           ///< stopped once G_r settled: continued at its last value
-  Curve qs;                             ///< (sigma - sigma(0)) / gamma against gamma, quasistatic
-  Curve qs_ncc, qs_make, qs_break;      ///< n_cc, N_make / N, N_break / N against gamma, quasistatic
+  Curve relax;                      ///< G_r(t)
+  bool relax_settled = false;       ///< stopped once G_r settled: continued at its last value
+  Curve qs;                         ///< (sigma - sigma(0)) / gamma against gamma, quasistatic
+  Curve qs_ncc, qs_make, qs_break;  ///< n_cc, N_make / N, N_break / N against gamma, quasistatic
   /// Strain of the first contact change in quasistatic shear (NaN: none, or not run).
   double first_change = std::numeric_limits<double>::quiet_NaN();
-  std::map<double, Curve> startup;      ///< rate -> (sigma - sigma(0)) / gamma against gamma
-  std::map<double, Curve> startup_t;    ///< rate -> the same against t
-  std::vector<OscillationPoint> osc;    ///< oscillation: each sweep point's last cycle
+  std::map<double, Curve> startup;    ///< rate -> (sigma - sigma(0)) / gamma against gamma
+  std::map<double, Curve> startup_t;  ///< rate -> the same against t
+  std::vector<OscillationPoint> osc;  ///< oscillation: each sweep point's last cycle
 };
 
 struct ConditionData {
@@ -35,35 +35,35 @@ struct ConditionData {
 };
 
 struct AnalysisOptions {
-  int bins_per_decade = 20;                  ///< log bins of the averages (the default output grid)
-  double delta_tau = 0.36787944117144233;    ///< G_r(tau*) = (1 + delta_tau) G0 (paper: 1/e)
+  int bins_per_decade = 20;                    ///< log bins of the averages (the default output grid)
+  double delta_tau = 0.36787944117144233;      ///< G_r(tau*) = (1 + delta_tau) G0 (paper: 1/e)
   std::vector<double> deltas{0.05, 0.1, 0.2};  ///< gamma-dagger(Delta): sigma/(G0 gamma) down by Delta
-  double delta_star = 0.1;                   ///< gamma*: start-up sigma/(G0 gamma) down to 1 + delta_star
-  double theta_t_min = 10.0;                 ///< master-curve fit of theta: t >= theta_t_min tau0 ...
-  double theta_s_max = 0.1;                  ///< ... and t / tau* <= theta_s_max (paper: affine regime t < 10 excluded)
-  int bootstrap = 200;                       ///< bootstrap replicates (0: no error bars)
-  std::uint64_t seed = 1;                    ///< of the bootstrap
+  double delta_star = 0.1;                     ///< gamma*: start-up sigma/(G0 gamma) down to 1 + delta_star
+  double theta_t_min = 10.0;                   ///< master-curve fit of theta: t >= theta_t_min tau0 ...
+  double theta_s_max = 0.1;  ///< ... and t / tau* <= theta_s_max (paper: affine regime t < 10 excluded)
+  int bootstrap = 200;       ///< bootstrap replicates (0: no error bars)
+  std::uint64_t seed = 1;    ///< of the bootstrap
 };
 
 /// The crossovers and averages of one condition (one set of packings).
 struct ConditionResult {
   std::size_t samples = 0;
   double G0 = 0.0, z = 0.0, delta_z = 0.0;
-  Averaged relax;                             ///< G_r(t)
-  Averaged qs, qs_ncc, qs_make, qs_break;     ///< <sigma - sigma(0)>/gamma; n_cc; makes; breaks
-  std::map<double, Averaged> startup;         ///< rate -> <sigma - sigma(0)>/gamma against gamma
-  std::map<double, Averaged> startup_t;       ///< rate -> the same against t
-  OscillationAverage osc;                     ///< <G'>, <G''> against (omega, gamma0); omega_c
-  double tau_star = 0.0;                      ///< NaN: not resolved
-  std::vector<double> gamma_dagger;           ///< one per AnalysisOptions::deltas
+  Averaged relax;                          ///< G_r(t)
+  Averaged qs, qs_ncc, qs_make, qs_break;  ///< <sigma - sigma(0)>/gamma; n_cc; makes; breaks
+  std::map<double, Averaged> startup;      ///< rate -> <sigma - sigma(0)>/gamma against gamma
+  std::map<double, Averaged> startup_t;    ///< rate -> the same against t
+  OscillationAverage osc;                  ///< <G'>, <G''> against (omega, gamma0); omega_c
+  double tau_star = 0.0;                   ///< NaN: not resolved
+  std::vector<double> gamma_dagger;        ///< one per AnalysisOptions::deltas
   /// The median over packings of each packing's own gamma-dagger(Delta) (its sigma/(G0 gamma)
   /// against its own G0; a packing that has not softened by its last strain counts with that
   /// strain): robust where one packing's plastic event dominates the ensemble mean.
   std::vector<double> gamma_dagger_median;
-  double gamma_cc = 0.0;                      ///< mean strain of the first contact change
-  std::map<double, double> gamma_star;        ///< rate -> gamma*
-  double gamma_dot_dagger = 0.0;              ///< rate where gamma* = gamma-dagger (measured; NaN: not bracketed)
-  double gamma_dot_dagger_est = 0.0;          ///< gamma-dagger / tau* (Eq. 19 with gamma* = gamma-dot tau*)
+  double gamma_cc = 0.0;                ///< mean strain of the first contact change
+  std::map<double, double> gamma_star;  ///< rate -> gamma*
+  double gamma_dot_dagger = 0.0;        ///< rate where gamma* = gamma-dagger (measured; NaN: not bracketed)
+  double gamma_dot_dagger_est = 0.0;    ///< gamma-dagger / tau* (Eq. 19 with gamma* = gamma-dot tau*)
 };
 
 /// The index of the Delta closest to 0.1: the gamma-dagger the closing rate and the median are

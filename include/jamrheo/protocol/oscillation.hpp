@@ -23,8 +23,8 @@ struct CycleResult {
   /// Change of sigma_xy from the cycle's start to its end (a transient or ageing; 0 in a periodic
   /// state), taken out as a linear drift before the harmonics.
   double sigma_drift = 0.0;
-  double dissipated = 0.0;    ///< energy dissipated per unit area, the loop integral of sigma d gamma
-  double n_cc = 0.0;          ///< contact changes at the cycle's end against the packing before t = 0, per disk
+  double dissipated = 0.0;  ///< energy dissipated per unit area, the loop integral of sigma d gamma
+  double n_cc = 0.0;        ///< contact changes at the cycle's end against the packing before t = 0, per disk
   std::int64_t makes = 0, breaks = 0;  ///< contact events logged within the cycle
   std::int64_t steps = 0;              ///< integrator steps the cycle took
   double wall = 0.0;                   ///< wall seconds the cycle took

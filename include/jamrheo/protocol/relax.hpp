@@ -40,9 +40,9 @@ struct LinearShear {
 /// at points_per_cycle equal times per cycle from t = 0, so that each cycle's harmonics are the
 /// discrete Fourier transform of its samples.
 struct Oscillation {
-  double gamma0 = 1e-6;                 ///< strain amplitude
-  double omega = 1e-3;                  ///< angular frequency, 1 / tau0
-  std::int64_t cycles = 5;              ///< periods 2 pi / omega
+  double gamma0 = 1e-6;                ///< strain amplitude
+  double omega = 1e-3;                 ///< angular frequency, 1 / tau0
+  std::int64_t cycles = 5;             ///< periods 2 pi / omega
   std::int64_t points_per_cycle = 64;  ///< outputs per cycle
 };
 

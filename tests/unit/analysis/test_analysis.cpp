@@ -46,8 +46,8 @@ TEST_CASE("crossings, power laws and log-linear fits recover planted values") {
   std::vector<double> y;
   for (double v : x) y.push_back(-std::log10(v));  // linear in log x: the interpolation is exact
   CHECK(crossing_down(x, y, 0.37) == doctest::Approx(std::pow(10.0, -0.37)).epsilon(1e-12));
-  CHECK(std::isnan(crossing_down(x, y, 5.0)));    // starts below
-  CHECK(std::isnan(crossing_down(x, y, -5.0)));   // never reached
+  CHECK(std::isnan(crossing_down(x, y, 5.0)));   // starts below
+  CHECK(std::isnan(crossing_down(x, y, -5.0)));  // never reached
   // The last crossing ignores an early dip that recovers; the first does not.
   std::vector<double> dip(y);
   dip[10] = -9.0;
@@ -124,7 +124,8 @@ TEST_CASE("collapse fits recover planted exponents from noisy finite-size data")
   }
   CHECK(fit_collapse(ncc, 0.0, 1.5).exponent == doctest::Approx(0.5).epsilon(0.04));
   // Curves that do not overlap determine nothing.
-  CHECK(std::isnan(fit_collapse({CollapseCurve{{1, 2}, {1, 2}, 2.0}, CollapseCurve{{5, 6}, {1, 2}, 3.0}}, 0, 1).exponent));
+  CHECK(std::isnan(
+      fit_collapse({CollapseCurve{{1, 2}, {1, 2}, 2.0}, CollapseCurve{{5, 6}, {1, 2}, 3.0}}, 0, 1).exponent));
 }
 
 TEST_CASE("a synthetic ensemble gives back its planted crossovers, with bootstrap errors of the right size") {
@@ -137,7 +138,7 @@ TEST_CASE("a synthetic ensemble gives back its planted crossovers, with bootstra
     ConditionData c;
     c.N = 256;
     c.pressure = p;
-    const double tau1 = 2.0 / p;               // G_r/G0 = 1 + (t/tau1)^-theta: tau* = tau1 e^(1/theta)
+    const double tau1 = 2.0 / p;                   // G_r/G0 = 1 + (t/tau1)^-theta: tau* = tau1 e^(1/theta)
     const double g_soft = 0.5 * std::pow(p, 0.9);  // sigma/(G0 gamma) = 1 / (1 + (gamma/g_soft)^2)
     for (int k = 0; k < 40; ++k) {
       SampleData s;
@@ -189,7 +190,8 @@ TEST_CASE("a synthetic ensemble gives back its planted crossovers, with bootstra
   CHECK(find("tau* against p at the largest N").value == doctest::Approx(1.0).epsilon(1e-3));
   CHECK(find("G_r / G0 against t / tau* at short times").value == doctest::Approx(theta).epsilon(0.05));
   CHECK(find("softening strain gamma-dagger(0.1) against p, harmonic").value == doctest::Approx(0.9).epsilon(0.02));
-  CHECK(find("median of the packings' gamma-dagger(0.1) against p, harmonic").value == doctest::Approx(0.9).epsilon(0.02));
+  CHECK(find("median of the packings' gamma-dagger(0.1) against p, harmonic").value ==
+        doctest::Approx(0.9).epsilon(0.02));
   CHECK(find("contact-change density collapse").value == doctest::Approx(0.5).epsilon(0.02));
   const auto a_p = find("first contact change against p");
   CHECK(a_p.value == doctest::Approx(0.5).epsilon(0.1));
@@ -198,7 +200,8 @@ TEST_CASE("a synthetic ensemble gives back its planted crossovers, with bootstra
   CHECK(std::isnan(find("first contact change against N").value));  // one N: not determined
 }
 
-TEST_CASE("oscillation ensembles: means per (omega, gamma0) and the crossover G'' = G' of a Kelvin-Voigt-Maxwell model") {
+TEST_CASE(
+    "oscillation ensembles: means per (omega, gamma0) and the crossover G'' = G' of a Kelvin-Voigt-Maxwell model") {
   // G* = G0 + i omega eta + Maxwell: G' = G0 + G1 w^2 t^2 / (1 + w^2 t^2), G'' = eta w + G1 w t / (1 + w^2 t^2).
   auto model = [](double w, double G0, double eta) {
     const double G1 = 4.0, t = 10.0, x = w * t;

@@ -44,8 +44,8 @@ TEST_CASE("the cycle analysis recovers a planted waveform: harmonics, dissipatio
   for (double t : protocol::output_times(r.options)) {
     protocol::RelaxSample x{};
     x.t = t;
-    x.sigma_xy = r.sigma_pre + g0 * (Gs * std::sin(w * t) + Gl * std::cos(w * t)) + a3 * std::sin(3.0 * w * t + 0.4) +
-                 drift * t;
+    x.sigma_xy =
+        r.sigma_pre + g0 * (Gs * std::sin(w * t) + Gl * std::cos(w * t)) + a3 * std::sin(3.0 * w * t + 0.4) + drift * t;
     x.steps = static_cast<std::int64_t>(10.0 * t);
     r.samples.push_back(x);
   }
@@ -199,7 +199,8 @@ double stress_at(const protocol::RelaxRun& r, double t) {
   while (k + 2 < S.size() && S[k + 1].t < t) ++k;
   const double x = std::log(t), x0 = std::log(S[k - 1].t), x1 = std::log(S[k].t), x2 = std::log(S[k + 1].t);
   const double y0 = S[k - 1].sigma_xy, y1 = S[k].sigma_xy, y2 = S[k + 1].sigma_xy;
-  const double v = y0 * (x - x1) * (x - x2) / ((x0 - x1) * (x0 - x2)) + y1 * (x - x0) * (x - x2) / ((x1 - x0) * (x1 - x2)) +
+  const double v = y0 * (x - x1) * (x - x2) / ((x0 - x1) * (x0 - x2)) +
+                   y1 * (x - x0) * (x - x2) / ((x1 - x0) * (x1 - x2)) +
                    y2 * (x - x0) * (x - x1) / ((x2 - x0) * (x2 - x1));
   return v - r.sigma_pre;
 }
