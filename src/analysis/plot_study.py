@@ -106,8 +106,11 @@ def fig3(conds, ex, out):
         x = np.array([c["p"] * N * N for c in sub])
         axs[0].errorbar(x, [c["G0"] * N ** (2 * mu) for c in sub], yerr=[c["G0_se"] * N ** (2 * mu) for c in sub],
                         fmt="o-", color=col[N], label=f"N = {N}", ms=4)
-        axs[1].errorbar(x, [c["tau"] / N ** (2 * lam) for c in sub], yerr=[c["tau_se"] / N ** (2 * lam) for c in sub],
-                        fmt="s-", color=col[N], label=f"N = {N}", ms=4)
+        # tau* is known only where relaxation ran; matplotlib's errorbar refuses all-NaN errors.
+        tau = np.array([c["tau"] / N ** (2 * lam) for c in sub])
+        if np.any(np.isfinite(tau)):
+            tau_se = np.nan_to_num([c["tau_se"] / N ** (2 * lam) for c in sub])
+            axs[1].errorbar(x, tau, yerr=tau_se, fmt="s-", color=col[N], label=f"N = {N}", ms=4)
     axs[0].set(xscale="log", yscale="log", xlabel=r"$pN^2$", ylabel=fr"$G_0 N^{{2\mu}}$, $\mu$ = {mu:.3f}",
                title="(a) G0 collapse (cf. Fig. 3a)")
     axs[1].set(xscale="log", yscale="log", xlabel=r"$pN^2$", ylabel=fr"$\tau^*/N^{{2\lambda}}$, $\lambda$ = {lam:.3f}",
@@ -268,8 +271,8 @@ def fig8(conds, out):
 
 
 def fig_oscillation(conds, out):
-    """Ensemble-mean G'/G0 and G''/G0 against omega tau* at the smallest amplitude, every
-    condition at the largest N, with the crossover frequencies marked; and against omega tau0."""
+    """Ensemble-mean G'/G0 and G''/G0 against omega tau0 at the smallest amplitude, every
+    condition at the largest N, with the crossover frequencies marked; and against omega / omega_c."""
     cs = with_data(conds, "oscillate")
     if not cs:
         return print("fig_oscillation: no oscillation data; skipped")
@@ -279,20 +282,21 @@ def fig_oscillation(conds, out):
         w, g0 = o["omega"][:], o["gamma0"][:]
         sel = g0 == g0.min()
         w = w[sel]
-        for ax, x in ((a, w), (b, w * c["tau"])):
-            if ax is b and not np.isfinite(c["tau"]):
+        cg, wc = o["crossover_gamma0"][:], o["omega_c"][:]
+        k = np.argmin(cg)
+        for ax, x in ((a, w), (b, w / wc[k])):
+            if ax is b and not np.isfinite(wc[k]):
                 continue
             ax.errorbar(x, o["G_storage"][:][sel] / c["G0"], yerr=o["G_storage_se"][:][sel] / c["G0"], fmt="o-",
                         ms=3, color=col, label=f"G', p = {c['p']:.2g}")
             ax.errorbar(x, o["G_loss"][:][sel] / c["G0"], yerr=o["G_loss_se"][:][sel] / c["G0"], fmt="s--", ms=3,
                         color=col, label=f"G''")
-        cg, wc = o["crossover_gamma0"][:], o["omega_c"][:]
-        k = np.argmin(cg)
         if np.isfinite(wc[k]):
             a.axvline(wc[k], color=col, lw=0.6, ls=":")
     a.set(xscale="log", yscale="log", xlabel=r"$\omega \tau_0$", ylabel=r"$\langle G'\rangle/G_0$, $\langle G''\rangle/G_0$",
           title=f"Oscillatory shear, N = {cs[0]['N']}, smallest $\\gamma_0$")
-    b.set(xscale="log", yscale="log", xlabel=r"$\omega \tau^*$", title=r"against $\omega\tau^*$ (where $\tau^*$ is known)")
+    b.set(xscale="log", yscale="log", xlabel=r"$\omega / \omega_c$",
+          title=r"against $\omega/\omega_c$, $\omega_c$ where $\langle G''\rangle = \langle G'\rangle$")
     a.legend(fontsize=7, ncol=2)
     save(fig, out, "fig_oscillation")
 
