@@ -172,6 +172,13 @@ Options oscillate_keys() {
   return Options("oscillate", std::move(specs));
 }
 
+Options loading_keys(const Loading& l) {
+  if (std::holds_alternative<LinearShear>(l)) return startup_keys();
+  if (std::holds_alternative<ShearReversal>(l)) return reverse_keys();
+  if (std::holds_alternative<Oscillation>(l)) return oscillate_keys();
+  return relax_keys();
+}
+
 namespace {
 /// From lo to hi, per_decade per decade, hi included; lo alone when hi is 0.
 std::vector<double> log_sweep(double lo, double hi, std::int64_t per_decade) {

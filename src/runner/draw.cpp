@@ -227,10 +227,7 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
     return d;
   }
   // The run's scene (spins, the strain) from the options it ran with.
-  protocol::Options keys = osc       ? protocol::oscillate_keys()
-                           : rev     ? protocol::reverse_keys()
-                           : startup ? protocol::startup_keys()
-                                     : protocol::relax_keys();
+  protocol::Options keys = protocol::loading_keys(r.run.options.loading);
   keys.load_text(r.meta.protocol, file + ":/meta/protocol");
   auto opt = protocol::relax_from(keys, file);
   opt.loading = r.run.options.loading;

@@ -71,10 +71,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       fuzz::expect_typed_errors("resume", [&] {
         const auto d = io::read_relax(path);
         if (d.packing.size() > 256) return;
-        const bool startup = protocol::is_startup(d.run.options);
         (void)runner::relax({"",
                              path,
-                             startup ? protocol::startup_keys() : protocol::relax_keys(),
+                             protocol::loading_keys(d.run.options.loading),
                              true,
                              {"max_steps=50", "checkpoint_interval=0"},
                              "fuzz"});

@@ -15,6 +15,10 @@ cd "$T"
 "$J" startup packing.h5 --gamma-dot 1e-3 --gamma-min 1e-4 --gamma-max 1e-2 --samples-per-decade 2 -o startup.h5 >/dev/null
 "$J" startup packing.h5 --gamma-dot 1e-3 --gamma-min 1e-4 --gamma-max 1e-2 --samples-per-decade 2 --max-steps 30 \
   -o startup_partial.h5 >/dev/null || true
+"$J" oscillate packing.h5 --omega 0.1 --cycles 2 -o oscillate.h5 >/dev/null
+"$J" oscillate packing.h5 --omega 0.1 --cycles 2 --max-steps 30 -o oscillate_partial.h5 >/dev/null || true
+"$J" reverse packing.h5 --gamma-dot 1e-3 --gamma-reverse 1e-3 --gamma-min 1e-4 --samples-per-decade 2 --max-steps 40 \
+  -o reverse_partial.h5 >/dev/null || true
 "$J" quasistatic packing.h5 --schedule log --gamma-min 1e-6 --gamma-max 1e-3 --steps 6 -o quasistatic.h5 >/dev/null
 "$J" export packing.h5 -o packing.txt >/dev/null
 "$J" export packing.h5 -o packing.data >/dev/null
@@ -39,6 +43,9 @@ with 1 relax.h5 events_relax
 with 1 startup.h5 events_startup
 with 2 partial.h5 resume_relax
 with 2 startup_partial.h5 resume_startup
+with 1 oscillate.h5 events_oscillate
+with 2 oscillate_partial.h5 resume_oscillate
+with 2 reverse_partial.h5 resume_reverse
 with 3 packing.h5 analyze_packing
 with 7 relax.h5 analyze_relax
 with 11 quasistatic.h5 analyze_quasistatic

@@ -28,6 +28,10 @@ Options reverse_keys();
 Options oscillate_keys();
 Options quasistatic_keys();
 
+/// The key table of a loading's protocol: relax_keys() for a StepStrain, startup_keys(),
+/// reverse_keys() or oscillate_keys() for the others (reading a run file's /meta/protocol).
+Options loading_keys(const Loading& l);
+
 /// The points of a frequency and amplitude sweep (the grid of both; a single point when neither
 /// sweeps), frequencies running fastest.
 struct OscillationPoint {
