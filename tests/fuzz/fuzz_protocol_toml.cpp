@@ -1,4 +1,4 @@
-// Fuzz target: protocol files (TOML) of prepare, relax, startup and quasistatic. Property: what
+// Fuzz target: protocol files (TOML) of prepare, relax, startup, reverse, oscillate and quasistatic. Property: what
 // loads is written back by to_toml() as a file that loads to the same values.
 #include <cstdint>
 #include <cstdio>
@@ -7,14 +7,15 @@
 #include <string>
 
 #include "commands.hpp"
-#include "jamrheo/protocol/keys.hpp"
 #include "fuzz_support.hpp"
+#include "jamrheo/protocol/keys.hpp"
 
 using namespace jamrheo;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  for (auto make : {protocol::prepare_keys, protocol::relax_keys, protocol::startup_keys, protocol::quasistatic_keys}) {
+  for (auto make : {protocol::prepare_keys, protocol::relax_keys, protocol::startup_keys, protocol::reverse_keys,
+                    protocol::oscillate_keys, protocol::quasistatic_keys}) {
     std::string once;
     bool loaded = false;
     fuzz::expect_typed_errors("protocol", [&] {
