@@ -28,7 +28,7 @@ std::vector<CycleResult> cycle_results(const RelaxRun& run, std::size_t n_disks)
     const double t_mid = 0.5 * (S[k0].t + S[k0 + P].t);
     // c_n = (2 / P) sum_k dsigma_k e^(-i n omega t_k); sigma = gamma0 (G' sin + G'' cos) for n = 1.
     std::complex<double> h1, h3, h5;
-    double mean = 0.0, work = 0.0;
+    double mean = 0.0;
     for (std::size_t k = k0; k < k0 + P; ++k) {
       const double ds = S[k].sigma_xy - run.sigma_pre - drift * (S[k].t - t_mid);
       const double ph = w * S[k].t;
@@ -36,7 +36,6 @@ std::vector<CycleResult> cycle_results(const RelaxRun& run, std::size_t n_disks)
       h3 += ds * std::exp(std::complex<double>(0.0, -3.0 * ph));
       h5 += ds * std::exp(std::complex<double>(0.0, -5.0 * ph));
       mean += ds;
-      work += ds * g0 * w * std::cos(ph);
     }
     const double scale = 2.0 / static_cast<double>(P);
     h1 *= scale;
@@ -50,7 +49,8 @@ std::vector<CycleResult> cycle_results(const RelaxRun& run, std::size_t n_disks)
     r.I5 = a1 > 0.0 ? std::abs(h5) / a1 : 0.0;
     r.sigma_mean = mean / static_cast<double>(P);
     r.sigma_drift = drift * T;
-    r.dissipated = work * T / static_cast<double>(P);
+    // The loop integral of sigma d gamma over a sinusoidal strain takes the first harmonic alone.
+    r.dissipated = kPi * g0 * g0 * r.G_loss;
     const auto& end = S[k0 + P];
     r.n_cc = contact_change_density(end.n_make, end.n_break, n_disks);
     r.steps = end.steps - S[k0].steps;

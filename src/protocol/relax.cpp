@@ -205,16 +205,21 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   for (const auto& p : dyn.pairs())
     if (p.delta0 > 0.0) initial.emplace_back(p.i, p.j);
   auto gamma_at = [&](double t) { return strain_at(opt, t); };
+  // The pairs in contact at y (at the strain of the last set_time), sorted.
+  auto contacts_at = [&](const Eigen::VectorXd& y) {
+    PairList now;
+    for (std::size_t k = 0; k < dyn.pairs().size(); ++k)
+      if (dyn.overlap(k, y.data()) > 0.0) now.emplace_back(dyn.pairs()[k].i, dyn.pairs()[k].j);
+    std::sort(now.begin(), now.end());
+    return now;
+  };
   auto record = [&](double t, const Eigen::VectorXd& y) {
     dyn.set_time(t);
     const auto o = dyn.observe(y.data());
     RelaxSample s{};
     s.t = t;
     s.gamma = gamma_at(t);
-    PairList now;
-    for (std::size_t k = 0; k < dyn.pairs().size(); ++k)
-      if (dyn.overlap(k, y.data()) > 0.0) now.emplace_back(dyn.pairs()[k].i, dyn.pairs()[k].j);
-    std::sort(now.begin(), now.end());
+    const PairList now = contacts_at(y);
     const auto d = diff_contacts(initial, now);
     s.n_make = static_cast<std::int64_t>(d.made.size());
     s.n_break = static_cast<std::int64_t>(d.broken.size());
@@ -391,11 +396,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     }
     if (t >= t_stop && t_stop < times.back()) {
       // A turn: the next leg's path; the contacts now are those n_cc counts from until the next.
-      std::vector<std::pair<std::int32_t, std::int32_t>> now;
-      for (std::size_t k = 0; k < dyn.pairs().size(); ++k)
-        if (dyn.overlap(k, y.data()) > 0.0) now.emplace_back(dyn.pairs()[k].i, dyn.pairs()[k].j);
-      std::sort(now.begin(), now.end());
-      run.turn_contacts = std::move(now);
+      run.turn_contacts = contacts_at(y);
       dyn.set_path(strain_path(opt, t));
       dyn.set_time(t);
       t_stop = stop_after(t);

@@ -35,7 +35,7 @@ std::complex<double> linear_modulus(const State& s, double omega) {
 
 TEST_CASE("the cycle analysis recovers a planted waveform: harmonics, dissipation, drift, events") {
   // sigma - sigma_pre = gamma0 (G' sin + G'' cos) + a3 sin(3 w t + 0.4) + a linear drift; the
-  // harmonics come back to rounding, the drift is taken out, the dissipation is pi gamma0^2 G''.
+  // harmonics come back to rounding, the drift is taken out.
   protocol::RelaxRun r;
   const protocol::Oscillation osc{1e-3, 0.02, 3, 64};
   r.options.loading = osc;
@@ -59,7 +59,6 @@ TEST_CASE("the cycle analysis recovers a planted waveform: harmonics, dissipatio
     CHECK(k.I3 == doctest::Approx(a3 / (g0 * std::hypot(Gs, Gl))).epsilon(1e-10));
     CHECK(k.I5 < 1e-12);
     CHECK(k.sigma_drift == doctest::Approx(drift * protocol::period(osc)).epsilon(1e-9));
-    CHECK(k.dissipated == doctest::Approx(kPi * g0 * g0 * Gl).epsilon(1e-10));
   }
   CHECK(c[0].makes + c[0].breaks == 0);
   CHECK(c[1].makes == 1);
@@ -113,7 +112,6 @@ TEST_CASE("a contact-free gas has G' = G'' = 0, in the time domain and in the fr
   for (const auto& c : protocol::cycle_results(run, gas.size())) {
     CHECK(c.G_storage == 0.0);
     CHECK(c.G_loss == 0.0);
-    CHECK(c.dissipated == 0.0);
   }
   CHECK(run.events.empty());
   const auto g = linear_modulus(gas, 0.1);
