@@ -33,9 +33,10 @@ class LinearResponse {
 /// `dyn` (a linearised scene) in the periodic steady state of gamma(t) = Re(gamma0 e^(i omega t)):
 /// the stress change Re(G* gamma0 e^(i omega t)) that the exact solution of
 /// (i omega - J0) y = b + i omega c carries (Dynamics::strain_forcing, rate_forcing), by a sparse
-/// LU factorisation per frequency (measured at N = 1024, p = 1e-3: about 0.4 s a frequency). In
-/// linear response this is i omega times the Fourier transform of the relaxation modulus of the
-/// same dynamics. For sin(omega t): sigma = gamma0 (G' sin + G'' cos).
+/// LU factorisation per frequency (measured at N = 1024, p = 1e-3: about 0.4 s a frequency). It is
+/// i omega times the Fourier transform of the response to a true step, whose delta-function rate
+/// also kicks the disks through the dashpots (protocol::relax's step leaves them at rest). For
+/// sin(omega t): sigma = gamma0 (G' sin + G'' cos).
 std::vector<std::complex<double>> complex_modulus(const Dynamics& dyn, const std::vector<double>& omegas);
 
 /// The eigenmode solution behind the Integrator interface: advance_to(t) goes straight to t, and
