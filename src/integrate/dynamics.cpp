@@ -27,7 +27,27 @@ Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, do
   size_ = static_cast<Index>(opt_.spins ? 5 * n_ : 4 * n_);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(size_);
   rebuild(zero.data());
+  for (const auto& p : pairs_)
+    if (p.delta0 > 0.0) reference_contacts_.push_back({p.i, p.j, p.f0 * p.d0.transpose()});
   if (opt_.linearised) linear_ = std::make_shared<const LinearisedScene>(*this);
+}
+
+void Dynamics::set_stress_control(const StressControl& c) {
+  if (linear_) throw std::logic_error("set_stress_control: the linearised scene's strain is imposed");
+  if (!(c.inertia > 0.0)) throw std::invalid_argument("set_stress_control: the box's inertia must be positive");
+  if (!control_) size_ += 2;
+  control_ = true;
+  control_opt_ = c;
+  // The sample's own moment of inertia about its mid-plane, sum m_i (y_i - <y>)^2.
+  double m = 0.0, my = 0.0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    m += mass_[i];
+    my += mass_[i] * r0_[i].y();
+  }
+  double I = 0.0;
+  for (std::size_t i = 0; i < n_; ++i) I += mass_[i] * std::pow(r0_[i].y() - my / m, 2);
+  box_inertia_ = c.inertia * I;
+  gamma_dot_ = 0.0;
 }
 
 void Dynamics::set_gamma_dot(double gamma_dot) {
@@ -58,10 +78,45 @@ Mat2 Dynamics::linear_stiffness(const ReferencePair& p) const {
 
 double Dynamics::reduced_mass(Index k) const {
   const auto n2 = static_cast<Index>(2 * n_);
+  if (control_ && k == reduced_size() - 1) return box_inertia_;
   return k < n2 ? mass_[static_cast<std::size_t>(k / 2)] : inertia_[static_cast<std::size_t>(k - n2)];
 }
 
+// Reduced unknowns: v (2N), w (N), gamma_dot; positions: u (2N), gamma. The unknowns of y are
+// u, v, w, gamma, gamma_dot.
+void Dynamics::reduce(const double* b, double c, const Eigen::SparseMatrix<double>& H, Eigen::VectorXd& r) const {
+  const auto n2 = static_cast<Index>(2 * n_);
+  const Index m = reduced_size();
+  const Index mv = control_ ? m - 1 : m;
+  r.resize(m);
+  for (Index k = 0; k < mv; ++k) r[k] = reduced_mass(k) * b[n2 + k];
+  if (!control_) {
+    r.head(n2) -= c * (H * Eigen::Map<const Eigen::VectorXd>(b, n2));
+    return;
+  }
+  Eigen::VectorXd bp(n2 + 1);
+  bp.head(n2) = Eigen::Map<const Eigen::VectorXd>(b, n2);
+  bp[n2] = b[g_index()];
+  r[m - 1] = box_inertia_ * b[r_index()];
+  const Eigen::VectorXd hb = H * bp;
+  r.head(n2) -= c * hb.head(n2);
+  r[m - 1] -= c * hb[n2];
+}
+
+void Dynamics::expand(const double* b, double c, const Eigen::VectorXd& xr, double* x) const {
+  const auto n2 = static_cast<Index>(2 * n_);
+  const Index m = reduced_size();
+  const Index mv = control_ ? m - 1 : m;
+  for (Index k = 0; k < n2; ++k) x[k] = b[k] + c * xr[k];
+  for (Index k = 0; k < mv; ++k) x[n2 + k] = xr[k];
+  if (control_) {
+    x[g_index()] = b[g_index()] + c * xr[m - 1];
+    x[r_index()] = xr[m - 1];
+  }
+}
+
 Vec2 Dynamics::position(std::size_t i, const double* y) const {
+  sync(y);
   const double* u = y + u_index(i);
   return {r0_[i].x() + gamma_ * r0_[i].y() + u[0], r0_[i].y() + u[1]};
 }
@@ -139,6 +194,7 @@ double Dynamics::dashpot(std::size_t k, double delta, bool in) const {
 }
 
 std::size_t Dynamics::rebuild(const double* y) {
+  sync(y);
   box_.set_gamma(box0_.gamma() + gamma_);
   gamma_build_ = gamma_;
   Vec2Array p(n_);
@@ -181,12 +237,24 @@ std::size_t Dynamics::rebuild(const double* y) {
   }
   u_build_.resize(n_);
   for (std::size_t i = 0; i < n_; ++i) u_build_[i] = Vec2(y[u_index(i)], y[u_index(i) + 1]);
+  count_dropped();
   ++pattern_version_;
   ++rebuilds_;
   return pairs_.size();
 }
 
+void Dynamics::count_dropped() {
+  std::vector<std::pair<std::int32_t, std::int32_t>> now;
+  now.reserve(pairs_.size());
+  for (const auto& p : pairs_) now.emplace_back(p.i, p.j);
+  std::sort(now.begin(), now.end());
+  dropped_virial_ = Mat2::Zero();
+  for (const auto& c : reference_contacts_)
+    if (!std::binary_search(now.begin(), now.end(), std::pair{c.i, c.j})) dropped_virial_ += c.virial;
+}
+
 double Dynamics::max_displacement_since_build(const double* y) const {
+  sync(y);
   double m = 0.0;
   for (std::size_t i = 0; i < n_; ++i) m = std::max(m, (Vec2(y[u_index(i)], y[u_index(i) + 1]) - u_build_[i]).norm());
   // The reference shears too: across the largest candidate pair it moves by |dgamma| rc, which
@@ -208,6 +276,7 @@ void Dynamics::restore_pairs(std::vector<ReferencePair> pairs, std::vector<std::
   mode_ = std::move(modes);
   sliding_ = std::move(sliding);
   u_build_ = std::move(u_build);
+  count_dropped();
   ++pattern_version_;
 }
 
@@ -222,6 +291,7 @@ void Dynamics::set_sliding(std::size_t pair) {
 }
 
 std::size_t Dynamics::sync_modes(const double* y) {
+  sync(y);
   std::size_t changed = 0;
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const std::uint8_t m = geometry(pairs_[k], y, gamma_).delta > 0.0 ? 1 : 0;
@@ -234,9 +304,13 @@ std::size_t Dynamics::sync_modes(const double* y) {
   return changed;
 }
 
-double Dynamics::overlap(std::size_t pair, const double* y) const { return geometry(pairs_[pair], y, gamma_).delta; }
+double Dynamics::overlap(std::size_t pair, const double* y) const {
+  sync(y);
+  return geometry(pairs_[pair], y, gamma_).delta;
+}
 
 double Dynamics::overlap_rate(std::size_t pair, const double* y) const {
+  sync(y);
   const auto& p = pairs_[pair];
   const auto g = geometry(p, y, gamma_);
   const Vec2 vi(y[v_index(static_cast<std::size_t>(p.i))], y[v_index(static_cast<std::size_t>(p.i)) + 1]);
@@ -246,6 +320,7 @@ double Dynamics::overlap_rate(std::size_t pair, const double* y) const {
 }
 
 void Dynamics::overlaps(const double* y, double* g) const {
+  sync(y);
   for (std::size_t k = 0; k < pairs_.size(); ++k) g[k] = sliding_[k] ? 1.0 : geometry(pairs_[k], y, gamma_).delta;
 }
 
@@ -278,8 +353,12 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
   if (alpha) std::fill(alpha, alpha + n_, 0.0);
   const double* v = y + n2;
   const double* w = opt_.spins ? y + 2 * n2 : nullptr;
+  double box = 0.0;  // the force on the box, A S (Observation::box_stress)
   for_each_pair(y, [&](const PairState& ps) {
-    if (!ps.acts()) return;
+    if (!ps.acts()) {
+      if (control_) box += box_term(ps, Vec2::Zero());
+      return;
+    }
     const auto& [k, p, g, in, dp, i, j] = ps;
     if (in && !(opt_.subtract_residual_forces && p.delta0 > 0.0)) {
       base_[2 * i] += p.f0.x();
@@ -298,6 +377,7 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
         alpha[j] += radius_[j] * tq;
       }
     }
+    if (control_) box += box_term(ps, f);
     a[2 * i] += f.x();
     a[2 * i + 1] += f.y();
     a[2 * j] -= f.x();
@@ -308,6 +388,24 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
     a[2 * i + 1] = (a[2 * i + 1] + base_[2 * i + 1]) / mass_[i];
     if (alpha) alpha[i] /= inertia_[i];
   }
+  if (control_) {
+    if (!opt_.subtract_residual_forces) box -= dropped_virial_(0, 1);
+    ydot[g_index()] = gamma_dot_;
+    ydot[r_index()] = (box0_.area() * control_opt_.sigma - box) / box_inertia_;
+  }
+}
+
+// The generalised force on the strain, -(dE/dgamma + dR/dgamma_dot) at fixed u and v: a pair's
+// separation moves by d0_y x per unit strain and its dashpot's velocity by -d0_y x per unit rate,
+// so that each pair adds its force on i along x times d0_y (f_i = dE/d dr, f^v_i = dR/d gamma_dot
+// / d0_y along x).
+double Dynamics::box_term(const PairState& ps, const Vec2& f_change) const {
+  const bool before = ps.p.delta0 > 0.0;
+  const bool base_now = ps.in && !(opt_.subtract_residual_forces && before);
+  const bool base_ref = before && !opt_.subtract_residual_forces;
+  double fx = f_change.x();
+  if (base_now != base_ref) fx += base_now ? ps.p.f0.x() : -ps.p.f0.x();
+  return fx * ps.p.d0.y();
 }
 
 // Velocities relative to the affine flow at the disk's position: v_lab - gamma_dot y x with
@@ -333,12 +431,17 @@ Observation Dynamics::observe(const double* y) const {
   // vir: the full elastic virial; dvir: its change from the packing before the strain,
   // f dr - f0 d0 = f0 D + (f - f0) dr summed over pairs in contact now, plus f0 d0 of pairs
   // that were in contact before and are not now (with sign -), or the reverse.
-  Mat2 vir = Mat2::Zero(), dvir = Mat2::Zero(), virv = Mat2::Zero();
+  // Reference contacts no longer among the candidate pairs count as broken.
+  Mat2 vir = Mat2::Zero(), dvir = -dropped_virial_, virv = Mat2::Zero();
+  double box = control_ && !opt_.subtract_residual_forces ? -dropped_virial_(0, 1) : 0.0;
   for_each_pair(y, [&](const PairState& ps) {
     const auto& [k, p, g, in, dp, i, j] = ps;
     if (g.delta > 0.0) ++o.contacts;
     const bool before = p.delta0 > 0.0;
-    if (dp > 0.0 && law_.tau0 != 0.0) virv += dp * viscous_force(p, g.rhat, g.delta, v, w) * g.dr.transpose();
+    const Vec2 fv = dp > 0.0 && law_.tau0 != 0.0 ? Vec2(dp * viscous_force(p, g.rhat, g.delta, v, w)) : Vec2::Zero();
+    virv += fv * g.dr.transpose();
+    if (control_ && ps.acts()) box += box_term(ps, (in ? force_change(p, g) : Vec2::Zero()) + fv);
+    if (control_ && !ps.acts()) box += box_term(ps, Vec2::Zero());
     if (!in) {
       if (before) dvir -= p.f0 * p.d0.transpose();
       return;
@@ -355,6 +458,7 @@ Observation Dynamics::observe(const double* y) const {
   o.sigma = (vir + rest) / V;
   o.dsigma = (dvir + rest) / V;
   o.sigma_viscous = virv / V;
+  o.box_stress = box / V;
   return o;
 }
 
@@ -366,6 +470,7 @@ Mat2 Dynamics::reference_stress() const {
 }
 
 State Dynamics::state(const double* y, double time) const {
+  sync(y);
   State s;
   s.box = box_;
   s.radius = radius_;

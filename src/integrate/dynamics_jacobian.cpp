@@ -27,6 +27,11 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
   t.reserve(static_cast<std::size_t>(n2) + pairs_.size() * 64);
   for (Index k = 0; k < n2; ++k) t.emplace_back(k, n2 + k, 1.0);
   const double tau0 = law_.tau0;
+  // Stress control: the strain moves every pair by d0_y x (like u_j - u_i), its rate enters the
+  // dashpots as -d0_y x (like v_i - v_j); the box row is -(1 / I_b) sum_pairs d0_y f_x.
+  const Index G = control_ ? g_index() : 0, GD = control_ ? r_index() : 0;
+  const double ib = control_ ? 1.0 / box_inertia_ : 0.0;
+  if (control_) t.emplace_back(G, GD, 1.0);
   for_each_pair(y, [&](const PairState& ps) {
     if (!ps.acts()) return;
     const auto& [k, p, g, in, dp, i, j] = ps;
@@ -48,6 +53,14 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
     add_block(t, vi, uj, A, mi);
     add_block(t, vj, ui, A, mj);
     add_block(t, vj, uj, A, -mj);
+    const double dy = p.d0.y();
+    if (control_) {
+      add_col(t, vi, G, A.col(0), dy * mi);
+      add_col(t, vj, G, A.col(0), -dy * mj);
+      add_row(t, GD, uj, A.row(0).transpose(), -dy * ib);
+      add_row(t, GD, ui, A.row(0).transpose(), dy * ib);
+      t.emplace_back(GD, G, -dy * dy * A(0, 0) * ib);
+    }
     if (tau0 == 0.0) return;
     const double c = tau0 * kk;
     const Mat2 I2 = Mat2::Identity();
@@ -55,6 +68,14 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
     add_block(t, vi, vj, I2, c * mi);
     add_block(t, vj, vi, I2, c * mj);
     add_block(t, vj, vj, I2, -c * mj);
+    if (control_) {
+      // d f^v_i / d gamma_dot = c d0_y x; the box row: d f^v_x / d v_i = -c x.
+      t.emplace_back(vi, GD, c * dy * mi);
+      t.emplace_back(vj, GD, -c * dy * mj);
+      t.emplace_back(GD, vi, c * dy * ib);
+      t.emplace_back(GD, vj, -c * dy * ib);
+      t.emplace_back(GD, GD, -c * dy * dy * ib);
+    }
     if (!w) return;
     const Index wi = w_index(i), wj = w_index(j);
     const double Ri = radius_[i], Rj = radius_[j];
@@ -62,6 +83,11 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
     add_col(t, vi, wj, th, -c * Rj * mi);
     add_col(t, vj, wi, th, c * Ri * mj);
     add_col(t, vj, wj, th, c * Rj * mj);
+    if (control_) {
+      // d f^v_x / d w = -c R t_x.
+      t.emplace_back(GD, wi, c * Ri * th.x() * dy * ib);
+      t.emplace_back(GD, wj, c * Rj * th.x() * dy * ib);
+    }
     // Torque factor tq = t . f^v: d tq/d dr = -(f^v . n) t^T / r + tau0 k'/S (t . dv) n^T.
     const Vec2 fv = -c * dv;
     const Vec2 dtq = (-fv.dot(nh) / g.r) * th + (tau0 * kp / g.rs) * th.dot(dv) * nh;
@@ -73,6 +99,10 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
       add_row(t, row, vj, th, c * s);
       t.emplace_back(row, wi, -c * Ri * s);
       t.emplace_back(row, wj, -c * Rj * s);
+      if (control_) {
+        t.emplace_back(row, G, s * dtq.x() * dy);
+        t.emplace_back(row, GD, c * s * th.x() * dy);
+      }
     }
   });
   Eigen::SparseMatrix<double> J(size_, size_);
@@ -98,11 +128,36 @@ void Dynamics::newton_pair(Triplets& tk, Triplets& th, const ReferencePair& p, c
   add_block(tk, uj, uj, Kb);
   add_block(tk, ui, uj, Kb, -1.0);
   add_block(tk, uj, ui, Kb, -1.0);
-  if (!opt_.spins) return;
-  // B = tau0 k P^T P with P = [1 (v_i), -1 (v_j), R_i t (w_i), R_j t (w_j)].
   const Vec2 tt(-nh.y(), nh.x());
   const Index wi = n2 + static_cast<Index>(i), wj = n2 + static_cast<Index>(j);
   const double Ri = radius_[i], Rj = radius_[j], cb = c * b;
+  if (control_) {
+    // The strain is a position like u_j - u_i along d0_y x, its rate a velocity like v_i - v_j:
+    // H gains P_g = d0_y x (u_i: -1, u_j: +1), B gains the rate column of P, -d0_y x.
+    const Index gh = n2, gk = reduced_size() - 1;
+    const double dy = p.d0.y();
+    const Vec2 ag = dy * A.col(0);
+    add_col(th, ui, gh, ag, -1.0);
+    add_col(th, uj, gh, ag);
+    add_row(th, gh, ui, ag, -1.0);
+    add_row(th, gh, uj, ag);
+    th.emplace_back(gh, gh, dy * dy * A(0, 0));
+    const Vec2 kg = -cb * dy * Vec2::UnitX() - c * c * ag;
+    add_col(tk, ui, gk, kg);
+    add_col(tk, uj, gk, kg, -1.0);
+    add_row(tk, gk, ui, kg);
+    add_row(tk, gk, uj, kg, -1.0);
+    tk.emplace_back(gk, gk, cb * dy * dy + c * c * dy * dy * A(0, 0));
+    if (opt_.spins) {
+      const double kw = -cb * dy * tt.x();
+      tk.emplace_back(wi, gk, kw * Ri);
+      tk.emplace_back(wj, gk, kw * Rj);
+      tk.emplace_back(gk, wi, kw * Ri);
+      tk.emplace_back(gk, wj, kw * Rj);
+    }
+  }
+  if (!opt_.spins) return;
+  // B = tau0 k P^T P with P = [1 (v_i), -1 (v_j), R_i t (w_i), R_j t (w_j)].
   add_col(tk, ui, wi, tt, cb * Ri);
   add_col(tk, ui, wj, tt, cb * Rj);
   add_col(tk, uj, wi, tt, -cb * Ri);
@@ -127,7 +182,7 @@ void Dynamics::newton_start(Triplets& tk, Triplets& th) const {
 void Dynamics::newton_finish(const Triplets& tk, const Triplets& th, Eigen::SparseMatrix<double>& K,
                              Eigen::SparseMatrix<double>& H) const {
   const Index m = reduced_size();
-  const auto n2 = static_cast<Index>(2 * n_);
+  const Index n2 = position_size();
   K.resize(m, m);
   K.setFromTriplets(tk.begin(), tk.end());
   H.resize(n2, n2);

@@ -32,6 +32,10 @@ std::unique_ptr<Integrator> make_integrator(Dynamics& dyn, const IntegratorOptio
             "integrator = 'modes' solves the linearised dynamics exactly; it needs dynamics = 'linearised'");
       return std::make_unique<ModeSolution>(dyn);
     case IntegratorKind::kVerlet:
+      if (dyn.stress_controlled())
+        throw InputError(
+            "integrator = 'verlet' integrates imposed strains only; under an imposed stress (creep) use 'cvode' or "
+            "'esdirk'");
       if (dyn.options().events)
         throw InputError(
             "integrator = 'verlet' has no root finding: its scene takes contacts from the sign of the overlap "

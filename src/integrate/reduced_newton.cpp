@@ -109,23 +109,12 @@ int ReducedNewton::setup(SUNMatrix Am) {
 
 int ReducedNewton::solve(N_Vector x, N_Vector b) {
   const auto t0 = std::chrono::steady_clock::now();
-  const Index n2 = static_cast<Index>(2 * dyn_->particles());
-  const Index m = dyn_->reduced_size();
-  const double* bb = N_VGetArrayPointer(b);
-  double* xx = N_VGetArrayPointer(x);
-  const Eigen::Map<const Eigen::VectorXd> bu(bb, n2);
-  if (mass_.size() != m) {
-    mass_.resize(m);
-    for (Index k = 0; k < m; ++k) mass_[k] = dyn_->reduced_mass(k);
-  }
-  rhs_ = mass_.cwiseProduct(Eigen::Map<const Eigen::VectorXd>(bb + n2, m));
   // c is the gamma of the last setup (the integrators correct for a change of gamma since).
   const double c = gamma_setup_;
-  rhs_.head(n2) -= c * (H_ * bu);
+  dyn_->reduce(N_VGetArrayPointer(b), c, H_, rhs_);
   x_ = ldlt_.solve(rhs_);
   if (ldlt_.info() != Eigen::Success) return 1;
-  for (Index k = 0; k < n2; ++k) xx[k] = bb[k] + c * x_[k];
-  for (Index k = 0; k < m; ++k) xx[n2 + k] = x_[k];
+  dyn_->expand(N_VGetArrayPointer(b), c, x_, N_VGetArrayPointer(x));
   solve_seconds_ += seconds_since(t0);
   return 0;
 }

@@ -35,7 +35,8 @@ class ReducedNewton {
   SUNLinearSolver make_linear_solver(SUNContext ctx);
   /// Set up A = I - c J: assemble K(c) at the recorded state and factorise it (0 ok, 1 recoverable).
   int setup(SUNMatrix A);
-  /// x = A^{-1} b through K: x_v from K x_v = M b_v - c H b_u (spins: I b_w), then x_u = b_u + c x_v.
+  /// x = A^{-1} b through K (Dynamics::reduce, Dynamics::expand): x_v from K x_v = M b_v - c H b_u
+  /// (spins: I b_w), then x_u = b_u + c x_v.
   int solve(N_Vector x, N_Vector b);
 
   long factorisations() const { return factorisations_; }
@@ -52,7 +53,7 @@ class ReducedNewton {
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;
   std::uint64_t pattern_ = ~std::uint64_t{0};
   double gamma_setup_ = 0.0;
-  Eigen::VectorXd rhs_, x_, mass_;
+  Eigen::VectorXd rhs_, x_;
   long factorisations_ = 0, analyses_ = 0;
   double setup_seconds_ = 0.0, solve_seconds_ = 0.0;
 };

@@ -65,6 +65,21 @@ struct Observation {
   double energy = 0.0;                ///< elastic energy
   double kinetic = 0.0;               ///< kinetic energy, translational plus rotational
   std::size_t contacts = 0;           ///< pairs with positive overlap
+  /// The shear stress the box feels under stress control, (dE/dgamma + dR/dgamma_dot) / A at
+  /// fixed displacements and velocities (E the elastic energy, R the dissipation function), less
+  /// its value before the strain; equal to dsigma_xy wherever the disks are at rest in force
+  /// balance. 0 without stress control.
+  double box_stress = 0.0;
+};
+
+/// Stress control (creep): the strain is an unknown, driven by the box law
+///   I_b d^2gamma/dt^2 = A (sigma - S),
+/// S the shear stress on the box (Observation::box_stress) and A the area: the plate of a
+/// stress-controlled rheometer with moment of inertia I_b = inertia * sum_i m_i (y_i - <y>)^2,
+/// in units of the sample's own (the inertia the affinely carried disks would give it).
+struct StressControl {
+  double sigma = 0.0;    ///< imposed shear stress beyond that of the packing, k0
+  double inertia = 1.0;  ///< the box's moment of inertia in units of the sample's
 };
 
 /// The strain imposed on the reference as a function of time,
@@ -93,7 +108,7 @@ class Dynamics {
   Dynamics(const State& packing, const physics::PowerLawContact& law, double gamma, const SceneOptions& opt);
 
   std::size_t particles() const { return n_; }
-  /// Number of unknowns: 4N, plus N with spins.
+  /// Number of unknowns: 4N, plus N with spins, plus 2 under stress control.
   Index size() const { return size_; }
   bool spins() const { return opt_.spins; }
   const SceneOptions& options() const { return opt_; }
@@ -110,10 +125,32 @@ class Dynamics {
   const StrainPath& path() const { return path_; }
   /// The strain rate at the time of the last set_time.
   double gamma_dot() const { return gamma_dot_; }
-  /// Move the reference to time t; every evaluation uses the reference of the last call.
+  /// Move the reference to time t; every evaluation uses the reference of the last call. Under
+  /// stress control the strain and its rate are unknowns instead, and every evaluation at y reads
+  /// them from y.
   void set_time(double t) const {
+    if (control_) return;
     gamma_ = path_.gamma_at(t);
     gamma_dot_ = path_.rate_at(t);
+  }
+  /// Impose a shear stress instead of a strain (StressControl): two unknowns, the strain and its
+  /// rate, join y after the spins (g_index, r_index). Before an integrator is made; not for the
+  /// linearised scene (std::logic_error).
+  void set_stress_control(const StressControl& c);
+  bool stress_controlled() const { return control_; }
+  const StressControl& stress_control() const { return control_opt_; }
+  /// I_b of the box law.
+  double box_inertia() const { return box_inertia_; }
+  Index g_index() const { return static_cast<Index>(opt_.spins ? 5 * n_ : 4 * n_); }
+  Index r_index() const { return g_index() + 1; }
+  /// The strain and its rate at y: read from y under stress control, else those of the last set_time.
+  double strain(const double* y) const {
+    sync(y);
+    return gamma_;
+  }
+  double strain_rate(const double* y) const {
+    sync(y);
+    return gamma_dot_;
   }
   double area() const { return box0_.area(); }
   Index u_index(std::size_t i) const { return static_cast<Index>(2 * i); }
@@ -131,10 +168,18 @@ class Dynamics {
   /// positive definite; it drops the velocity-dependent parts of the position derivatives
   /// (exact at rest and for the linearised scene). Also returns H (2N x 2N).
   void newton_blocks(const double* y, double c, Eigen::SparseMatrix<double>& K, Eigen::SparseMatrix<double>& H) const;
-  /// Unknowns of the reduced system: 2N velocities plus N spins (with spins).
-  Index reduced_size() const { return static_cast<Index>(opt_.spins ? 3 * n_ : 2 * n_); }
-  /// Mass of reduced unknown k (m_i for velocities, I_i for spins).
+  /// Unknowns of the reduced system: 2N velocities, N spins (with spins), the strain rate (under
+  /// stress control). H is over the positions: 2N displacements and the strain.
+  Index reduced_size() const { return static_cast<Index>((opt_.spins ? 3 * n_ : 2 * n_) + (control_ ? 1 : 0)); }
+  Index position_size() const { return static_cast<Index>(2 * n_ + (control_ ? 1 : 0)); }
+  /// Mass of reduced unknown k (m_i for velocities, I_i for spins, I_b for the strain rate).
   double reduced_mass(Index k) const;
+  /// The reduced form of (I - c J) x = b: r = diag(M, I, I_b) b_vel - c H b_pos, H from
+  /// newton_blocks at the same c (the strain rate's row with the strain's column of H).
+  void reduce(const double* b, double c, const Eigen::SparseMatrix<double>& H, Eigen::VectorXd& r) const;
+  /// x from the solution xr of K xr = r: velocities, spins and strain rate from xr, positions
+  /// x_pos = b_pos + c xr (displacements from the velocities, the strain from its rate).
+  void expand(const double* b, double c, const Eigen::VectorXd& xr, double* x) const;
 
   /// A linearised scene's forcing by the strain and by its rate, f = J0 y + gamma b + gamma_dot c:
   /// b (per unit strain) and c (per unit rate). std::logic_error for the full dynamics.
@@ -232,6 +277,17 @@ class Dynamics {
   /// Kinetic energy into o; returns sum_i m_i v~_i v~_i^T (v, w point into y).
   Mat2 kinetic_part(const double* v, const double* w, Observation& o) const;
   bool in_contact(std::size_t k, double delta) const;
+  /// Under stress control, the strain and its rate from y into the reference.
+  void sync(const double* y) const {
+    if (control_) {
+      gamma_ = y[g_index()];
+      gamma_dot_ = y[r_index()];
+    }
+  }
+  /// A pair's term of the force on the box, (f_i change) . x d0_y: f_change the pair's force on i
+  /// less f0 (elastic change and viscous force), plus f0 where the packing's force of the pair is
+  /// applied now and was not before the strain, or the reverse.
+  double box_term(const PairState& ps, const Vec2& f_change) const;
   /// Engagement of the dashpot of pair k, 0..1: 1 in contact, 0 out, a ramp across the graze
   /// band for sliding pairs.
   double dashpot(std::size_t k, double delta, bool in) const;
@@ -256,6 +312,19 @@ class Dynamics {
   Vec2Array u_build_;
   std::uint64_t pattern_version_ = 0;
   std::size_t rebuilds_ = 0;
+  /// The packing's contacts before the strain (delta0 > 0), sorted by (i, j), with f0 d0^T; and the
+  /// sum of f0 d0^T over those no longer among the candidate pairs (separated by more than the
+  /// skin), which the stress and the box force still count as broken.
+  struct ReferenceContact {
+    std::int32_t i, j;
+    Mat2 virial;
+  };
+  std::vector<ReferenceContact> reference_contacts_;
+  Mat2 dropped_virial_ = Mat2::Zero();
+  void count_dropped();
+  bool control_ = false;
+  StressControl control_opt_;
+  double box_inertia_ = 0.0;
   /// The linearised scene's f0 and J0 (null for the full dynamics).
   std::shared_ptr<const LinearisedScene> linear_;
 };

@@ -97,26 +97,152 @@ TEST_CASE("the analytic Jacobian matches finite differences of the right-hand si
 }
 
 TEST_CASE("the reduced Newton matrix reproduces the full implicit system at rest") {
-  // At rest (v = w = 0) K(c) = diag(M, I) + c B + c^2 H is the exact elimination of I - c J.
-  State s = test::random_sheared_state(24, 0.92, 2, 0.1);
-  Dynamics d(s, {2.0, 1.0}, 1e-3, {});
-  Eigen::VectorXd y = random_unknowns(d, 4, 1e-4, 0.0);
-  const double c = 0.37;
-  const Eigen::MatrixXd A = Eigen::MatrixXd::Identity(d.size(), d.size()) - c * Eigen::MatrixXd(d.jacobian(y.data()));
-  physics::Rng rng(9);
-  Eigen::VectorXd b(d.size());
-  for (Index k = 0; k < b.size(); ++k) b[k] = rng.uniform() - 0.5;
-  const Eigen::VectorXd x = A.partialPivLu().solve(b);
-  Eigen::SparseMatrix<double> K, H;
-  d.newton_blocks(y.data(), c, K, H);
-  const Index n2 = static_cast<Index>(2 * d.particles());
-  Eigen::VectorXd r(d.reduced_size());
-  for (Index k = 0; k < r.size(); ++k) r[k] = d.reduced_mass(k) * b[n2 + k];
-  r.head(n2) -= c * (H * b.head(n2));
-  const Eigen::VectorXd xr = Eigen::MatrixXd(K).ldlt().solve(r);
-  CHECK((Eigen::MatrixXd(K) - Eigen::MatrixXd(K).transpose()).norm() < 1e-14 * Eigen::MatrixXd(K).norm());
-  CHECK((xr - x.tail(d.reduced_size())).norm() < 1e-10 * x.norm());
-  CHECK((b.head(n2) + c * xr.head(n2) - x.head(n2)).norm() < 1e-10 * x.norm());
+  // At rest (v = w = 0) K(c) = diag(M, I) + c B + c^2 H is the exact elimination of I - c J; under
+  // stress control too, with the strain among the positions and its rate among the velocities.
+  for (const bool control : {false, true}) {
+    for (const bool spins : {true, false}) {
+      CAPTURE(control);
+      CAPTURE(spins);
+      State s = test::random_sheared_state(24, 0.92, 2, 0.1);
+      SceneOptions opt;
+      opt.spins = spins;
+      Dynamics d(s, {2.0, 1.0}, 1e-3, opt);
+      if (control) d.set_stress_control({1e-3, 0.7});
+      Eigen::VectorXd y = random_unknowns(d, 4, 1e-4, 0.0);
+      if (control) y[d.g_index()] = 2e-3;
+      const double c = 0.37;
+      const Eigen::MatrixXd J = Eigen::MatrixXd(d.jacobian(y.data()));
+      const Eigen::MatrixXd A = Eigen::MatrixXd::Identity(d.size(), d.size()) - c * J;
+      physics::Rng rng(9);
+      Eigen::VectorXd b(d.size());
+      for (Index k = 0; k < b.size(); ++k) b[k] = rng.uniform() - 0.5;
+      const Eigen::VectorXd x = A.partialPivLu().solve(b);
+      Eigen::SparseMatrix<double> K, H;
+      d.newton_blocks(y.data(), c, K, H);
+      REQUIRE(K.rows() == d.reduced_size());
+      REQUIRE(H.rows() == d.position_size());
+      Eigen::VectorXd r;
+      d.reduce(b.data(), c, H, r);
+      const Eigen::VectorXd xr = Eigen::MatrixXd(K).ldlt().solve(r);
+      Eigen::VectorXd xs(d.size());
+      d.expand(b.data(), c, xr, xs.data());
+      CHECK((Eigen::MatrixXd(K) - Eigen::MatrixXd(K).transpose()).norm() < 1e-14 * Eigen::MatrixXd(K).norm());
+      CHECK((xs - x).norm() < 1e-10 * x.norm());
+      if (control) CHECK(std::abs(x[d.r_index()]) > 1e-3 * x.norm());
+    }
+  }
+}
+
+TEST_CASE("stress control: the Jacobian of the strain and its rate matches finite differences") {
+  for (double alpha : {2.0, 2.5}) {
+    for (bool spins : {true, false}) {
+      for (bool subtract : {false, true}) {
+        CAPTURE(alpha);
+        CAPTURE(spins);
+        CAPTURE(subtract);
+        State s = test::random_sheared_state(30, 0.92, 11, 0.37);
+        SceneOptions opt;
+        opt.spins = spins;
+        opt.subtract_residual_forces = subtract;
+        Dynamics d(s, {alpha, 1.0}, 0.02, opt);
+        d.set_stress_control({3e-3, 0.5});
+        Eigen::VectorXd y = random_unknowns(d, 3, 1e-3, 0.5);
+        y[d.g_index()] = 0.011;
+        y[d.r_index()] = 0.2;
+        const Eigen::MatrixXd J = Eigen::MatrixXd(d.jacobian(y.data()));
+        const Eigen::MatrixXd Jfd = fd_jacobian(d, y, 1e-7);
+        const double err = (J - Jfd).cwiseAbs().maxCoeff();
+        CHECK(J.cwiseAbs().maxCoeff() > 0.5);
+        CHECK(err < 1e-6 * J.cwiseAbs().maxCoeff());
+        // The strain's row and column are not empty.
+        CHECK(J.col(d.g_index()).cwiseAbs().maxCoeff() > 1e-2);
+        CHECK(J.row(d.r_index()).cwiseAbs().maxCoeff() > 1e-4);
+      }
+    }
+  }
+}
+
+TEST_CASE("stress control: the box's stress is the strain derivative of the energy, and drives the strain") {
+  State s = test::random_sheared_state(30, 0.92, 5, 0.1);
+  s.set_at_rest();
+  Dynamics d(s, {2.5, 1.0}, 0.0, {});
+  const double sigma = 2e-3;
+  d.set_stress_control({sigma, 1.0});
+  // I_b: the sample's moment of inertia about its mid-plane.
+  double m = 0.0, my = 0.0, I = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    m += s.mass(i);
+    my += s.mass(i) * s.pos[i].y();
+  }
+  for (std::size_t i = 0; i < s.size(); ++i) I += s.mass(i) * std::pow(s.pos[i].y() - my / m, 2);
+  CHECK(d.box_inertia() == doctest::Approx(I).epsilon(1e-14));
+  Eigen::VectorXd y = random_unknowns(d, 6, 2e-3, 0.0);
+  d.sync_modes(y.data());
+  // dE/dgamma at fixed u, less its value in the packing: central differences of the energy.
+  auto dEdg = [&](Eigen::VectorXd z, double g) {
+    const double h = 1e-6;
+    z[d.g_index()] = g + h;
+    const double ep = d.observe(z.data()).energy;
+    z[d.g_index()] = g - h;
+    const double em = d.observe(z.data()).energy;
+    return (ep - em) / (2 * h);
+  };
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(d.size());
+  for (const double g : {0.0, 4e-3}) {
+    CAPTURE(g);
+    y[d.g_index()] = g;
+    const double want = (dEdg(y, g) - dEdg(zero, 0.0)) / d.area();
+    const auto o = d.observe(y.data());
+    CHECK(std::abs(want) > 1e-5);
+    CHECK(o.box_stress == doctest::Approx(want).epsilon(1e-6));
+    Eigen::VectorXd f(d.size());
+    d.rhs(y.data(), f.data());
+    CHECK(f[d.g_index()] == 0.0);
+    CHECK(f[d.r_index()] == doctest::Approx(d.area() * (sigma - o.box_stress) / d.box_inertia()).epsilon(1e-12));
+  }
+  // The strain and its rate come from y: set_time does not move them.
+  y[d.g_index()] = 0.25;
+  y[d.r_index()] = -0.5;
+  d.set_time(7.0);
+  CHECK(d.strain(y.data()) == 0.25);
+  CHECK(d.strain_rate(y.data()) == -0.5);
+  CHECK_THROWS_AS(Dynamics(s, {2.0, 1.0}, 0.0,
+                           [] {
+                             SceneOptions o;
+                             o.linearised = true;
+                             return o;
+                           }())
+                      .set_stress_control({1e-3, 1.0}),
+                  std::logic_error);
+}
+
+TEST_CASE("a contact of the packing that leaves the pair list still counts as broken in the stress") {
+  // Pull one disk far from its neighbours: after the rebuild its contacts of the packing are no
+  // longer candidate pairs, and the stress change must still subtract their forces.
+  State s = test::prepared(32, 1e-2, 4);
+  Dynamics d(s, {2.0, 1.0}, 0.0, {});
+  const Mat2 ref = d.reference_stress();
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(d.size());
+  // The disk with the most contacts moves by a diameter and a half along x.
+  std::vector<int> z(s.size(), 0);
+  for (const auto& p : d.pairs())
+    if (p.delta0 > 0.0) ++z[static_cast<std::size_t>(p.i)], ++z[static_cast<std::size_t>(p.j)];
+  const auto k = static_cast<std::size_t>(std::max_element(z.begin(), z.end()) - z.begin());
+  REQUIRE(z[k] >= 3);
+  y[d.u_index(k) + 1] = 1.5;
+  std::vector<std::pair<std::int32_t, std::int32_t>> mine;
+  for (const auto& p : d.pairs())
+    if (p.delta0 > 0.0 && (static_cast<std::size_t>(p.i) == k || static_cast<std::size_t>(p.j) == k))
+      mine.emplace_back(p.i, p.j);
+  d.sync_modes(y.data());
+  d.rebuild(y.data());
+  const auto after = d.observe(y.data());
+  std::size_t gone = 0;
+  for (const auto& q : mine)
+    gone += std::none_of(d.pairs().begin(), d.pairs().end(),
+                         [&](const auto& p) { return p.i == q.first && p.j == q.second; });
+  CHECK(gone >= 2);
+  CHECK((after.dsigma - (after.sigma - ref)).norm() < 1e-12 * ref.norm());
 }
 
 TEST_CASE("rebuilding the pair list keeps the forces and the modes") {
