@@ -151,6 +151,10 @@ int run(int argc, char** argv) {
                       "shear reversal: start-up to gamma_reverse, the rate reversed to gamma_end (and back); sigma, "
                       "n_cc against the network at the turn",
                       protocol::reverse_keys(), true, true, "reverse.h5");
+  ProtocolCommand crp(app, "creep",
+                      "creep: a shear stress imposed on the box from rest, the strain an unknown of the dynamics; "
+                      "gamma(t), the compliance, arrest or flow",
+                      protocol::creep_keys(), true, true, "creep.h5");
   ProtocolCommand osc(app, "oscillate",
                       "oscillatory shear gamma0 sin(omega t) from rest in the affine flow: G', G'', harmonics, "
                       "Lissajous curves; frequency and amplitude sweeps",
@@ -224,6 +228,7 @@ int run(int argc, char** argv) {
     if (rel.sub->parsed()) return cli::run_relax(rel.relax_request(argline, protocol::relax_keys()));
     if (su.sub->parsed()) return cli::run_relax(su.relax_request(argline, protocol::startup_keys()));
     if (rev.sub->parsed()) return cli::run_relax(rev.relax_request(argline, protocol::reverse_keys()));
+    if (crp.sub->parsed()) return cli::run_relax(crp.relax_request(argline, protocol::creep_keys()));
     if (osc.sub->parsed()) {
       osc.resolve();
       return cli::run_oscillate({osc.packing, osc.output, osc.keys(), osc.resume, osc_linear, argline}, osc_plot);

@@ -1,6 +1,7 @@
 #include "jamrheo/io/relax_file.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cmath>
 #include <limits>
@@ -84,7 +85,8 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     const bool su = protocol::is_startup(run.options);
     const bool osc = protocol::is_oscillation(run.options);
     const bool rev = protocol::is_reversal(run.options);
-    const std::string G = osc ? "/oscillate" : rev ? "/reversal" : su ? "/startup" : "/relax";
+    const bool creep = protocol::is_creep(run.options);
+    const std::string G = osc ? "/oscillate" : rev ? "/reversal" : su ? "/startup" : creep ? "/creep" : "/relax";
     f.set_attr("/", "schema", "jamrheo" + G);
     f.set_attr("/", "schema_version", kRelaxSchemaVersion);
     write_meta(f, meta);
@@ -110,12 +112,17 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
       f.set_attr(G, "cycles", os->cycles);
       f.set_attr(G, "points_per_cycle", os->points_per_cycle);
       f.set_attr(G, "period", protocol::period(*os));
+    } else if (const auto* k = std::get_if<protocol::Creep>(&run.options.loading)) {
+      f.set_attr(G, "sigma", k->sigma);
+      f.set_attr(G, "box_inertia", k->box_inertia);
+      f.set_attr(G, "t_min", k->t_min);
+      f.set_attr(G, "t_end", k->t_end);
     } else {
       const auto& ls = std::get<protocol::LinearShear>(run.options.loading);
       f.set_attr(G, "gamma_min", ls.gamma_min);
       f.set_attr(G, "gamma_max", ls.gamma_max);
     }
-    f.set_attr(G, "gamma_dot", protocol::strain_rate(run.options));
+    if (!creep) f.set_attr(G, "gamma_dot", protocol::strain_rate(run.options));
     f.set_attr(G, "sigma_pre", run.sigma_pre);
     f.set_attr(G, "p_pre", run.p_pre);
     f.set_attr(G, "G0", run.G0);
@@ -136,8 +143,20 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     w("t", column(S, [](auto& s) { return s.t; }), "tau0",
       osc         ? "time since the start of the oscillation"
       : su || rev ? "time since the start of the flow"
+      : creep     ? "time since the stress was imposed"
                   : "time since the step strain");
-    w("gamma", column(S, [](auto& s) { return s.gamma; }), "", "strain");
+    w("gamma", column(S, [](auto& s) { return s.gamma; }), "", creep ? "strain (an unknown of the dynamics)" : "strain");
+    if (creep) {
+      const double sigma = std::get<protocol::Creep>(run.options.loading).sigma;
+      w("gamma_dot", column(S, [](auto& s) { return s.gamma_dot; }), "1 / tau0", "strain rate");
+      w("compliance", column(S, [sigma](auto& s) { return s.gamma / sigma; }), "1 / k0",
+        "creep compliance J(t) = gamma / sigma");
+      w("compliance_times_G0", column(S, [sigma, G0 = run.G0](auto& s) { return s.gamma * G0 / sigma; }), "",
+        "J(t) G0: 1 where the strain arrests in linear response");
+      w("sigma_box", column(S, [](auto& s) { return s.box_stress; }), "k0",
+        "shear stress the box feels, (dE/dgamma + dR/dgamma_dot) / A less the packing's (equals sigma_xy - "
+        "sigma_pre at rest in force balance)");
+    }
     if (osc || rev) {
       const auto& o = run.options;
       w("gamma_dot", column(S, [&o](auto& s) { return protocol::strain_path(o, s.t).rate_at(s.t); }), "1 / tau0",
@@ -164,8 +183,8 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     w("G_r", column(S, [](auto& s) { return s.G_r; }), "k0",
       osc   ? "(sigma_xy - sigma_pre) / gamma0, gamma0 the strain amplitude"
       : rev ? "(sigma_xy - sigma_pre) / gamma_reverse"
-      : su  ? "(sigma_xy - sigma_pre) / gamma"
-            : "relaxation modulus (sigma_xy - sigma_pre) / gamma0");
+      : su || creep ? "(sigma_xy - sigma_pre) / gamma"
+                    : "relaxation modulus (sigma_xy - sigma_pre) / gamma0");
     w("sigma_xy", column(S, [](auto& s) { return s.sigma_xy; }), "k0", "shear stress (Eq. 5), tension positive");
     w("sigma_xx", column(S, [](auto& s) { return s.sigma_xx; }), "k0", "normal stress xx");
     w("sigma_yy", column(S, [](auto& s) { return s.sigma_yy; }), "k0", "normal stress yy");
@@ -226,7 +245,7 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     f.set_attr("/solver", "setup_seconds", c.setup_seconds);
     f.set_attr("/solver", "solve_seconds", c.solve_seconds);
     f.set_attr("/solver", "rtol", run.options.rtol);
-    f.set_attr("/solver", "atol", protocol::absolute_tolerance(run.options));
+    f.set_attr("/solver", "atol", protocol::absolute_tolerance(run.options, run.G0));
     f.set_attr("/solver", "dt", run.options.dt);
 
     if (run.y.size() > 0) {
@@ -235,7 +254,8 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
       f.set_attr("/checkpoint", "last_step", run.last_step);
       f.set_attr("/checkpoint", "next_sample", static_cast<std::int64_t>(run.next_sample));
       f.write("/checkpoint/y", std::vector<double>(run.y.data(), run.y.data() + run.y.size()),
-              {static_cast<std::uint64_t>(run.y.size())}, "", "unknowns u, v, w (see Dynamics)");
+              {static_cast<std::uint64_t>(run.y.size())}, "",
+              creep ? "unknowns u, v, w, gamma, gamma_dot (see Dynamics)" : "unknowns u, v, w (see Dynamics)");
       const auto& P = run.pairs;
       const auto np = static_cast<std::uint64_t>(P.size());
       f.write("/checkpoint/pair_i", icolumn(P, [](auto& p) { return p.i; }), {np});
@@ -264,16 +284,29 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
   });
 }
 
+namespace {
+constexpr const char* kRelaxSchemas[] = {"jamrheo/relax", "jamrheo/startup", "jamrheo/reversal", "jamrheo/oscillate",
+                                         "jamrheo/creep"};
+}  // namespace
+
+bool is_relax_schema(const std::string& schema) {
+  for (const char* s : kRelaxSchemas)
+    if (schema == s) return true;
+  return false;
+}
+
+std::string relax_schema_names() { return fmt::format("{}", fmt::join(kRelaxSchemas, ", ")); }
+
 RelaxFile read_relax(const std::string& path) {
   Hdf5File f(path, Hdf5File::Mode::kRead);
   const std::string schema = f.has_attr("/", "schema") ? f.attr_string("/", "schema") : "";
-  if (schema != "jamrheo/relax" && schema != "jamrheo/startup" && schema != "jamrheo/oscillate" &&
-      schema != "jamrheo/reversal")
+  if (!is_relax_schema(schema))
     throw FileError(
-        fmt::format("{}: not a jamrheo relaxation, start-up, reversal or oscillation file (attribute /schema is not "
-                    "'jamrheo/relax', 'jamrheo/startup', 'jamrheo/reversal' or 'jamrheo/oscillate')",
-                    path));
-  const bool osc = schema == "jamrheo/oscillate", rev = schema == "jamrheo/reversal";
+        fmt::format("{}: not a jamrheo relaxation, start-up, reversal, oscillation or creep file (attribute /schema "
+                    "is not one of {})",
+                    path, relax_schema_names()));
+  const bool osc = schema == "jamrheo/oscillate", rev = schema == "jamrheo/reversal",
+             creep = schema == "jamrheo/creep";
   const std::string G = schema.substr(std::string("jamrheo").size());
   if (f.attr_int("/", "schema_version") != kRelaxSchemaVersion)
     throw FileError(fmt::format("{}: relax schema version {} is not supported (this build reads version {})", path,
@@ -300,6 +333,9 @@ RelaxFile read_relax(const std::string& path) {
   else if (osc)
     r.options.loading = protocol::Oscillation{f.attr_double(G, "gamma0"), f.attr_double(G, "omega"),
                                               f.attr_int(G, "cycles"), f.attr_int(G, "points_per_cycle")};
+  else if (creep)
+    r.options.loading = protocol::Creep{f.attr_double(G, "sigma"), f.attr_double(G, "box_inertia"),
+                                        f.attr_double(G, "t_min"), f.attr_double(G, "t_end")};
   else if (su)
     r.options.loading = protocol::LinearShear{loading("gamma_dot"), loading("gamma_min"), loading("gamma_max")};
   else
@@ -337,9 +373,18 @@ RelaxFile read_relax(const std::string& path) {
   const auto nbt = rev ? f.read_ints(G + "/n_break_turn") : std::vector<std::int64_t>(ns, 0);
   if (nmt.size() != ns || nbt.size() != ns)
     throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
+  // The strain rate: stored for an oscillation, a reversal and creep; the imposed one otherwise.
+  std::vector<double> gd(ns), sb(ns, 0.0);
+  if (osc || rev || creep) {
+    gd = f.read_doubles(G + "/gamma_dot");
+  } else {
+    for (std::size_t i = 0; i < ns; ++i) gd[i] = protocol::strain_path(r.options, t[i]).rate_at(t[i]);
+  }
+  if (creep) sb = f.read_doubles(G + "/sigma_box");
+  if (gd.size() != ns || sb.size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
   for (std::size_t i = 0; i < t.size(); ++i)
     r.samples.push_back({t[i], Gr[i], sxy[i], sxx[i], syy[i], sv[i], p[i], e[i], k[i], c[i], ev[i], st[i], w[i], gm[i],
-                         nm[i], nb[i], nmt[i], nbt[i]});
+                         nm[i], nb[i], nmt[i], nbt[i], gd[i], sb[i]});
   const auto et = f.read_doubles("/events/t"), eg = f.read_doubles("/events/gamma"),
              er = f.read_doubles("/events/rate");
   const auto ei = f.read_ints("/events/i"), ej = f.read_ints("/events/j"), ek = f.read_ints("/events/kind"),
@@ -391,8 +436,10 @@ RelaxFile read_relax(const std::string& path) {
         d0.size() != 2 * pi.size() || ub.size() != 2 * d.packing.size())
       throw FileError(fmt::format("{}: /checkpoint is inconsistent (datasets of different lengths)", path));
     const auto n = d.packing.size();
-    if (y.size() != 4 * n && y.size() != 5 * n)
-      throw FileError(fmt::format("{}: /checkpoint/y has {} entries (need 4N or 5N, N = {})", path, y.size(), n));
+    const std::size_t extra = creep ? 2 : 0;
+    if (y.size() != 4 * n + extra && y.size() != 5 * n + extra)
+      throw FileError(fmt::format("{}: /checkpoint/y has {} entries (need 4N{} or 5N{}, N = {})", path, y.size(),
+                                  creep ? " + 2" : "", creep ? " + 2" : "", n));
     if (!std::isfinite(r.t) || r.t < 0.0 || !std::isfinite(r.last_step) || r.next_sample > ns)
       throw FileError(
           fmt::format("{}: /checkpoint attributes t = {}, last_step = {}, next_sample = {} are not those "

@@ -172,7 +172,42 @@ Options oscillate_keys() {
   return Options("oscillate", std::move(specs));
 }
 
+Options creep_keys() {
+  const RelaxOptions d;
+  const Creep k;
+  std::vector<OptionSpec> specs{
+      fixed(real("sigma", k.sigma, -1, 1, "k0",
+                 "imposed shear stress beyond the packing's own (the yield stress is ~0.1 p near jamming)")),
+      fixed(real("box_inertia", k.box_inertia, 0, 1e9, "",
+                 "the box's moment of inertia in units of the sample's, sum m_i (y_i - <y>)^2 (the plate of a "
+                 "stress-controlled rheometer)",
+                 true)),
+      fixed(real("t_min", k.t_min, 0, 1e6, "tau0", "first output time after t = 0", true)),
+      real("t_end", k.t_end, 0, 1e12, "tau0", "last output time", true),
+  };
+  for (auto& s : integrator_and_scene_keys()) {
+    // As an oscillation's, a creep's long times would let the packing's residual forces move
+    // its rattlers as much as the stress does.
+    if (s.key == "subtract_residual_forces") {
+      s.default_value = "true";
+      s.help += " (default true for creep: over long times they drive rattlers)";
+    }
+    if (s.key == "atol_scale") s.help = "absolute tolerance = atol_scale * rtol * |sigma| / G0";
+    const std::string key = s.key;
+    specs.push_back(std::move(s));
+    if (key == "subtract_residual_forces") {
+      specs.push_back(boolean("stop_when_relaxed", d.stop_when_relaxed,
+                              "stop once the strain has arrested: (sigma_xy - sigma_pre) / gamma changes by < "
+                              "relaxed_tol per decade"));
+      specs.push_back(real("relaxed_tol", d.relaxed_tol, 0, 1, "",
+                           "relative change over a decade that counts as arrested", true));
+    }
+  }
+  return Options("creep", std::move(specs));
+}
+
 Options loading_keys(const Loading& l) {
+  if (std::holds_alternative<Creep>(l)) return creep_keys();
   if (std::holds_alternative<LinearShear>(l)) return startup_keys();
   if (std::holds_alternative<ShearReversal>(l)) return reverse_keys();
   if (std::holds_alternative<Oscillation>(l)) return oscillate_keys();
@@ -247,7 +282,17 @@ minimize::PrepareOptions prepare_from(const Options& o) {
 
 RelaxOptions relax_from(const Options& opt, const std::string& origin) {
   RelaxOptions r;
-  if (opt.has("gamma_reverse")) {
+  if (opt.has("box_inertia")) {
+    Creep k;
+    k.sigma = opt.get_real("sigma");
+    k.box_inertia = opt.get_real("box_inertia");
+    k.t_min = opt.get_real("t_min");
+    k.t_end = opt.get_real("t_end");
+    if (k.t_end <= k.t_min)
+      throw InputError(fmt::format("{}: t_end = {} must be larger than t_min = {}", origin, k.t_end, k.t_min));
+    if (k.sigma == 0.0) throw InputError(fmt::format("{}: sigma = 0 imposes nothing; give a nonzero stress", origin));
+    r.loading = k;
+  } else if (opt.has("gamma_reverse")) {
     ShearReversal rv;
     rv.gamma_dot = opt.get_real("gamma_dot");
     rv.gamma_min = opt.get_real("gamma_min");
@@ -295,6 +340,12 @@ RelaxOptions relax_from(const Options& opt, const std::string& origin) {
         "{}: integrator = 'modes' is the eigenmode solution of a step strain; an oscillation's linear response "
         "comes from `jamrheo oscillate --linear`",
         origin));
+  if (is_creep(r) && r.integrator != integrate::IntegratorKind::kCvode &&
+      r.integrator != integrate::IntegratorKind::kEsdirk)
+    throw InputError(fmt::format(
+        "{}: integrator = '{}': under an imposed stress the strain is an unknown, which only the stiff integrators "
+        "(cvode, esdirk) carry",
+        origin, integrator));
   r.rtol = opt.get_real("rtol");
   r.atol_scale = opt.get_real("atol_scale");
   r.max_order = static_cast<int>(opt.get_int("max_order"));

@@ -24,6 +24,7 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 
 bool is_startup(const RelaxOptions& o) { return std::holds_alternative<LinearShear>(o.loading); }
 bool is_oscillation(const RelaxOptions& o) { return std::holds_alternative<Oscillation>(o.loading); }
+bool is_creep(const RelaxOptions& o) { return std::holds_alternative<Creep>(o.loading); }
 
 integrate::StrainPath strain_path(const RelaxOptions& o) {
   integrate::StrainPath p;
@@ -34,8 +35,8 @@ integrate::StrainPath strain_path(const RelaxOptions& o) {
   } else if (const auto* c = std::get_if<Oscillation>(&o.loading)) {
     p.amplitude = c->gamma0;
     p.omega = c->omega;
-  } else {
-    p.gamma = std::get<StepStrain>(o.loading).gamma0;
+  } else if (const auto* st = std::get_if<StepStrain>(&o.loading)) {
+    p.gamma = st->gamma0;
   }
   return p;
 }
@@ -92,13 +93,17 @@ integrate::StrainPath strain_path(const RelaxOptions& o, double t) {
 
 double strain_rate(const RelaxOptions& o) { return strain_path(o).rate_at(0.0); }
 
-double strain_at(const RelaxOptions& o, double t) { return strain_path(o, t).gamma_at(t); }
+double strain_at(const RelaxOptions& o, double t) {
+  if (is_creep(o)) throw std::logic_error("strain_at: the strain of a creep run is an unknown (see its samples)");
+  return strain_path(o, t).gamma_at(t);
+}
 
 double first_output_time(const RelaxOptions& o) {
   if (const auto* s = std::get_if<LinearShear>(&o.loading)) return s->gamma_min / s->gamma_dot;
   if (const auto* r = std::get_if<ShearReversal>(&o.loading)) return r->gamma_min / r->gamma_dot;
   if (const auto* c = std::get_if<Oscillation>(&o.loading))
     return period(*c) / static_cast<double>(c->points_per_cycle);
+  if (const auto* k = std::get_if<Creep>(&o.loading)) return k->t_min;
   return std::get<StepStrain>(o.loading).t_min;
 }
 
@@ -106,17 +111,19 @@ double last_output_time(const RelaxOptions& o) {
   if (const auto* s = std::get_if<LinearShear>(&o.loading)) return s->gamma_max / s->gamma_dot;
   if (const auto* r = std::get_if<ShearReversal>(&o.loading)) return reversal_legs(*r).t_end;
   if (const auto* c = std::get_if<Oscillation>(&o.loading)) return period(*c) * static_cast<double>(c->cycles);
+  if (const auto* k = std::get_if<Creep>(&o.loading)) return k->t_end;
   return std::get<StepStrain>(o.loading).t_end;
 }
 
-double strain_scale(const RelaxOptions& o) {
+double strain_scale(const RelaxOptions& o, double G0) {
+  if (const auto* k = std::get_if<Creep>(&o.loading)) return std::abs(k->sigma) / (G0 > 0.0 ? G0 : 1.0);
   if (const auto* c = std::get_if<Oscillation>(&o.loading)) return std::abs(c->gamma0);
   if (const auto* r = std::get_if<ShearReversal>(&o.loading))
     return std::max(std::abs(r->gamma_reverse), std::abs(r->gamma_end));
   return std::abs(strain_at(o, last_output_time(o)));
 }
 
-double absolute_tolerance(const RelaxOptions& o) { return o.atol_scale * o.rtol * strain_scale(o); }
+double absolute_tolerance(const RelaxOptions& o, double G0) { return o.atol_scale * o.rtol * strain_scale(o, G0); }
 
 std::vector<double> output_times(const RelaxOptions& opt) {
   std::vector<double> t;
@@ -163,13 +170,26 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   const bool verlet = opt.integrator == integrate::IntegratorKind::kVerlet;
   integrate::SceneOptions scene = opt.scene;
   if (verlet) scene.events = false;
-  const double atol = absolute_tolerance(opt);
+  const bool resuming = run.y.size() != 0;
+  const bool creep = is_creep(opt);
+  if (!resuming) {
+    try {
+      const auto h = physics::shear_modulus_hessian(packing, law);
+      run.G0 = h.G0;
+      run.G_affine = h.G_affine;
+    } catch (const std::exception&) {
+      run.G0 = run.G_affine = std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+  const double atol = absolute_tolerance(opt, run.G0);
   // A grazing pair's dashpot is engaged across |delta| < the absolute tolerance.
   if (scene.events && opt.graze_band) scene.graze_band = atol;
-  // A start-up's strain grows from 0; a step strain's is imposed at t = 0.
-  integrate::Dynamics dyn(packing, law, strain_at(opt, 0.0), scene);
-  if (!std::holds_alternative<StepStrain>(opt.loading)) dyn.set_path(strain_path(opt, run.t));
-  const bool resuming = run.y.size() != 0;
+  // A start-up's strain grows from 0; a step strain's is imposed at t = 0; creep starts unstrained.
+  integrate::Dynamics dyn(packing, law, creep ? 0.0 : strain_at(opt, 0.0), scene);
+  if (const auto* k = std::get_if<Creep>(&opt.loading))
+    dyn.set_stress_control({k->sigma, k->box_inertia});
+  else if (!std::holds_alternative<StepStrain>(opt.loading))
+    dyn.set_path(strain_path(opt, run.t));
   if (resuming && run.y.size() != dyn.size())
     throw FileError(fmt::format("the checkpoint holds {} unknowns; this scene ({} disks, spins {}) has {}",
                                 run.y.size(), packing.size(), scene.spins ? "on" : "off", dyn.size()));
@@ -181,13 +201,6 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     const Mat2 s0 = dyn.reference_stress();
     run.sigma_pre = s0(0, 1);
     run.p_pre = physics::pressure(s0);
-    try {
-      const auto h = physics::shear_modulus_hessian(packing, law);
-      run.G0 = h.G0;
-      run.G_affine = h.G_affine;
-    } catch (const std::exception&) {
-      run.G0 = run.G_affine = std::numeric_limits<double>::quiet_NaN();
-    }
     run.y = Eigen::VectorXd::Zero(dyn.size());
     run.t = 0.0;
     run.next_sample = 0;
@@ -204,7 +217,8 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   PairList initial;
   for (const auto& p : dyn.pairs())
     if (p.delta0 > 0.0) initial.emplace_back(p.i, p.j);
-  auto gamma_at = [&](double t) { return strain_at(opt, t); };
+  // The strain at t and y: imposed, or (creep) the unknown.
+  auto gamma_at = [&](double t, const Eigen::VectorXd& y) { return creep ? dyn.strain(y.data()) : strain_at(opt, t); };
   // The pairs in contact at y (at the strain of the last set_time), sorted.
   auto contacts_at = [&](const Eigen::VectorXd& y) {
     PairList now;
@@ -218,7 +232,9 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     const auto o = dyn.observe(y.data());
     RelaxSample s{};
     s.t = t;
-    s.gamma = gamma_at(t);
+    s.gamma = gamma_at(t, y);
+    s.gamma_dot = dyn.strain_rate(y.data());
+    s.box_stress = o.box_stress;
     const PairList now = contacts_at(y);
     const auto d = diff_contacts(initial, now);
     s.n_make = static_cast<std::int64_t>(d.made.size());
@@ -239,7 +255,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     else if (const auto* rv = std::get_if<ShearReversal>(&opt.loading))
       s.G_r = o.dsigma(0, 1) / rv->gamma_reverse;
     else
-      s.G_r = s.gamma > 0.0 ? o.dsigma(0, 1) / s.gamma : 0.0;
+      s.G_r = s.gamma != 0.0 && (creep || s.gamma > 0.0) ? o.dsigma(0, 1) / s.gamma : 0.0;
     s.p = physics::pressure(o.sigma);
     s.energy = o.energy;
     s.kinetic = o.kinetic;
@@ -273,7 +289,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   };
   ContactEventBook book(dyn, opt.max_pair_events);
   auto log_crossing = [&](std::size_t k, bool make, double t, const Eigen::VectorXd& y) {
-    if (book.cross(k, make, t, gamma_at(t), y.data(), steps_now, run.events)) ++run.sliding_pairs;
+    if (book.cross(k, make, t, gamma_at(t, y), y.data(), steps_now, run.events)) ++run.sliding_pairs;
   };
 
   auto wall_last_ckpt = Clock::now(), wall_last_progress = Clock::now();
@@ -356,7 +372,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
         dyn.set_time(in.t());
         if (dyn.options().events)
           run.missed_crossings += static_cast<std::int64_t>(
-              book.sweep(in.t(), gamma_at(in.t()), in.y().data(), steps_now, run.events, run.sliding_pairs));
+              book.sweep(in.t(), gamma_at(in.t(), in.y()), in.y().data(), steps_now, run.events, run.sliding_pairs));
         in.start(in.t(), in.y(), 0.0, t_stop);
         continue;
       }
@@ -411,7 +427,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
       // are caught here, so no mode disagrees with its overlap when the integrator restarts.
       if (dyn.options().events)
         run.missed_crossings +=
-            static_cast<std::int64_t>(book.sweep(t, gamma_at(t), y.data(), steps_now, run.events, run.sliding_pairs));
+            static_cast<std::int64_t>(book.sweep(t, gamma_at(t, y), y.data(), steps_now, run.events, run.sliding_pairs));
       in.start(t, y, in.last_step(), t_stop);
     }
     if (housekeeping(t, y, in.last_step())) return;

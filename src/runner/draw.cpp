@@ -205,16 +205,17 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
     return d;
   }
   if (schema == "jamrheo/quasistatic") return draw_quasistatic(file, o);
-  if (schema != "jamrheo/relax" && schema != "jamrheo/startup" && schema != "jamrheo/oscillate" &&
-      schema != "jamrheo/reversal")
-    throw FileError(
-        fmt::format("{}: schema '{}' is not drawn (allowed: jamrheo/packing, jamrheo/relax, jamrheo/startup, "
-                    "jamrheo/reversal, jamrheo/oscillate, jamrheo/quasistatic)",
-                    file, schema));
+  if (!io::is_relax_schema(schema))
+    throw FileError(fmt::format("{}: schema '{}' is not drawn (allowed: jamrheo/packing, {}, jamrheo/quasistatic)",
+                                file, schema, io::relax_schema_names()));
   const auto r = io::read_relax(file);
   const bool startup = schema == "jamrheo/startup", osc = schema == "jamrheo/oscillate",
-             rev = schema == "jamrheo/reversal";
-  const char* run_name = osc ? "oscillation" : rev ? "shear reversal" : startup ? "start-up" : "relaxation";
+             rev = schema == "jamrheo/reversal", creep = schema == "jamrheo/creep";
+  const char* run_name = osc       ? "oscillation"
+                         : rev     ? "shear reversal"
+                         : startup ? "start-up"
+                         : creep   ? "creep"
+                                   : "relaxation";
   if (o.at == "start") {
     if (o.displacements || window)
       throw InputError(
@@ -223,6 +224,7 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
     d.source = file;
     d.what = startup || rev ? "start-up: the packing at rest before the flow"
              : osc          ? "oscillation: the packing before the first cycle"
+             : creep        ? "creep: the packing before the stress"
                             : "relaxation: the packing before the step";
     return d;
   }
@@ -233,27 +235,34 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
   opt.loading = r.run.options.loading;
   State s;
   double t = r.run.t;
+  double gamma = 0.0;  // the strain at t
   std::string which(name(r.run.status));
   if (o.time >= 0.0) {
     const auto* best = &nearest_frame(r.run.frames, o.time, file);
     s = best->state;
     t = s.time;
+    // Creep's strain is the unknown, which the frame's box holds.
+    gamma = creep ? s.box.gamma() - r.packing.box.gamma() : protocol::strain_at(opt, t);
     which = fmt::format("frame {} of {}", best - r.run.frames.data(), r.run.frames.size());
   } else {
     if (r.run.y.size() == 0)
       throw FileError(fmt::format("{}: has no /checkpoint (the run's last state) to draw", file));
     const physics::PowerLawContact law{r.alpha, 1.0};
-    integrate::Dynamics dyn(r.packing, law, protocol::strain_at(opt, 0.0), opt.scene);
-    dyn.set_path(protocol::strain_path(opt, t));
+    integrate::Dynamics dyn(r.packing, law, creep ? 0.0 : protocol::strain_at(opt, 0.0), opt.scene);
+    if (const auto* k = std::get_if<protocol::Creep>(&opt.loading))
+      dyn.set_stress_control({k->sigma, k->box_inertia});
+    else
+      dyn.set_path(protocol::strain_path(opt, t));
     if (r.run.y.size() != dyn.size())
       throw FileError(
           fmt::format("{}: /checkpoint holds {} unknowns, the run's scene {}", file, r.run.y.size(), dyn.size()));
     dyn.set_time(t);
     s = dyn.state(r.run.y.data(), t);
+    gamma = creep ? dyn.strain(r.run.y.data()) : protocol::strain_at(opt, t);
   }
   auto d = draw_state(s, r.alpha);
   d.source = file;
-  d.what = fmt::format("{} at t = {:.4g} tau0, strain {:.4g} ({})", run_name, t, protocol::strain_at(opt, t), which);
+  d.what = fmt::format("{} at t = {:.4g} tau0, strain {:.4g} ({})", run_name, t, gamma, which);
   if (window) {
     // The pairs that crossed in the window, with the kind of their last crossing there.
     std::map<std::pair<std::int32_t, std::int32_t>, std::int32_t> last;
@@ -264,7 +273,7 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
   } else {
     add_net_changes(d, r.packing, s);
   }
-  if (o.displacements) add_displacements(d, r.packing, s, protocol::strain_at(opt, t));
+  if (o.displacements) add_displacements(d, r.packing, s, gamma);
   return d;
 }
 

@@ -126,6 +126,18 @@ std::string relax_report(const std::string& output, const protocol::RelaxRun& r)
                    last.gamma, last.sigma_xy - r.sigma_pre,
                    protocol::contact_change_density(last.n_make, last.n_break, r.u_build.size()),
                    protocol::contact_change_density(last.n_make_turn, last.n_break_turn, r.u_build.size()));
+  } else if (const auto* k = std::get_if<protocol::Creep>(&r.options.loading); k && !r.samples.empty()) {
+    const auto& last = r.samples.back();
+    fmt::format_to(out, "  sigma             {:.6e} imposed, box inertia {} x the sample's; G0 (Hessian) {:.10e}\n",
+                   k->sigma, k->box_inertia, r.G0);
+    fmt::format_to(out,
+                   "  at t = {:<10.4g} gamma = {:.10e}, J G0 = gamma G0 / sigma = {:.8f}, gamma_dot = {:.3e} / tau0\n",
+                   last.t, last.gamma, last.gamma * r.G0 / k->sigma, last.gamma_dot);
+    fmt::format_to(out, "  stress            sigma_xy - sigma_pre = {:.6e}, on the box {:.6e}; p = {:.6e}\n",
+                   last.sigma_xy - r.sigma_pre, last.box_stress, last.p);
+    fmt::format_to(out, "  n_cc              {:.4f} ({} made, {} broken against t = 0)\n",
+                   protocol::contact_change_density(last.n_make, last.n_break, r.u_build.size()), last.n_make,
+                   last.n_break);
   } else if (!r.samples.empty()) {
     const auto& first = r.samples.size() > 1 ? r.samples[1] : r.samples[0];
     const auto& last = r.samples.back();

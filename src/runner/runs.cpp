@@ -87,6 +87,7 @@ Relaxed relax(const RelaxRequest& rq, const RelaxHooks& hooks) {
     auto d = io::read_packing(rq.packing);
     physics::require_jammed(d.state, rq.packing,
                             keys.has("gamma_reverse") ? "reverse"
+                            : keys.has("box_inertia") ? "creep"
                             : keys.has("omega")       ? "oscillate"
                             : keys.has("gamma_dot")   ? "startup"
                                                       : "relax");
@@ -149,8 +150,7 @@ Exported export_file(const std::string& file, const std::string& output, io::Exc
   State packing;
   double alpha = 2.0;
   std::vector<protocol::Frame> frames;
-  if (schema == "jamrheo/relax" || schema == "jamrheo/startup" || schema == "jamrheo/oscillate" ||
-      schema == "jamrheo/reversal") {
+  if (io::is_relax_schema(schema)) {
     auto r = io::read_relax(file);
     packing = std::move(r.packing);
     alpha = r.alpha;

@@ -1,5 +1,7 @@
 #pragma once
-// The HDF5 relaxation schema "jamrheo/relax" (version 1):
+// The HDF5 relaxation schema "jamrheo/relax" (version 1), and its kin for the other loadings of
+// the same loop ("jamrheo/startup", "jamrheo/reversal", "jamrheo/oscillate", "jamrheo/creep",
+// with the group named alike):
 //   /meta        as in packing files (argv, resolved protocol, versions, units, created)
 //   /packing     the reference packing (before the step)
 //   /relax       attrs gamma0, sigma_pre, p_pre, G0, G_affine, G_r_final, status, message,
@@ -17,6 +19,11 @@
 namespace jamrheo::io {
 
 inline constexpr std::int64_t kRelaxSchemaVersion = 1;
+
+/// Whether `schema` is one that read_relax reads (a run of protocol::relax under any loading).
+bool is_relax_schema(const std::string& schema);
+/// Those schemas, comma separated, for messages.
+std::string relax_schema_names();
 
 /// Written atomically: an existing file is replaced only by a complete one.
 void write_relax(const std::string& path, const State& packing, double alpha, const protocol::RelaxRun& run,

@@ -26,10 +26,14 @@ Options reverse_keys();
 /// Oscillation: gamma0, omega, cycles and points_per_cycle, the sweep keys, and the keys of the
 /// integrator and the scene (no samples_per_decade: the outputs are points_per_cycle per period).
 Options oscillate_keys();
+/// Creep: sigma, box_inertia, t_min, t_end, stop_when_relaxed, and the keys of the integrator and
+/// the scene (the stiff integrators only; subtract_residual_forces on by default).
+Options creep_keys();
 Options quasistatic_keys();
 
 /// The key table of a loading's protocol: relax_keys() for a StepStrain, startup_keys(),
-/// reverse_keys() or oscillate_keys() for the others (reading a run file's /meta/protocol).
+/// reverse_keys(), oscillate_keys() or creep_keys() for the others (reading a run file's
+/// /meta/protocol).
 Options loading_keys(const Loading& l);
 
 /// The points of a frequency and amplitude sweep (the grid of both; a single point when neither
@@ -51,7 +55,7 @@ OscillationSweep oscillation_sweep_from(const Options& o, const std::string& ori
 /// values came from (a file, "relax options") in the messages of InputError.
 minimize::PrepareOptions prepare_from(const Options& o);
 /// For relax_keys() a StepStrain; for startup_keys() a LinearShear; for reverse_keys() a
-/// ShearReversal; for oscillate_keys() an
+/// ShearReversal; for creep_keys() a Creep; for oscillate_keys() an
 /// Oscillation (of the keys gamma0 and omega; the sweep's points are oscillation_sweep_from).
 RelaxOptions relax_from(const Options& o, const std::string& origin);
 QuasistaticOptions quasistatic_from(const Options& o, const std::string& origin);

@@ -78,9 +78,25 @@ inline bool operator==(const ShearReversal& a, const ShearReversal& b) {
          a.gamma_end == b.gamma_end && a.legs == b.legs;
 }
 
+/// Creep: at t = 0 a shear stress sigma beyond the packing's own is imposed on the box and held;
+/// the strain is an unknown, driven by the box law of integrate::StressControl (a plate of moment
+/// of inertia box_inertia times the sample's). From rest; outputs at t = 0 and log-spaced in time
+/// from t_min to t_end. Below the yield stress the strain arrests, at sigma / G0 in linear
+/// response; above it the packing flows.
+struct Creep {
+  double sigma = 1e-7;       ///< imposed shear stress, k0
+  double box_inertia = 1.0;  ///< the box's moment of inertia in units of the sample's
+  double t_min = 0.01;       ///< first output time after t = 0, tau0
+  double t_end = 1e5;        ///< last output time, tau0
+};
+
+inline bool operator==(const Creep& a, const Creep& b) {
+  return a.sigma == b.sigma && a.box_inertia == b.box_inertia && a.t_min == b.t_min && a.t_end == b.t_end;
+}
+
 /// What is done to the packing: a step strain (relaxation), a constant rate (start-up), an
-/// oscillation or a shear reversal.
-using Loading = std::variant<StepStrain, LinearShear, Oscillation, ShearReversal>;
+/// oscillation, a shear reversal or an imposed stress (creep).
+using Loading = std::variant<StepStrain, LinearShear, Oscillation, ShearReversal, Creep>;
 
 struct RelaxOptions {
   Loading loading = StepStrain{};
@@ -110,10 +126,12 @@ struct RelaxSample {
   double t, G_r, sigma_xy, sigma_xx, sigma_yy, sigma_xy_viscous, p, energy, kinetic;
   std::int64_t contacts, events, steps;
   double wall;
-  double gamma = 0.0;                    ///< strain at t (strain_at)
+  double gamma = 0.0;                    ///< strain at t (strain_at; creep: the unknown)
   std::int64_t n_make = 0, n_break = 0;  ///< contacts made and broken against the packing before t = 0
   /// Shear reversal: contacts made and broken against the network at the last turn (0 before it).
   std::int64_t n_make_turn = 0, n_break_turn = 0;
+  double gamma_dot = 0.0;   ///< strain rate at t
+  double box_stress = 0.0;  ///< creep: the stress the box feels (Observation::box_stress)
 };
 
 /// A contact that made (kind +1) or broke (kind -1), located by root finding.
@@ -170,18 +188,21 @@ struct RelaxRun {
 bool is_startup(const RelaxOptions& o);
 bool is_oscillation(const RelaxOptions& o);
 bool is_reversal(const RelaxOptions& o);
+/// An imposed stress: the strain is an unknown of the dynamics, not a function of time.
+bool is_creep(const RelaxOptions& o);
 /// The times the imposed strain rate jumps (a reversal's turns; legs of zero length left out),
 /// in (0, last_output_time); none for the other loadings.
 std::vector<double> turning_times(const RelaxOptions& o);
 /// The strain path in effect at t: the leg that contains t (a turn belongs to the leg it starts).
 integrate::StrainPath strain_path(const RelaxOptions& o, double t);
 /// The imposed strain as a function of time (the Dynamics' StrainPath): fixed at gamma0, gamma_dot t,
-/// or gamma0 sin(omega t); a reversal's first leg.
+/// or gamma0 sin(omega t); a reversal's first leg; creep: none (a zero path; the strain is an unknown).
 integrate::StrainPath strain_path(const RelaxOptions& o);
 /// The imposed strain rate at t = 0: gamma_dot of a start-up, gamma0 omega of an oscillation, 0 for
 /// a step strain.
 double strain_rate(const RelaxOptions& o);
-/// The imposed strain at time t (strain_path).
+/// The imposed strain at time t (strain_path); std::logic_error for creep, whose strain is in the
+/// samples.
 double strain_at(const RelaxOptions& o, double t);
 /// The first output time after t = 0 and the last, tau0 (a start-up's gamma_min / gamma_dot and
 /// gamma_max / gamma_dot; an oscillation's period / points_per_cycle and cycles periods).
@@ -189,10 +210,11 @@ double first_output_time(const RelaxOptions& o);
 double last_output_time(const RelaxOptions& o);
 /// The strain the displacements and velocities of a run scale with: the imposed strain at the
 /// last output time (|gamma0| for a step strain, gamma_dot times the final time for a start-up),
-/// the amplitude gamma0 of an oscillation.
-double strain_scale(const RelaxOptions& o);
+/// the amplitude gamma0 of an oscillation, and for creep the strain of linear response,
+/// |sigma| / G0 (G0 the packing's modulus; |sigma| where G0 is not a positive number).
+double strain_scale(const RelaxOptions& o, double G0);
 /// The absolute tolerance of the stiff integrators, atol_scale * rtol * strain_scale.
-double absolute_tolerance(const RelaxOptions& o);
+double absolute_tolerance(const RelaxOptions& o, double G0);
 
 /// The output times: 0 (step strain only), then samples_per_decade per decade from the first to
 /// the last output time (included); an oscillation's k T / points_per_cycle, k = 0 ... cycles

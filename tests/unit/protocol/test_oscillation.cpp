@@ -163,7 +163,7 @@ TEST_CASE("oscillation keys: the sweep grid, and errors naming the key and the r
   CHECK(sw.sweeps());
   const auto o = protocol::relax_from(k, "test");
   REQUIRE(protocol::is_oscillation(o));
-  CHECK(protocol::strain_scale(o) == 1e-6);
+  CHECK(protocol::strain_scale(o, 0.1) == 1e-6);
   CHECK(protocol::output_times(o).size() == 5 * 64 + 1);
   CHECK(protocol::last_output_time(o) == doctest::Approx(5.0 * 2.0 * kPi / 1e-3));
 
