@@ -24,8 +24,8 @@ def main():
     a = ap.parse_args()
     with h5py.File(a.file, "r") as f:
         schema = f.attrs.get("schema")
-        if schema not in ("jamrheo/relax", "jamrheo/startup", "jamrheo/oscillate", "jamrheo/reversal"):
-            sys.exit(f"{a.file}: not a relaxation, start-up, reversal or oscillation file")
+        if schema not in ("jamrheo/relax", "jamrheo/startup", "jamrheo/oscillate", "jamrheo/reversal", "jamrheo/creep"):
+            sys.exit(f"{a.file}: not a relaxation, start-up, reversal, oscillation or creep file")
         g = "/" + schema.split("/")[1]
         ev = {k: f["/events"][k][()] for k in ("t", "gamma", "kind", "graze")}
         t, gamma, ncc = f[g]["t"][()], f[g]["gamma"][()], f[g]["n_cc"][()]

@@ -145,7 +145,8 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
       : su || rev ? "time since the start of the flow"
       : creep     ? "time since the stress was imposed"
                   : "time since the step strain");
-    w("gamma", column(S, [](auto& s) { return s.gamma; }), "", creep ? "strain (an unknown of the dynamics)" : "strain");
+    w("gamma", column(S, [](auto& s) { return s.gamma; }), "",
+      creep ? "strain (an unknown of the dynamics)" : "strain");
     if (creep) {
       const double sigma = std::get<protocol::Creep>(run.options.loading).sigma;
       w("gamma_dot", column(S, [](auto& s) { return s.gamma_dot; }), "1 / tau0", "strain rate");
@@ -181,8 +182,8 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     f.write(G + "/n_make", icolumn(S, [](auto& s) { return s.n_make; }), {ns}, "", "contacts made against t = 0");
     f.write(G + "/n_break", icolumn(S, [](auto& s) { return s.n_break; }), {ns}, "", "contacts broken against t = 0");
     w("G_r", column(S, [](auto& s) { return s.G_r; }), "k0",
-      osc   ? "(sigma_xy - sigma_pre) / gamma0, gamma0 the strain amplitude"
-      : rev ? "(sigma_xy - sigma_pre) / gamma_reverse"
+      osc           ? "(sigma_xy - sigma_pre) / gamma0, gamma0 the strain amplitude"
+      : rev         ? "(sigma_xy - sigma_pre) / gamma_reverse"
       : su || creep ? "(sigma_xy - sigma_pre) / gamma"
                     : "relaxation modulus (sigma_xy - sigma_pre) / gamma0");
     w("sigma_xy", column(S, [](auto& s) { return s.sigma_xy; }), "k0", "shear stress (Eq. 5), tension positive");
@@ -305,8 +306,7 @@ RelaxFile read_relax(const std::string& path) {
         fmt::format("{}: not a jamrheo relaxation, start-up, reversal, oscillation or creep file (attribute /schema "
                     "is not one of {})",
                     path, relax_schema_names()));
-  const bool osc = schema == "jamrheo/oscillate", rev = schema == "jamrheo/reversal",
-             creep = schema == "jamrheo/creep";
+  const bool osc = schema == "jamrheo/oscillate", rev = schema == "jamrheo/reversal", creep = schema == "jamrheo/creep";
   const std::string G = schema.substr(std::string("jamrheo").size());
   if (f.attr_int("/", "schema_version") != kRelaxSchemaVersion)
     throw FileError(fmt::format("{}: relax schema version {} is not supported (this build reads version {})", path,
@@ -383,8 +383,8 @@ RelaxFile read_relax(const std::string& path) {
   if (creep) sb = f.read_doubles(G + "/sigma_box");
   if (gd.size() != ns || sb.size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
   for (std::size_t i = 0; i < t.size(); ++i)
-    r.samples.push_back({t[i], Gr[i], sxy[i], sxx[i], syy[i], sv[i], p[i], e[i], k[i], c[i], ev[i], st[i], w[i], gm[i],
-                         nm[i], nb[i], nmt[i], nbt[i], gd[i], sb[i]});
+    r.samples.push_back({t[i],  Gr[i], sxy[i], sxx[i], syy[i], sv[i], p[i],   e[i],   k[i],  c[i],
+                         ev[i], st[i], w[i],   gm[i],  nm[i],  nb[i], nmt[i], nbt[i], gd[i], sb[i]});
   const auto et = f.read_doubles("/events/t"), eg = f.read_doubles("/events/gamma"),
              er = f.read_doubles("/events/rate");
   const auto ei = f.read_ints("/events/i"), ej = f.read_ints("/events/j"), ek = f.read_ints("/events/kind"),

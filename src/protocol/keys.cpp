@@ -199,8 +199,8 @@ Options creep_keys() {
       specs.push_back(boolean("stop_when_relaxed", d.stop_when_relaxed,
                               "stop once the strain has arrested: (sigma_xy - sigma_pre) / gamma changes by < "
                               "relaxed_tol per decade"));
-      specs.push_back(real("relaxed_tol", d.relaxed_tol, 0, 1, "",
-                           "relative change over a decade that counts as arrested", true));
+      specs.push_back(
+          real("relaxed_tol", d.relaxed_tol, 0, 1, "", "relative change over a decade that counts as arrested", true));
     }
   }
   return Options("creep", std::move(specs));

@@ -426,8 +426,8 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
       // Crossings the root finder could not report (an overlap exactly zero at a restart)
       // are caught here, so no mode disagrees with its overlap when the integrator restarts.
       if (dyn.options().events)
-        run.missed_crossings +=
-            static_cast<std::int64_t>(book.sweep(t, gamma_at(t, y), y.data(), steps_now, run.events, run.sliding_pairs));
+        run.missed_crossings += static_cast<std::int64_t>(
+            book.sweep(t, gamma_at(t, y), y.data(), steps_now, run.events, run.sliding_pairs));
       in.start(t, y, in.last_step(), t_stop);
     }
     if (housekeeping(t, y, in.last_step())) return;

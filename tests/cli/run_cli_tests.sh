@@ -245,6 +245,19 @@ expect_rc 0 "shear reversal at t = 500 tau0, strain 0.01" -- "$J" draw "$T/rv.h5
 expect_rc 2 "gamma_reverse = 1e-07 must be larger than gamma_min = 1e-06" -- "$J" reverse "$T/p.h5" --gamma-reverse 1e-7 -o "$T/x.h5"
 expect_rc 2 "legs = '4' is out of range" -- "$J" reverse "$T/p.h5" --legs 4 -o "$T/x.h5"
 
+# Creep: arrest at sigma / G0, the file, resume, draw, errors.
+expect_rc 0 "J G0 = gamma G0 / sigma = 1.00" -- "$J" creep "$T/p.h5" --sigma 1e-8 --t-end 1e5 -o "$T/cr.h5"
+st=$($PY -c "
+import h5py,sys
+f=h5py.File(sys.argv[1]); g=f['/creep']
+print(f.attrs['schema'], g.attrs['sigma'], g['t'][0], g['gamma'][0], round(float(g['compliance_times_G0'][-1]), 4), g['sigma_box'].attrs['units'])" "$T/cr.h5")
+[ "$st" = "jamrheo/creep 1e-08 0.0 0.0 1.0 k0" ] && ok || bad "creep file: '$st'"
+expect_rc 0 "already finished" -- "$J" creep --resume -o "$T/cr.h5"
+expect_rc 0 "creep at t = 1e\+05 tau0, strain" -- "$J" draw "$T/cr.h5" -o "$T/cr.png"
+expect_rc 0 "0 contact crossings" -- "$J" events "$T/cr.h5"
+expect_rc 2 "integrator = 'verlet': under an imposed stress" -- "$J" creep "$T/p.h5" --integrator verlet -o "$T/x.h5"
+expect_rc 2 "sigma = '2' is out of range" -- "$J" creep "$T/p.h5" --sigma 2 -o "$T/x.h5"
+
 # Every protocol file shipped in protocols/ loads and runs (shortened); studies are checked.
 "$J" prepare --N 32 --pressure 1e-2 -o "$T/tiny.h5" >/dev/null
 for f in "$here"/protocols/*.toml; do
@@ -256,6 +269,7 @@ for f in "$here"/protocols/*.toml; do
     prepare*) args=(prepare "$f" --N 16) ;;
     *relax*) args=(relax "$T/tiny.h5" "$f" --t-end 1 --set t_min=0.1) ;;
     *startup*) args=(startup "$T/tiny.h5" "$f" --set gamma_max=2e-6 --set gamma_min=1e-6) ;;
+    *creep*) args=(creep "$T/tiny.h5" "$f" --t-end 1) ;;
     *reverse*) args=(reverse "$T/tiny.h5" "$f" --gamma-dot 1e-3 --gamma-reverse 1e-4 --gamma-min 1e-5) ;;
     *oscillate*) args=(oscillate "$T/tiny.h5" "$f" --cycles 1 --omega 0.1 --omega-max 0 --gamma0 1e-6 --gamma0-max 0) ;;
     *) args=(quasistatic "$T/tiny.h5" "$f" --steps 3 --gamma-max 0.002) ;;
