@@ -301,6 +301,25 @@ def fig_oscillation(conds, out):
     save(fig, out, "fig_oscillation")
 
 
+def fig_creep(conds, out):
+    """Ensemble-mean creep compliance <J(t)> G0 = <gamma> G0 / sigma against t, every condition,
+    with the fraction of runs that arrested in the legend."""
+    cs = with_data(conds, "creep")
+    if not cs:
+        return print("fig_creep: no creep data; skipped")
+    fig, a = plt.subplots(figsize=(6.2, 4.3))
+    for c, col in zip(cs, colours(len(cs))):
+        g = c["g"]["creep"]
+        t, j, e = g["t"][:], g["J_G0"][:], g["J_G0_se"][:]
+        a.fill_between(t, np.maximum(j - e, 1e-12), j + e, color=col, alpha=0.25, lw=0)
+        a.plot(t, j, color=col, label=f"N = {c['N']}, p = {c['p']:.2g}: arrested {g.attrs['arrested_fraction']:.2f}")
+    a.axhline(1.0, color="0.5", ls="--", lw=0.8)
+    a.set(xscale="log", yscale="log", xlabel=r"$t/\tau_0$", ylabel=r"$\langle J(t)\rangle G_0 = \langle\gamma\rangle G_0/\sigma$",
+          title="Creep: ensemble-mean compliance (band: standard error)")
+    a.legend(fontsize=7)
+    save(fig, out, "fig_creep")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("analysis")
@@ -315,6 +334,7 @@ def main():
     fig7(conds, ex, a.out)
     fig8(conds, a.out)
     fig_oscillation(conds, a.out)
+    fig_creep(conds, a.out)
 
 
 if __name__ == "__main__":

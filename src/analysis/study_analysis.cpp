@@ -22,6 +22,10 @@ bool harmonic(const ConditionData& c) { return c.alpha == 2.0; }
 
 }  // namespace
 
+bool creep_arrested(const SampleData& s) {
+  return s.creep_complete && std::abs(s.creep_rate) * s.creep_t < 1e-3 * std::abs(s.creep_gamma);
+}
+
 std::size_t reference_delta(const AnalysisOptions& opt) {
   std::size_t best = 0;
   for (std::size_t k = 0; k < opt.deltas.size(); ++k)
@@ -37,9 +41,15 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
   std::vector<Curve> relax, qs, ncc, mk, br;
   std::map<double, std::vector<Curve>> su, su_t;
   std::vector<const std::vector<OscillationPoint>*> osc;
+  std::vector<Curve> creep;
+  std::vector<double> arrested;
   for (std::size_t i : idx) {
     const auto& s = c.samples[i];
     if (!s.osc.empty()) osc.push_back(&s.osc);
+    if (!s.creep.x.empty()) {
+      creep.push_back(s.creep);
+      arrested.push_back(creep_arrested(s) ? 1.0 : 0.0);
+    }
     g0.push_back(s.G0);
     z.push_back(s.z);
     dz.push_back(s.delta_z);
@@ -55,6 +65,11 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
     for (const auto& [rate, cv] : s.startup_t) su_t[rate].push_back(cv);
   }
   if (!osc.empty()) r.osc = average_oscillations(osc);
+  r.creep_arrested = kNaN;
+  if (!creep.empty()) {
+    r.creep = log_bin_average(creep, opt.bins_per_decade);
+    r.creep_arrested = mean_se(arrested).mean;
+  }
   // A relaxation stopped once G_r had settled holds its last value up to the longest run, so
   // that the late-time average does not switch between subsets of packings.
   {
@@ -340,6 +355,7 @@ StudyAnalysis analyse_study(const std::vector<ConditionData>& conds, const Analy
     s.delta_z = sd([](const ConditionResult& r) { return r.delta_z; });
     s.tau_star = sd([](const ConditionResult& r) { return r.tau_star; });
     s.gamma_cc = sd([](const ConditionResult& r) { return r.gamma_cc; });
+    s.creep_arrested = sd([](const ConditionResult& r) { return r.creep_arrested; });
     s.gamma_dot_dagger = sd([](const ConditionResult& r) { return r.gamma_dot_dagger; });
     s.gamma_dot_dagger_est = sd([](const ConditionResult& r) { return r.gamma_dot_dagger_est; });
     s.gamma_dagger.resize(opt.deltas.size());

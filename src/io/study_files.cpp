@@ -77,6 +77,25 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st)
         for (std::size_t k = 0; k < w.size(); ++k) s.osc.push_back({w[k], g0[k], gs[k], gl[k]});
       }
     }
+    if (p == "creep") {
+      Hdf5File f(StudyFolder::creep_file(dir.string()), Hdf5File::Mode::kRead);
+      const auto t = f.read_doubles("/creep/t"), jg = f.read_doubles("/creep/compliance_times_G0"),
+                 g = f.read_doubles("/creep/gamma"), gd = f.read_doubles("/creep/gamma_dot");
+      std::vector<double> tp, jp;
+      for (std::size_t k = 0; k < t.size() && k < jg.size(); ++k)
+        if (t[k] > 0.0) {
+          tp.push_back(t[k]);
+          jp.push_back(jg[k]);
+        }
+      s.creep = curve(tp, jp);
+      if (!t.empty() && g.size() == t.size() && gd.size() == t.size()) {
+        s.creep_t = t.back();
+        s.creep_gamma = g.back();
+        s.creep_rate = gd.back();
+      }
+      const auto status = protocol::parse_run_status(f.attr_string("/creep", "status"));
+      s.creep_complete = status && protocol::complete(*status);
+    }
     if (p == "startup")
       for (double rate : st.gamma_dots) {
         Hdf5File f(StudyFolder::startup_file(dir.string(), rate), Hdf5File::Mode::kRead);
@@ -244,6 +263,13 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
         f.write(G + "/omega_c", wc, {ncross}, "1 / tau0",
                 "crossover frequency where <G''> = <G'> (NaN: not bracketed)");
         f.write(G + "/omega_c_se", wc_se, {ncross}, "1 / tau0", "bootstrap standard error");
+      }
+      if (!r.creep.x.empty()) {
+        const std::string G = g + "/creep";
+        f.create_group(G);
+        averaged(G, r.creep, "t", "J_G0", "tau0", "");
+        f.set_attr(G, "arrested_fraction", r.creep_arrested);
+        f.set_attr(G, "arrested_fraction_se", a.se[k].creep_arrested);
       }
       if (!r.startup.empty()) {
         f.create_group(g + "/startup");

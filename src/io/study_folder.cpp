@@ -68,6 +68,7 @@ std::string StudyFolder::startup_file(const std::string& d, double gamma_dot) {
 }
 std::string StudyFolder::quasistatic_file(const std::string& d) { return in(d, "quasistatic.h5"); }
 std::string StudyFolder::oscillate_file(const std::string& d) { return in(d, "oscillate.h5"); }
+std::string StudyFolder::creep_file(const std::string& d) { return in(d, "creep.h5"); }
 std::string StudyFolder::log_file(const std::string& d) { return in(d, "log.txt"); }
 
 void StudyFolder::adopt(const protocol::Study& st) const {

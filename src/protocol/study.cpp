@@ -132,6 +132,8 @@ SampleOptions sample_options(const Study& st, const Sample* smp) {
   apply(o.quasistatic, st.quasistatic, st.path + " [quasistatic]");
   apply(o.oscillate, st.oscillate, st.path + " [oscillate]");
   if (!st.oscillate.empty()) oscillation_sweep_from(o.oscillate, st.path + " [oscillate]");
+  apply(o.creep, st.creep, st.path + " [creep]");
+  if (!st.creep.empty()) static_cast<void>(relax_from(o.creep, st.path + " [creep]"));
   return o;
 }
 
@@ -166,13 +168,14 @@ Study parse_study(const std::string& text, const std::string& path) {
   Study s;
   s.path = path;
   s.text = text;
-  static const std::set<std::string> tables{"study", "prepare", "relax", "startup", "quasistatic", "oscillate"};
+  static const std::set<std::string> tables{"study",       "prepare",   "relax", "startup",
+                                            "quasistatic", "oscillate", "creep"};
   for (const auto& [k, v] : tbl) {
     if (k.str() == "conditions") continue;
     if (!tables.count(std::string(k.str())) || !v.is_table())
       throw InputError(
           fmt::format("{}:{}: '{}' is not a table of a study (allowed: [study], [[conditions]], [prepare], [relax], "
-                      "[startup], [quasistatic], [oscillate])",
+                      "[startup], [quasistatic], [oscillate], [creep])",
                       path, v.source().begin.line, k.str()));
   }
   const toml::table* st = tbl["study"].as_table();
@@ -252,15 +255,15 @@ Study parse_study(const std::string& text, const std::string& path) {
     std::set<std::string> want;
     for (const auto& v : *a) {
       auto w = v.value<std::string>();
-      if (!w || (*w != "relax" && *w != "startup" && *w != "quasistatic" && *w != "oscillate"))
+      if (!w || (*w != "relax" && *w != "startup" && *w != "quasistatic" && *w != "oscillate" && *w != "creep"))
         throw InputError(
-            fmt::format("{}: '{}' is not a protocol of a study (allowed: relax, startup, quasistatic, oscillate; "
-                        "prepare always runs)",
+            fmt::format("{}: '{}' is not a protocol of a study (allowed: relax, startup, quasistatic, oscillate, "
+                        "creep; prepare always runs)",
                         r.where("study", "protocols", n), w ? *w : std::string("?")));
       want.insert(*w);
     }
     s.protocols.clear();
-    for (const char* p : {"relax", "startup", "quasistatic", "oscillate"})
+    for (const char* p : {"relax", "startup", "quasistatic", "oscillate", "creep"})
       if (want.count(p)) s.protocols.emplace_back(p);
   }
 
@@ -269,6 +272,7 @@ Study parse_study(const std::string& text, const std::string& path) {
   if (auto* t = table("relax")) s.relax = r.assignments(*t, "relax", {});
   if (auto* t = table("quasistatic")) s.quasistatic = r.assignments(*t, "quasistatic", {});
   if (auto* t = table("oscillate")) s.oscillate = r.assignments(*t, "oscillate", {});
+  if (auto* t = table("creep")) s.creep = r.assignments(*t, "creep", {});
   if (auto* t = table("startup")) {
     toml::table rest = *t;
     s.gamma_dots = r.reals(*t, "startup", startup_keys().spec("gamma_dot"));

@@ -397,6 +397,21 @@ std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& 
       }
   }
   r += oscillation_study_section(d, a);
+  bool any_creep = false;
+  for (const auto& v : a.conditions) any_creep = any_creep || !v.creep.x.empty();
+  if (any_creep) {
+    r += "\n### Creep: the compliance of the ensemble mean\n\n| condition | packings | <J G0> at t | arrested "
+         "|\n| --- | --- | --- | --- |\n";
+    for (std::size_t k = 0; k < d.conditions.size(); ++k) {
+      const auto& c = a.conditions[k].creep;
+      if (c.x.empty()) continue;
+      r += fmt::format("| {} | {} | {} at {:.3g} | {} |\n", d.conditions[k].name, c.n.back(),
+                       pm(c.mean.back(), c.se.back()), c.x.back(),
+                       pm(a.conditions[k].creep_arrested, a.se[k].creep_arrested));
+    }
+    r += "\nJ G0 = γ G0/σ: 1 where the strain arrests in linear response; arrested: the fraction of runs whose strain "
+         "rate at the end would move the strain by less than 1e-3 of itself over as long again.\n";
+  }
   r += "\n## Exponents\n\n| quantity | symbol | this study | paper | method |\n| --- | --- | --- | --- | --- |\n";
   for (const auto& x : a.exponents)
     r += fmt::format("| {} | {} | {} | {} | {} |\n", x.name, x.symbol, pm(x.value, x.se), x.paper, x.method);

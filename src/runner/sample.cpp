@@ -54,6 +54,7 @@ io::SampleMarker run_sample(const protocol::Study& st, const protocol::Sample& s
     for (const auto& p : st.protocols) {
       if (r.exit_code != kExitOk) break;
       if (p == "relax") r.exit_code = relax_to(o.relax, io::StudyFolder::relax_file(dir));
+      if (p == "creep") r.exit_code = relax_to(o.creep, io::StudyFolder::creep_file(dir));
       if (p == "startup")
         for (std::size_t k = 0; k < o.startup.size() && r.exit_code == kExitOk; ++k)
           r.exit_code = relax_to(o.startup[k], io::StudyFolder::startup_file(dir, st.gamma_dots[k]));

@@ -418,6 +418,27 @@ import h5py,sys; f=h5py.File(sys.argv[1]); c=f['/conditions']
 print(f.attrs['schema'], list(c['samples'][:]), c['gamma_dagger'].shape, len(f['/exponents/value']))" "$T/smoke/analysis/analysis.h5")
 [ "$st" = "jamrheo/analysis [3, 3, 3, 3] (4, 3) 15" ] && ok || bad "analysis file: '$st'"
 grep -q "| 64 | 0.001 | 2 | 3 |" "$T/smoke/analysis/report.md" && ok || bad "report lacks the N = 64, p = 1e-3 row"
+# A creep study: one stress per packing, the mean compliance and the fraction arrested.
+cat >"$T/creep_study.toml" <<'EOS'
+[study]
+packings = 3
+N = 16
+pressure = 1e-2
+protocols = ["creep"]
+[creep]
+sigma = 1e-6
+t_end = 1e4
+EOS
+expect_rc 0 "3 samples: 3 done now" -- "$J" ensemble "$T/creep_study.toml" -o "$T/cs" --workers 2
+expect_rc 0 "Creep: the compliance of the ensemble mean" -- "$J" analyze "$T/cs" --bootstrap 20
+st=$($PY -c "
+import h5py,sys; f=h5py.File(sys.argv[1]); g=f['/condition/N16_p1.000e-02_a2/creep']
+print(g['n'][-1], g.attrs['arrested_fraction'], round(float(g['J_G0'][0] / g['J_G0'][-1]), 3) < 0.01)" "$T/cs/analysis/analysis.h5")
+[ "$st" = "3 1.0 True" ] && ok || bad "creep analysis: '$st'"
+[ -s "$T/cs/analysis/fig_creep.png" ] && ok || bad "analyze did not plot fig_creep"
+printf '[study]\nN = 16\npressure = 1e-2\nprotocols = ["reverse"]\n' >"$T/rev_study.toml"
+expect_rc 2 "'reverse' is not a protocol of a study \(allowed: relax, startup, quasistatic, oscillate, creep" -- "$J" ensemble "$T/rev_study.toml" -o "$T/x"
+
 mkdir -p "$T/empty"
 expect_rc 3 "not a study folder" -- "$J" analyze "$T/empty" --no-plots
 

@@ -15,7 +15,7 @@ using namespace jamrheo;
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   for (auto make : {protocol::prepare_keys, protocol::relax_keys, protocol::startup_keys, protocol::reverse_keys,
-                    protocol::oscillate_keys, protocol::quasistatic_keys}) {
+                    protocol::oscillate_keys, protocol::creep_keys, protocol::quasistatic_keys}) {
     std::string once;
     bool loaded = false;
     fuzz::expect_typed_errors("protocol", [&] {

@@ -19,6 +19,8 @@ cd "$T"
 "$J" oscillate packing.h5 --omega 0.1 --cycles 2 --max-steps 30 -o oscillate_partial.h5 >/dev/null || true
 "$J" reverse packing.h5 --gamma-dot 1e-3 --gamma-reverse 1e-3 --gamma-min 1e-4 --samples-per-decade 2 --max-steps 40 \
   -o reverse_partial.h5 >/dev/null || true
+"$J" creep packing.h5 --sigma 1e-4 --t-end 100 --samples-per-decade 2 -o creep.h5 >/dev/null
+"$J" creep packing.h5 --sigma 1e-4 --t-end 100 --samples-per-decade 2 --max-steps 40 -o creep_partial.h5 >/dev/null || true
 "$J" quasistatic packing.h5 --schedule log --gamma-min 1e-6 --gamma-max 1e-3 --steps 6 -o quasistatic.h5 >/dev/null
 "$J" export packing.h5 -o packing.txt >/dev/null
 "$J" export packing.h5 -o packing.data >/dev/null
@@ -46,6 +48,8 @@ with 2 startup_partial.h5 resume_startup
 with 1 oscillate.h5 events_oscillate
 with 2 oscillate_partial.h5 resume_oscillate
 with 2 reverse_partial.h5 resume_reverse
+with 1 creep.h5 events_creep
+with 2 creep_partial.h5 resume_creep
 with 3 packing.h5 analyze_packing
 with 7 relax.h5 analyze_relax
 with 11 quasistatic.h5 analyze_quasistatic

@@ -25,7 +25,15 @@ struct SampleData {
   std::map<double, Curve> startup;    ///< rate -> (sigma - sigma(0)) / gamma against gamma
   std::map<double, Curve> startup_t;  ///< rate -> the same against t
   std::vector<OscillationPoint> osc;  ///< oscillation: each sweep point's last cycle
+  Curve creep;                        ///< creep: J(t) G0 = gamma G0 / sigma against t (t > 0)
+  /// Creep at its last output: time, strain and strain rate, and whether the run completed.
+  double creep_t = 0.0, creep_gamma = 0.0, creep_rate = 0.0;
+  bool creep_complete = false;
 };
+
+/// Whether a creep run has arrested: it completed, and at its last output the strain rate
+/// would move the strain by less than 1e-3 of itself over as long again, |gamma_dot| t < 1e-3 |gamma|.
+bool creep_arrested(const SampleData& s);
 
 struct ConditionData {
   std::int64_t N = 0;
@@ -54,6 +62,8 @@ struct ConditionResult {
   std::map<double, Averaged> startup;      ///< rate -> <sigma - sigma(0)>/gamma against gamma
   std::map<double, Averaged> startup_t;    ///< rate -> the same against t
   OscillationAverage osc;                  ///< <G'>, <G''> against (omega, gamma0); omega_c
+  Averaged creep;                          ///< <J(t) G0> against t
+  double creep_arrested = 0.0;             ///< fraction of the creep runs that arrested (NaN: none)
   double tau_star = 0.0;                   ///< NaN: not resolved
   std::vector<double> gamma_dagger;        ///< one per AnalysisOptions::deltas
   /// The median over packings of each packing's own gamma-dagger(Delta) (its sigma/(G0 gamma)

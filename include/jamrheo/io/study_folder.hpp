@@ -47,6 +47,8 @@ class StudyFolder {
   static std::string quasistatic_file(const std::string& sample_dir);
   /// The sample's oscillation (a sweep file, its points in oscillate/ beside it; or one run).
   static std::string oscillate_file(const std::string& sample_dir);
+  /// The sample's creep run.
+  static std::string creep_file(const std::string& sample_dir);
   static std::string log_file(const std::string& sample_dir);
 
   /// Create the folder if needed and keep `st` in it: its study.toml is written the first time

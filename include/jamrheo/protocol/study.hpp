@@ -31,8 +31,8 @@ struct Study {
   std::int64_t packings = 1;   ///< packings per condition
   int prepare_attempts = 3;    ///< seeds tried per sample before its preparation counts as failed
   std::vector<Condition> conditions;
-  std::vector<std::string> protocols;  ///< subset of relax, startup, quasistatic, oscillate, in this order
-  Assignments prepare, relax, startup, quasistatic, oscillate;
+  std::vector<std::string> protocols;  ///< subset of relax, startup, quasistatic, oscillate, creep, in this order
+  Assignments prepare, relax, startup, quasistatic, oscillate, creep;
   std::vector<double> gamma_dots;  ///< [startup] gamma_dot: one start-up run per rate
 };
 
@@ -72,6 +72,7 @@ struct SampleOptions {
   std::vector<Options> startup;  ///< one per rate of Study::gamma_dots
   Options quasistatic = quasistatic_keys();
   Options oscillate = oscillate_keys();  ///< a frequency and amplitude sweep per packing
+  Options creep = creep_keys();          ///< one imposed stress per packing
 };
 /// The options of sample `smp`; with none, the study's protocol tables alone (every key is
 /// checked: InputError naming the study file, table and key).

@@ -241,3 +241,39 @@ TEST_CASE(
   CHECK(a.omega_c.at(1e-3) == doctest::Approx(exact(0.5, 1e-3, 0.1)).epsilon(2e-3));
   CHECK(std::isnan(jamrheo::analysis::crossover_frequency({1.0, 2.0}, {1.0, 1.0}, {0.1, 0.2})));
 }
+
+TEST_CASE("creep ensembles: the mean compliance and the fraction of runs that arrested") {
+  using jamrheo::analysis::SampleData;
+  jamrheo::analysis::ConditionData c;
+  c.N = 16;
+  c.pressure = 1e-2;
+  // Three packings: J G0 = a (1 - exp(-t / 10)); two arrest, one still creeping at the end.
+  for (const double a : {0.9, 1.1, 1.3}) {
+    SampleData s;
+    s.G0 = 0.1;
+    for (int k = 0; k <= 60; ++k) {
+      const double t = std::pow(10.0, -2.0 + 0.1 * k);
+      s.creep.x.push_back(t);
+      s.creep.y.push_back(a * -std::expm1(-t / 10.0));
+    }
+    s.creep_t = 1e4;
+    s.creep_gamma = 1e-4 * a;
+    s.creep_rate = a == 1.3 ? 1e-6 : 1e-16;
+    s.creep_complete = true;
+    c.samples.push_back(s);
+  }
+  CHECK(jamrheo::analysis::creep_arrested(c.samples[0]));
+  CHECK(!jamrheo::analysis::creep_arrested(c.samples[2]));
+  SampleData cut = c.samples[0];
+  cut.creep_complete = false;  // an interrupted run has not arrested, however slow it was
+  CHECK(!jamrheo::analysis::creep_arrested(cut));
+  jamrheo::analysis::AnalysisOptions opt;
+  opt.bins_per_decade = 10;
+  const auto r = jamrheo::analysis::analyse_condition(c, {0, 1, 2}, opt);
+  REQUIRE(r.creep.x.size() == 61);
+  CHECK(r.creep.mean.back() == doctest::Approx(1.1 * -std::expm1(-1e4 / 10.0)).epsilon(1e-12));
+  CHECK(r.creep.n.back() == 3);
+  CHECK(r.creep_arrested == doctest::Approx(2.0 / 3.0));
+  const auto none = jamrheo::analysis::analyse_condition(jamrheo::analysis::ConditionData{}, {}, opt);
+  CHECK(std::isnan(none.creep_arrested));
+}
