@@ -310,9 +310,8 @@ def fig_creep(conds, out):
     fig, a = plt.subplots(figsize=(6.2, 4.3))
     for c, col in zip(cs, colours(len(cs))):
         g = c["g"]["creep"]
-        t, j, e = g["t"][:], g["J_G0"][:], g["J_G0_se"][:]
-        a.fill_between(t, np.maximum(j - e, 1e-12), j + e, color=col, alpha=0.25, lw=0)
-        a.plot(t, j, color=col, label=f"N = {c['N']}, p = {c['p']:.2g}: arrested {g.attrs['arrested_fraction']:.2f}")
+        band(a, g["t"][:], g["J_G0"][:], g["J_G0_se"][:], color=col,
+             label=f"N = {c['N']}, p = {c['p']:.2g}: arrested {g.attrs['arrested_fraction']:.2f}")
     a.axhline(1.0, color="0.5", ls="--", lw=0.8)
     a.set(xscale="log", yscale="log", xlabel=r"$t/\tau_0$", ylabel=r"$\langle J(t)\rangle G_0 = \langle\gamma\rangle G_0/\sigma$",
           title="Creep: ensemble-mean compliance (band: standard error)")
