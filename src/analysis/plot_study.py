@@ -97,7 +97,7 @@ def fig3(conds, ex, out):
         return print("fig3: no harmonic conditions; skipped")
     mu = exponent(ex, "G0 finite-size collapse", 0.5)
     lam = exponent(ex, "tau* finite-size collapse", 1.13)
-    theta = exponent(ex, "G_r / G0 against t / tau* at short times", mu / lam)
+    theta = exponent(ex, "theta: R = G_r / G0 against s = t / tau* (the paper's)", mu / lam)
     Ns = sorted({c["N"] for c in cs})
     col = dict(zip(Ns, colours(len(Ns))))
     fig, axs = plt.subplots(1, 3, figsize=(14, 4))

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <set>
 
@@ -21,6 +22,23 @@ std::vector<double> scaled(const std::vector<double>& v, double f) {
 bool harmonic(const ConditionData& c) { return c.alpha == 2.0; }
 
 }  // namespace
+
+double theta_of_master_curve(const std::vector<ConditionData>& conds, const std::vector<ConditionResult>& res,
+                             double t_min, double R_min) {
+  std::vector<double> s, R;
+  for (std::size_t k = 0; k < conds.size(); ++k) {
+    if (!harmonic(conds[k]) || !std::isfinite(res[k].tau_star)) continue;
+    const auto& a = res[k].relax;
+    for (std::size_t i = 0; i < a.x.size(); ++i) {
+      const double r = a.mean[i] / res[k].G0;
+      if (a.x[i] >= t_min && r >= R_min) {
+        s.push_back(a.x[i] / res[k].tau_star);
+        R.push_back(r);
+      }
+    }
+  }
+  return -fit_power_law(s, R).exponent;
+}
 
 bool creep_arrested(const SampleData& s) {
   return s.creep_complete && std::abs(s.creep_rate) * s.creep_t < 1e-3 * std::abs(s.creep_gamma);
@@ -227,7 +245,28 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
   add("tau* against p at the largest N", "lambda", -fit_power_law(pt, ts).exponent,
       "power-law fit tau* ~ p^-lambda, harmonic, N = " + std::to_string(n_max), "1.13");
 
-  // Master curve G_r / G0 against t / tau*, short-time power law.
+  // Master curve G_r / G0 against t / tau*, short-time power law: theta as the paper defines it,
+  // with the spread over fit windows around the chosen one.
+  {
+    const double theta = theta_of_master_curve(conds, res, opt.theta_t_min, opt.theta_R_min);
+    double lo = theta, hi = theta;
+    for (const double tm : {opt.theta_t_min, 3.0 * opt.theta_t_min})
+      for (const double rm : {0.75 * opt.theta_R_min, opt.theta_R_min, 1.5 * opt.theta_R_min}) {
+        const double v = theta_of_master_curve(conds, res, tm, rm);
+        if (!std::isfinite(v)) continue;
+        lo = std::isfinite(lo) ? std::min(lo, v) : v;
+        hi = std::isfinite(hi) ? std::max(hi, v) : v;
+      }
+    char m[160];
+    std::snprintf(m, sizeof m,
+                  "power-law fit of R = G_r/G0 against s = t/tau* where t >= %g tau0 and R >= %g, harmonic",
+                  opt.theta_t_min, opt.theta_R_min);
+    add("theta: R = G_r / G0 against s = t / tau* (the paper's)", "theta", theta, m, "0.44 (= mu / lambda)");
+    out.back().systematic = std::isfinite(theta) ? 0.5 * (hi - lo) : kNaN;
+    std::snprintf(m, sizeof m, "t_min = %g, %g tau0 x R_min = %g, %g, %g", opt.theta_t_min, 3.0 * opt.theta_t_min,
+                  0.75 * opt.theta_R_min, opt.theta_R_min, 1.5 * opt.theta_R_min);
+    out.back().windows = m;
+  }
   {
     std::vector<double> s, R;
     for (std::size_t k = 0; k < conds.size(); ++k) {
@@ -241,8 +280,10 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
         }
       }
     }
-    add("G_r / G0 against t / tau* at short times", "theta", -fit_power_law(s, R).exponent,
-        "power-law fit of (G_r - G0)/G0 against t/tau*, t >= 10 tau0, t <= 0.1 tau*, harmonic", "0.44 (= mu / lambda)");
+    add("(G_r - G0) / G0 against t / tau* (another observable)", "theta", -fit_power_law(s, R).exponent,
+        "power-law fit of (G_r - G0)/G0 against t/tau*, t >= 10 tau0, t <= 0.1 tau*, harmonic: the decay beyond the "
+        "plateau, not the paper's R",
+        "0.44 is for R itself");
     add("mu / lambda from the collapses", "theta", mu_c.exponent / lam_c.exponent,
         "ratio of the two collapse exponents", "0.44");
   }

@@ -288,12 +288,14 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
     }
     f.create_group("/exponents");
     const auto ne = static_cast<std::uint64_t>(a.exponents.size());
-    std::vector<double> v, e;
+    std::vector<double> v, e, sys;
     std::vector<std::int64_t> reps;
     for (std::size_t k = 0; k < a.exponents.size(); ++k) {
       const auto& x = a.exponents[k];
       v.push_back(x.value);
       e.push_back(x.se);
+      sys.push_back(x.systematic);
+      if (!x.windows.empty()) f.set_attr("/exponents", fmt::format("e{}_windows", k), x.windows);
       reps.push_back(static_cast<std::int64_t>(x.replicates));
       f.set_attr("/exponents", fmt::format("e{}_name", k), x.name);
       f.set_attr("/exponents", fmt::format("e{}_symbol", k), x.symbol);
@@ -303,6 +305,8 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
     f.write("/exponents/value", v, {ne}, "", "fitted exponent");
     f.write("/exponents/se", e, {ne}, "", "bootstrap standard error over packings");
     f.write("/exponents/replicates", reps, {ne}, "", "finite bootstrap replicates");
+    f.write("/exponents/systematic", sys, {ne}, "",
+            "half the spread over the fit windows tried (attribute e<k>_windows; NaN: none tried)");
   });
 }
 

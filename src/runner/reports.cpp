@@ -412,9 +412,12 @@ std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& 
     r += "\nJ G0 = γ G0/σ: 1 where the strain arrests in linear response; arrested: the fraction of runs whose strain "
          "rate at the end would move the strain by less than 1e-3 of itself over as long again.\n";
   }
-  r += "\n## Exponents\n\n| quantity | symbol | this study | paper | method |\n| --- | --- | --- | --- | --- |\n";
+  r += "\n## Exponents\n\n| quantity | symbol | this study (± bootstrap se) | systematic (fit windows) | paper | "
+       "method |\n| --- | --- | --- | --- | --- | --- |\n";
   for (const auto& x : a.exponents)
-    r += fmt::format("| {} | {} | {} | {} | {} |\n", x.name, x.symbol, pm(x.value, x.se), x.paper, x.method);
+    r += fmt::format("| {} | {} | {} | {} | {} | {} |\n", x.name, x.symbol, pm(x.value, x.se),
+                     std::isfinite(x.systematic) ? fmt::format("± {:.2g} ({})", x.systematic, x.windows) : "–", x.paper,
+                     x.method);
   r += "\n– : not determined by these conditions (too few, not bracketed, or the protocol was not run).\n";
   return r;
 }
@@ -436,7 +439,9 @@ protocol::Options analysis_keys() {
           real("delta_star", d.delta_star, 1e-6, 100, "", "gamma*: start-up sigma/(G0 gamma) down to 1 + delta_star"),
           integer("bins_per_decade", d.bins_per_decade, 1, 1000, "log bins of the averages"),
           real("theta_t_min", d.theta_t_min, 0, 1e12, "tau0", "fit of theta: from this time on"),
-          real("theta_s_max", d.theta_s_max, 1e-12, 1e12, "", "fit of theta: up to this t / tau*"),
+          real("theta_R_min", d.theta_R_min, 1.0, 1e6, "",
+               "the paper's theta: R = G_r / G0 fitted where R >= theta_R_min (the power law above the plateau)"),
+          real("theta_s_max", d.theta_s_max, 1e-12, 1e12, "", "fit of (G_r - G0) / G0: up to this t / tau*"),
           integer("seed", static_cast<std::int64_t>(d.seed), 0, 9007199254740991.0, "seed of the bootstrap"),
       });
 }
@@ -449,6 +454,7 @@ analysis::AnalysisOptions analysis_from(const protocol::Options& k) {
   a.bins_per_decade = static_cast<int>(k.get_int("bins_per_decade"));
   a.theta_t_min = k.get_real("theta_t_min");
   a.theta_s_max = k.get_real("theta_s_max");
+  a.theta_R_min = k.get_real("theta_R_min");
   a.seed = static_cast<std::uint64_t>(k.get_int("seed"));
   return a;
 }

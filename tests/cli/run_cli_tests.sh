@@ -416,7 +416,7 @@ done
 st=$($PY -c "
 import h5py,sys; f=h5py.File(sys.argv[1]); c=f['/conditions']
 print(f.attrs['schema'], list(c['samples'][:]), c['gamma_dagger'].shape, len(f['/exponents/value']))" "$T/smoke/analysis/analysis.h5")
-[ "$st" = "jamrheo/analysis [3, 3, 3, 3] (4, 3) 15" ] && ok || bad "analysis file: '$st'"
+[ "$st" = "jamrheo/analysis [3, 3, 3, 3] (4, 3) 16" ] && ok || bad "analysis file: '$st'"
 grep -q "| 64 | 0.001 | 2 | 3 |" "$T/smoke/analysis/report.md" && ok || bad "report lacks the N = 64, p = 1e-3 row"
 # A creep study: one stress per packing, the mean compliance and the fraction arrested.
 cat >"$T/creep_study.toml" <<'EOS'

@@ -47,8 +47,11 @@ struct AnalysisOptions {
   double delta_tau = 0.36787944117144233;      ///< G_r(tau*) = (1 + delta_tau) G0 (paper: 1/e)
   std::vector<double> deltas{0.05, 0.1, 0.2};  ///< gamma-dagger(Delta): sigma/(G0 gamma) down by Delta
   double delta_star = 0.1;                     ///< gamma*: start-up sigma/(G0 gamma) down to 1 + delta_star
-  double theta_t_min = 10.0;                   ///< master-curve fit of theta: t >= theta_t_min tau0 ...
-  double theta_s_max = 0.1;  ///< ... and t / tau* <= theta_s_max (paper: affine regime t < 10 excluded)
+  double theta_t_min = 10.0;  ///< fits of theta: t >= theta_t_min tau0 (paper: the affine regime t < 10 excluded) ...
+  /// ... and, for theta as the paper defines it (R = G_r / G0 ~ s^-theta, s = t / tau*), where
+  /// the data are in the power law: R >= theta_R_min, the decay at least as large as the plateau.
+  double theta_R_min = 2.0;
+  double theta_s_max = 0.1;  ///< ... for the other observable, (G_r - G0) / G0: t / tau* <= theta_s_max
   int bootstrap = 200;       ///< bootstrap replicates (0: no error bars)
   std::uint64_t seed = 1;    ///< of the bootstrap
 };
@@ -88,7 +91,17 @@ struct Exponent {
   std::string name, symbol, method, paper;
   double value = 0.0, se = 0.0;
   std::size_t replicates = 0;  ///< finite bootstrap replicates behind se
+  /// Half the spread of the value over the fit windows tried (systematic, beside the statistical
+  /// se); NaN where no windows were tried.
+  double systematic = std::numeric_limits<double>::quiet_NaN();
+  std::string windows;  ///< the windows tried, in words
 };
+
+/// theta as the paper defines it: the power law R = <G_r> / G0 ~ s^-theta, s = t / tau*, fitted to
+/// the master curve of the harmonic conditions with a finite tau* where t >= t_min tau0 and
+/// R >= R_min; NaN where no condition gives two such points.
+double theta_of_master_curve(const std::vector<ConditionData>& conds, const std::vector<ConditionResult>& res,
+                             double t_min, double R_min);
 
 /// Every exponent the conditions determine (NaN where they do not: too few conditions).
 std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const std::vector<ConditionResult>& res,

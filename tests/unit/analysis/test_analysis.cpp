@@ -188,7 +188,14 @@ TEST_CASE("a synthetic ensemble gives back its planted crossovers, with bootstra
   };
   CHECK(find("G0 against p at the largest N").value == doctest::Approx(0.5).epsilon(0.05));
   CHECK(find("tau* against p at the largest N").value == doctest::Approx(1.0).epsilon(1e-3));
-  CHECK(find("G_r / G0 against t / tau* at short times").value == doctest::Approx(theta).epsilon(0.05));
+  // G_r/G0 = 1 + (t/tau1)^-theta: the decay beyond the plateau is the planted power law; R itself
+  // is one only where it dominates the plateau, and its fit over R >= 2 comes out shallower.
+  CHECK(find("(G_r - G0) / G0 against t / tau* (another observable)").value == doctest::Approx(theta).epsilon(0.05));
+  const auto th = find("theta: R = G_r / G0 against s = t / tau* (the paper's)");
+  CHECK(th.value < 0.95 * theta);
+  CHECK(th.value > 0.5 * theta);
+  CHECK(th.systematic > 0.0);
+  CHECK(th.windows.find("R_min = 1.5, 2, 3") != std::string::npos);
   CHECK(find("softening strain gamma-dagger(0.1) against p, harmonic").value == doctest::Approx(0.9).epsilon(0.02));
   CHECK(find("median of the packings' gamma-dagger(0.1) against p, harmonic").value ==
         doctest::Approx(0.9).epsilon(0.02));
@@ -276,4 +283,39 @@ TEST_CASE("creep ensembles: the mean compliance and the fraction of runs that ar
   CHECK(r.creep_arrested == doctest::Approx(2.0 / 3.0));
   const auto none = jamrheo::analysis::analyse_condition(jamrheo::analysis::ConditionData{}, {}, opt);
   CHECK(std::isnan(none.creep_arrested));
+}
+
+TEST_CASE("theta as the paper defines it: R = G_r / G0 ~ s^-theta over the power-law window of the master curve") {
+  // Planted master curve R(s) = max(1, (s / s1)^-theta), the same for every pressure once t is
+  // scaled by tau*: the fit over R >= R_min gives theta back exactly, for any window inside the
+  // power law, so the spread over windows vanishes.
+  const double theta = 0.44, s1 = 0.3;
+  std::vector<ConditionData> conds;
+  std::vector<jamrheo::analysis::ConditionResult> res;
+  for (double p : {1e-2, 1e-3, 1e-4}) {
+    ConditionData c;
+    c.N = 256;
+    c.pressure = p;
+    jamrheo::analysis::ConditionResult r;
+    r.G0 = std::sqrt(p);
+    r.tau_star = 1.0 / p;
+    r.gamma_dagger.assign(AnalysisOptions{}.deltas.size(), std::nan(""));
+    r.gamma_dagger_median = r.gamma_dagger;
+    for (int k = 0; k <= 120; ++k) {
+      const double t = std::pow(10.0, -2.0 + 0.1 * k);
+      r.relax.x.push_back(t);
+      r.relax.mean.push_back(r.G0 * std::max(1.0, std::pow(t / r.tau_star / s1, -theta)));
+    }
+    conds.push_back(c);
+    res.push_back(r);
+  }
+  CHECK(jamrheo::analysis::theta_of_master_curve(conds, res, 10.0, 2.0) == doctest::Approx(theta).epsilon(1e-10));
+  CHECK(jamrheo::analysis::theta_of_master_curve(conds, res, 30.0, 3.0) == doctest::Approx(theta).epsilon(1e-10));
+  // A window beyond the power law holds no points: not determined.
+  CHECK(std::isnan(jamrheo::analysis::theta_of_master_curve(conds, res, 10.0, 1e6)));
+  const auto ex = jamrheo::analysis::exponents(conds, res, AnalysisOptions{});
+  const auto it = std::find_if(ex.begin(), ex.end(), [](const Exponent& e) { return e.name.rfind("theta:", 0) == 0; });
+  REQUIRE(it != ex.end());
+  CHECK(it->value == doctest::Approx(theta).epsilon(1e-10));
+  CHECK(it->systematic == doctest::Approx(0.0).epsilon(1e-9));
 }
