@@ -40,6 +40,39 @@ double theta_of_master_curve(const std::vector<ConditionData>& conds, const std:
   return -fit_power_law(s, R).exponent;
 }
 
+std::vector<double> startup_from_relaxation(const std::vector<double>& tr, const std::vector<double>& Gr,
+                                            const std::vector<double>& t) {
+  std::vector<double> x, g;
+  for (std::size_t k = 0; k < tr.size() && k < Gr.size(); ++k)
+    if (std::isfinite(Gr[k]) && tr[k] > 0.0 && (x.empty() || tr[k] > x.back())) {
+      x.push_back(tr[k]);
+      g.push_back(Gr[k]);
+    }
+  std::vector<double> out(t.size(), kNaN);
+  if (x.empty()) return out;
+  // The integral up to each point of the relaxation.
+  std::vector<double> I(x.size());
+  I[0] = g[0] * x[0];
+  for (std::size_t k = 1; k < x.size(); ++k) I[k] = I[k - 1] + 0.5 * (g[k] + g[k - 1]) * (x[k] - x[k - 1]);
+  for (std::size_t q = 0; q < t.size(); ++q) {
+    const double tq = t[q];
+    if (!(tq > 0.0)) continue;
+    double integral;
+    if (tq <= x[0]) {
+      integral = g[0] * tq;
+    } else if (tq >= x.back()) {
+      integral = I.back() + g.back() * (tq - x.back());
+    } else {
+      const auto k = static_cast<std::size_t>(std::upper_bound(x.begin(), x.end(), tq) - x.begin());
+      const double f = (tq - x[k - 1]) / (x[k] - x[k - 1]);
+      const double gq = g[k - 1] + f * (g[k] - g[k - 1]);
+      integral = I[k - 1] + 0.5 * (g[k - 1] + gq) * (tq - x[k - 1]);
+    }
+    out[q] = integral / tq;
+  }
+  return out;
+}
+
 bool creep_arrested(const SampleData& s) {
   return s.creep_complete && std::abs(s.creep_rate) * s.creep_t < 1e-3 * std::abs(s.creep_gamma);
 }
@@ -163,6 +196,19 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
   for (const auto& [rate, cvs] : su_t) r.startup_t[rate] = log_bin_average(cvs, b);
 
   const double gd = opt.deltas.empty() ? kNaN : r.gamma_dagger[reference_delta(opt)];
+  // Eq. 17 against the start-ups, where they are in linear response.
+  if (!r.relax.x.empty())
+    for (const auto& [rate, av] : r.startup_t) {
+      const auto pred = startup_from_relaxation(r.relax.x, r.relax.mean, av.x);
+      double dev = kNaN;
+      for (std::size_t k = 0; k < av.x.size(); ++k)
+        if (std::isfinite(gd) && rate * av.x[k] <= 0.1 * gd && std::isfinite(pred[k]) && std::isfinite(av.mean[k])) {
+          const double d = std::abs(av.mean[k] / pred[k] - 1.0);
+          dev = std::isfinite(dev) ? std::max(dev, d) : d;
+        }
+      r.startup_eq17[rate] = pred;
+      r.eq17_deviation[rate] = dev;
+    }
   r.gamma_dot_dagger_est = gd / r.tau_star;
   r.gamma_dot_dagger = kNaN;
   // The linear window gamma* < gamma < gamma-dagger closes where log(gamma* / gamma-dagger)

@@ -279,6 +279,11 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
           averaged(s, av, "gamma", "sigma_over_gamma", "", "k0");
           const auto& at = r.startup_t.at(rate);
           f.write(s + "/t", at.x, {static_cast<std::uint64_t>(at.x.size())}, "tau0", "bin centre in time");
+          if (const auto e = r.startup_eq17.find(rate); e != r.startup_eq17.end()) {
+            f.write(s + "/sigma_over_gamma_eq17", e->second, {static_cast<std::uint64_t>(e->second.size())}, "k0",
+                    "linear response from <G_r> (Eq. 17) at the times t");
+            f.set_attr(s, "eq17_max_deviation", r.eq17_deviation.at(rate));
+          }
           f.set_attr(s, "gamma_dot", rate);
           f.set_attr(s, "gamma_star", r.gamma_star.at(rate));
           const auto it = a.se[k].gamma_star.find(rate);

@@ -31,6 +31,12 @@ struct SampleData {
   bool creep_complete = false;
 };
 
+/// Eq. 17: sigma / gamma after a start-up, in linear response, from the relaxation modulus,
+/// (1 / t) int_0^t G_r(t') dt' at each time t; G_r(tr, Gr) by the trapezoid rule between its
+/// points, held at its first value before them and at its last after them (NaN points skipped).
+std::vector<double> startup_from_relaxation(const std::vector<double>& tr, const std::vector<double>& Gr,
+                                            const std::vector<double>& t);
+
 /// Whether a creep run has arrested: it completed, and at its last output the strain rate
 /// would move the strain by less than 1e-3 of itself over as long again, |gamma_dot| t < 1e-3 |gamma|.
 bool creep_arrested(const SampleData& s);
@@ -75,8 +81,13 @@ struct ConditionResult {
   std::vector<double> gamma_dagger_median;
   double gamma_cc = 0.0;                ///< mean strain of the first contact change
   std::map<double, double> gamma_star;  ///< rate -> gamma*
-  double gamma_dot_dagger = 0.0;        ///< rate where gamma* = gamma-dagger (measured; NaN: not bracketed)
-  double gamma_dot_dagger_est = 0.0;    ///< gamma-dagger / tau* (Eq. 19 with gamma* = gamma-dot tau*)
+  /// rate -> sigma / gamma of linear response (Eq. 17) from <G_r>, at the times of startup_t.
+  std::map<double, std::vector<double>> startup_eq17;
+  /// rate -> max |<sigma/gamma> / Eq. 17 - 1| over the start-up's outputs in the linear regime,
+  /// gamma <= 0.1 gamma-dagger(0.1) (NaN where gamma-dagger or G_r is not determined).
+  std::map<double, double> eq17_deviation;
+  double gamma_dot_dagger = 0.0;      ///< rate where gamma* = gamma-dagger (measured; NaN: not bracketed)
+  double gamma_dot_dagger_est = 0.0;  ///< gamma-dagger / tau* (Eq. 19 with gamma* = gamma-dot tau*)
 };
 
 /// The index of the Delta closest to 0.1: the gamma-dagger the closing rate and the median are

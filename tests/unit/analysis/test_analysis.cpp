@@ -319,3 +319,51 @@ TEST_CASE("theta as the paper defines it: R = G_r / G0 ~ s^-theta over the power
   CHECK(it->value == doctest::Approx(theta).epsilon(1e-10));
   CHECK(it->systematic == doctest::Approx(0.0).epsilon(1e-9));
 }
+
+TEST_CASE("Eq. 17: the start-up stress of linear response from the relaxation modulus") {
+  // G_r / G0 = 1 + A exp(-t / tau1): (1/t) int_0^t G_r = G0 (1 + A tau1 (1 - exp(-t / tau1)) / t).
+  const double G0 = 0.05, A = 3.0, tau1 = 40.0;
+  std::vector<double> tr, Gr, t;
+  for (int k = 0; k <= 200; ++k) {
+    tr.push_back(std::pow(10.0, -2.0 + 0.05 * k));
+    Gr.push_back(G0 * (1.0 + A * std::exp(-tr.back() / tau1)));
+  }
+  for (double tq : {1e-3, 0.5, 3.0, 40.0, 700.0, 1e6, 1e9}) t.push_back(tq);
+  const auto s = jamrheo::analysis::startup_from_relaxation(tr, Gr, t);
+  for (std::size_t q = 0; q < t.size(); ++q) {
+    CAPTURE(t[q]);
+    const double want = G0 * (1.0 + A * tau1 * -std::expm1(-t[q] / tau1) / t[q]);
+    CHECK(s[q] == doctest::Approx(want).epsilon(2e-3));
+  }
+  // In an analysed condition: start-ups that follow Eq. 17 deviate by the quadrature error only,
+  // one 10 % stiffer by 10 %.
+  ConditionData c;
+  c.N = 64;
+  c.pressure = 1e-3;
+  for (int k = 0; k < 3; ++k) {
+    SampleData d;
+    d.G0 = G0;
+    d.relax.x = tr;
+    d.relax.y = Gr;
+    for (int q = 0; q <= 100; ++q) {
+      const double g = std::pow(10.0, -8.0 + 0.07 * q);
+      d.qs.x.push_back(g);
+      d.qs.y.push_back(G0 / (1.0 + std::pow(g / 1e-3, 2)));
+    }
+    d.qs_ncc = d.qs_make = d.qs_break = d.qs;
+    for (const double rate : {1e-6, 1e-7}) {
+      const double f = rate == 1e-7 ? 1.1 : 1.0;
+      std::vector<double> ts;
+      for (int q = 0; q <= 60; ++q) ts.push_back(std::pow(10.0, 0.1 * q));
+      d.startup_t[rate].x = ts;
+      for (double tq : ts) d.startup_t[rate].y.push_back(f * G0 * (1.0 + A * tau1 * -std::expm1(-tq / tau1) / tq));
+      d.startup[rate] = d.startup_t[rate];
+    }
+    c.samples.push_back(d);
+  }
+  AnalysisOptions opt;
+  const auto r = jamrheo::analysis::analyse_condition(c, {0, 1, 2}, opt);
+  REQUIRE(r.eq17_deviation.count(1e-6) == 1);
+  CHECK(r.eq17_deviation.at(1e-6) < 3e-3);
+  CHECK(r.eq17_deviation.at(1e-7) == doctest::Approx(0.1).epsilon(0.03));
+}
