@@ -196,19 +196,32 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
   for (const auto& [rate, cvs] : su_t) r.startup_t[rate] = log_bin_average(cvs, b);
 
   const double gd = opt.deltas.empty() ? kNaN : r.gamma_dagger[reference_delta(opt)];
-  // Eq. 17 against the start-ups, where they are in linear response.
-  if (!r.relax.x.empty())
+  // Eq. 17 against the start-ups, where they are in linear response and the kick of the step
+  // has died out: the kick C from all rates at once, then each rate's deviation.
+  if (!r.relax.x.empty() && std::isfinite(gd)) {
+    auto linear = [&](double rate, double t) { return rate * t <= 0.1 * gd && t >= opt.theta_t_min; };
+    std::vector<double> kicks;
     for (const auto& [rate, av] : r.startup_t) {
       const auto pred = startup_from_relaxation(r.relax.x, r.relax.mean, av.x);
-      double dev = kNaN;
       for (std::size_t k = 0; k < av.x.size(); ++k)
-        if (std::isfinite(gd) && rate * av.x[k] <= 0.1 * gd && std::isfinite(pred[k]) && std::isfinite(av.mean[k])) {
+        if (linear(rate, av.x[k]) && std::isfinite(pred[k]) && std::isfinite(av.mean[k]))
+          kicks.push_back(av.x[k] * (av.mean[k] - pred[k]));
+      r.startup_eq17[rate] = pred;
+    }
+    r.eq17_kick = median(kicks);
+    for (auto& [rate, pred] : r.startup_eq17) {
+      const auto& av = r.startup_t.at(rate);
+      double dev = kNaN;
+      for (std::size_t k = 0; k < pred.size(); ++k) {
+        pred[k] += r.eq17_kick / av.x[k];
+        if (linear(rate, av.x[k]) && std::isfinite(pred[k]) && std::isfinite(av.mean[k])) {
           const double d = std::abs(av.mean[k] / pred[k] - 1.0);
           dev = std::isfinite(dev) ? std::max(dev, d) : d;
         }
-      r.startup_eq17[rate] = pred;
+      }
       r.eq17_deviation[rate] = dev;
     }
+  }
   r.gamma_dot_dagger_est = gd / r.tau_star;
   r.gamma_dot_dagger = kNaN;
   // The linear window gamma* < gamma < gamma-dagger closes where log(gamma* / gamma-dagger)

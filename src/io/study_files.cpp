@@ -273,6 +273,7 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
       }
       if (!r.startup.empty()) {
         f.create_group(g + "/startup");
+        f.set_attr(g + "/startup", "eq17_kick", r.eq17_kick);
         for (const auto& [rate, av] : r.startup) {
           const std::string s = fmt::format("{}/startup/g{:.3g}", g, rate);
           f.create_group(s);
@@ -281,7 +282,8 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
           f.write(s + "/t", at.x, {static_cast<std::uint64_t>(at.x.size())}, "tau0", "bin centre in time");
           if (const auto e = r.startup_eq17.find(rate); e != r.startup_eq17.end()) {
             f.write(s + "/sigma_over_gamma_eq17", e->second, {static_cast<std::uint64_t>(e->second.size())}, "k0",
-                    "linear response from <G_r> (Eq. 17) at the times t");
+                    "linear response from <G_r> (Eq. 17) with the kick of the step (attribute eq17_kick of the "
+                    "startup group) at the times t");
             f.set_attr(s, "eq17_max_deviation", r.eq17_deviation.at(rate));
           }
           f.set_attr(s, "gamma_dot", rate);

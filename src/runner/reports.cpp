@@ -388,19 +388,23 @@ std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& 
   for (const auto& v : a.conditions) any_startup = any_startup || !v.gamma_star.empty();
   if (any_startup) {
     r += "\n### Start-up: γ* per rate, and linear response (Eq. 17) against the runs\n\n| condition | γ̇ | γ* "
-         "(threshold) | γ*/(γ̇ τ*) | max \\|⟨σ/γ⟩ / Eq. 17 − 1\\| for γ ≤ 0.1 γ†(0.1) |\n| --- | --- | --- | --- | --- "
-         "|\n";
+         "(threshold) | γ*/(γ̇ τ*) | max \\|⟨σ/γ⟩ / Eq. 17 − 1\\|, γ ≤ 0.1 γ†(0.1), t ≥ 10 τ0 | kick C |\n| --- | --- | "
+         "--- | --- | --- | --- |\n";
     for (std::size_t k = 0; k < d.conditions.size(); ++k)
       for (const auto& [rate, g] : a.conditions[k].gamma_star) {
         const auto it = a.se[k].gamma_star.find(rate);
         const auto ev = a.conditions[k].eq17_deviation.find(rate);
         const double dev = ev == a.conditions[k].eq17_deviation.end() ? NAN : ev->second;
-        r += fmt::format("| {} | {:g} | {} | {:.3g} | {} |\n", d.conditions[k].name, rate,
+        const double kick = a.conditions[k].eq17_kick;
+        r += fmt::format("| {} | {:g} | {} | {:.3g} | {} | {} |\n", d.conditions[k].name, rate,
                          pm(g, it == a.se[k].gamma_star.end() ? NAN : it->second),
-                         g / (rate * a.conditions[k].tau_star), std::isfinite(dev) ? fmt::format("{:.2g}", dev) : "–");
+                         g / (rate * a.conditions[k].tau_star), std::isfinite(dev) ? fmt::format("{:.2g}", dev) : "–",
+                         std::isfinite(kick) ? fmt::format("{:.3g}", kick) : "–");
       }
     r += "\nγ* (threshold): where ⟨σ⟩/(G0γ) comes down to 1 + δ*; the paper's γ* ≡ γ̇τ* is the column's "
-         "denominator, and by Eq. 17 the threshold version is a multiple of it.\n";
+         "denominator, and by Eq. 17 the threshold version is a multiple of it. Eq. 17: σ/γ = (∫₀ᵗ ⟨G_r⟩ dt' + C)/t, "
+         "C the kick of the step (the dashpots while the strain jumps and the velocities they leave, which G_r "
+         "from rest leaves out), one constant per condition from all rates.\n";
   }
   r += oscillation_study_section(d, a);
   bool any_creep = false;

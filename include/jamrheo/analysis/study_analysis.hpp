@@ -34,6 +34,10 @@ struct SampleData {
 /// Eq. 17: sigma / gamma after a start-up, in linear response, from the relaxation modulus,
 /// (1 / t) int_0^t G_r(t') dt' at each time t; G_r(tr, Gr) by the trapezoid rule between its
 /// points, held at its first value before them and at its last after them (NaN points skipped).
+/// A relaxation's G_r is the response to a step imposed from rest; a start-up also feels the
+/// kick of the step itself (the dashpots' stress while the strain jumps, and the relaxation of
+/// the velocities it gives the disks), which adds a constant to the integral once it has died
+/// out: the caller adds that as C / t.
 std::vector<double> startup_from_relaxation(const std::vector<double>& tr, const std::vector<double>& Gr,
                                             const std::vector<double>& t);
 
@@ -84,8 +88,12 @@ struct ConditionResult {
   /// rate -> sigma / gamma of linear response (Eq. 17) from <G_r>, at the times of startup_t.
   std::map<double, std::vector<double>> startup_eq17;
   /// rate -> max |<sigma/gamma> / Eq. 17 - 1| over the start-up's outputs in the linear regime,
-  /// gamma <= 0.1 gamma-dagger(0.1) (NaN where gamma-dagger or G_r is not determined).
+  /// gamma <= 0.1 gamma-dagger(0.1), once the kick of the step has died out, t >= theta_t_min
+  /// (NaN where there are none, or gamma-dagger or G_r is not determined).
   std::map<double, double> eq17_deviation;
+  /// The kick of the step, C in sigma / gamma = (int_0^t G_r + C) / t: the median over those
+  /// outputs of every rate of t <sigma/gamma> - int_0^t <G_r> (NaN: none).
+  double eq17_kick = std::numeric_limits<double>::quiet_NaN();
   double gamma_dot_dagger = 0.0;      ///< rate where gamma* = gamma-dagger (measured; NaN: not bracketed)
   double gamma_dot_dagger_est = 0.0;  ///< gamma-dagger / tau* (Eq. 19 with gamma* = gamma-dot tau*)
 };

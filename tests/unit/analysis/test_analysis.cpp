@@ -335,35 +335,47 @@ TEST_CASE("Eq. 17: the start-up stress of linear response from the relaxation mo
     const double want = G0 * (1.0 + A * tau1 * -std::expm1(-t[q] / tau1) / t[q]);
     CHECK(s[q] == doctest::Approx(want).epsilon(2e-3));
   }
-  // In an analysed condition: start-ups that follow Eq. 17 deviate by the quadrature error only,
-  // one 10 % stiffer by 10 %.
+  // In an analysed condition: start-ups that follow Eq. 17 deviate by the quadrature error only;
+  // a kick C / t on top of them is found and taken out; a rate 10 % stiffer shows 10 %.
   ConditionData c;
   c.N = 64;
   c.pressure = 1e-3;
-  for (int k = 0; k < 3; ++k) {
-    SampleData d;
-    d.G0 = G0;
-    d.relax.x = tr;
-    d.relax.y = Gr;
-    for (int q = 0; q <= 100; ++q) {
-      const double g = std::pow(10.0, -8.0 + 0.07 * q);
-      d.qs.x.push_back(g);
-      d.qs.y.push_back(G0 / (1.0 + std::pow(g / 1e-3, 2)));
+  auto build = [&](double kick, double stiff) {
+    c.samples.clear();
+    for (int k = 0; k < 3; ++k) {
+      SampleData d;
+      d.G0 = G0;
+      d.relax.x = tr;
+      d.relax.y = Gr;
+      for (int q = 0; q <= 100; ++q) {
+        const double g = std::pow(10.0, -8.0 + 0.07 * q);
+        d.qs.x.push_back(g);
+        d.qs.y.push_back(G0 / (1.0 + std::pow(g / 1e-3, 2)));
+      }
+      d.qs_ncc = d.qs_make = d.qs_break = d.qs;
+      for (const double rate : {1e-6, 1e-7}) {
+        const double f = rate == 1e-6 ? stiff : 1.0;
+        std::vector<double> ts;
+        for (int q = 0; q <= 60; ++q) ts.push_back(std::pow(10.0, 0.1 * q));
+        d.startup_t[rate].x = ts;
+        for (double tq : ts)
+          d.startup_t[rate].y.push_back(f * G0 * (1.0 + A * tau1 * -std::expm1(-tq / tau1) / tq) + kick / tq);
+        d.startup[rate] = d.startup_t[rate];
+      }
+      c.samples.push_back(d);
     }
-    d.qs_ncc = d.qs_make = d.qs_break = d.qs;
-    for (const double rate : {1e-6, 1e-7}) {
-      const double f = rate == 1e-7 ? 1.1 : 1.0;
-      std::vector<double> ts;
-      for (int q = 0; q <= 60; ++q) ts.push_back(std::pow(10.0, 0.1 * q));
-      d.startup_t[rate].x = ts;
-      for (double tq : ts) d.startup_t[rate].y.push_back(f * G0 * (1.0 + A * tau1 * -std::expm1(-tq / tau1) / tq));
-      d.startup[rate] = d.startup_t[rate];
-    }
-    c.samples.push_back(d);
-  }
-  AnalysisOptions opt;
-  const auto r = jamrheo::analysis::analyse_condition(c, {0, 1, 2}, opt);
+    return jamrheo::analysis::analyse_condition(c, {0, 1, 2}, AnalysisOptions{});
+  };
+  const auto r = build(0.0, 1.0);
   REQUIRE(r.eq17_deviation.count(1e-6) == 1);
+  CHECK(std::abs(r.eq17_kick) < 1e-3);
   CHECK(r.eq17_deviation.at(1e-6) < 3e-3);
-  CHECK(r.eq17_deviation.at(1e-7) == doctest::Approx(0.1).epsilon(0.03));
+  CHECK(r.eq17_deviation.at(1e-7) < 3e-3);
+  const auto rk = build(-0.6, 1.0);
+  CHECK(rk.eq17_kick == doctest::Approx(-0.6).epsilon(0.01));
+  CHECK(rk.eq17_deviation.at(1e-6) < 3e-3);
+  CHECK(rk.eq17_deviation.at(1e-7) < 3e-3);
+  const auto rs = build(-0.6, 1.1);
+  CHECK(rs.eq17_deviation.at(1e-6) > 0.05);
+  CHECK(rs.eq17_deviation.at(1e-7) < 3e-3);
 }
