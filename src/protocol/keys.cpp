@@ -177,7 +177,7 @@ Options creep_keys() {
   const Creep k;
   std::vector<OptionSpec> specs{
       fixed(real("sigma", k.sigma, -1, 1, "k0",
-                 "imposed shear stress beyond the packing's own (the yield stress is ~0.1 p near jamming)")),
+                 "imposed shear stress beyond the packing's own (measured yield stresses: a few per cent of p)")),
       fixed(real("box_inertia", k.box_inertia, 0, 1e9, "",
                  "the box's moment of inertia in units of the sample's, sum m_i (y_i - <y>)^2 (the plate of a "
                  "stress-controlled rheometer)",
