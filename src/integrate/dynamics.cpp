@@ -440,14 +440,14 @@ Observation Dynamics::observe(const double* y) const {
     const bool before = p.delta0 > 0.0;
     const Vec2 fv = dp > 0.0 && law_.tau0 != 0.0 ? Vec2(dp * viscous_force(p, g.rhat, g.delta, v, w)) : Vec2::Zero();
     virv += fv * g.dr.transpose();
-    if (control_ && ps.acts()) box += box_term(ps, (in ? force_change(p, g) : Vec2::Zero()) + fv);
-    if (control_ && !ps.acts()) box += box_term(ps, Vec2::Zero());
+    // A pair that exerts no force has fv = 0 and is out: its box term is that of f_change = 0.
+    const Vec2 df = in ? force_change(p, g) : Vec2::Zero();
+    if (control_) box += box_term(ps, df + fv);
     if (!in) {
       if (before) dvir -= p.f0 * p.d0.transpose();
       return;
     }
     if (!before) dvir += p.f0 * p.d0.transpose();
-    const Vec2 df = force_change(p, g);
     vir += (p.f0 + df) * g.dr.transpose();
     dvir += p.f0 * g.delta_pos.transpose() + df * g.dr.transpose();
     o.energy += g.rs * std::pow(std::abs(g.delta), law_.alpha) / law_.alpha;
