@@ -9,7 +9,7 @@ namespace {
 
 struct LogCurve {
   std::vector<double> lx, ly;  // sorted by lx
-  double lw = 0.0;
+  double lw = 0.0, lv = 0.0;
 };
 
 std::vector<LogCurve> to_log(const std::vector<CollapseCurve>& curves) {
@@ -17,6 +17,7 @@ std::vector<LogCurve> to_log(const std::vector<CollapseCurve>& curves) {
   for (const auto& c : curves) {
     LogCurve l;
     l.lw = std::log(c.w);
+    l.lv = std::log(c.v);
     std::vector<std::pair<double, double>> pts;
     for (std::size_t i = 0; i < std::min(c.x.size(), c.y.size()); ++i)
       if (c.x[i] > 0.0 && c.y[i] > 0.0 && std::isfinite(c.x[i]) && std::isfinite(c.y[i]))
@@ -39,7 +40,8 @@ double residual(const std::vector<LogCurve>& cs, double e, std::size_t* count) {
       if (a == b || cs[b].lx.size() < 2) continue;
       const auto& B = cs[b];
       for (std::size_t i = 0; i < cs[a].lx.size(); ++i) {
-        const double x = cs[a].lx[i];
+        // Point i of curve a, rescaled, at the abscissa of curve b before its rescaling.
+        const double x = cs[a].lx[i] + e * (cs[a].lv - B.lv);
         if (x < B.lx.front() || x > B.lx.back()) continue;
         const auto it = std::upper_bound(B.lx.begin(), B.lx.end(), x);
         std::size_t k = static_cast<std::size_t>(it - B.lx.begin());

@@ -105,6 +105,33 @@ PowerLaw fit_power_law(const std::vector<double>& x, const std::vector<double>& 
   return p;
 }
 
+PowerLaw fit_power_law(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& sy) {
+  double sw = 0, sx = 0, sy_ = 0, sxx = 0, sxy = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < std::min({x.size(), y.size(), sy.size()}); ++i) {
+    if (!(x[i] > 0.0) || !(y[i] > 0.0) || !std::isfinite(x[i]) || !std::isfinite(y[i])) continue;
+    if (!(sy[i] > 0.0) || !std::isfinite(sy[i])) continue;
+    const double w = (y[i] / sy[i]) * (y[i] / sy[i]);
+    const double lx = std::log(x[i]), ly = std::log(y[i]);
+    sw += w;
+    sx += w * lx;
+    sy_ += w * ly;
+    sxx += w * lx * lx;
+    sxy += w * lx * ly;
+    ++n;
+  }
+  PowerLaw p;
+  p.points = n;
+  const double den = sw * sxx - sx * sx;
+  if (n < 2 || !(std::abs(den) > 1e-300 * sw * sw)) {
+    p.exponent = p.prefactor = kNaN;
+    return p;
+  }
+  p.exponent = (sw * sxy - sx * sy_) / den;
+  p.prefactor = std::exp((sy_ - p.exponent * sx) / sw);
+  return p;
+}
+
 std::vector<double> fit_log_linear(const std::vector<std::vector<double>>& xs, const std::vector<double>& y) {
   const std::size_t m = xs.size();
   std::vector<std::size_t> rows;
@@ -154,6 +181,16 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double quantile(std::vector<double> v, double q) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const double r = std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1);
+  const auto k = static_cast<std::size_t>(r);
+  if (k + 1 >= v.size()) return v.back();
+  return v[k] + (r - static_cast<double>(k)) * (v[k + 1] - v[k]);
 }
 
 double std_dev(const std::vector<double>& v) {

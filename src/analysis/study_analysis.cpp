@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 #include <set>
+#include <string>
 
 #include "jamrheo/analysis/collapse.hpp"
 
@@ -20,6 +21,12 @@ std::vector<double> scaled(const std::vector<double>& v, double f) {
 }
 
 bool harmonic(const ConditionData& c) { return c.alpha == 2.0; }
+
+std::string fmt_g(double x, int digits = 6) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*g", digits, x);
+  return b;
+}
 
 }  // namespace
 
@@ -149,6 +156,9 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
   const int b = opt.bins_per_decade;
   r.relax = log_bin_average(relax, b);
   r.tau_star = relax.empty() ? kNaN : crossing_down(r.relax.x, scaled(r.relax.mean, 1.0 / r.G0), 1.0 + opt.delta_tau);
+  for (const double dt : opt.delta_tau_alternatives)
+    r.tau_star_alt.push_back(relax.empty() ? kNaN
+                                           : crossing_down(r.relax.x, scaled(r.relax.mean, 1.0 / r.G0), 1.0 + dt));
   r.gamma_dagger.assign(opt.deltas.size(), kNaN);
   if (!qs.empty()) {
     r.qs = log_bin_average(qs, b);
@@ -242,8 +252,35 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
   return r;
 }
 
+double nu_of_onset_collapse(const std::vector<ConditionData>& conds, const std::vector<ConditionResult>& res,
+                            double alpha, double drop_min, double drop_max) {
+  std::int64_t nm = 0;
+  for (const auto& c : conds)
+    if (c.alpha == alpha) nm = std::max(nm, c.N);
+  std::vector<CollapseCurve> curves;
+  for (std::size_t k = 0; k < conds.size(); ++k) {
+    if (conds[k].alpha != alpha || conds[k].N != nm) continue;
+    const auto& q = res[k].qs;
+    CollapseCurve cc;
+    cc.v = 1.0 / conds[k].pressure;
+    double start = kNaN;
+    for (std::size_t i = 0; i < q.x.size(); ++i) {
+      const double r = q.mean[i] / res[k].G0;
+      if (!(q.x[i] > 0.0) || !std::isfinite(r)) continue;
+      if (!std::isfinite(start)) start = r;
+      const double rel = r / start;
+      if (rel <= 1.0 - drop_min && rel >= 1.0 - drop_max) {
+        cc.x.push_back(q.x[i]);
+        cc.y.push_back(rel);
+      }
+    }
+    if (cc.x.size() >= 2) curves.push_back(std::move(cc));
+  }
+  return curves.size() < 2 ? kNaN : fit_collapse(curves, 0.0, 2.0).exponent;
+}
+
 std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const std::vector<ConditionResult>& res,
-                                const AnalysisOptions& opt) {
+                                const AnalysisOptions& opt, const std::vector<ConditionResult>* se, bool windows) {
   std::vector<Exponent> out;
   std::int64_t n_max = 0;
   std::set<std::int64_t> Ns;
@@ -270,17 +307,22 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
     }
     return curves;
   };
+  // The conditions of one alpha at its largest N: pressures, values and (with se) their errors.
+  struct Series {
+    std::vector<double> p, y, sy;
+  };
   auto at_largest_N = [&](auto value, double alpha) {
-    std::vector<double> p, y;
+    Series s;
     std::int64_t nm = 0;
     for (const auto& c : conds)
       if (c.alpha == alpha) nm = std::max(nm, c.N);
     for (std::size_t k = 0; k < conds.size(); ++k)
       if (conds[k].alpha == alpha && conds[k].N == nm) {
-        p.push_back(conds[k].pressure);
-        y.push_back(value(res[k]));
+        s.p.push_back(conds[k].pressure);
+        s.y.push_back(value(res[k]));
+        s.sy.push_back(se ? value((*se)[k]) : kNaN);
       }
-    return std::make_pair(p, y);
+    return s;
   };
   auto add = [&](std::string name, std::string symbol, double v, std::string method, std::string paper) {
     Exponent e;
@@ -291,40 +333,92 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
     e.paper = std::move(paper);
     out.push_back(e);
   };
+  // A power-law fit y ~ p^(sign e) across the conditions of a series, and weighted where the
+  // errors are known.
+  auto power = [&](std::string name, std::string symbol, const Series& s, double sign, std::string method,
+                   std::string paper) {
+    add(std::move(name), std::move(symbol), sign * fit_power_law(s.p, s.y).exponent, std::move(method),
+        std::move(paper));
+    if (se) out.back().weighted = sign * fit_power_law(s.p, s.y, s.sy).exponent;
+  };
+  // Half the spread of the finite values (NaN: none).
+  auto spread = [](const std::vector<double>& v) {
+    double lo = kNaN, hi = kNaN;
+    for (const double x : v)
+      if (std::isfinite(x)) {
+        lo = std::isfinite(lo) ? std::min(lo, x) : x;
+        hi = std::isfinite(hi) ? std::max(hi, x) : x;
+      }
+    return 0.5 * (hi - lo);
+  };
+  auto list = [](const std::vector<double>& v) {
+    std::string t;
+    for (const double x : v) t += (t.empty() ? "" : ", ") + fmt_g(x, 3);
+    return t;
+  };
+  auto suffix = [](double alpha) {
+    return alpha == 2.0 ? std::string(", harmonic") : ", alpha = " + std::to_string(alpha).substr(0, 4);
+  };
+  auto nu_paper = [](double alpha) {
+    return alpha == 2.0 ? std::string("0.87 ... 1.06")
+                        : (alpha == 2.5 ? std::string("0.63 ... 0.74 (theory 2/3)") : std::string("1 / (alpha - 1)"));
+  };
 
   const auto mu_c = fit_collapse(by_N([](const ConditionResult& r) { return r.G0; }, 2.0), 0.0, 1.5);
   add("G0 finite-size collapse", "mu", mu_c.exponent, "G0 N^(2 mu) against p N^2, harmonic", "1/2");
-  const auto [pg, g0] = at_largest_N([](const ConditionResult& r) { return r.G0; }, 2.0);
-  add("G0 against p at the largest N", "mu", fit_power_law(pg, g0).exponent,
-      "power-law fit G0 ~ p^mu, harmonic, N = " + std::to_string(n_max), "1/2 (large pN^2)");
-  const auto lam_c = fit_collapse(by_N([](const ConditionResult& r) { return r.tau_star; }, -2.0), 0.0, 3.0);
+  power("G0 against p at the largest N", "mu", at_largest_N([](const ConditionResult& r) { return r.G0; }, 2.0), 1.0,
+        "power-law fit G0 ~ p^mu, harmonic, N = " + std::to_string(n_max), "1/2 (large pN^2)");
+
+  // tau* at the level Delta of the analysis, and at the alternative levels for the spread.
+  std::vector<double> tau_deltas{opt.delta_tau};
+  tau_deltas.insert(tau_deltas.end(), opt.delta_tau_alternatives.begin(), opt.delta_tau_alternatives.end());
+  auto tau_at = [](std::size_t j) {
+    return [j](const ConditionResult& r) {
+      return j == 0 ? r.tau_star : (j - 1 < r.tau_star_alt.size() ? r.tau_star_alt[j - 1] : kNaN);
+    };
+  };
+  const std::string tau_windows = "G_r(tau*) = (1 + Delta) G0 with Delta = " + list(tau_deltas);
+  const auto lam_c = fit_collapse(by_N(tau_at(0), -2.0), 0.0, 3.0);
   add("tau* finite-size collapse", "lambda", lam_c.exponent, "tau* / N^(2 lambda) against p N^2, harmonic",
       "1.13 (theory 1)");
-  const auto [pt, ts] = at_largest_N([](const ConditionResult& r) { return r.tau_star; }, 2.0);
-  add("tau* against p at the largest N", "lambda", -fit_power_law(pt, ts).exponent,
-      "power-law fit tau* ~ p^-lambda, harmonic, N = " + std::to_string(n_max), "1.13");
+  if (windows && tau_deltas.size() > 1) {
+    std::vector<double> v;
+    for (std::size_t j = 0; j < tau_deltas.size(); ++j)
+      v.push_back(fit_collapse(by_N(tau_at(j), -2.0), 0.0, 3.0).exponent);
+    out.back().systematic = std::isfinite(lam_c.exponent) ? spread(v) : kNaN;
+    out.back().windows = tau_windows;
+  }
+  power("tau* against p at the largest N", "lambda", at_largest_N(tau_at(0), 2.0), -1.0,
+        "power-law fit tau* ~ p^-lambda, harmonic, N = " + std::to_string(n_max), "1.13");
+  if (windows && tau_deltas.size() > 1) {
+    std::vector<double> v;
+    for (std::size_t j = 0; j < tau_deltas.size(); ++j) {
+      const auto s = at_largest_N(tau_at(j), 2.0);
+      v.push_back(-fit_power_law(s.p, s.y).exponent);
+    }
+    out.back().systematic = std::isfinite(out.back().value) ? spread(v) : kNaN;
+    out.back().windows = tau_windows;
+  }
 
   // Master curve G_r / G0 against t / tau*, short-time power law: theta as the paper defines it,
   // with the spread over fit windows around the chosen one.
   {
     const double theta = theta_of_master_curve(conds, res, opt.theta_t_min, opt.theta_R_min);
-    double lo = theta, hi = theta;
-    for (const double tm : {opt.theta_t_min, 3.0 * opt.theta_t_min})
-      for (const double rm : {0.75 * opt.theta_R_min, opt.theta_R_min, 1.5 * opt.theta_R_min}) {
-        const double v = theta_of_master_curve(conds, res, tm, rm);
-        if (!std::isfinite(v)) continue;
-        lo = std::isfinite(lo) ? std::min(lo, v) : v;
-        hi = std::isfinite(hi) ? std::max(hi, v) : v;
-      }
     char m[160];
     std::snprintf(m, sizeof m,
                   "power-law fit of R = G_r/G0 against s = t/tau* where t >= %g tau0 and R >= %g, harmonic",
                   opt.theta_t_min, opt.theta_R_min);
     add("theta: R = G_r / G0 against s = t / tau* (the paper's)", "theta", theta, m, "0.44 (= mu / lambda)");
-    out.back().systematic = std::isfinite(theta) ? 0.5 * (hi - lo) : kNaN;
-    std::snprintf(m, sizeof m, "t_min = %g, %g tau0 x R_min = %g, %g, %g", opt.theta_t_min, 3.0 * opt.theta_t_min,
-                  0.75 * opt.theta_R_min, opt.theta_R_min, 1.5 * opt.theta_R_min);
-    out.back().windows = m;
+    if (windows) {
+      std::vector<double> v{theta};
+      for (const double tm : {opt.theta_t_min, 3.0 * opt.theta_t_min})
+        for (const double rm : {0.75 * opt.theta_R_min, opt.theta_R_min, 1.5 * opt.theta_R_min})
+          v.push_back(theta_of_master_curve(conds, res, tm, rm));
+      out.back().systematic = std::isfinite(theta) ? spread(v) : kNaN;
+      std::snprintf(m, sizeof m, "t_min = %g, %g tau0 x R_min = %g, %g, %g", opt.theta_t_min, 3.0 * opt.theta_t_min,
+                    0.75 * opt.theta_R_min, opt.theta_R_min, 1.5 * opt.theta_R_min);
+      out.back().windows = m;
+    }
   }
   {
     std::vector<double> s, R;
@@ -346,27 +440,51 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
     add("mu / lambda from the collapses", "theta", mu_c.exponent / lam_c.exponent,
         "ratio of the two collapse exponents", "0.44");
   }
+  // nu from gamma-dagger(Delta) at each Delta, each with the spread over the Deltas beside it.
   for (double alpha : alphas) {
+    std::vector<double> v;
+    const std::size_t first = out.size();
     for (std::size_t d = 0; d < opt.deltas.size(); ++d) {
-      const auto [pp, gd] = at_largest_N([d](const ConditionResult& r) { return r.gamma_dagger[d]; }, alpha);
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%g", opt.deltas[d]);
-      add(std::string("softening strain gamma-dagger(") + buf + ") against p" +
-              (alpha == 2.0 ? ", harmonic" : ", alpha = " + std::to_string(alpha).substr(0, 4)),
-          "nu", fit_power_law(pp, gd).exponent, std::string("power-law fit gamma-dagger ~ p^nu at the largest N"),
-          alpha == 2.0 ? "0.87 ... 1.06" : (alpha == 2.5 ? "0.63 ... 0.74 (theory 2/3)" : "1 / (alpha - 1)"));
+      power("softening strain gamma-dagger(" + fmt_g(opt.deltas[d]) + ") against p" + suffix(alpha), "nu",
+            at_largest_N([d](const ConditionResult& r) { return r.gamma_dagger[d]; }, alpha), 1.0,
+            "power-law fit gamma-dagger ~ p^nu at the largest N", nu_paper(alpha));
+      v.push_back(out.back().value);
     }
+    if (windows && opt.deltas.size() > 1)
+      for (std::size_t k = first; k < out.size(); ++k) {
+        out[k].systematic = std::isfinite(out[k].value) ? spread(v) : kNaN;
+        out[k].windows = "Delta = " + list(opt.deltas);
+      }
   }
   for (double alpha : alphas) {
     const std::size_t d = reference_delta(opt);
-    const auto [pp, gd] = at_largest_N([d](const ConditionResult& r) { return r.gamma_dagger_median[d]; }, alpha);
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%g", opt.deltas.empty() ? 0.0 : opt.deltas[d]);
-    add(std::string("median of the packings' gamma-dagger(") + buf + ") against p" +
-            (alpha == 2.0 ? ", harmonic" : ", alpha = " + std::to_string(alpha).substr(0, 4)),
-        "nu", opt.deltas.empty() ? kNaN : fit_power_law(pp, gd).exponent,
-        "power-law fit at the largest N; each packing's own crossing",
-        alpha == 2.0 ? "0.87 ... 1.06" : (alpha == 2.5 ? "0.63 ... 0.74 (theory 2/3)" : "1 / (alpha - 1)"));
+    const auto s = at_largest_N(
+        [d](const ConditionResult& r) { return d < r.gamma_dagger_median.size() ? r.gamma_dagger_median[d] : kNaN; },
+        alpha);
+    power("median of the packings' gamma-dagger(" + fmt_g(opt.deltas.empty() ? 0.0 : opt.deltas[d]) + ") against p" +
+              suffix(alpha),
+          "nu", s, 1.0, "power-law fit at the largest N; each packing's own crossing", nu_paper(alpha));
+  }
+  // nu as the paper's collapse exponent over the onset of softening.
+  for (double alpha : alphas) {
+    const double nu = nu_of_onset_collapse(conds, res, alpha, opt.nu_drop_min, opt.nu_drop_max);
+    add("onset collapse sigma/(G0 gamma) against gamma / p^nu" + suffix(alpha), "nu", nu,
+        "collapse of the quasistatic <sigma - sigma(0)>/(G0 gamma), relative to its value at the smallest strain, "
+        "where it has fallen by " +
+            fmt_g(opt.nu_drop_min) + " ... " + fmt_g(opt.nu_drop_max) + ", at the largest N",
+        nu_paper(alpha));
+    if (windows) {
+      std::vector<double> v{nu};
+      std::string w;
+      for (const double lo : {0.5 * opt.nu_drop_min, opt.nu_drop_min, 2.0 * opt.nu_drop_min})
+        for (const double hi : {0.6 * opt.nu_drop_max, opt.nu_drop_max}) {
+          if (!(hi > lo)) continue;
+          v.push_back(nu_of_onset_collapse(conds, res, alpha, lo, hi));
+          w += (w.empty() ? "drops " : ", ") + fmt_g(lo) + " ... " + fmt_g(hi);
+        }
+      out.back().systematic = std::isfinite(nu) ? spread(v) : kNaN;
+      out.back().windows = w;
+    }
   }
   {
     std::vector<CollapseCurve> curves;
@@ -383,14 +501,12 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
     add("contact-change density collapse", "tau", fit_collapse(curves, 0.0, 1.5).exponent,
         "n_cc / p^tau against gamma / p, quasistatic, harmonic", "1/2");
   }
-  {
-    const auto [pm, gm] = at_largest_N([](const ConditionResult& r) { return r.gamma_dot_dagger; }, 2.0);
-    add("closing rate gamma-dot-dagger against p", "1 + lambda", fit_power_law(pm, gm).exponent,
+  power("closing rate gamma-dot-dagger against p", "1 + lambda",
+        at_largest_N([](const ConditionResult& r) { return r.gamma_dot_dagger; }, 2.0), 1.0,
         "power-law fit, gamma-dot-dagger where gamma*(rate) = gamma-dagger(0.1), harmonic, largest N", "2.1");
-    const auto [pe, ge] = at_largest_N([](const ConditionResult& r) { return r.gamma_dot_dagger_est; }, 2.0);
-    add("gamma-dagger / tau* against p", "1 + lambda", fit_power_law(pe, ge).exponent,
+  power("gamma-dagger / tau* against p", "1 + lambda",
+        at_largest_N([](const ConditionResult& r) { return r.gamma_dot_dagger_est; }, 2.0), 1.0,
         "power-law fit of the estimate gamma-dagger(0.1) / tau*, harmonic, largest N", "2.1");
-  }
   {
     std::vector<double> p, N, g;
     std::set<double> ps;
@@ -421,24 +537,16 @@ StudyAnalysis analyse_study(const std::vector<ConditionData>& conds, const Analy
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
     a.conditions.push_back(analyse_condition(c, all, opt));
   }
-  a.exponents = exponents(conds, a.conditions, opt);
 
   // Bootstrap: resample the packings of every condition, repeat everything.
   const std::size_t nc = conds.size();
   std::vector<std::vector<ConditionResult>> reps;
-  std::vector<std::vector<double>> exps(a.exponents.size());
   for (int rep = 0; rep < opt.bootstrap; ++rep) {
     Resampler rs(opt.seed * 0x100000001b3ULL + static_cast<std::uint64_t>(rep));
     std::vector<ConditionResult> rr;
     rr.reserve(conds.size());
     for (const auto& c : conds) rr.push_back(analyse_condition(c, rs.draw(c.samples.size()), opt));
-    const auto ex = exponents(conds, rr, opt);
-    for (std::size_t k = 0; k < ex.size(); ++k) exps[k].push_back(ex[k].value);
     reps.push_back(std::move(rr));
-  }
-  for (std::size_t k = 0; k < a.exponents.size(); ++k) {
-    a.exponents[k].se = std_dev(exps[k]);
-    a.exponents[k].replicates = mean_se(exps[k]).n;
   }
   a.se.resize(nc);
   for (std::size_t c = 0; c < nc; ++c) {
@@ -454,6 +562,9 @@ StudyAnalysis analyse_study(const std::vector<ConditionData>& conds, const Analy
     s.z = sd([](const ConditionResult& r) { return r.z; });
     s.delta_z = sd([](const ConditionResult& r) { return r.delta_z; });
     s.tau_star = sd([](const ConditionResult& r) { return r.tau_star; });
+    s.tau_star_alt.resize(a.conditions[c].tau_star_alt.size());
+    for (std::size_t j = 0; j < s.tau_star_alt.size(); ++j)
+      s.tau_star_alt[j] = sd([j](const ConditionResult& r) { return r.tau_star_alt[j]; });
     s.gamma_cc = sd([](const ConditionResult& r) { return r.gamma_cc; });
     s.creep_arrested = sd([](const ConditionResult& r) { return r.creep_arrested; });
     s.gamma_dot_dagger = sd([](const ConditionResult& r) { return r.gamma_dot_dagger; });
@@ -489,6 +600,27 @@ StudyAnalysis analyse_study(const std::vector<ConditionData>& conds, const Analy
         return it == r.gamma_star.end() ? kNaN : it->second;
       });
     }
+  }
+  // The exponents, their fits weighted with the conditions' errors, then their bootstrap.
+  const std::vector<ConditionResult>* weights = opt.bootstrap > 0 ? &a.se : nullptr;
+  a.exponents = exponents(conds, a.conditions, opt, weights);
+  std::vector<std::vector<double>> exps(a.exponents.size()), wexps(a.exponents.size());
+  for (const auto& rr : reps) {
+    const auto ex = exponents(conds, rr, opt, weights, false);
+    for (std::size_t k = 0; k < ex.size(); ++k) {
+      exps[k].push_back(ex[k].value);
+      wexps[k].push_back(ex[k].weighted);
+    }
+  }
+  for (std::size_t k = 0; k < a.exponents.size(); ++k) {
+    auto& x = a.exponents[k];
+    x.se = std_dev(exps[k]);
+    x.replicates = mean_se(exps[k]).n;
+    if (x.replicates >= 2) {
+      x.ci_low = quantile(exps[k], 0.025);
+      x.ci_high = quantile(exps[k], 0.975);
+    }
+    if (std::isfinite(x.weighted)) x.weighted_se = std_dev(wexps[k]);
   }
   return a;
 }

@@ -295,13 +295,17 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
     }
     f.create_group("/exponents");
     const auto ne = static_cast<std::uint64_t>(a.exponents.size());
-    std::vector<double> v, e, sys;
+    std::vector<double> v, e, sys, lo, hi, wv, we;
     std::vector<std::int64_t> reps;
     for (std::size_t k = 0; k < a.exponents.size(); ++k) {
       const auto& x = a.exponents[k];
       v.push_back(x.value);
       e.push_back(x.se);
       sys.push_back(x.systematic);
+      lo.push_back(x.ci_low);
+      hi.push_back(x.ci_high);
+      wv.push_back(x.weighted);
+      we.push_back(x.weighted_se);
       if (!x.windows.empty()) f.set_attr("/exponents", fmt::format("e{}_windows", k), x.windows);
       reps.push_back(static_cast<std::int64_t>(x.replicates));
       f.set_attr("/exponents", fmt::format("e{}_name", k), x.name);
@@ -314,6 +318,11 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
     f.write("/exponents/replicates", reps, {ne}, "", "finite bootstrap replicates");
     f.write("/exponents/systematic", sys, {ne}, "",
             "half the spread over the fit windows tried (attribute e<k>_windows; NaN: none tried)");
+    f.write("/exponents/ci_low", lo, {ne}, "", "2.5 % quantile of the bootstrap replicates");
+    f.write("/exponents/ci_high", hi, {ne}, "", "97.5 % quantile of the bootstrap replicates");
+    f.write("/exponents/weighted", wv, {ne}, "",
+            "the power-law fit weighted by 1 / (se / value)^2 of each condition (NaN: not such a fit)");
+    f.write("/exponents/weighted_se", we, {ne}, "", "bootstrap standard error of the weighted fit");
   });
 }
 

@@ -422,12 +422,19 @@ std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& 
     r += "\nJ G0 = γ G0/σ: 1 where the strain arrests in linear response; arrested: the fraction of runs whose strain "
          "rate at the end would move the strain by less than 1e-3 of itself over as long again.\n";
   }
-  r += "\n## Exponents\n\n| quantity | symbol | this study (± bootstrap se) | systematic (fit windows) | paper | "
-       "method |\n| --- | --- | --- | --- | --- | --- |\n";
+  r +=
+      "\n## Exponents\n\n| quantity | symbol | this study (± bootstrap se) | 95 % bootstrap interval | weighted fit "
+      "(± bootstrap se) | systematic (fit windows) | paper | method |\n| --- | --- | --- | --- | --- | --- | --- | --- "
+      "|\n";
   for (const auto& x : a.exponents)
-    r += fmt::format("| {} | {} | {} | {} | {} | {} |\n", x.name, x.symbol, pm(x.value, x.se),
-                     std::isfinite(x.systematic) ? fmt::format("± {:.2g} ({})", x.systematic, x.windows) : "–", x.paper,
-                     x.method);
+    r += fmt::format(
+        "| {} | {} | {} | {} | {} | {} | {} | {} |\n", x.name, x.symbol, pm(x.value, x.se),
+        std::isfinite(x.value) && std::isfinite(x.ci_low) ? fmt::format("[{:.3g}, {:.3g}]", x.ci_low, x.ci_high) : "–",
+        std::isfinite(x.weighted) ? pm(x.weighted, x.weighted_se) : "–",
+        std::isfinite(x.systematic) ? fmt::format("± {:.2g} ({})", x.systematic, x.windows) : "–", x.paper, x.method);
+  r += "\nThe interval holds the middle 95 % of the bootstrap replicates. The weighted fit weights each condition "
+       "by 1/(se/value)² with its bootstrap se, so that a condition one packing's plastic event has made uncertain "
+       "counts less. The systematic error is half the spread of the value over the fit windows or levels named.\n";
   r += "\n– : not determined by these conditions (too few, not bracketed, or the protocol was not run).\n";
   return r;
 }
@@ -452,6 +459,9 @@ protocol::Options analysis_keys() {
           real("theta_R_min", d.theta_R_min, 1.0, 1e6, "",
                "the paper's theta: R = G_r / G0 fitted where R >= theta_R_min (the power law above the plateau)"),
           real("theta_s_max", d.theta_s_max, 1e-12, 1e12, "", "fit of (G_r - G0) / G0: up to this t / tau*"),
+          real("nu_drop_min", d.nu_drop_min, 1e-6, 1.0, "",
+               "nu's onset collapse: from where sigma / (G0 gamma) has fallen by this fraction of its start ..."),
+          real("nu_drop_max", d.nu_drop_max, 1e-6, 1.0, "", "... to where it has fallen by this fraction"),
           integer("seed", static_cast<std::int64_t>(d.seed), 0, 9007199254740991.0, "seed of the bootstrap"),
       });
 }
@@ -465,6 +475,10 @@ analysis::AnalysisOptions analysis_from(const protocol::Options& k) {
   a.theta_t_min = k.get_real("theta_t_min");
   a.theta_s_max = k.get_real("theta_s_max");
   a.theta_R_min = k.get_real("theta_R_min");
+  a.nu_drop_min = k.get_real("nu_drop_min");
+  a.nu_drop_max = k.get_real("nu_drop_max");
+  if (!(a.nu_drop_max > a.nu_drop_min))
+    throw InputError(fmt::format("--nu-drop-max = {} must exceed --nu-drop-min = {}", a.nu_drop_max, a.nu_drop_min));
   a.seed = static_cast<std::uint64_t>(k.get_int("seed"));
   return a;
 }

@@ -415,9 +415,15 @@ for fig in fig2_relaxation fig3_collapses fig4_quasistatic fig5_softening fig7_c
 done
 st=$($PY -c "
 import h5py,sys; f=h5py.File(sys.argv[1]); c=f['/conditions']
-print(f.attrs['schema'], list(c['samples'][:]), c['gamma_dagger'].shape, len(f['/exponents/value']))" "$T/smoke/analysis/analysis.h5")
-[ "$st" = "jamrheo/analysis [3, 3, 3, 3] (4, 3) 16" ] && ok || bad "analysis file: '$st'"
+e=f['/exponents']; n=len(e['value'])
+assert all(len(e[k]) == n for k in ('se', 'ci_low', 'ci_high', 'weighted', 'weighted_se', 'systematic'))
+print(f.attrs['schema'], list(c['samples'][:]), c['gamma_dagger'].shape, n)" "$T/smoke/analysis/analysis.h5")
+[ "$st" = "jamrheo/analysis [3, 3, 3, 3] (4, 3) 17" ] && ok || bad "analysis file: '$st'"
 grep -q "| 64 | 0.001 | 2 | 3 |" "$T/smoke/analysis/report.md" && ok || bad "report lacks the N = 64, p = 1e-3 row"
+grep -q "| onset collapse sigma/(G0 gamma) against gamma / p^nu, harmonic | nu |" "$T/smoke/analysis/report.md" && ok ||
+  bad "report lacks nu's onset collapse"
+expect_rc 2 "--nu-drop-max = 0.1 must exceed --nu-drop-min = 0.5" -- "$J" analyze "$T/smoke" --nu-drop-min 0.5 \
+  --nu-drop-max 0.1 --no-plots
 # A creep study: one stress per packing, the mean compliance and the fraction arrested.
 cat >"$T/creep_study.toml" <<'EOS'
 [study]

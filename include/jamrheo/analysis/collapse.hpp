@@ -1,7 +1,7 @@
 #pragma once
-// Finite-size and pressure scaling collapses: curves y_k(x) rescaled as y_k w_k^e collapse onto
-// one master curve for the right exponent e. The exponent minimises the collapse residual: the
-// mean squared distance, in log y, between each point and the other curves interpolated (in
+// Finite-size and pressure scaling collapses: curves y_k(x) rescaled as y_k w_k^e (or with their
+// abscissae rescaled, x v_k^e) collapse onto one master curve for the right exponent e. The exponent minimises the
+// collapse residual: the mean squared distance, in log y, between each point and the other curves interpolated (in
 // log-log) at its x, over all pairs of curves that overlap in x (the measure of Bhattacharjee and
 // Seno, J. Phys. A 34, 6375 (2001)).
 #include <vector>
@@ -11,6 +11,7 @@ namespace jamrheo::analysis {
 struct CollapseCurve {
   std::vector<double> x, y;  ///< points with x, y > 0 (others are ignored)
   double w = 1.0;            ///< scale factor raised to the exponent: y -> y w^e
+  double v = 1.0;            ///< and that of the abscissa: x -> x v^e
 };
 
 /// The collapse residual at exponent e; +inf if no two curves overlap in x.

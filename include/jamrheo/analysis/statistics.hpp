@@ -40,6 +40,9 @@ struct PowerLaw {
   std::size_t points = 0;
 };
 PowerLaw fit_power_law(const std::vector<double>& x, const std::vector<double>& y);
+/// The same, weighted: each point by 1 / (sy / y)^2, its variance in log y from the standard
+/// error sy of y (points whose sy is not finite and positive are skipped).
+PowerLaw fit_power_law(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& sy);
 
 /// log y = c + sum_k b_k log x_k by least squares (one row per point, NaN rows skipped); returns
 /// (b_1 ... b_m), or NaNs if the rows do not determine them.
@@ -53,6 +56,9 @@ struct MeanSe {
 MeanSe mean_se(const std::vector<double>& v);
 /// Median of the finite values; NaN if none.
 double median(std::vector<double> v);
+/// The q-quantile (0 <= q <= 1) of the finite values, interpolated linearly between order
+/// statistics (the sample at rank q (n - 1)); NaN if none.
+double quantile(std::vector<double> v, double q);
 /// Standard deviation of the finite values (n - 1 in the denominator); NaN for fewer than 2.
 double std_dev(const std::vector<double>& v);
 

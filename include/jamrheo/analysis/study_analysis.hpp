@@ -62,8 +62,16 @@ struct AnalysisOptions {
   /// the data are in the power law: R >= theta_R_min, the decay at least as large as the plateau.
   double theta_R_min = 2.0;
   double theta_s_max = 0.1;  ///< ... for the other observable, (G_r - G0) / G0: t / tau* <= theta_s_max
-  int bootstrap = 200;       ///< bootstrap replicates (0: no error bars)
-  std::uint64_t seed = 1;    ///< of the bootstrap
+  /// Further levels of tau*, G_r = (1 + Delta) G0, whose lambda gives the systematic spread of the
+  /// tau* exponents (the paper: the scaling holds for a range of Delta).
+  std::vector<double> delta_tau_alternatives{0.2, 0.7};
+  /// nu as a collapse exponent: sigma / (G0 gamma) against gamma / p^nu over the onset of
+  /// softening, where the quasistatic curve has fallen by between nu_drop_min and nu_drop_max of
+  /// its value at the smallest strain.
+  double nu_drop_min = 0.02;
+  double nu_drop_max = 0.5;
+  int bootstrap = 200;     ///< bootstrap replicates (0: no error bars)
+  std::uint64_t seed = 1;  ///< of the bootstrap
 };
 
 /// The crossovers and averages of one condition (one set of packings).
@@ -78,6 +86,7 @@ struct ConditionResult {
   Averaged creep;                          ///< <J(t) G0> against t
   double creep_arrested = 0.0;             ///< fraction of the creep runs that arrested (NaN: none)
   double tau_star = 0.0;                   ///< NaN: not resolved
+  std::vector<double> tau_star_alt;        ///< one per AnalysisOptions::delta_tau_alternatives
   std::vector<double> gamma_dagger;        ///< one per AnalysisOptions::deltas
   /// The median over packings of each packing's own gamma-dagger(Delta) (its sigma/(G0 gamma)
   /// against its own G0; a packing that has not softened by its last strain counts with that
@@ -105,11 +114,18 @@ std::size_t reference_delta(const AnalysisOptions& opt);
 ConditionResult analyse_condition(const ConditionData& c, const std::vector<std::size_t>& idx,
                                   const AnalysisOptions& opt);
 
-/// An exponent, its bootstrap standard error, the paper's value and how it was obtained.
+/// An exponent, its bootstrap standard error and percentile interval, the paper's value and how
+/// it was obtained.
 struct Exponent {
   std::string name, symbol, method, paper;
   double value = 0.0, se = 0.0;
   std::size_t replicates = 0;  ///< finite bootstrap replicates behind se
+  /// The 2.5 % and 97.5 % quantiles of the bootstrap replicates (NaN: fewer than two).
+  double ci_low = std::numeric_limits<double>::quiet_NaN(), ci_high = std::numeric_limits<double>::quiet_NaN();
+  /// A power-law fit across conditions again, each condition weighted by 1 / (se / value)^2 with
+  /// its bootstrap se (the same weights in every replicate), and that fit's bootstrap se; NaN where
+  /// the exponent is not such a fit, or without a bootstrap.
+  double weighted = std::numeric_limits<double>::quiet_NaN(), weighted_se = std::numeric_limits<double>::quiet_NaN();
   /// Half the spread of the value over the fit windows tried (systematic, beside the statistical
   /// se); NaN where no windows were tried.
   double systematic = std::numeric_limits<double>::quiet_NaN();
@@ -122,9 +138,19 @@ struct Exponent {
 double theta_of_master_curve(const std::vector<ConditionData>& conds, const std::vector<ConditionResult>& res,
                              double t_min, double R_min);
 
-/// Every exponent the conditions determine (NaN where they do not: too few conditions).
+/// nu as a collapse exponent: the quasistatic sigma / (G0 gamma), relative to its value at the
+/// smallest strain, against gamma / p^nu for the conditions of this alpha at their largest N, over
+/// the points where it has fallen by between drop_min and drop_max; NaN where fewer than two
+/// curves overlap.
+double nu_of_onset_collapse(const std::vector<ConditionData>& conds, const std::vector<ConditionResult>& res,
+                            double alpha, double drop_min, double drop_max);
+
+/// Every exponent the conditions determine (NaN where they do not: too few conditions). With
+/// `se` (the conditions' standard errors, as res) the power-law fits are repeated weighted; with
+/// `windows` the systematic spreads over fit windows and levels are taken.
 std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const std::vector<ConditionResult>& res,
-                                const AnalysisOptions& opt);
+                                const AnalysisOptions& opt, const std::vector<ConditionResult>* se = nullptr,
+                                bool windows = true);
 
 struct StudyAnalysis {
   std::vector<ConditionResult> conditions;  ///< all packings

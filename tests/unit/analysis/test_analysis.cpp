@@ -60,6 +60,23 @@ TEST_CASE("crossings, power laws and log-linear fits recover planted values") {
   const auto f = fit_power_law(x, pw);
   CHECK(f.exponent == doctest::Approx(0.7).epsilon(1e-12));
   CHECK(f.prefactor == doctest::Approx(3.0).epsilon(1e-10));
+  // Weighted: an outlier with a large error counts little, one with the errors of the rest fully.
+  {
+    std::vector<double> px{1e-4, 1e-3, 1e-2, 1e-1}, py, sy;
+    for (double v : px) py.push_back(2.0 * std::pow(v, 0.9));
+    py[1] *= 20.0;
+    for (double v : py) sy.push_back(0.05 * v);
+    const double plain = fit_power_law(px, py).exponent;
+    CHECK(fit_power_law(px, py, sy).exponent == doctest::Approx(plain).epsilon(1e-12));  // equal weights
+    sy[1] = 1e3 * py[1];
+    CHECK(std::abs(plain - 0.9) > 0.1);
+    CHECK(fit_power_law(px, py, sy).exponent == doctest::Approx(0.9).epsilon(1e-4));
+    // Without finite errors a point is skipped; below two points there is no fit.
+    sy[1] = NAN;
+    CHECK(fit_power_law(px, py, sy).exponent == doctest::Approx(0.9).epsilon(1e-12));
+    CHECK(fit_power_law(px, py, sy).points == 3);
+    CHECK(std::isnan(fit_power_law(px, py, {NAN, NAN, NAN, 1.0}).exponent));
+  }
   std::vector<double> p, N, g;
   for (double pp : {1e-2, 1e-3, 1e-4})
     for (double nn : {64.0, 256.0, 1024.0}) {
@@ -77,6 +94,13 @@ TEST_CASE("medians, and a bootstrap that is the same for the same seed") {
   CHECK(median({3.0, NAN, 1.0, 2.0}) == 2.0);
   CHECK(median({4.0, 1.0, 3.0, 2.0}) == 2.5);
   CHECK(std::isnan(median({NAN})));
+  // Quantiles interpolate between order statistics: rank q (n - 1).
+  CHECK(quantile({4.0, NAN, 1.0, 3.0, 2.0, 5.0}, 0.5) == 3.0);
+  CHECK(quantile({4.0, 1.0, 3.0, 2.0, 5.0}, 0.0) == 1.0);
+  CHECK(quantile({4.0, 1.0, 3.0, 2.0, 5.0}, 1.0) == 5.0);
+  CHECK(quantile({4.0, 1.0, 3.0, 2.0, 5.0}, 0.1) == doctest::Approx(1.4).epsilon(1e-14));
+  CHECK(quantile({7.0}, 0.975) == 7.0);
+  CHECK(std::isnan(quantile({NAN}, 0.5)));
   Resampler a(7), b(7), c(8);
   const auto da = a.draw(50), db = b.draw(50), dc = c.draw(50);
   CHECK(da == db);
@@ -123,6 +147,26 @@ TEST_CASE("collapse fits recover planted exponents from noisy finite-size data")
     ncc.push_back(c);
   }
   CHECK(fit_collapse(ncc, 0.0, 1.5).exponent == doctest::Approx(0.5).epsilon(0.04));
+  // Abscissae rescaled: sigma / (G0 gamma) = 1 / (1 + (gamma / p^nu)^2) collapses against
+  // gamma / p^nu (Fig. 5), for the harmonic and the Hertzian exponent alike.
+  for (const double nu : {0.9, 0.67}) {
+    std::vector<CollapseCurve> soft;
+    for (double p : {1e-2, 1e-3, 1e-4}) {
+      CollapseCurve c;
+      c.v = 1.0 / p;
+      for (double g : log_grid(1e-9, 1e-1, 10)) {
+        const double r = 1.0 / (1.0 + std::pow(g / (0.3 * std::pow(p, nu)), 2));
+        if (r < 0.98 && r > 0.3) {
+          c.x.push_back(g);
+          c.y.push_back(r * std::exp(0.1 * noise(rng)));
+        }
+      }
+      soft.push_back(c);
+    }
+    const auto fs = fit_collapse(soft, 0.0, 2.0);
+    CHECK(fs.exponent == doctest::Approx(nu).epsilon(0.03));
+    CHECK(collapse_residual(soft, nu + 0.2) > 3.0 * fs.residual);
+  }
   // Curves that do not overlap determine nothing.
   CHECK(std::isnan(
       fit_collapse({CollapseCurve{{1, 2}, {1, 2}, 2.0}, CollapseCurve{{5, 6}, {1, 2}, 3.0}}, 0, 1).exponent));
@@ -200,6 +244,31 @@ TEST_CASE("a synthetic ensemble gives back its planted crossovers, with bootstra
   CHECK(find("median of the packings' gamma-dagger(0.1) against p, harmonic").value ==
         doctest::Approx(0.9).epsilon(0.02));
   CHECK(find("contact-change density collapse").value == doctest::Approx(0.5).epsilon(0.02));
+  // nu as a collapse exponent: sigma/(G0 gamma) depends on gamma / p^0.9 alone, and does so in
+  // every onset window; the gamma-dagger fits agree at every Delta.
+  const auto nc = find("onset collapse sigma/(G0 gamma) against gamma / p^nu, harmonic");
+  CHECK(nc.value == doctest::Approx(0.9).epsilon(0.01));
+  CHECK(nc.systematic < 0.01);
+  CHECK(nc.windows.find("drops 0.01 ... 0.3") != std::string::npos);
+  const auto nd = find("softening strain gamma-dagger(0.1) against p, harmonic");
+  CHECK(nd.systematic < 0.01);
+  CHECK(nd.windows == "Delta = 0.05, 0.1, 0.2");
+  // lambda at three levels of tau*: the planted shape gives tau* ~ 1/p at each.
+  const auto lam = find("tau* against p at the largest N");
+  CHECK(lam.systematic < 1e-3);
+  CHECK(lam.windows.find("Delta = 0.368, 0.2, 0.7") != std::string::npos);
+  // Percentile intervals hold the standard error's worth of spread; the weighted fits exist
+  // where the conditions' errors do and agree with the plain ones on clean data.
+  for (const auto& e : a.exponents) {
+    if (!std::isfinite(e.value) || !(e.se > 0.0)) continue;
+    INFO(e.name);
+    CHECK(e.ci_low <= e.ci_high);
+    CHECK(e.ci_high - e.ci_low == doctest::Approx(2.0 * 1.96 * e.se).epsilon(0.6));
+  }
+  const auto mu = find("G0 against p at the largest N");
+  CHECK(mu.weighted == doctest::Approx(mu.value).epsilon(0.02));
+  CHECK(mu.weighted_se > 0.0);
+  CHECK(std::isnan(nc.weighted));  // a collapse, not a power-law fit across conditions
   const auto a_p = find("first contact change against p");
   CHECK(a_p.value == doctest::Approx(0.5).epsilon(0.1));
   CHECK(a_p.se > 0.0);
