@@ -90,6 +90,7 @@ add_library(jamrheo
   src/runner/oscillate.cpp
   src/runner/reports.cpp
   src/runner/sample.cpp
+  src/runner/cost_model.cpp
   src/runner/draw.cpp
 )
 target_include_directories(jamrheo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

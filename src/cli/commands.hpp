@@ -35,7 +35,8 @@ struct EnsembleOptions {
   std::string output;  ///< study folder
   int workers = 0;     ///< local worker processes (0: all cores); ignored under MPI
   bool retry_failed = true;
-  bool dry_run = false;  ///< check the study and list its samples; run nothing
+  bool dry_run = false;                     ///< check the study, list its samples and estimate its cost; run nothing
+  std::vector<std::string> calibrate_from;  ///< dry run: further study folders to calibrate the cost model on
 };
 
 int run_ensemble(const EnsembleOptions& opt);

@@ -20,6 +20,7 @@
 #include "jamrheo/io/folder_lock.hpp"
 #include "jamrheo/io/study_folder.hpp"
 #include "jamrheo/protocol/keys.hpp"
+#include "jamrheo/runner/cost_model.hpp"
 #include "jamrheo/runner/reports.hpp"
 #include "jamrheo/runner/sample.hpp"
 #include "stop_signals.hpp"
@@ -198,7 +199,10 @@ int run_ensemble(const EnsembleOptions& opt) {
   const fs::path out(opt.output);
   const io::StudyFolder folder(out.string());
   if (opt.dry_run) {
-    fmt::print("{}", runner::study_plan_report(st, folder.plan(st, opt.retry_failed), out.string()));
+    const auto plan = folder.plan(st, opt.retry_failed);
+    fmt::print("{}", runner::study_plan_report(st, plan, out.string()));
+    fmt::print("{}", runner::cost_report(st, plan, out.string(), opt.calibrate_from,
+                                         opt.workers > 0 ? opt.workers : usable_cores()));
     return kExitOk;
   }
 
@@ -243,8 +247,8 @@ int run_ensemble(const EnsembleOptions& opt) {
     int workers = 1;
     if (rank == 0) {
       workers = opt.workers > 0 ? opt.workers : usable_cores();
-      report("{}: study '{}', {} conditions x {} packings = {} samples ({} done before); {} {}\n", out.string(),
-             st.name, st.conditions.size(), st.packings, plan.all.size(), plan.skipped, mpi ? size : workers,
+      report("{}: study '{}', {} conditions, {} samples ({} done before); {} {}\n", out.string(), st.name,
+             st.conditions.size(), plan.all.size(), plan.skipped, mpi ? size : workers,
              fmt::format("{}{}", mpi ? "MPI rank" : "local worker", (mpi ? size : workers) == 1 ? "" : "s"));
     }
 #ifdef JAMRHEO_HAVE_MPI

@@ -198,7 +198,13 @@ int run(int argc, char** argv) {
   ens->add_option("--workers", ens_opt.workers,
                   "local worker processes (default: the cores this process may run on; ignored under mpirun)")
       ->check(CLI::Range(0, 4096));
-  ens->add_flag("--dry-run", ens_opt.dry_run, "check the study, list its conditions and what is done; run nothing");
+  ens->add_flag("--dry-run", ens_opt.dry_run,
+                "check the study, list its conditions and what is done, and estimate its cost in core-hours; run "
+                "nothing");
+  ens->add_option("--calibrate-from", ens_opt.calibrate_from,
+                  "with --dry-run: study folders whose measured runs calibrate the cost model (beside the study's "
+                  "own)")
+      ->check(CLI::ExistingDirectory);
   ens->add_flag("--skip-failed", ens_skip_failed, "do not retry samples that failed in an earlier run");
 
   cli::AnalyzeOptions an_opt;

@@ -35,7 +35,7 @@ std::vector<double> per_N(const std::vector<std::int64_t>& v, double N) {
   return r;
 }
 
-analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st) {
+analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st, const protocol::Sample& smp) {
   analysis::SampleData s;
   {
     Hdf5File f(StudyFolder::packing_file(dir.string()), Hdf5File::Mode::kRead);
@@ -44,7 +44,7 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st)
     s.z = f.attr_double("/summary", "z");
     s.delta_z = f.attr_double("/summary", "delta_z");
   }
-  for (const auto& p : st.protocols) {
+  for (const auto& p : protocol::sample_protocols(st, smp)) {
     if (p == "relax") {
       Hdf5File f(StudyFolder::relax_file(dir.string()), Hdf5File::Mode::kRead);
       s.relax = curve(f.read_doubles("/relax/t"), f.read_doubles("/relax/G_r"));
@@ -124,11 +124,12 @@ StudyData read_study_data(const std::string& dir) {
     cd.alpha = c.alpha;
     cd.name = c.name();
     std::size_t failed = 0, missing = 0;
-    for (std::int64_t i = 0; i < data.study.packings; ++i) {
-      const fs::path sd = folder.sample_dir(data.study, protocol::Sample{ci, i, 0});
+    for (std::int64_t i = 0; i < protocol::condition_packings(data.study, ci); ++i) {
+      const protocol::Sample smp{ci, i, 0};
+      const fs::path sd = folder.sample_dir(data.study, smp);
       const std::string status = StudyFolder::status(sd.string());
       if (status == "done") {
-        cd.samples.push_back(read_sample(sd, data.study));
+        cd.samples.push_back(read_sample(sd, data.study, smp));
       } else if (status == "failed") {
         ++failed;
       } else {

@@ -100,6 +100,9 @@ SampleMarker StudyFolder::read_marker(const std::string& d) {
     m.seconds = t["seconds"].value_or(0.0);
     m.seed_used = static_cast<std::uint64_t>(t["seed_used"].value_or(std::int64_t{0}));
     m.prepare_attempts = static_cast<int>(t["prepare_attempts"].value_or(std::int64_t{1}));
+    if (const auto* ps = t["protocol_seconds"].as_table())
+      for (const auto& [k, v] : *ps)
+        if (const auto x = v.value<double>()) m.protocol_seconds.emplace_back(std::string(k.str()), *x);
   } catch (const toml::parse_error&) {
     m.message = fmt::format("{}: unreadable marker", in(d, m.status));
     m.status = "failed";
@@ -118,6 +121,10 @@ void StudyFolder::write_marker(const std::string& d, const protocol::Study& st, 
                    c.alpha);
   t += fmt::format("index = {}\nseed = {}\nseed_used = {}\nprepare_attempts = {}\nseconds = {:.3f}\n", smp.index,
                    smp.seed, m.seed_used, m.prepare_attempts, m.seconds);
+  if (!m.protocol_seconds.empty()) {
+    t += "\n[protocol_seconds]\n";
+    for (const auto& [k, v] : m.protocol_seconds) t += fmt::format("{} = {:.3f}\n", toml_string(k), v);
+  }
   write_text_atomically(in(d, m.status == "done" ? "done" : "failed"), t);
 }
 

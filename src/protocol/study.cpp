@@ -204,11 +204,40 @@ Study parse_study(const std::string& text, const std::string& path) {
           fmt::format("{} must be one integer", r.where("study", "prepare_attempts", st->get("prepare_attempts"))));
     s.prepare_attempts = static_cast<int>(v[0]);
   }
+  // A list of protocols, kept in the one order they run in.
+  auto protocol_list = [&](const toml::node* n, const std::string& table) {
+    const auto* a = n->as_array();
+    if (!a) throw InputError(fmt::format("{} must be a list of strings", r.where(table, "protocols", n)));
+    std::set<std::string> want;
+    for (const auto& v : *a) {
+      auto w = v.value<std::string>();
+      if (!w || (*w != "relax" && *w != "startup" && *w != "quasistatic" && *w != "oscillate" && *w != "creep"))
+        throw InputError(
+            fmt::format("{}: '{}' is not a protocol of a study (allowed: relax, startup, quasistatic, oscillate, "
+                        "creep; prepare always runs)",
+                        r.where(table, "protocols", n), w ? *w : std::string("?")));
+      want.insert(*w);
+    }
+    std::vector<std::string> out;
+    for (const char* p : {"relax", "startup", "quasistatic", "oscillate", "creep"})
+      if (want.count(p)) out.emplace_back(p);
+    return out;
+  };
   // Conditions: the product of [study] N x pressure x alpha, and of each [[conditions]] entry,
-  // each in the range of its prepare key.
+  // each in the range of its prepare key; an entry may set its own packings and protocols.
   const Options prepare = prepare_keys();
   std::set<std::string> names;
   auto product = [&](const toml::table& t, const std::string& table) {
+    std::int64_t packings = 0;
+    std::vector<std::string> protocols;
+    if (table == "conditions") {
+      if (const auto v = r.reals(t, table, "packings", 1, 1e7, true); !v.empty()) {
+        if (v.size() > 1)
+          throw InputError(fmt::format("{} must be one integer", r.where(table, "packings", t.get("packings"))));
+        packings = static_cast<std::int64_t>(v[0]);
+      }
+      if (const toml::node* n = t.get("protocols")) protocols = protocol_list(n, table);
+    }
     auto Ns = r.reals(t, table, prepare.spec("N"));
     auto ps = r.reals(t, table, prepare.spec("pressure"));
     auto as = r.reals(t, table, prepare.spec("alpha"));
@@ -218,7 +247,7 @@ Study parse_study(const std::string& text, const std::string& path) {
     for (double a : as)
       for (double N : Ns)
         for (double p : ps) {
-          Condition c{static_cast<std::int64_t>(N), p, a};
+          Condition c{static_cast<std::int64_t>(N), p, a, packings, protocols};
           if (!names.insert(c.name()).second)
             throw InputError(
                 fmt::format("{}: condition {} is listed twice (pressures must differ in the first four "
@@ -236,8 +265,9 @@ Study parse_study(const std::string& text, const std::string& path) {
     for (const auto& e : *arr) {
       const auto& t = *e.as_table();
       for (const auto& [k, v] : t)
-        if (k.str() != "N" && k.str() != "pressure" && k.str() != "alpha")
-          throw InputError(fmt::format("{}: unknown key (allowed: N, pressure, alpha)",
+        if (k.str() != "N" && k.str() != "pressure" && k.str() != "alpha" && k.str() != "packings" &&
+            k.str() != "protocols")
+          throw InputError(fmt::format("{}: unknown key (allowed: N, pressure, alpha, packings, protocols)",
                                        r.where("conditions", std::string(k.str()), &v)));
       if (!t.get("N") || !t.get("pressure"))
         throw InputError(fmt::format("{}:{}: [[conditions]] needs N and pressure", path, e.source().begin.line));
@@ -249,32 +279,28 @@ Study parse_study(const std::string& text, const std::string& path) {
         fmt::format("{}: [study] needs N and pressure (a value or a list each), or [[conditions]] tables", path));
 
   s.protocols = {"relax"};
-  if (const toml::node* n = st->get("protocols")) {
-    const auto* a = n->as_array();
-    if (!a) throw InputError(fmt::format("{} must be a list of strings", r.where("study", "protocols", n)));
-    std::set<std::string> want;
-    for (const auto& v : *a) {
-      auto w = v.value<std::string>();
-      if (!w || (*w != "relax" && *w != "startup" && *w != "quasistatic" && *w != "oscillate" && *w != "creep"))
-        throw InputError(
-            fmt::format("{}: '{}' is not a protocol of a study (allowed: relax, startup, quasistatic, oscillate, "
-                        "creep; prepare always runs)",
-                        r.where("study", "protocols", n), w ? *w : std::string("?")));
-      want.insert(*w);
-    }
-    s.protocols.clear();
-    for (const char* p : {"relax", "startup", "quasistatic", "oscillate", "creep"})
-      if (want.count(p)) s.protocols.emplace_back(p);
-  }
+  if (const toml::node* n = st->get("protocols")) s.protocols = protocol_list(n, "study");
 
   auto table = [&](const char* name) -> const toml::table* { return tbl[name].as_table(); };
   if (auto* t = table("prepare")) s.prepare = r.assignments(*t, "prepare", {"N", "pressure", "alpha", "seed"});
-  if (auto* t = table("relax")) s.relax = r.assignments(*t, "relax", {});
-  if (auto* t = table("quasistatic")) s.quasistatic = r.assignments(*t, "quasistatic", {});
-  if (auto* t = table("oscillate")) s.oscillate = r.assignments(*t, "oscillate", {});
-  if (auto* t = table("creep")) s.creep = r.assignments(*t, "creep", {});
+  // A protocol table's own keys, less `packings` (the study's: on how many packings it runs).
+  auto protocol_table = [&](const char* name, const toml::table& t) {
+    toml::table rest = t;
+    if (const auto v = r.reals(t, name, "packings", 1, 1e7, true); !v.empty()) {
+      if (v.size() > 1)
+        throw InputError(fmt::format("{} must be one integer", r.where(name, "packings", t.get("packings"))));
+      s.protocol_packings[name] = static_cast<std::int64_t>(v[0]);
+      rest.erase("packings");
+    }
+    return rest;
+  };
+  if (auto* t = table("relax")) s.relax = r.assignments(protocol_table("relax", *t), "relax", {});
+  if (auto* t = table("quasistatic"))
+    s.quasistatic = r.assignments(protocol_table("quasistatic", *t), "quasistatic", {});
+  if (auto* t = table("oscillate")) s.oscillate = r.assignments(protocol_table("oscillate", *t), "oscillate", {});
+  if (auto* t = table("creep")) s.creep = r.assignments(protocol_table("creep", *t), "creep", {});
   if (auto* t = table("startup")) {
-    toml::table rest = *t;
+    toml::table rest = protocol_table("startup", *t);
     s.gamma_dots = r.reals(*t, "startup", startup_keys().spec("gamma_dot"));
     rest.erase("gamma_dot");
     s.startup = r.assignments(rest, "startup", {});
@@ -287,6 +313,21 @@ Study parse_study(const std::string& text, const std::string& path) {
   return s;
 }
 
+std::int64_t condition_packings(const Study& st, std::size_t c) {
+  const auto n = st.conditions.at(c).packings;
+  return n > 0 ? n : st.packings;
+}
+
+std::vector<std::string> sample_protocols(const Study& st, const Sample& smp) {
+  const auto& c = st.conditions.at(smp.condition);
+  std::vector<std::string> out;
+  for (const auto& p : c.protocols.empty() ? st.protocols : c.protocols) {
+    const auto it = st.protocol_packings.find(p);
+    if (it == st.protocol_packings.end() || smp.index < it->second) out.push_back(p);
+  }
+  return out;
+}
+
 std::vector<Sample> study_samples(const Study& s) {
   std::vector<std::size_t> order(s.conditions.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -297,7 +338,8 @@ std::vector<Sample> study_samples(const Study& s) {
   });
   std::vector<Sample> out;
   for (std::size_t c : order)
-    for (std::int64_t i = 0; i < s.packings; ++i) out.push_back({c, i, sample_seed(s.seed, s.conditions[c], i)});
+    for (std::int64_t i = 0; i < condition_packings(s, c); ++i)
+      out.push_back({c, i, sample_seed(s.seed, s.conditions[c], i)});
   return out;
 }
 

@@ -321,20 +321,29 @@ std::string quasistatic_report(const std::string& output, const protocol::Quasis
 std::string study_plan_report(const protocol::Study& st, const io::StudyPlan& plan, const std::string& folder) {
   std::string text;
   auto out = std::back_inserter(text);
-  fmt::format_to(out, "study '{}' ({}): {} conditions x {} packings = {} samples; {} done, {} failed in {}\n", st.name,
-                 st.path, st.conditions.size(), st.packings, plan.all.size(), plan.done, plan.failed, folder);
-  text += "  protocols: prepare";
-  for (const auto& p : st.protocols) {
-    text += ", " + p;
-    if (p == "startup") {
-      std::string rates;
-      for (double g : st.gamma_dots) rates += fmt::format("{}{:g}", rates.empty() ? "" : ", ", g);
-      fmt::format_to(out, " (gamma_dot {})", rates);
+  fmt::format_to(out, "study '{}' ({}): {} conditions, {} samples; {} done, {} failed in {}\n", st.name, st.path,
+                 st.conditions.size(), plan.all.size(), plan.done, plan.failed, folder);
+  auto protocols = [&](const std::vector<std::string>& list) {
+    std::string t = "prepare";
+    for (const auto& p : list) {
+      t += ", " + p;
+      if (p == "startup") {
+        std::string rates;
+        for (double g : st.gamma_dots) rates += fmt::format("{}{:g}", rates.empty() ? "" : ", ", g);
+        t += fmt::format(" (gamma_dot {})", rates);
+      }
+      if (const auto it = st.protocol_packings.find(p); it != st.protocol_packings.end())
+        t += fmt::format(" [first {} packings]", it->second);
     }
+    return t;
+  };
+  fmt::format_to(out, "  protocols: {}\n", protocols(st.protocols));
+  for (std::size_t k = 0; k < st.conditions.size(); ++k) {
+    const auto& c = st.conditions[k];
+    fmt::format_to(out, "  {}: N = {}, p = {:g}, alpha = {:g}, {} packings{}\n", c.name(), c.N, c.pressure, c.alpha,
+                   protocol::condition_packings(st, k),
+                   c.protocols.empty() ? std::string() : "; protocols: " + protocols(c.protocols));
   }
-  text += "\n";
-  for (const auto& c : st.conditions)
-    fmt::format_to(out, "  {}: N = {}, p = {:g}, alpha = {:g}\n", c.name(), c.N, c.pressure, c.alpha);
   return text;
 }
 

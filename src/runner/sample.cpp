@@ -31,9 +31,17 @@ io::SampleMarker run_sample(const protocol::Study& st, const protocol::Sample& s
     auto o = protocol::sample_options(st, &smp);
     const std::string packing = io::StudyFolder::packing_file(dir);
     r.seed_used = smp.seed;
+    // The wall time of each protocol, for the cost model of `ensemble --dry-run`.
+    auto clock = Clock::now();
+    auto timed = [&](std::string what) {
+      const auto now = Clock::now();
+      r.protocol_seconds.emplace_back(std::move(what), std::chrono::duration<double>(now - clock).count());
+      clock = now;
+    };
     for (r.prepare_attempts = 1;; ++r.prepare_attempts) {
       try {
         note(prepare_report(packing, prepare(o.prepare, packing, argv)));
+        timed("prepare");
         break;
       } catch (const ConvergenceError& e) {
         if (r.prepare_attempts >= st.prepare_attempts) throw;
@@ -51,13 +59,16 @@ io::SampleMarker run_sample(const protocol::Study& st, const protocol::Sample& s
       if (rc == kExitOk) note(relax_report(output, done.run));
       return rc;
     };
-    for (const auto& p : st.protocols) {
+    for (const auto& p : protocol::sample_protocols(st, smp)) {
       if (r.exit_code != kExitOk) break;
       if (p == "relax") r.exit_code = relax_to(o.relax, io::StudyFolder::relax_file(dir));
       if (p == "creep") r.exit_code = relax_to(o.creep, io::StudyFolder::creep_file(dir));
       if (p == "startup")
-        for (std::size_t k = 0; k < o.startup.size() && r.exit_code == kExitOk; ++k)
-          r.exit_code = relax_to(o.startup[k], io::StudyFolder::startup_file(dir, st.gamma_dots[k]));
+        for (std::size_t k = 0; k < o.startup.size() && r.exit_code == kExitOk; ++k) {
+          const std::string file = io::StudyFolder::startup_file(dir, st.gamma_dots[k]);
+          r.exit_code = relax_to(o.startup[k], file);
+          timed(fs::path(file).stem().string());
+        }
       if (p == "oscillate") {
         const std::string output = io::StudyFolder::oscillate_file(dir);
         const auto done = oscillate({packing, output, o.oscillate, false, false, argv}, hooks);
@@ -74,6 +85,7 @@ io::SampleMarker run_sample(const protocol::Study& st, const protocol::Sample& s
         r.exit_code = exit_code(run.status);
         if (r.exit_code == kExitOk) note(quasistatic_report(output, run));
       }
+      if (p != "startup") timed(p);
     }
     if (r.exit_code == kExitInterrupted) r.message = "interrupted by a signal";
   } catch (const std::exception& e) {

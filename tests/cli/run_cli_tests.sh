@@ -422,6 +422,18 @@ print(f.attrs['schema'], list(c['samples'][:]), c['gamma_dagger'].shape, n)" "$T
 grep -q "| 64 | 0.001 | 2 | 3 |" "$T/smoke/analysis/report.md" && ok || bad "report lacks the N = 64, p = 1e-3 row"
 grep -q "| onset collapse sigma/(G0 gamma) against gamma / p^nu, harmonic | nu |" "$T/smoke/analysis/report.md" && ok ||
   bad "report lacks nu's onset collapse"
+# The cost estimate: the smoke study measured its own runs; paper-small calibrated on them.
+expect_rc 0 "N64_p1.000e-03_a2 \| 3 \| 3 \| .* \| finished \|" -- "$J" ensemble "$here/protocols/smoke.toml" -o "$T/smoke" --dry-run
+grep -q '^"prepare" = ' "$T/smoke/N64_p1.000e-03_a2/s0000/done" && grep -q '^\[protocol_seconds\]' "$T/smoke/N64_p1.000e-03_a2/s0000/done" && ok ||
+  bad "the marker lacks its protocol times"
+expect_rc 0 "core-hours to do \(0 done\); on 4 workers" -- "$J" ensemble "$here/protocols/paper-small.toml" -o "$T/ps" --dry-run \
+  --calibrate-from "$T/smoke" --workers 4
+if "$J" ensemble "$here/protocols/paper-small.toml" -o "$T/ps" --dry-run --calibrate-from "$T/smoke" | grep -q "not counted"; then
+  bad "a protocol the smoke study ran is not calibrated"
+else ok; fi
+mkdir -p "$T/not_a_study"
+expect_rc 3 "not a study folder \\(no study.toml\\) to calibrate the cost model on" -- "$J" ensemble \
+  "$here/protocols/paper-small.toml" -o "$T/ps" --dry-run --calibrate-from "$T/not_a_study"
 expect_rc 2 "--nu-drop-max = 0.1 must exceed --nu-drop-min = 0.5" -- "$J" analyze "$T/smoke" --nu-drop-min 0.5 \
   --nu-drop-max 0.1 --no-plots
 # A creep study: one stress per packing, the mean compliance and the fraction arrested.

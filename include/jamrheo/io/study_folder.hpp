@@ -6,10 +6,11 @@
 //       packing.h5, relax.h5, startup_g<rate>.h5 (protocol::startup_file_name), quasistatic.h5,
 //       log.txt (the reports and messages of its protocols), and once it ended a marker, `done` or
 //       `failed` (TOML: status, exit_code, message, condition, N, pressure, alpha, index, seed,
-//       seed_used, prepare_attempts, seconds). A folder without a marker holds an unfinished
+//       seed_used, prepare_attempts, seconds, and [protocol_seconds]). A folder without a marker holds an unfinished
 //       attempt.
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "jamrheo/protocol/study.hpp"
@@ -24,6 +25,10 @@ struct SampleMarker {
   double seconds = 0.0;
   std::uint64_t seed_used = 0;  ///< the seed of the packing (after any retried preparation)
   int prepare_attempts = 1;
+  /// Wall seconds of each protocol run: "prepare", "relax", "startup_g<rate>" (the file's stem),
+  /// "quasistatic", "oscillate", "creep" (the marker's [protocol_seconds] table, read back in the
+  /// order of its keys; empty in markers written before it).
+  std::vector<std::pair<std::string, double>> protocol_seconds;
 };
 
 /// Where a study stands in its folder: which samples are done, failed, to do, and lost (a

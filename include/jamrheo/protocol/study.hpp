@@ -4,6 +4,7 @@
 // study seed, the condition and the index alone, so results do not depend on how the samples are
 // spread over workers or ranks.
 #include <cstdint>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -14,8 +15,10 @@ namespace jamrheo::protocol {
 
 struct Condition {
   std::int64_t N = 256;
-  double pressure = 1e-3;  ///< target pressure [k0]
-  double alpha = 2.0;      ///< contact-law exponent
+  double pressure = 1e-3;              ///< target pressure [k0]
+  double alpha = 2.0;                  ///< contact-law exponent
+  std::int64_t packings = 0;           ///< its packings ([[conditions]] packings; 0: the study's)
+  std::vector<std::string> protocols;  ///< its protocols ([[conditions]] protocols; empty: the study's)
   /// Folder name of the condition, e.g. "N256_p1.000e-03_a2".
   std::string name() const;
 };
@@ -34,7 +37,13 @@ struct Study {
   std::vector<std::string> protocols;  ///< subset of relax, startup, quasistatic, oscillate, creep, in this order
   Assignments prepare, relax, startup, quasistatic, oscillate, creep;
   std::vector<double> gamma_dots;  ///< [startup] gamma_dot: one start-up run per rate
+  /// [<protocol>] packings = K: that protocol runs on the first K packings of a condition only
+  /// (the same packings as the others: a subset of the ensemble).
+  std::map<std::string, std::int64_t> protocol_packings;
 };
+
+/// The packings of condition `c` of `st`.
+std::int64_t condition_packings(const Study& st, std::size_t c);
 
 /// One packing of one condition.
 struct Sample {
@@ -56,6 +65,10 @@ std::uint64_t sample_seed(std::uint64_t study_seed, const Condition& c, std::int
 
 /// The seed tried after `seed` when a preparation does not converge.
 std::uint64_t retry_seed(std::uint64_t seed);
+
+/// The protocols sample `smp` runs, in the study's order: its condition's, less those limited to
+/// fewer packings than its index.
+std::vector<std::string> sample_protocols(const Study& st, const Sample& smp);
 
 /// All samples, the costliest conditions first (larger N, then lower p), so that the long ones
 /// start early and the short ones fill the gaps at the end.

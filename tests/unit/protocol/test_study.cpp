@@ -67,6 +67,37 @@ TEST_CASE("[[conditions]] tables add their own products of N, pressure and alpha
   CHECK(protocol::study_samples(s).size() == 8);
 }
 
+TEST_CASE("a condition may set its own packings and protocols, and a protocol may run on a subset of packings") {
+  const auto s = parse_study(
+      "[study]\npackings = 6\nprotocols = [\"quasistatic\", \"relax\"]\nN = 64\npressure = [1e-2, 1e-3]\n"
+      "[[conditions]]\nN = 256\npressure = 1e-4\npackings = 3\nprotocols = [\"startup\", \"relax\", \"quasistatic\"]\n"
+      "[relax]\npackings = 4\ngamma0 = 1e-6\n[startup]\npackings = 2\ngamma_dot = 1e-6\n",
+      "s.toml");
+  REQUIRE(s.conditions.size() == 3);
+  CHECK(protocol::condition_packings(s, 0) == 6);
+  CHECK(protocol::condition_packings(s, 2) == 3);
+  CHECK(s.relax.size() == 1);  // packings is the study's, not a relax key
+  CHECK(s.protocol_packings.at("relax") == 4);
+  CHECK(s.protocol_packings.at("startup") == 2);
+  const auto all = protocol::study_samples(s);
+  CHECK(all.size() == 15);
+  using V = std::vector<std::string>;
+  CHECK(protocol::sample_protocols(s, {0, 3, 0}) == V{"relax", "quasistatic"});
+  CHECK(protocol::sample_protocols(s, {0, 4, 0}) == V{"quasistatic"});
+  CHECK(protocol::sample_protocols(s, {2, 1, 0}) == V{"relax", "startup", "quasistatic"});
+  CHECK(protocol::sample_protocols(s, {2, 2, 0}) == V{"relax", "quasistatic"});
+  // The seeds of a condition do not depend on its packings.
+  CHECK(all.front().seed == protocol::sample_seed(s.seed, s.conditions[2], 0));
+  CHECK(error_of("[study]\nN = 64\npressure = 1e-3\n[[conditions]]\nN = 32\npressure = 1e-3\npackings = 0\n")
+            .find("[conditions] packings = 0 is out of range") != std::string::npos);
+  CHECK(error_of("[study]\nN = 64\npressure = 1e-3\n[[conditions]]\nN = 32\npressure = 1e-3\nprotocols = [\"x\"]\n")
+            .find("'x' is not a protocol of a study") != std::string::npos);
+  CHECK(error_of("[study]\nN = 64\npressure = 1e-3\n[quasistatic]\npackings = [1, 2]\n")
+            .find("[quasistatic] packings must be one integer") != std::string::npos);
+  CHECK(error_of("[study]\nN = 64\npressure = 1e-3\n[[conditions]]\nN = 32\npressure = 1e-3\nseed = 1\n")
+            .find("allowed: N, pressure, alpha, packings, protocols") != std::string::npos);
+}
+
 TEST_CASE("sample seeds depend on the study seed, the condition and the index only") {
   const auto s = parse_study(kStudy, "s.toml");
   std::set<std::uint64_t> seeds;
@@ -80,7 +111,7 @@ TEST_CASE("sample seeds depend on the study seed, the condition and the index on
   std::string other = kStudy;
   other.replace(other.find("N = [64, 256]"), 13, "N = [256]");
   const auto s2 = parse_study(other, "s.toml");
-  const protocol::Condition c{256, 1e-4, 2.5};
+  const protocol::Condition c{256, 1e-4, 2.5, 0, {}};
   CHECK(protocol::sample_seed(s2.seed, c, 3) == protocol::sample_seed(s.seed, c, 3));
   CHECK(protocol::sample_seed(6, c, 3) != protocol::sample_seed(5, c, 3));
   CHECK(protocol::retry_seed(17) != 17);

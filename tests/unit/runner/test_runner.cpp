@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <filesystem>
+#include <set>
 #include <string>
 
 #include "helpers.hpp"
@@ -8,9 +9,9 @@
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/protocol/keys.hpp"
 #include "jamrheo/protocol/study.hpp"
+#include "jamrheo/runner/draw.hpp"
 #include "jamrheo/runner/reports.hpp"
 #include "jamrheo/runner/runs.hpp"
-#include "jamrheo/runner/draw.hpp"
 #include "jamrheo/runner/sample.hpp"
 
 using namespace jamrheo;
@@ -72,8 +73,9 @@ TEST_CASE("a relaxation interrupted by the runner resumes from its file to the u
     const auto fresh = startup ? protocol::startup_keys() : protocol::relax_keys();
     // A key that defines the run cannot change on resume; the message names it.
     const std::string defining = startup ? "gamma_dot" : "gamma0";
-    const std::string msg = test::input_error_of(
-        [&] { runner::relax({"", part_path, fresh, true, {defining + "=2e-3"}, "test"}); });
+    const std::string msg = test::input_error_of([&] {
+      runner::relax({"", part_path, fresh, true, {defining + "=2e-3"}, "test"});
+    });
     CHECK(msg.find(defining) != std::string::npos);
 
     const auto resumed = runner::relax({"", part_path, fresh, true, {"checkpoint_interval=0"}, "test"}).run;
@@ -101,7 +103,8 @@ TEST_CASE("a relaxation interrupted by the runner resumes from its file to the u
     MESSAGE("frames of the resumed run vs uninterrupted, largest position difference: " << worst_pos);
     CHECK(worst_pos < 1e-9);
     // The frames of the interrupted part are read back exactly.
-    for (std::size_t k = 0; k < part.frames.size(); ++k) CHECK(stored.run.frames[k].state.pos == part.frames[k].state.pos);
+    for (std::size_t k = 0; k < part.frames.size(); ++k)
+      CHECK(stored.run.frames[k].state.pos == part.frames[k].state.pos);
     // A finished run is not resumed again.
     CHECK(runner::relax({"", part_path, fresh, true, {}, "test"}).already_complete);
     // The report names the file, the status and the integrator.
@@ -116,8 +119,7 @@ TEST_CASE("the runner refuses an unwritable output and a missing resume file bef
   const std::string packing = packing_file(dir);
   const std::string nowhere = (dir / "no" / "such" / "folder" / "r.h5").string();
   CHECK_THROWS_AS(runner::relax({packing, nowhere, protocol::relax_keys(), false, {}, "test"}), FileError);
-  CHECK_THROWS_AS(runner::relax({"", (dir / "none.h5").string(), protocol::relax_keys(), true, {}, "test"}),
-                  FileError);
+  CHECK_THROWS_AS(runner::relax({"", (dir / "none.h5").string(), protocol::relax_keys(), true, {}, "test"}), FileError);
   CHECK_THROWS_AS(runner::quasistatic(packing, protocol::quasistatic_keys(), nowhere, "test"), FileError);
   fs::remove_all(dir);
 }
@@ -170,7 +172,19 @@ steps = 4
   CHECK(m.status == "done");
   CHECK(m.exit_code == kExitOk);
   CHECK(io::StudyFolder::status(sdir) == "done");
-  CHECK(io::StudyFolder::read_marker(sdir).seed_used == samples[0].seed);
+  const auto back = io::StudyFolder::read_marker(sdir);
+  CHECK(back.seed_used == samples[0].seed);
+  // Each protocol's wall time, adding up to the sample's.
+  REQUIRE(back.protocol_seconds.size() == 3);
+  double sum = 0.0;
+  std::set<std::string> keys;
+  for (const auto& [k, v] : back.protocol_seconds) {
+    keys.insert(k);
+    sum += v;
+  }
+  CHECK(keys == std::set<std::string>{"prepare", "relax", "quasistatic"});
+  CHECK(sum <= back.seconds + 4e-3);
+  CHECK(sum >= 0.5 * back.seconds);
   for (const auto& f : {io::StudyFolder::packing_file(sdir), io::StudyFolder::relax_file(sdir),
                         io::StudyFolder::quasistatic_file(sdir)})
     CHECK(fs::exists(f));
