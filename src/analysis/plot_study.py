@@ -1,10 +1,13 @@
 #!/usr/bin/python3
-"""The paper's figures (Boschan et al. 2016, Figs. 2-8) from a `jamrheo analyze` file.
+"""The paper's figures (Boschan et al. 2016, Figs. 1-9) from a `jamrheo analyze` file.
 
 Usage: plot_study.py analysis.h5 -o OUTDIR
-Writes fig2_relaxation, fig3_collapses, fig4_quasistatic, fig5_softening, fig6_hertz,
-fig7_contact_changes and fig8_startup, each as PNG and PDF; a figure whose data the study does
-not have is skipped with a note. Needs Debian's python3-h5py, python3-numpy, python3-matplotlib.
+Writes fig1_stress_strain, fig2_relaxation, fig3_collapses, fig4_quasistatic, fig5_softening,
+fig6_hertz, fig7_contact_changes, fig8_startup and fig9_linear_window (and fig_oscillation,
+fig_creep), each as PNG and PDF; a figure whose data the study does not have is skipped with a
+note. Mean curves that go negative (one packing's plastic event in a small ensemble) are drawn on
+a symmetric-log axis rather than dropped. Needs Debian's python3-h5py, python3-numpy,
+python3-matplotlib.
 """
 import argparse
 import os
@@ -30,6 +33,7 @@ def load(path):
             k=k, name=name, N=int(c["N"][k]), p=float(c["pressure"][k]), alpha=float(c["alpha"][k]),
             G0=float(c["G0"][k]), tau=float(c["tau_star"][k]), tau_se=float(c["tau_star_se"][k]),
             G0_se=float(c["G0_se"][k]), gd=c["gamma_dagger"][k, :], gd_se=c["gamma_dagger_se"][k, :],
+            gdd=float(c["gamma_dot_dagger"][k]), gdd_est=float(c["gamma_dot_dagger_est"][k]),
             g=f["/condition/" + name] if ("/condition/" + name) in f else None))
     ex = {}
     e = f["/exponents"]
@@ -61,6 +65,30 @@ def band(ax, x, y, se, **kw):
     ok = (lo > 0) & (hi > 0)
     ax.fill_between(x[ok], lo[ok], hi[ok], color=line.get_color(), alpha=0.25, lw=0)
     return line
+
+
+def signed_axis(ax, *ys, linthresh=1e-2):
+    """Log y, or symmetric-log where a curve goes to zero or below, so that no point is dropped."""
+    neg = any(np.any(np.asarray(y)[np.isfinite(y)] <= 0) for y in ys)
+    if neg:
+        ax.set_yscale("symlog", linthresh=linthresh)
+        ax.axhline(0.0, color="0.6", lw=0.6)
+    else:
+        ax.set_yscale("log")
+    return neg
+
+
+def reference_delta(deltas):
+    """The index of the Delta closest to 0.1 (the analysis' own choice)."""
+    return int(np.argmin(np.abs(np.asarray(deltas) - 0.1))) if len(deltas) else None
+
+
+def interp_log(x, y, x0):
+    """y at x0, interpolated linearly in log x (NaN outside the data)."""
+    ok = np.isfinite(y) & (x > 0)
+    if ok.sum() < 2 or not (x[ok].min() <= x0 <= x[ok].max()):
+        return np.nan
+    return float(np.interp(np.log(x0), np.log(x[ok]), y[ok]))
 
 
 def harmonic_largest_N(conds, alpha=2.0):
@@ -136,17 +164,32 @@ def fig3(conds, ex, out):
     save(fig, out, "fig3_collapses")
 
 
+def bands(ax, curves, neg):
+    """Standard-error bands of (x, y, se, colour) curves: whole on a symmetric-log axis, where
+    positive on a log one."""
+    for x, y, se, col in curves:
+        se = np.nan_to_num(se)
+        lo, hi = y - se, y + se
+        ok = np.isfinite(y) if neg else (lo > 0) & (hi > 0)
+        ax.fill_between(x[ok], lo[ok], hi[ok], color=col, alpha=0.25, lw=0)
+
+
 def quasistatic_panel(ax, cs, xscale_power, label):
+    ys, curves = [], []
     for c, col in zip(cs, colours(len(cs))):
         q = c["g"]["quasistatic"]
-        g = q["gamma"][:]
-        band(ax, g / c["p"] ** xscale_power, q["sigma_over_gamma"][:] / c["G0"], q["sigma_over_gamma_se"][:] / c["G0"],
-             color=col, label=f"p = {c['p']:.2g}")
-    ax.set(xscale="log", yscale="log", xlabel=label, ylabel=r"$\sigma/(G_0\gamma)$")
+        x = q["gamma"][:] / c["p"] ** xscale_power
+        y = q["sigma_over_gamma"][:] / c["G0"]
+        ys.append(y)
+        ax.plot(x, y, color=col, label=f"p = {c['p']:.2g}")
+        curves.append((x, y, q["sigma_over_gamma_se"][:] / c["G0"], col))
+    neg = signed_axis(ax, *ys)
+    bands(ax, curves, neg)
+    ax.set(xscale="log", xlabel=label, ylabel=r"$\sigma/(G_0\gamma)$" + (" (symmetric log)" if neg else ""))
     ax.legend(fontsize=7, loc="lower left")
 
 
-def softening_inset(ax, cs, deltas, power):
+def softening_inset(ax, cs, deltas, power, nu=None):
     ins = ax.inset_axes([0.62, 0.58, 0.35, 0.38])
     p = np.array([c["p"] for c in cs])
     for d, (dl, col) in enumerate(zip(deltas, plt.cm.plasma(np.linspace(0, 0.8, len(deltas))))):
@@ -157,42 +200,66 @@ def softening_inset(ax, cs, deltas, power):
         if ok.sum() >= 2:
             b, a = np.polyfit(np.log(p[ok]), np.log(y[ok]), 1)
             ins.plot(p[ok], np.exp(a) * p[ok] ** b, "--", color=col, lw=0.8)
+    if nu is not None and np.isfinite(nu) and len(p):
+        # The guide line of the onset collapse exponent, through the mean of the Delta = 0.1 points.
+        ref = reference_delta(deltas)
+        y = np.array([c["gd"][ref] for c in cs]) if ref is not None else np.array([np.nan])
+        ok = np.isfinite(y) & (y > 0)
+        if ok.any():
+            a0 = np.exp(np.mean(np.log(y[ok]) - nu * np.log(p[ok])))
+            pp = np.logspace(np.log10(p.min()), np.log10(p.max()), 10)
+            ins.plot(pp, a0 * pp ** nu, "k-", lw=1.0, label=fr"$p^{{\nu}}$, $\nu$ = {nu:.2f} (collapse)")
     ins.set(xscale="log", yscale="log")
     ins.set_xlabel("p", fontsize=7)
     ins.set_ylabel(r"$\gamma^\dagger$", fontsize=7)
-    ins.tick_params(labelsize=6)
+    ins.tick_params(which="both", labelsize=6)
     ins.legend(fontsize=5)
 
 
-def fig4_5(conds, deltas, out):
+def fig4_5(conds, deltas, ex, out):
     cs = with_data(conds, "quasistatic")
     if not cs:
         return print("fig4/5: no quasistatic data; skipped")
     fig, ax = plt.subplots(figsize=(5, 4))
+    ys = []
     for c, col in zip(cs, colours(len(cs))):
         q = c["g"]["quasistatic"]
         g = q["gamma"][:]
-        ax.plot(g, q["sigma_over_gamma"][:] * g, color=col, label=f"p = {c['p']:.2g}")
+        ys.append(q["sigma_over_gamma"][:] * g)
+        ax.plot(g, ys[-1], color=col, label=f"p = {c['p']:.2g}")
         ax.plot(g, c["G0"] * g, color=col, ls=":", lw=0.8)
-    ax.set(xscale="log", yscale="log", xlabel=r"$\gamma$", ylabel=r"$\sigma - \sigma(0)$",
+    neg = signed_axis(ax, *ys, linthresh=min(c["G0"] * 1e-6 for c in cs))
+    ax.set(xscale="log", xlabel=r"$\gamma$", ylabel=r"$\sigma - \sigma(0)$" + (" (symmetric log)" if neg else ""),
            title=f"Quasistatic shear, N = {cs[0]['N']} (cf. Fig. 4; dotted: Hooke)")
     ax.legend(fontsize=7)
     save(fig, out, "fig4_quasistatic")
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    quasistatic_panel(ax, cs, 1.0, r"$\gamma/p$")
-    ax.set_title(f"Softening, harmonic, N = {cs[0]['N']} (cf. Fig. 5)")
-    softening_inset(ax, cs, deltas, 1.0)
+    nu = exponent(ex, "onset collapse sigma/(G0 gamma) against gamma / p^nu, harmonic", np.nan)
+    fig, axs = plt.subplots(1, 2, figsize=(12, 4.5))
+    quasistatic_panel(axs[0], cs, 1.0, r"$\gamma/p$")
+    axs[0].set_title(f"(a) Softening, harmonic, N = {cs[0]['N']} (cf. Fig. 5)")
+    softening_inset(axs[0], cs, deltas, 1.0, nu)
+    if np.isfinite(nu):
+        quasistatic_panel(axs[1], cs, nu, fr"$\gamma/p^{{\nu}}$, $\nu$ = {nu:.3f}")
+        axs[1].set_title(r"(b) against $\gamma/p^\nu$, $\nu$ of the onset collapse")
+    else:
+        axs[1].set_axis_off()
     save(fig, out, "fig5_softening")
 
 
-def fig6(conds, deltas, out):
+def fig6(conds, deltas, ex, out):
     cs = with_data(conds, "quasistatic", 2.5)
     if not cs:
         return print("fig6: no Hertzian quasistatic data; skipped")
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    quasistatic_panel(ax, cs, 2.0 / 3.0, r"$\gamma/p^{2/3}$")
-    ax.set_title(f"Softening, Hertzian, N = {cs[0]['N']} (cf. Fig. 6)")
-    softening_inset(ax, cs, deltas, 2.0 / 3.0)
+    nu = exponent(ex, "onset collapse sigma/(G0 gamma) against gamma / p^nu, alpha = 2.50", np.nan)
+    fig, axs = plt.subplots(1, 2, figsize=(12, 4.5))
+    quasistatic_panel(axs[0], cs, 2.0 / 3.0, r"$\gamma/p^{2/3}$")
+    axs[0].set_title(f"(a) Softening, Hertzian, N = {cs[0]['N']} (cf. Fig. 6)")
+    softening_inset(axs[0], cs, deltas, 2.0 / 3.0, nu)
+    if np.isfinite(nu):
+        quasistatic_panel(axs[1], cs, nu, fr"$\gamma/p^{{\nu}}$, $\nu$ = {nu:.3f}")
+        axs[1].set_title(r"(b) against $\gamma/p^\nu$, $\nu$ of the onset collapse")
+    else:
+        axs[1].set_axis_off()
     save(fig, out, "fig6_hertz")
 
 
@@ -241,33 +308,124 @@ def fig7(conds, ex, out):
     save(fig, out, "fig7_contact_changes")
 
 
-def fig8(conds, out):
+def startup_condition(conds):
+    """The start-up condition of Figs. 1 and 8: the lowest pressure at the largest N."""
     cs = with_data(conds, "startup")
-    if not cs:
-        return print("fig8: no start-up data; skipped")
-    c = min(cs, key=lambda c: c["p"])
+    return min(cs, key=lambda c: c["p"]) if cs else None
+
+
+def startup_rates(c):
     su = c["g"]["startup"]
-    rates = sorted(su.keys(), key=lambda k: su[k].attrs["gamma_dot"])
+    return su, sorted(su.keys(), key=lambda k: su[k].attrs["gamma_dot"])
+
+
+def fig1(conds, deltas, out):
+    """Ensemble-averaged stress against strain at every rate, the quasistatic curve and Hooke's
+    law, with gamma* = gamma-dot tau* and gamma-dagger marked (open circles) where
+    gamma* < gamma-dagger."""
+    c = startup_condition(conds)
+    if c is None:
+        return print("fig1: no start-up data; skipped")
+    su, rates = startup_rates(c)
+    ref = reference_delta(deltas)
+    gd = c["gd"][ref] if ref is not None else np.nan
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    ins = ax.inset_axes([0.6, 0.58, 0.37, 0.38])
+    ys = []
     for k, col in zip(rates, plt.cm.inferno(np.linspace(0.1, 0.85, len(rates)))):
         s = su[k]
         rate = s.attrs["gamma_dot"]
-        band(ax, s["gamma"][:], s["sigma_over_gamma"][:] / c["G0"], s["sigma_over_gamma_se"][:] / c["G0"], color=col,
-             label=fr"$\dot\gamma_0$ = {rate:.0e}")
-        ins.plot(s["t"][:], s["sigma_over_gamma"][:], color=col, lw=0.8)
+        g = s["gamma"][:]
+        sig = s["sigma_over_gamma"][:] * g
+        ys.append(sig)
+        ax.plot(g, sig, color=col, label=fr"$\dot\gamma_0$ = {rate:.0e}")
+        gs = rate * c["tau"]
+        if np.isfinite(gs) and np.isfinite(gd) and gs < gd:
+            for x0 in (gs, gd):
+                ax.plot([x0], [interp_log(g, sig, x0)], "o", mfc="none", mec=col, ms=7)
     if "quasistatic" in c["g"]:
         q = c["g"]["quasistatic"]
-        ax.plot(q["gamma"][:], q["sigma_over_gamma"][:] / c["G0"], "k-", lw=1.5, label="quasistatic")
+        ax.plot(q["gamma"][:], q["sigma_over_gamma"][:] * q["gamma"][:], "ks", ms=3, label="quasistatic")
+        ys.append(q["sigma_over_gamma"][:] * q["gamma"][:])
+    gg = np.logspace(np.log10(min(su[k]["gamma"][:].min() for k in rates)),
+                     np.log10(max(su[k]["gamma"][:].max() for k in rates)), 20)
+    ax.plot(gg, c["G0"] * gg, "k--", lw=1, label=r"Hooke, $G_0\gamma$")
+    neg = signed_axis(ax, *ys, linthresh=c["G0"] * gg.min())
+    ax.set(xscale="log", xlabel=r"$\gamma$", ylabel=r"$\langle\sigma - \sigma(0)\rangle$" + (" (symmetric log)" if neg else ""),
+           title=f"Start-up, N = {c['N']}, p = {c['p']:.2g} (cf. Fig. 1; circles: " + r"$\gamma^* = \dot\gamma_0\tau^*$, $\gamma^\dagger$)")
+    ax.legend(fontsize=6, loc="upper left")
+    save(fig, out, "fig1_stress_strain")
+
+
+def fig8(conds, ex, out):
+    c = startup_condition(conds)
+    if c is None:
+        return print("fig8: no start-up data; skipped")
+    su, rates = startup_rates(c)
+    theta = exponent(ex, "theta: R = G_r / G0 against s = t / tau* (the paper's)", 0.44)
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    ins = ax.inset_axes([0.6, 0.58, 0.37, 0.38])
+    ys, curves, tmin, tmax = [], [], np.inf, 0.0
+    for k, col in zip(rates, plt.cm.inferno(np.linspace(0.1, 0.85, len(rates)))):
+        s = su[k]
+        rate = s.attrs["gamma_dot"]
+        y = s["sigma_over_gamma"][:] / c["G0"]
+        ys.append(y)
+        ax.plot(s["gamma"][:], y, color=col, label=fr"$\dot\gamma_0$ = {rate:.0e}")
+        curves.append((s["gamma"][:], y, s["sigma_over_gamma_se"][:] / c["G0"], col))
+        t = s["t"][:]
+        ins.plot(t, y, color=col, lw=0.8)
+        if len(t):
+            tmin, tmax = min(tmin, t.min()), max(tmax, t.max())
+    if "quasistatic" in c["g"]:
+        q = c["g"]["quasistatic"]
+        ys.append(q["sigma_over_gamma"][:] / c["G0"])
+        ax.plot(q["gamma"][:], ys[-1], "k-", lw=1.5, label="quasistatic")
     ax.axhline(1.0, color="k", ls=":", lw=0.8)
-    ax.set(xscale="log", yscale="log", xlabel=r"$\gamma$", ylabel=r"$\sigma/(G_0\gamma)$",
+    neg = signed_axis(ax, *ys)
+    bands(ax, curves, neg)
+    ax.set(xscale="log", xlabel=r"$\gamma$", ylabel=r"$\sigma/(G_0\gamma)$" + (" (symmetric log)" if neg else ""),
            title=f"Flow start-up, N = {c['N']}, p = {c['p']:.2g} (cf. Fig. 8)")
     ax.legend(fontsize=6, loc="lower left")
-    ins.set(xscale="log", yscale="log")
+    if np.isfinite(tmin) and np.isfinite(c["tau"]):
+        # Early times, before tau*: sigma/(G0 gamma) ~ (t/tau*)^-theta (dashed).
+        tt = np.logspace(np.log10(max(tmin, 10.0)), np.log10(min(tmax, c["tau"])), 10)
+        if len(tt) and tt[0] < tt[-1]:
+            ins.plot(tt, 2.0 * (tt / c["tau"]) ** (-theta), "k--", lw=0.9, label=fr"$\theta$ = {theta:.2f}")
+            ins.legend(fontsize=5)
+    signed_axis(ins, *ys)
+    ins.set_xscale("log")
     ins.set_xlabel(r"$t/\tau_0$", fontsize=7)
-    ins.set_ylabel(r"$\sigma/\gamma$", fontsize=7)
+    ins.set_ylabel(r"$\sigma/(G_0\gamma)$", fontsize=7)
     ins.tick_params(labelsize=6)
     save(fig, out, "fig8_startup")
+
+
+def fig9(conds, deltas, out):
+    """The window of quasistatic linear response in the (rate, strain) plane at the largest N:
+    gamma* = gamma-dot tau* (rising) and gamma-dagger (flat) per pressure, shaded between them
+    up to gamma-dot-dagger = gamma-dagger / tau*, the measured gamma-dot-dagger marked."""
+    ref = reference_delta(deltas)
+    cs = [c for c in harmonic_largest_N(conds) if ref is not None and np.isfinite(c["tau"]) and
+          np.isfinite(c["gd"][ref]) and c["gd"][ref] > 0]
+    if not cs:
+        return print("fig9: no condition with both tau* and gamma-dagger; skipped")
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    rates = np.logspace(-12, -2, 200)
+    for c, col in zip(cs, colours(len(cs))):
+        gd, tau = c["gd"][ref], c["tau"]
+        gs = rates * tau
+        ax.plot(rates, gs, color=col, lw=1)
+        ax.axhline(gd, color=col, lw=1, ls="--")
+        ok = gs < gd
+        ax.fill_between(rates[ok], gs[ok], gd, color=col, alpha=0.2, lw=0, label=f"p = {c['p']:.2g}")
+        ax.plot([gd / tau], [gd], "o", color=col, mfc="none", ms=6)
+        if np.isfinite(c["gdd"]):
+            ax.plot([c["gdd"]], [gd], "x", color=col, ms=7)
+    ax.set(xscale="log", yscale="log", xlabel=r"$\dot\gamma_0 \tau_0$", ylabel=r"$\gamma$",
+           ylim=(1e-9, 1.0), title=f"Linear window, N = {cs[0]['N']} (cf. Fig. 9; o: " +
+           r"$\gamma^\dagger/\tau^*$, x: measured $\dot\gamma^\dagger$)")
+    ax.legend(fontsize=7, loc="lower right")
+    save(fig, out, "fig9_linear_window")
 
 
 def fig_oscillation(conds, out):
@@ -326,12 +484,14 @@ def main():
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     f, conds, deltas, ex = load(a.analysis)
+    fig1(conds, deltas, a.out)
     fig2(conds, a.out)
     fig3(conds, ex, a.out)
-    fig4_5(conds, deltas, a.out)
-    fig6(conds, deltas, a.out)
+    fig4_5(conds, deltas, ex, a.out)
+    fig6(conds, deltas, ex, a.out)
     fig7(conds, ex, a.out)
-    fig8(conds, a.out)
+    fig8(conds, ex, a.out)
+    fig9(conds, deltas, a.out)
     fig_oscillation(conds, a.out)
     fig_creep(conds, a.out)
 

@@ -410,7 +410,8 @@ grep -q "max_fire_iterations" "$T"/f/N16_p1.000e-05_a2/s0000/failed && ok || bad
 # The smoke study end to end: ensemble, analysis file, report and the paper's figures.
 expect_rc 0 "12 samples: 12 done now" -- "$J" ensemble "$here/protocols/smoke.toml" -o "$T/smoke"
 expect_rc 0 "## Exponents" -- "$J" analyze "$T/smoke" --bootstrap 20
-for fig in fig2_relaxation fig3_collapses fig4_quasistatic fig5_softening fig7_contact_changes fig8_startup; do
+for fig in fig1_stress_strain fig2_relaxation fig3_collapses fig4_quasistatic fig5_softening fig7_contact_changes fig8_startup \
+  fig9_linear_window; do
   [ -s "$T/smoke/analysis/$fig.png" ] && [ -s "$T/smoke/analysis/$fig.pdf" ] && ok || bad "analyze did not plot $fig"
 done
 st=$($PY -c "
