@@ -336,10 +336,12 @@ std::vector<Sample> study_samples(const Study& s) {
     if (ca.N != cb.N) return ca.N > cb.N;
     return ca.pressure < cb.pressure;
   });
+  std::int64_t rounds = 0;
+  for (std::size_t c = 0; c < s.conditions.size(); ++c) rounds = std::max(rounds, condition_packings(s, c));
   std::vector<Sample> out;
-  for (std::size_t c : order)
-    for (std::int64_t i = 0; i < condition_packings(s, c); ++i)
-      out.push_back({c, i, sample_seed(s.seed, s.conditions[c], i)});
+  for (std::int64_t i = 0; i < rounds; ++i)
+    for (std::size_t c : order)
+      if (i < condition_packings(s, c)) out.push_back({c, i, sample_seed(s.seed, s.conditions[c], i)});
   return out;
 }
 

@@ -208,6 +208,7 @@ std::string cost_report(const protocol::Study& st, const io::StudyPlan& plan, co
   };
   std::vector<Row> rows(st.conditions.size());
   std::set<std::string> missing;
+  std::map<std::string, double> by_task;
   double longest = 0.0;
   for (const auto& smp : plan.all) {
     auto& row = rows[smp.condition];
@@ -224,7 +225,9 @@ std::string cost_report(const protocol::Study& st, const io::StudyPlan& plan, co
     for (const auto& run : planned_runs(st, smp, o)) {
       const auto it = own_mean.find({run.condition, run.key});
       if (it != own_mean.end()) {
-        s += it->second.first / static_cast<double>(it->second.second);
+        const double m = it->second.first / static_cast<double>(it->second.second);
+        s += m;
+        by_task[run.task] += m;
         row.measured = true;
         continue;
       }
@@ -236,6 +239,7 @@ std::string cost_report(const protocol::Study& st, const io::StudyPlan& plan, co
         continue;
       }
       s += p;
+      by_task[run.task] += p;
       row.model = true;
       row.extrapolated = row.extrapolated || ex;
     }
@@ -266,6 +270,12 @@ std::string cost_report(const protocol::Study& st, const io::StudyPlan& plan, co
                  "longest sample to do, {})\n",
                  missing.empty() ? "" : "more than ", hours(todo_total), hours(done_total), w, w == 1 ? "" : "s",
                  duration(std::max(todo_total / w, longest)), duration(longest));
+  if (!by_task.empty()) {
+    std::string t;
+    for (const auto& [task, sec] : by_task)
+      t += fmt::format("{}{} {} ({:.0f} %)", t.empty() ? "" : ", ", task, hours(sec), 100.0 * sec / todo_total);
+    fmt::format_to(out, "to do by protocol, core-hours: {}\n", t);
+  }
   if (!missing.empty()) {
     std::string m;
     for (const auto& t : missing) m += (m.empty() ? "" : ", ") + t;

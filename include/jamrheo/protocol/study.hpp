@@ -70,8 +70,10 @@ std::uint64_t retry_seed(std::uint64_t seed);
 /// fewer packings than its index.
 std::vector<std::string> sample_protocols(const Study& st, const Sample& smp);
 
-/// All samples, the costliest conditions first (larger N, then lower p), so that the long ones
-/// start early and the short ones fill the gaps at the end.
+/// All samples, round by round: packing 0 of every condition, then packing 1, and so on, within a
+/// round the costliest conditions first (larger N, then lower p). A run stopped part way has
+/// packings of every condition (an analysis and a cost calibration across them), the long
+/// samples of a round start early and the short ones fill the gaps.
 std::vector<Sample> study_samples(const Study& s);
 
 /// Start-up output file name of a rate, e.g. "startup_g1e-08.h5".

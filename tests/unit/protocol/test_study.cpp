@@ -50,9 +50,13 @@ TEST_CASE("a study lists every condition, its protocols in order, and its protoc
   CHECK(value("integrator") == "cvode");
   const auto all = protocol::study_samples(s);
   CHECK(all.size() == 32);
-  // The costliest first: the larger N, then the lower pressure.
+  // Round by round, the costliest first within a round: the larger N, then the lower pressure.
   CHECK(s.conditions[all.front().condition].N == 256);
   CHECK(s.conditions[all.front().condition].pressure == 1e-4);
+  for (std::size_t k = 0; k < all.size(); ++k) CHECK(all[k].index == static_cast<std::int64_t>(k / 8));
+  CHECK(s.conditions[all[7].condition].N == 64);
+  CHECK(s.conditions[all[7].condition].pressure == 1e-2);
+  CHECK(s.conditions[all[8].condition].N == 256);
 }
 
 TEST_CASE("[[conditions]] tables add their own products of N, pressure and alpha") {
