@@ -64,20 +64,31 @@ double collapse_residual(const std::vector<CollapseCurve>& curves, double e) {
   return residual(to_log(curves), e, nullptr);
 }
 
-CollapseFit fit_collapse(const std::vector<CollapseCurve>& curves, double lo, double hi, int scan) {
+CollapseFit fit_collapse(const std::vector<CollapseCurve>& curves, double lo, double hi, int scan, double min_overlap) {
   const auto cs = to_log(curves);
   CollapseFit fit;
-  std::size_t count = 0;
-  double best_e = lo, best = std::numeric_limits<double>::infinity();
   const int m = std::max(scan, 3);
-  for (int k = 0; k < m; ++k) {
-    const double e = lo + (hi - lo) * k / (m - 1);
-    const double r = residual(cs, e, &count);
-    if (r < best) {
-      best = r;
-      best_e = e;
-    }
+  std::vector<double> es(static_cast<std::size_t>(m)), rs(es.size());
+  std::vector<std::size_t> counts(es.size());
+  std::size_t most = 0;
+  for (std::size_t k = 0; k < es.size(); ++k) {
+    es[k] = lo + (hi - lo) * static_cast<double>(k) / (m - 1);
+    rs[k] = residual(cs, es[k], &counts[k]);
+    most = std::max(most, counts[k]);
   }
+  const double need = min_overlap * static_cast<double>(most);
+  // The residual where enough of the curves overlap; +inf elsewhere.
+  auto accepted = [&](double e) {
+    std::size_t c = 0;
+    const double r = residual(cs, e, &c);
+    return static_cast<double>(c) >= need ? r : std::numeric_limits<double>::infinity();
+  };
+  double best_e = lo, best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < es.size(); ++k)
+    if (static_cast<double>(counts[k]) >= need && rs[k] < best) {
+      best = rs[k];
+      best_e = es[k];
+    }
   if (!std::isfinite(best)) {
     fit.exponent = fit.residual = std::numeric_limits<double>::quiet_NaN();
     return fit;
@@ -87,25 +98,25 @@ CollapseFit fit_collapse(const std::vector<CollapseCurve>& curves, double lo, do
   double a = std::max(lo, best_e - h), b = std::min(hi, best_e + h);
   const double g = 0.5 * (std::sqrt(5.0) - 1.0);
   double c = b - g * (b - a), d = a + g * (b - a);
-  double fc = residual(cs, c, nullptr), fd = residual(cs, d, nullptr);
+  double fc = accepted(c), fd = accepted(d);
   for (int it = 0; it < 60 && b - a > 1e-10; ++it) {
     if (fc < fd) {
       b = d;
       d = c;
       fd = fc;
       c = b - g * (b - a);
-      fc = residual(cs, c, nullptr);
+      fc = accepted(c);
     } else {
       a = c;
       c = d;
       fc = fd;
       d = a + g * (b - a);
-      fd = residual(cs, d, nullptr);
+      fd = accepted(d);
     }
   }
   fit.exponent = 0.5 * (a + b);
   fit.residual = residual(cs, fit.exponent, &fit.overlaps);
-  if (best < fit.residual) {
+  if (best < fit.residual || static_cast<double>(fit.overlaps) < need) {
     fit.exponent = best_e;
     fit.residual = residual(cs, best_e, &fit.overlaps);
   }

@@ -253,7 +253,7 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
 }
 
 double nu_of_onset_collapse(const std::vector<ConditionData>& conds, const std::vector<ConditionResult>& res,
-                            double alpha, double drop_min, double drop_max) {
+                            double alpha, double drop_min, double drop_max, double min_overlap) {
   std::int64_t nm = 0;
   for (const auto& c : conds)
     if (c.alpha == alpha) nm = std::max(nm, c.N);
@@ -276,7 +276,7 @@ double nu_of_onset_collapse(const std::vector<ConditionData>& conds, const std::
     }
     if (cc.x.size() >= 2) curves.push_back(std::move(cc));
   }
-  return curves.size() < 2 ? kNaN : fit_collapse(curves, 0.0, 2.0).exponent;
+  return curves.size() < 2 ? kNaN : fit_collapse(curves, 0.0, 2.0, 201, min_overlap).exponent;
 }
 
 std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const std::vector<ConditionResult>& res,
@@ -467,7 +467,7 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
   }
   // nu as the paper's collapse exponent over the onset of softening.
   for (double alpha : alphas) {
-    const double nu = nu_of_onset_collapse(conds, res, alpha, opt.nu_drop_min, opt.nu_drop_max);
+    const double nu = nu_of_onset_collapse(conds, res, alpha, opt.nu_drop_min, opt.nu_drop_max, opt.nu_min_overlap);
     add("onset collapse sigma/(G0 gamma) against gamma / p^nu" + suffix(alpha), "nu", nu,
         "collapse of the quasistatic <sigma - sigma(0)>/(G0 gamma), relative to its value at the smallest strain, "
         "where it has fallen by " +
@@ -479,7 +479,7 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
       for (const double lo : {0.5 * opt.nu_drop_min, opt.nu_drop_min, 2.0 * opt.nu_drop_min})
         for (const double hi : {0.6 * opt.nu_drop_max, opt.nu_drop_max}) {
           if (!(hi > lo)) continue;
-          v.push_back(nu_of_onset_collapse(conds, res, alpha, lo, hi));
+          v.push_back(nu_of_onset_collapse(conds, res, alpha, lo, hi, opt.nu_min_overlap));
           w += (w.empty() ? "drops " : ", ") + fmt_g(lo) + " ... " + fmt_g(hi);
         }
       out.back().systematic = std::isfinite(nu) ? spread(v) : kNaN;

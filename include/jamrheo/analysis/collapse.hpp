@@ -24,7 +24,11 @@ struct CollapseFit {
 };
 
 /// The exponent in [lo, hi] with the smallest residual: a scan of `scan` points, then a golden
-/// section search around the best. NaN if no two curves overlap.
-CollapseFit fit_collapse(const std::vector<CollapseCurve>& curves, double lo, double hi, int scan = 201);
+/// section search around the best. NaN if no two curves overlap. With `min_overlap` > 0 only
+/// exponents at which at least that fraction of the scan's largest number of overlapping
+/// point-curve pairs overlap count: where rescaled abscissae slide the curves apart, a residual
+/// over the few points left is no evidence of a collapse.
+CollapseFit fit_collapse(const std::vector<CollapseCurve>& curves, double lo, double hi, int scan = 201,
+                         double min_overlap = 0.0);
 
 }  // namespace jamrheo::analysis

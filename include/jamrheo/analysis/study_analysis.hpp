@@ -70,6 +70,9 @@ struct AnalysisOptions {
   /// its value at the smallest strain.
   double nu_drop_min = 0.02;
   double nu_drop_max = 0.5;
+  /// ... counting only exponents at which at least this fraction of the most point-curve pairs
+  /// overlap (rescaled abscissae slide the curves apart; see fit_collapse).
+  double nu_min_overlap = 0.5;
   int bootstrap = 200;     ///< bootstrap replicates (0: no error bars)
   std::uint64_t seed = 1;  ///< of the bootstrap
 };
@@ -140,10 +143,10 @@ double theta_of_master_curve(const std::vector<ConditionData>& conds, const std:
 
 /// nu as a collapse exponent: the quasistatic sigma / (G0 gamma), relative to its value at the
 /// smallest strain, against gamma / p^nu for the conditions of this alpha at their largest N, over
-/// the points where it has fallen by between drop_min and drop_max; NaN where fewer than two
-/// curves overlap.
+/// the points where it has fallen by between drop_min and drop_max, over exponents at which at
+/// least min_overlap of the most overlapping pairs overlap; NaN where fewer than two curves overlap.
 double nu_of_onset_collapse(const std::vector<ConditionData>& conds, const std::vector<ConditionResult>& res,
-                            double alpha, double drop_min, double drop_max);
+                            double alpha, double drop_min, double drop_max, double min_overlap);
 
 /// Every exponent the conditions determine (NaN where they do not: too few conditions). With
 /// `se` (the conditions' standard errors, as res) the power-law fits are repeated weighted; with

@@ -166,6 +166,18 @@ TEST_CASE("collapse fits recover planted exponents from noisy finite-size data")
     const auto fs = fit_collapse(soft, 0.0, 2.0);
     CHECK(fs.exponent == doctest::Approx(nu).epsilon(0.03));
     CHECK(collapse_residual(soft, nu + 0.2) > 3.0 * fs.residual);
+    // Asking for overlap keeps the planted exponent here, and never gives fewer overlapping pairs.
+    const auto half = fit_collapse(soft, 0.0, 2.0, 201, 0.5);
+    CHECK(half.exponent == doctest::Approx(nu).epsilon(0.03));
+    const auto full = fit_collapse(soft, 0.0, 2.0, 201, 1.0);
+    CHECK(full.overlaps >= fs.overlaps);
+    // Two noisy three-point curves: where they barely touch, one pair can fit better than the
+    // collapse; requiring half the overlap excludes that.
+    std::vector<CollapseCurve> thin{CollapseCurve{{1.0, 2.0, 4.0}, {1.0, 0.8, 0.5}, 1.0, 1.0},
+                                    CollapseCurve{{10.0, 20.0, 40.0}, {0.52, 0.78, 0.5}, 1.0, 10.0}};
+    const auto loose = fit_collapse(thin, -2.0, 2.0, 401);
+    const auto tight = fit_collapse(thin, -2.0, 2.0, 401, 0.5);
+    CHECK(tight.overlaps > loose.overlaps);
   }
   // Curves that do not overlap determine nothing.
   CHECK(std::isnan(
