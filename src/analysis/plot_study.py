@@ -58,12 +58,18 @@ def colours(n):
     return plt.cm.viridis(np.linspace(0.0, 0.9, max(n, 1)))
 
 
-def band(ax, x, y, se, **kw):
-    line, = ax.plot(x, y, **kw)
+def fill_se(ax, x, y, se, color, signed=False):
+    """The standard-error band of a curve: whole on a symmetric-log axis (signed), where positive
+    on a log one."""
     se = np.nan_to_num(se)
     lo, hi = y - se, y + se
-    ok = (lo > 0) & (hi > 0)
-    ax.fill_between(x[ok], lo[ok], hi[ok], color=line.get_color(), alpha=0.25, lw=0)
+    ok = np.isfinite(y) if signed else (lo > 0) & (hi > 0)
+    ax.fill_between(x[ok], lo[ok], hi[ok], color=color, alpha=0.25, lw=0)
+
+
+def band(ax, x, y, se, **kw):
+    line, = ax.plot(x, y, **kw)
+    fill_se(ax, x, y, se, line.get_color())
     return line
 
 
@@ -165,13 +171,8 @@ def fig3(conds, ex, out):
 
 
 def bands(ax, curves, neg):
-    """Standard-error bands of (x, y, se, colour) curves: whole on a symmetric-log axis, where
-    positive on a log one."""
     for x, y, se, col in curves:
-        se = np.nan_to_num(se)
-        lo, hi = y - se, y + se
-        ok = np.isfinite(y) if neg else (lo > 0) & (hi > 0)
-        ax.fill_between(x[ok], lo[ok], hi[ok], color=col, alpha=0.25, lw=0)
+        fill_se(ax, x, y, se, col, neg)
 
 
 def quasistatic_panel(ax, cs, xscale_power, label):
