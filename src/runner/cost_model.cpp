@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <limits>
 #include <set>
+#include <system_error>
 #include <utility>
 
 #include "jamrheo/core/error.hpp"
@@ -170,6 +171,8 @@ std::string cost_report(const protocol::Study& st, const io::StudyPlan& plan, co
     sources.emplace_back(folder + " (this study)", own.size());
   }
   for (const auto& dir : calibrate_from) {
+    std::error_code ec;
+    if (!own.empty() && fs::equivalent(dir, folder, ec)) continue;  // counted once, as this study's
     const auto m = measured_runs(dir);
     measured.insert(measured.end(), m.begin(), m.end());
     sources.emplace_back(dir, m.size());

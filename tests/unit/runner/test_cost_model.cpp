@@ -127,6 +127,10 @@ TEST_CASE("a study's cost estimate: measured samples stand for their condition, 
   CHECK(text.find("not counted: startup") != std::string::npos);
   CHECK(text.find("total: more than ") != std::string::npos);
   CHECK(text.find("model, extrapolated") != std::string::npos);
+  // The study's own folder given again to calibrate on is counted once.
+  const auto twice = runner::cost_report(st, plan, dir.string(), {dir.string()}, 2);
+  CHECK(twice.find("(24 runs);\n") != std::string::npos);
+  CHECK(twice.find("(24 runs); ") == std::string::npos);
   CHECK_THROWS_AS(runner::measured_runs((dir / "nothing").string()), FileError);
   fs::remove_all(dir);
 }
