@@ -155,10 +155,10 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
   r.gamma_cc = mean_se(first).mean;
   const int b = opt.bins_per_decade;
   r.relax = log_bin_average(relax, b);
-  r.tau_star = relax.empty() ? kNaN : crossing_down(r.relax.x, scaled(r.relax.mean, 1.0 / r.G0), 1.0 + opt.delta_tau);
+  const auto R = scaled(r.relax.mean, 1.0 / r.G0);
+  r.tau_star = relax.empty() ? kNaN : crossing_down(r.relax.x, R, 1.0 + opt.delta_tau);
   for (const double dt : opt.delta_tau_alternatives)
-    r.tau_star_alt.push_back(relax.empty() ? kNaN
-                                           : crossing_down(r.relax.x, scaled(r.relax.mean, 1.0 / r.G0), 1.0 + dt));
+    r.tau_star_alt.push_back(relax.empty() ? kNaN : crossing_down(r.relax.x, R, 1.0 + dt));
   r.gamma_dagger.assign(opt.deltas.size(), kNaN);
   if (!qs.empty()) {
     r.qs = log_bin_average(qs, b);
