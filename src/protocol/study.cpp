@@ -180,13 +180,14 @@ Study parse_study(const std::string& text, const std::string& path) {
   }
   const toml::table* st = tbl["study"].as_table();
   if (!st) throw InputError(fmt::format("{}: a study needs a [study] table (name, seed, packings, N, pressure)", path));
-  static const std::set<std::string> study_keys{"name",     "seed",  "packings",         "N",
-                                                "pressure", "alpha", "prepare_attempts", "protocols"};
+  static const std::set<std::string> study_keys{
+      "name", "seed", "packings", "N", "pressure", "alpha", "prepare_attempts", "continue_after", "protocols"};
   for (const auto& [k, v] : *st)
     if (!study_keys.count(std::string(k.str())))
-      throw InputError(fmt::format(
-          "{}: unknown key (allowed: name, seed, packings, N, pressure, alpha, prepare_attempts, protocols)",
-          r.where("study", std::string(k.str()), &v)));
+      throw InputError(
+          fmt::format("{}: unknown key (allowed: name, seed, packings, N, pressure, alpha, "
+                      "prepare_attempts, continue_after, protocols)",
+                      r.where("study", std::string(k.str()), &v)));
   if (auto n = (*st)["name"].value<std::string>()) s.name = *n;
   if (const auto v = r.reals(*st, "study", "seed", 0, 9.0e15, true); !v.empty()) {
     if (v.size() > 1)
@@ -203,6 +204,12 @@ Study parse_study(const std::string& text, const std::string& path) {
       throw InputError(
           fmt::format("{} must be one integer", r.where("study", "prepare_attempts", st->get("prepare_attempts"))));
     s.prepare_attempts = static_cast<int>(v[0]);
+  }
+  if (const auto v = r.reals(*st, "study", "continue_after", 0, 1e9, false); !v.empty()) {
+    if (v.size() > 1)
+      throw InputError(fmt::format("{} must be one number of seconds",
+                                   r.where("study", "continue_after", st->get("continue_after"))));
+    s.continue_after = v[0];
   }
   // A list of protocols, kept in the one order they run in.
   auto protocol_list = [&](const toml::node* n, const std::string& table) {

@@ -354,7 +354,7 @@ std::string lost_samples_report(const std::string& folder, const std::vector<std
   if (lost.size() > 10) list += fmt::format(", and {} more", lost.size() - 10);
   return fmt::format(
       "{}: {} sample{} of an earlier run ended without a result (interrupted, killed, or on a lost MPI rank): {}; "
-      "redone now\n",
+      "continued now (finished runs kept, the others from their last checkpoint)\n",
       folder, lost.size(), lost.size() == 1 ? "" : "s", list);
 }
 

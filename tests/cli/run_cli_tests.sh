@@ -335,7 +335,7 @@ if "$J" --version >/dev/null && command -v mpirun >/dev/null && ldd "$J" | grep 
   # leaves none, and then the rerun only finishes what is missing.
   lost=0
   for d in "$T"/mk/*/s*; do [ -e "$d/done" ] || [ -e "$d/failed" ] || lost=$((lost + 1)); done
-  if [ "$lost" -gt 0 ]; then lost_pattern="ended without a result \(interrupted, killed, or on a lost MPI rank\): N[0-9]+_p.*redone now"
+  if [ "$lost" -gt 0 ]; then lost_pattern="ended without a result \(interrupted, killed, or on a lost MPI rank\): N[0-9]+_p.*continued now"
   else lost_pattern="16 samples: [0-9]+ done now"; fi
   expect_rc 0 "$lost_pattern" -- env ASAN_OPTIONS="$mpi_asan" mpirun -np 2 "$J" ensemble "$T/mk.toml" -o "$T/mk"
   "$J" ensemble "$T/mk.toml" -o "$T/mkref" --workers 2 >/dev/null 2>&1
@@ -371,6 +371,52 @@ ndone=$(ls "$T"/kk/*/s*/done | wc -l)
 [ "$ndone" -lt 16 ] && ok || bad "the study finished before it could be killed"
 expect_rc 0 "$ndone done before, 0 failed" -- "$J" ensemble "$T/study8.toml" -o "$T/kk"
 expect_rc 0 "compared 64 files: 0 differences" -- "$here/tests/cli/compare_study.py" "$T/k8" "$T/kk"
+# A sample killed in the middle of a long run continues on the rerun: its packing and finished
+# relaxation are kept, the start-up resumes from its last checkpoint and ends where an
+# uninterrupted one does (to the integration tolerance, not bit for bit).
+cat >"$T/cont.toml" <<'EOS'
+[study]
+name = "continue"
+seed = 5
+packings = 1
+N = 64
+pressure = 1e-3
+protocols = ["relax", "startup"]
+continue_after = 0
+[relax]
+t_end = 1e3
+[startup]
+gamma_dot = [1e-7]
+gamma_min = 1e-5
+gamma_max = 2e-2
+checkpoint_interval = 0.3
+EOS
+expect_rc 0 "1 samples: 1 done now" -- "$J" ensemble "$T/cont.toml" -o "$T/cref" --workers 1
+"$J" ensemble "$T/cont.toml" -o "$T/ck" --workers 1 >/dev/null 2>&1 &
+pid=$!
+cs="$T/ck/N64_p1.000e-03_a2/s0000"
+for _ in $(seq 1 600); do [ -e "$cs/startup_g1e-07.h5" ] && break; sleep 0.05; done
+sleep 1
+pkill -KILL -P $pid
+kill -KILL $pid
+wait $pid 2>/dev/null
+wait_unlocked "$T/ck"
+[ -e "$cs/startup_g1e-07.h5" ] && [ ! -e "$cs/done" ] && ok || bad "the start-up was not caught in flight"
+stamp=$(stat -c %Y.%N "$cs/packing.h5" "$cs/relax.h5")
+expect_rc 0 "N64_p1.000e-03_a2/s0000; continued now" -- "$J" ensemble "$T/cont.toml" -o "$T/ck" --workers 1
+[ "$stamp" = "$(stat -c %Y.%N "$cs/packing.h5" "$cs/relax.h5")" ] && ok || bad "the kept packing or relaxation was rewritten"
+grep -q "startup_g1e-07.h5 continued from its checkpoint" "$cs/log.txt" && grep -q "kept the finished run .*relax.h5" "$cs/log.txt" &&
+  ok || bad "the continued sample's log: $(grep jamrheo: "$cs/log.txt")"
+expect_rc 0 "agree" -- /usr/bin/python3 -c "
+import h5py, numpy as np, sys
+a = h5py.File('$T/cref/N64_p1.000e-03_a2/s0000/startup_g1e-07.h5')['startup']
+b = h5py.File('$cs/startup_g1e-07.h5')['startup']
+assert a['gamma'].shape == b['gamma'].shape, 'output grids differ'
+ds = np.max(np.abs(a['sigma_xy'][:] - b['sigma_xy'][:])) / np.max(np.abs(a['sigma_xy'][:]))
+dp = np.max(np.abs(a['p'][:] - b['p'][:])) / np.max(np.abs(a['p'][:]))
+good = ds < 1e-2 and dp < 1e-3
+print('agree' if good else 'differ', ds, dp)
+sys.exit(0 if good else 1)"
 # Impossible physics gets a diagnosis: a packing below jamming, a strain that unjams a packing.
 printf '# box 8 8 0\n1 1 0.5\n3 1 0.7\n5 1 0.5\n7 1 0.7\n1 5 0.7\n3 5 0.5\n5 5 0.7\n7 5 0.5\n' >"$T/loose.txt"
 expect_rc 0 "imported 8" -- "$J" import "$T/loose.txt" -o "$T/loose.h5"

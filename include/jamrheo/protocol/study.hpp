@@ -33,6 +33,11 @@ struct Study {
   std::uint64_t seed = 1;      ///< [study] seed
   std::int64_t packings = 1;   ///< packings per condition
   int prepare_attempts = 3;    ///< seeds tried per sample before its preparation counts as failed
+  /// A relaxation, start-up or creep left unfinished by an earlier attempt of a sample continues
+  /// from its checkpoint when it had run this many wall seconds; a shorter one is run again from
+  /// the start, so that the files of a study stopped and rerun are bit-identical to an
+  /// uninterrupted one wherever little is lost ([study] continue_after).
+  double continue_after = 60.0;
   std::vector<Condition> conditions;
   std::vector<std::string> protocols;  ///< subset of relax, startup, quasistatic, oscillate, creep, in this order
   Assignments prepare, relax, startup, quasistatic, oscillate, creep;

@@ -14,10 +14,13 @@
 
 namespace jamrheo::runner {
 
-/// Run sample `smp` of `st` in folder `dir` (an unfinished earlier attempt there is removed
-/// first) and write its marker, unless a stop was requested (status "interrupted": no marker,
-/// so that the next run redoes it). Every error is caught and becomes a "failed" marker with the
-/// error's exit code and message.
+/// Run sample `smp` of `st` in folder `dir` and write its marker, unless a stop was requested
+/// (status "interrupted": no marker, so that the next run continues it). An unfinished earlier
+/// attempt in `dir` (no marker: interrupted or killed) is continued: its prepared packing and
+/// finished runs are kept, a relaxation, start-up or creep resumes from its last checkpoint
+/// (runner::relax), an oscillation sweep keeps its finished points, and a quasistatic run that
+/// did not finish starts again. A folder with a "failed" marker (retried) starts afresh. Every
+/// error is caught and becomes a "failed" marker with the error's exit code and message.
 io::SampleMarker run_sample(const protocol::Study& st, const protocol::Sample& smp, const std::string& dir,
                             const std::function<bool()>& should_stop = {});
 

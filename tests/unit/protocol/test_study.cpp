@@ -140,4 +140,6 @@ TEST_CASE("bad studies name the file, the table and the key") {
   CHECK(error_of("[study]\nN = 64\npressure = 1e-3\n[flow]\nx = 1\n").find("'flow' is not a table") !=
         std::string::npos);
   CHECK(error_of("[study\n").find("s.toml:1:") != std::string::npos);
+  CHECK(error_of("[study]\nN = 64\npressure = 1e-3\ncontinue_after = -1\n")
+            .find("[study] continue_after = -1 is out of range (allowed 0 ... 1000000000)") != std::string::npos);
 }

@@ -1,12 +1,14 @@
 #include <doctest/doctest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <string>
 
 #include "helpers.hpp"
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/packing_file.hpp"
+#include "jamrheo/io/relax_file.hpp"
 #include "jamrheo/protocol/keys.hpp"
 #include "jamrheo/protocol/study.hpp"
 #include "jamrheo/runner/draw.hpp"
@@ -192,6 +194,50 @@ steps = 4
   CHECK(log.find("prepared ") != std::string::npos);
   CHECK(log.find(io::StudyFolder::relax_file(sdir) + ": finished") != std::string::npos);
   CHECK(log.find(io::StudyFolder::quasistatic_file(sdir) + ": finished") != std::string::npos);
+
+  // A folder left without its marker (a worker killed after its runs) is continued: the packing
+  // and the finished runs are kept as they are, with their stored wall times.
+  const auto mtime = [&](const std::string& f) { return fs::last_write_time(f); };
+  const auto t_packing = mtime(io::StudyFolder::packing_file(sdir));
+  const auto t_qs = mtime(io::StudyFolder::quasistatic_file(sdir));
+  fs::remove(fs::path(sdir) / "done");
+  const auto again = runner::run_sample(st, samples[0], sdir);
+  CHECK(again.status == "done");
+  CHECK(mtime(io::StudyFolder::packing_file(sdir)) == t_packing);
+  CHECK(mtime(io::StudyFolder::quasistatic_file(sdir)) == t_qs);
+  CHECK(again.seed_used == samples[0].seed);
+  REQUIRE(again.protocol_seconds.size() == 3);
+  // prepare: the minimiser's seconds that the packing's /summary stores; the runs: their files'.
+  CHECK(again.protocol_seconds[0].second ==
+        doctest::Approx(io::read_packing(io::StudyFolder::packing_file(sdir)).summary->at("seconds")));
+  CHECK(again.protocol_seconds[1].second ==
+        doctest::Approx(io::read_relax(io::StudyFolder::relax_file(sdir)).run.wall));
+  const std::string log2 = test::read_text(io::StudyFolder::log_file(sdir));
+  CHECK(log2.find("prepared ") != std::string::npos);  // the first attempt's log is kept
+  CHECK(log2.find("continuing the unfinished sample") != std::string::npos);
+  CHECK(log2.find("kept the packing") != std::string::npos);
+  CHECK(log2.find("kept the finished run " + io::StudyFolder::relax_file(sdir)) != std::string::npos);
+  CHECK(log2.find("kept the finished run " + io::StudyFolder::quasistatic_file(sdir)) != std::string::npos);
+  // An unreadable run file is run again; the rest is kept.
+  fs::remove(fs::path(sdir) / "done");
+  {
+    std::ofstream bad(io::StudyFolder::relax_file(sdir));
+    bad << "not HDF5";
+  }
+  CHECK(runner::run_sample(st, samples[0], sdir).status == "done");
+  CHECK(io::read_relax(io::StudyFolder::relax_file(sdir)).run.status == protocol::RunStatus::kFinished);
+  CHECK(mtime(io::StudyFolder::packing_file(sdir)) == t_packing);
+  CHECK(mtime(io::StudyFolder::quasistatic_file(sdir)) == t_qs);
+  // A packing that is not this sample's (another seed): everything is run again on a new one.
+  fs::remove(fs::path(sdir) / "done");
+  auto other = samples[0];
+  other.seed += 1;
+  const auto redone = runner::run_sample(st, other, sdir);
+  CHECK(redone.status == "done");
+  CHECK(redone.seed_used == other.seed);
+  CHECK(mtime(io::StudyFolder::packing_file(sdir)) != t_packing);
+  CHECK(mtime(io::StudyFolder::quasistatic_file(sdir)) != t_qs);
+  CHECK(test::read_text(io::StudyFolder::log_file(sdir)).find("continuing") == std::string::npos);
 
   // A stop requested before the first step leaves no marker, so that the next run redoes it.
   const auto stopped = runner::run_sample(st, samples[0], sdir, [] { return true; });
