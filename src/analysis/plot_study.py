@@ -111,6 +111,14 @@ def with_data(conds, group, alpha=2.0):
 
 
 def fig2(conds, out):
+    """Fig. 2: <G_r>/G0 at several strain amplitudes at the pressure nearest 10^-4.5 (a study
+    whose [relax] gamma0 is a list), with one packing's displacements at three times; without
+    amplitudes, <G_r>/G0 at each pressure."""
+    amp = [c for c in conds if c["g"] is not None and "relax_amplitudes" in c["g"]]
+    if amp:
+        n = max(c["N"] for c in amp)
+        c = min((c for c in amp if c["N"] == n), key=lambda c: (c["alpha"] != 2.0, abs(np.log10(c["p"]) + 4.5)))
+        return fig2_amplitudes(c, out)
     cs = with_data(conds, "relax")
     if not cs:
         return print("fig2: no relaxation data; skipped")
@@ -120,8 +128,54 @@ def fig2(conds, out):
         band(ax, r["t"][:], r["G_r"][:] / c["G0"], r["G_r_se"][:] / c["G0"], color=col, label=f"p = {c['p']:.2g}")
     ax.axhline(1.0, color="k", lw=0.8, ls="--")
     ax.set(xscale="log", yscale="log", xlabel=r"$t/\tau_0$", ylabel=r"$G_r(t)/G_0$",
-           title=f"Stress relaxation, N = {cs[0]['N']} (cf. Fig. 2)")
+           title=f"Stress relaxation, N = {cs[0]['N']} (cf. Fig. 2; one amplitude: "
+                 "list [relax] gamma0 for the paper's four)")
     ax.legend(fontsize=8)
+    save(fig, out, "fig2_relaxation")
+
+
+def draw_field(ax, fl, k, label):
+    """One packing's displacement u(t_k) since before the step (less its mean), as arrows on its
+    disks, and the non-affine share of it, sum |u - gamma0 y e_x|^2 / sum |u|^2."""
+    from matplotlib.collections import EllipseCollection
+    x, y, r = fl["x"][:], fl["y"][:], fl["radius"][:]
+    # The affine part is fixed up to a translation: the mean displacement is taken out.
+    ux, uy = fl["ux"][k, :] - np.mean(fl["ux"][k, :]), fl["uy"][k, :] - np.mean(fl["uy"][k, :])
+    nx, ny = fl["nonaffine_ux"][k, :], fl["nonaffine_uy"][k, :]
+    Lx, Ly = float(fl.attrs["Lx"]), float(fl.attrs["Ly"])
+    ax.add_collection(EllipseCollection(2 * r, 2 * r, 0.0, units="xy", offsets=np.c_[x % Lx, y % Ly],
+                                        transOffset=ax.transData, facecolors="none", edgecolors="0.75", lw=0.3))
+    scale = 0.8 / max(np.max(np.hypot(ux, uy)), 1e-300)
+    ax.quiver(x % Lx, y % Ly, ux * scale, uy * scale, angles="xy", scale_units="xy", scale=1.0, width=0.004,
+              color="C3")
+    nx, ny = nx - np.mean(nx), ny - np.mean(ny)
+    share = float(np.sum(nx ** 2 + ny ** 2) / max(np.sum(ux ** 2 + uy ** 2), 1e-300))
+    ax.set(xlim=(0, Lx), ylim=(0, Ly), aspect="equal", xticks=[], yticks=[])
+    ax.set_title(f"({label}) t = {fl['t'][k]:.3g} " + r"$\tau_0$" + f"\nnon-affine share {share:.2f}", fontsize=8)
+
+
+def fig2_amplitudes(c, out):
+    ra = c["g"]["relax_amplitudes"]
+    fl = c["g"]["relax_fields"] if "relax_fields" in c["g"] else None
+    fig = plt.figure(figsize=(8, 8) if fl is not None else (5, 4))
+    ax = fig.add_axes([0.1, 0.47, 0.85, 0.48]) if fl is not None else fig.add_subplot(111)
+    keys = sorted(ra.keys(), key=lambda k: float(ra[k].attrs["gamma0"]))
+    for k, col in zip(keys, colours(len(keys))):
+        a = ra[k]
+        band(ax, a["t"][:], a["G_r"][:] / c["G0"], a["G_r_se"][:] / c["G0"], color=col,
+             label=rf"$\gamma_0$ = {float(a.attrs['gamma0']):.0e}")
+    ax.axhline(1.0, color="k", lw=0.8, ls="--")
+    npk = int(np.max(ra[keys[0]]["n"][:])) if keys else 0
+    ax.set(xscale="log", yscale="log", xlabel=r"$t/\tau_0$", ylabel=r"$\langle G_r(t)\rangle/G_0$",
+           title=f"Stress relaxation at four amplitudes (cf. Fig. 2): N = {c['N']}, p = {c['p']:.3g}, "
+                 f"{npk} packings")
+    ax.legend(fontsize=8)
+    if fl is not None:
+        for k, label in enumerate("abc"):
+            draw_field(fig.add_axes([0.06 + 0.31 * k, 0.02, 0.28, 0.28]), fl, k, label)
+            ax.axvline(fl["t"][k], color="0.5", lw=0.6, ls=":")
+        fig.text(0.5, 0.375, f"displacements since before the step (arrows, scaled per panel) of "
+                 f"{fl.attrs['sample']}, gamma0 = {float(fl.attrs['gamma0']):.0e}", ha="center", fontsize=8)
     save(fig, out, "fig2_relaxation")
 
 

@@ -91,6 +91,29 @@ std::size_t reference_delta(const AnalysisOptions& opt) {
   return best;
 }
 
+namespace {
+
+/// A relaxation stopped once G_r had settled holds its last value up to the longest run of
+/// `cvs`, so that the late-time average does not switch between subsets of packings.
+void hold_settled(std::vector<Curve>& cvs, const std::vector<bool>& settled) {
+  std::size_t longest = cvs.size();
+  for (std::size_t k = 0; k < cvs.size(); ++k)
+    if (!cvs[k].x.empty() && (longest == cvs.size() || cvs[k].x.back() > cvs[longest].x.back())) longest = k;
+  if (longest == cvs.size()) return;
+  const Curve ref = cvs[longest];
+  for (std::size_t k = 0; k < cvs.size() && k < settled.size(); ++k) {
+    if (!settled[k] || cvs[k].x.empty()) continue;
+    const double last_x = cvs[k].x.back(), last_y = cvs[k].y.back();
+    for (std::size_t j = 0; j < ref.x.size(); ++j)
+      if (ref.x[j] > last_x) {
+        cvs[k].x.push_back(ref.x[j]);
+        cvs[k].y.push_back(last_y);
+      }
+  }
+}
+
+}  // namespace
+
 ConditionResult analyse_condition(const ConditionData& c, const std::vector<std::size_t>& idx,
                                   const AnalysisOptions& opt) {
   ConditionResult r;
@@ -128,26 +151,23 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
     r.creep = log_bin_average(creep, opt.bins_per_decade);
     r.creep_arrested = mean_se(arrested).mean;
   }
-  // A relaxation stopped once G_r had settled holds its last value up to the longest run, so
-  // that the late-time average does not switch between subsets of packings.
   {
-    const Curve* longest = nullptr;
-    for (std::size_t i : idx) {
-      const auto& cv = c.samples[i].relax;
-      if (!cv.x.empty() && (!longest || cv.x.back() > longest->x.back())) longest = &cv;
+    std::vector<bool> settled;
+    for (std::size_t i : idx)
+      if (!c.samples[i].relax.x.empty()) settled.push_back(c.samples[i].relax_settled);
+    hold_settled(relax, settled);
+  }
+  std::map<double, std::vector<Curve>> amp;
+  std::map<double, std::vector<bool>> amp_settled;
+  for (std::size_t i : idx)
+    for (const auto& [amp_g0, cv] : c.samples[i].relax_amplitudes) {
+      amp[amp_g0].push_back(cv);
+      const auto it = c.samples[i].relax_amplitudes_settled.find(amp_g0);
+      amp_settled[amp_g0].push_back(it != c.samples[i].relax_amplitudes_settled.end() && it->second);
     }
-    std::size_t k = 0;
-    for (std::size_t i : idx) {
-      const auto& s = c.samples[i];
-      if (s.relax.x.empty()) continue;
-      if (s.relax_settled && longest)
-        for (std::size_t j = 0; j < longest->x.size(); ++j)
-          if (longest->x[j] > s.relax.x.back()) {
-            relax[k].x.push_back(longest->x[j]);
-            relax[k].y.push_back(s.relax.y.back());
-          }
-      ++k;
-    }
+  for (auto& [amp_g0, cvs] : amp) {
+    hold_settled(cvs, amp_settled[amp_g0]);
+    r.relax_amplitudes[amp_g0] = log_bin_average(cvs, opt.bins_per_decade);
   }
   r.G0 = mean_se(g0).mean;
   r.z = mean_se(z).mean;

@@ -1,13 +1,16 @@
 #include "jamrheo/io/study_files.hpp"
 
 #include <fmt/format.h>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <variant>
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
 #include "jamrheo/io/packing_file.hpp"
+#include "jamrheo/io/relax_file.hpp"
 #include "jamrheo/io/study_folder.hpp"
 #include "jamrheo/io/sweep_file.hpp"
 #include "jamrheo/protocol/run_status.hpp"
@@ -49,6 +52,18 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st,
       Hdf5File f(StudyFolder::relax_file(dir.string()), Hdf5File::Mode::kRead);
       s.relax = curve(f.read_doubles("/relax/t"), f.read_doubles("/relax/G_r"));
       s.relax_settled = protocol::parse_run_status(f.attr_string("/relax", "status")) == protocol::RunStatus::kRelaxed;
+      for (std::size_t k = 0; k < st.gamma0s.size(); ++k) {
+        const double g0 = st.gamma0s[k];
+        if (k == 0) {
+          s.relax_amplitudes[g0] = s.relax;
+          s.relax_amplitudes_settled[g0] = s.relax_settled;
+          continue;
+        }
+        Hdf5File a(StudyFolder::relax_amplitude_file(dir.string(), g0), Hdf5File::Mode::kRead);
+        s.relax_amplitudes[g0] = curve(a.read_doubles("/relax/t"), a.read_doubles("/relax/G_r"));
+        s.relax_amplitudes_settled[g0] =
+            protocol::parse_run_status(a.attr_string("/relax", "status")) == protocol::RunStatus::kRelaxed;
+      }
     }
     if (p == "quasistatic") {
       Hdf5File f(StudyFolder::quasistatic_file(dir.string()), Hdf5File::Mode::kRead);
@@ -110,6 +125,45 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st,
 
 }  // namespace
 
+std::optional<RelaxFields> relax_fields(const std::string& file, const std::string& sample) {
+  const auto d = read_relax(file);
+  const auto* step = std::get_if<protocol::StepStrain>(&d.run.options.loading);
+  std::vector<const protocol::Frame*> after;
+  for (const auto& fr : d.run.frames)
+    if (fr.state.time > 0.0) after.push_back(&fr);
+  if (!step || after.size() < 3) return std::nullopt;
+  const double t_mid = std::sqrt(after.front()->state.time * after.back()->state.time);
+  const protocol::Frame* mid = after[1];
+  for (std::size_t k = 1; k + 1 < after.size(); ++k)
+    if (std::abs(std::log(after[k]->state.time / t_mid)) < std::abs(std::log(mid->state.time / t_mid))) mid = after[k];
+  RelaxFields out;
+  out.sample = sample;
+  out.gamma0 = step->gamma0;
+  const State& p = d.packing;
+  out.Lx = p.box.Lx();
+  out.Ly = p.box.Ly();
+  out.gamma = p.box.gamma();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    out.x.push_back(p.pos[i].x());
+    out.y.push_back(p.pos[i].y());
+    out.r.push_back(p.radius[i]);
+  }
+  for (const auto* fr : {after.front(), mid, after.back()}) {
+    out.t.push_back(fr->state.time);
+    const State& s = fr->state;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const Vec2& r0 = p.pos[i];
+      const Vec2 u = s.box.separation(r0, s.pos[i]).dr;
+      const Vec2 na = s.box.separation(Vec2(r0.x() + out.gamma0 * r0.y(), r0.y()), s.pos[i]).dr;
+      out.ux.push_back(u.x());
+      out.uy.push_back(u.y());
+      out.nonaffine_ux.push_back(na.x());
+      out.nonaffine_uy.push_back(na.y());
+    }
+  }
+  return out;
+}
+
 StudyData read_study_data(const std::string& dir) {
   const StudyFolder folder(dir);
   if (!fs::exists(folder.study_file()))
@@ -124,12 +178,19 @@ StudyData read_study_data(const std::string& dir) {
     cd.alpha = c.alpha;
     cd.name = c.name();
     std::size_t failed = 0, missing = 0;
+    std::optional<RelaxFields> fields;
+    bool fields_tried = false;
     for (std::int64_t i = 0; i < protocol::condition_packings(data.study, ci); ++i) {
       const protocol::Sample smp{ci, i, 0};
       const fs::path sd = folder.sample_dir(data.study, smp);
       const std::string status = StudyFolder::status(sd.string());
       if (status == "done") {
         cd.samples.push_back(read_sample(sd, data.study, smp));
+        const auto protocols = protocol::sample_protocols(data.study, smp);
+        if (!fields_tried && std::find(protocols.begin(), protocols.end(), "relax") != protocols.end()) {
+          fields_tried = true;
+          fields = relax_fields(StudyFolder::relax_file(sd.string()), smp.dir(data.study));
+        }
       } else if (status == "failed") {
         ++failed;
       } else {
@@ -137,6 +198,7 @@ StudyData read_study_data(const std::string& dir) {
       }
     }
     data.conditions.push_back(std::move(cd));
+    data.fields.push_back(std::move(fields));
     data.failed.push_back(failed);
     data.missing.push_back(missing);
   }
@@ -230,6 +292,34 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
       if (!r.relax.x.empty()) {
         f.create_group(g + "/relax");
         averaged(g + "/relax", r.relax, "t", "G_r", "tau0", "k0");
+      }
+      if (!r.relax_amplitudes.empty()) {
+        f.create_group(g + "/relax_amplitudes");
+        for (const auto& [g0, av] : r.relax_amplitudes) {
+          const std::string s = fmt::format("{}/relax_amplitudes/g0_{:.3g}", g, g0);
+          f.create_group(s);
+          averaged(s, av, "t", "G_r", "tau0", "k0");
+          f.set_attr(s, "gamma0", g0);
+        }
+      }
+      if (k < data.fields.size() && data.fields[k]) {
+        const auto& fl = *data.fields[k];
+        const std::string s = g + "/relax_fields";
+        f.create_group(s);
+        const auto n = static_cast<std::uint64_t>(fl.x.size()), nt = static_cast<std::uint64_t>(fl.t.size());
+        f.write(s + "/t", fl.t, {nt}, "tau0", "times of the frames");
+        f.write(s + "/x", fl.x, {n}, "mean diameter", "position before the step");
+        f.write(s + "/y", fl.y, {n}, "mean diameter", "position before the step");
+        f.write(s + "/radius", fl.r, {n}, "mean diameter", "disk radius");
+        f.write(s + "/ux", fl.ux, {nt, n}, "mean diameter", "displacement since before the step (minimum image)");
+        f.write(s + "/uy", fl.uy, {nt, n}, "mean diameter", "displacement since before the step (minimum image)");
+        f.write(s + "/nonaffine_ux", fl.nonaffine_ux, {nt, n}, "mean diameter", "u - gamma0 y e_x");
+        f.write(s + "/nonaffine_uy", fl.nonaffine_uy, {nt, n}, "mean diameter", "u - gamma0 y e_x");
+        f.set_attr(s, "Lx", fl.Lx);
+        f.set_attr(s, "Ly", fl.Ly);
+        f.set_attr(s, "gamma", fl.gamma);
+        f.set_attr(s, "gamma0", fl.gamma0);
+        f.set_attr(s, "sample", fl.sample);
       }
       if (!r.qs.x.empty()) {
         f.create_group(g + "/quasistatic");

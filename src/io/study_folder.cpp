@@ -63,6 +63,10 @@ StudyPlan StudyFolder::plan(const protocol::Study& st, bool retry_failed) const 
 
 std::string StudyFolder::packing_file(const std::string& d) { return in(d, "packing.h5"); }
 std::string StudyFolder::relax_file(const std::string& d) { return in(d, "relax.h5"); }
+std::string StudyFolder::relax_amplitude_file(const std::string& d, double gamma0) {
+  return in(d, protocol::relax_amplitude_file_name(gamma0));
+}
+
 std::string StudyFolder::startup_file(const std::string& d, double gamma_dot) {
   return in(d, protocol::startup_file_name(gamma_dot));
 }

@@ -109,6 +109,8 @@ std::string Sample::dir(const Study& s) const {
 
 std::string startup_file_name(double gamma_dot) { return fmt::format("startup_g{:.3g}.h5", gamma_dot); }
 
+std::string relax_amplitude_file_name(double gamma0) { return fmt::format("relax_g0_{:.3g}.h5", gamma0); }
+
 SampleOptions sample_options(const Study& st, const Sample* smp) {
   auto apply = [](Options& opt, const Assignments& a, const std::string& origin) {
     for (const auto& [k, v] : a) opt.set(k, v, origin);
@@ -123,6 +125,14 @@ SampleOptions sample_options(const Study& st, const Sample* smp) {
     o.prepare.set("seed", fmt::format("{}", smp->seed), "the sample's seed");
   }
   apply(o.relax, st.relax, st.path + " [relax]");
+  for (std::size_t k = 0; k < st.gamma0s.size(); ++k) {
+    auto r = o.relax;
+    r.set("gamma0", fmt::format("{}", st.gamma0s[k]), st.path + " [relax] gamma0");
+    if (k == 0)
+      o.relax = std::move(r);
+    else
+      o.relax_amplitudes.push_back(std::move(r));
+  }
   for (double g : st.gamma_dots) {
     auto s = startup_keys();
     apply(s, st.startup, st.path + " [startup]");
@@ -301,7 +311,18 @@ Study parse_study(const std::string& text, const std::string& path) {
     }
     return rest;
   };
-  if (auto* t = table("relax")) s.relax = r.assignments(protocol_table("relax", *t), "relax", {});
+  if (auto* t = table("relax")) {
+    toml::table rest = protocol_table("relax", *t);
+    if (const toml::node* g = t->get("gamma0"); g && g->is_array()) {
+      s.gamma0s = r.reals(*t, "relax", relax_keys().spec("gamma0"));
+      rest.erase("gamma0");
+      std::set<std::string> amp_files;
+      for (double g0 : s.gamma0s)
+        if (!amp_files.insert(relax_amplitude_file_name(g0)).second)
+          throw InputError(fmt::format("{}: [relax] gamma0 {} is listed twice", path, g0));
+    }
+    s.relax = r.assignments(rest, "relax", {});
+  }
   if (auto* t = table("quasistatic"))
     s.quasistatic = r.assignments(protocol_table("quasistatic", *t), "quasistatic", {});
   if (auto* t = table("oscillate")) s.oscillate = r.assignments(protocol_table("oscillate", *t), "oscillate", {});

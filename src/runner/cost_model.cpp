@@ -71,6 +71,10 @@ std::vector<CostRun> planned_runs(const protocol::Study& st, const protocol::Sam
     } else {
       add(p, p, 0.0, 1.0);
     }
+    // Further relaxation amplitudes cost what a relaxation does (the model has no amplitude).
+    if (p == "relax")
+      for (std::size_t k = 1; k < st.gamma0s.size(); ++k)
+        add(stem(protocol::relax_amplitude_file_name(st.gamma0s[k])), "relax", 0.0, 1.0);
   }
   return out;
 }

@@ -154,7 +154,13 @@ io::SampleMarker run_sample(const protocol::Study& st, const protocol::Sample& s
     };
     for (const auto& p : protocol::sample_protocols(st, smp)) {
       if (r.exit_code != kExitOk) break;
-      if (p == "relax") r.exit_code = relax_to(o.relax, io::StudyFolder::relax_file(dir), p);
+      if (p == "relax") {
+        r.exit_code = relax_to(o.relax, io::StudyFolder::relax_file(dir), p);
+        for (std::size_t k = 0; k < o.relax_amplitudes.size() && r.exit_code == kExitOk; ++k) {
+          const std::string file = io::StudyFolder::relax_amplitude_file(dir, st.gamma0s[k + 1]);
+          r.exit_code = relax_to(o.relax_amplitudes[k], file, fs::path(file).stem().string());
+        }
+      }
       if (p == "creep") r.exit_code = relax_to(o.creep, io::StudyFolder::creep_file(dir), p);
       if (p == "startup")
         for (std::size_t k = 0; k < o.startup.size() && r.exit_code == kExitOk; ++k) {

@@ -16,10 +16,14 @@ namespace jamrheo::analysis {
 /// What one packing contributes (NaN / empty where its protocol was not run).
 struct SampleData {
   double G0 = 0.0, p = 0.0, z = 0.0, delta_z = 0.0;
-  Curve relax;                      ///< G_r(t)
-  bool relax_settled = false;       ///< stopped once G_r settled: continued at its last value
-  Curve qs;                         ///< (sigma - sigma(0)) / gamma against gamma, quasistatic
-  Curve qs_ncc, qs_make, qs_break;  ///< n_cc, N_make / N, N_break / N against gamma, quasistatic
+  Curve relax;  ///< G_r(t)
+  /// With further amplitudes (protocol::Study::gamma0s): gamma0 -> G_r(t), every amplitude's
+  /// relaxation, the sample's own (`relax`) included.
+  std::map<double, Curve> relax_amplitudes;
+  std::map<double, bool> relax_amplitudes_settled;  ///< as relax_settled, per amplitude
+  bool relax_settled = false;                       ///< stopped once G_r settled: continued at its last value
+  Curve qs;                                         ///< (sigma - sigma(0)) / gamma against gamma, quasistatic
+  Curve qs_ncc, qs_make, qs_break;                  ///< n_cc, N_make / N, N_break / N against gamma, quasistatic
   /// Strain of the first contact change in quasistatic shear (NaN: none, or not run).
   double first_change = std::numeric_limits<double>::quiet_NaN();
   std::map<double, Curve> startup;    ///< rate -> (sigma - sigma(0)) / gamma against gamma
@@ -81,16 +85,17 @@ struct AnalysisOptions {
 struct ConditionResult {
   std::size_t samples = 0;
   double G0 = 0.0, z = 0.0, delta_z = 0.0;
-  Averaged relax;                          ///< G_r(t)
-  Averaged qs, qs_ncc, qs_make, qs_break;  ///< <sigma - sigma(0)>/gamma; n_cc; makes; breaks
-  std::map<double, Averaged> startup;      ///< rate -> <sigma - sigma(0)>/gamma against gamma
-  std::map<double, Averaged> startup_t;    ///< rate -> the same against t
-  OscillationAverage osc;                  ///< <G'>, <G''> against (omega, gamma0); omega_c
-  Averaged creep;                          ///< <J(t) G0> against t
-  double creep_arrested = 0.0;             ///< fraction of the creep runs that arrested (NaN: none)
-  double tau_star = 0.0;                   ///< NaN: not resolved
-  std::vector<double> tau_star_alt;        ///< one per AnalysisOptions::delta_tau_alternatives
-  std::vector<double> gamma_dagger;        ///< one per AnalysisOptions::deltas
+  Averaged relax;                               ///< G_r(t)
+  std::map<double, Averaged> relax_amplitudes;  ///< gamma0 -> <G_r(t)>, with further amplitudes
+  Averaged qs, qs_ncc, qs_make, qs_break;       ///< <sigma - sigma(0)>/gamma; n_cc; makes; breaks
+  std::map<double, Averaged> startup;           ///< rate -> <sigma - sigma(0)>/gamma against gamma
+  std::map<double, Averaged> startup_t;         ///< rate -> the same against t
+  OscillationAverage osc;                       ///< <G'>, <G''> against (omega, gamma0); omega_c
+  Averaged creep;                               ///< <J(t) G0> against t
+  double creep_arrested = 0.0;                  ///< fraction of the creep runs that arrested (NaN: none)
+  double tau_star = 0.0;                        ///< NaN: not resolved
+  std::vector<double> tau_star_alt;             ///< one per AnalysisOptions::delta_tau_alternatives
+  std::vector<double> gamma_dagger;             ///< one per AnalysisOptions::deltas
   /// The median over packings of each packing's own gamma-dagger(Delta) (its sigma/(G0 gamma)
   /// against its own G0; a packing that has not softened by its last strain counts with that
   /// strain): robust where one packing's plastic event dominates the ensemble mean.

@@ -3,7 +3,8 @@
 //   <folder>/study.toml            the study, copied at the first run (a later run must match it)
 //   <folder>/.lock                 FolderLock while a run writes
 //   <folder>/<condition>/s<index>/ one folder per sample (protocol::Sample::dir):
-//       packing.h5, relax.h5, startup_g<rate>.h5 (protocol::startup_file_name), quasistatic.h5,
+//       packing.h5, relax.h5, relax_g0_<gamma0>.h5 (further amplitudes), startup_g<rate>.h5
+//       (protocol::startup_file_name), quasistatic.h5,
 //       log.txt (the reports and messages of its protocols), and once it ended a marker, `done` or
 //       `failed` (TOML: status, exit_code, message, condition, N, pressure, alpha, index, seed,
 //       seed_used, prepare_attempts, seconds, and [protocol_seconds]). A folder without a marker holds an unfinished
@@ -49,6 +50,8 @@ class StudyFolder {
   static std::string packing_file(const std::string& sample_dir);
   static std::string relax_file(const std::string& sample_dir);
   static std::string startup_file(const std::string& sample_dir, double gamma_dot);
+  /// A further relaxation amplitude's run (protocol::Study::gamma0s).
+  static std::string relax_amplitude_file(const std::string& sample_dir, double gamma0);
   static std::string quasistatic_file(const std::string& sample_dir);
   /// The sample's oscillation (a sweep file, its points in oscillate/ beside it; or one run).
   static std::string oscillate_file(const std::string& sample_dir);

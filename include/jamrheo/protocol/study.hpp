@@ -42,6 +42,10 @@ struct Study {
   std::vector<std::string> protocols;  ///< subset of relax, startup, quasistatic, oscillate, creep, in this order
   Assignments prepare, relax, startup, quasistatic, oscillate, creep;
   std::vector<double> gamma_dots;  ///< [startup] gamma_dot: one start-up run per rate
+  /// [relax] gamma0 given as a list: one relaxation per strain amplitude (Fig. 2). The first is
+  /// the sample's relaxation (relax.h5, the one behind tau*, theta and lambda); each further
+  /// one goes to relax_amplitude_file_name. Empty: gamma0 as one value, or the default.
+  std::vector<double> gamma0s;
   /// [<protocol>] packings = K: that protocol runs on the first K packings of a condition only
   /// (the same packings as the others: a subset of the ensemble).
   std::map<std::string, std::int64_t> protocol_packings;
@@ -83,6 +87,8 @@ std::vector<Sample> study_samples(const Study& s);
 
 /// Start-up output file name of a rate, e.g. "startup_g1e-08.h5".
 std::string startup_file_name(double gamma_dot);
+/// Output file name of a further relaxation amplitude (Study::gamma0s), e.g. "relax_g0_1e-05.h5".
+std::string relax_amplitude_file_name(double gamma0);
 
 /// The options of every protocol of one sample, resolved and checked: the protocol tables of
 /// the study over the defaults, and the sample's condition (N, pressure, alpha) and seed.
@@ -90,6 +96,8 @@ struct SampleOptions {
   Options prepare = prepare_keys();
   Options relax = relax_keys();
   std::vector<Options> startup;  ///< one per rate of Study::gamma_dots
+  /// One per further amplitude of Study::gamma0s (all but the first: that one is `relax`).
+  std::vector<Options> relax_amplitudes;
   Options quasistatic = quasistatic_keys();
   Options oscillate = oscillate_keys();  ///< a frequency and amplitude sweep per packing
   Options creep = creep_keys();          ///< one imposed stress per packing

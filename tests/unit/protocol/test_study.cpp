@@ -122,6 +122,26 @@ TEST_CASE("sample seeds depend on the study seed, the condition and the index on
   CHECK(protocol::retry_seed(17) < (std::uint64_t{1} << 53));
 }
 
+TEST_CASE("a list of relaxation amplitudes gives one run per amplitude, the first the sample's relaxation") {
+  const auto s =
+      parse_study("[study]\nN = 64\npressure = 1e-3\n[relax]\ngamma0 = [1e-7, 1e-5]\nt_end = 100\n", "s.toml");
+  CHECK(s.gamma0s == std::vector<double>{1e-7, 1e-5});
+  const auto o = protocol::sample_options(s, nullptr);
+  CHECK(o.relax.get_real("gamma0") == 1e-7);
+  REQUIRE(o.relax_amplitudes.size() == 1);
+  CHECK(o.relax_amplitudes[0].get_real("gamma0") == 1e-5);
+  CHECK(o.relax_amplitudes[0].get_real("t_end") == 100);
+  CHECK(protocol::relax_amplitude_file_name(1e-5) == "relax_g0_1e-05.h5");
+  // One value stays the single relaxation.
+  const auto one = parse_study("[study]\nN = 64\npressure = 1e-3\n[relax]\ngamma0 = 1e-5\n", "s.toml");
+  CHECK(one.gamma0s.empty());
+  CHECK(protocol::sample_options(one, nullptr).relax.get_real("gamma0") == 1e-5);
+  CHECK(error_of("[study]\nN = 64\npressure = 1e-3\n[relax]\ngamma0 = [1e-5, 1e-5]\n").find("listed twice") !=
+        std::string::npos);
+  CHECK(error_of("[study]\nN = 64\npressure = 1e-3\n[relax]\ngamma0 = [1e-5, 2]\n")
+            .find("[relax] gamma0 = 2 is out of range") != std::string::npos);
+}
+
 TEST_CASE("bad studies name the file, the table and the key") {
   CHECK(error_of("[study]\nN = 64\n").find("[study] needs both N and pressure") != std::string::npos);
   CHECK(error_of("[study]\nname = \"x\"\n").find("or [[conditions]] tables") != std::string::npos);

@@ -6,9 +6,11 @@
 #include <string>
 
 #include "helpers.hpp"
+#include "jamrheo/analysis/study_analysis.hpp"
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/io/relax_file.hpp"
+#include "jamrheo/io/study_files.hpp"
 #include "jamrheo/protocol/keys.hpp"
 #include "jamrheo/protocol/study.hpp"
 #include "jamrheo/runner/draw.hpp"
@@ -243,6 +245,72 @@ steps = 4
   const auto stopped = runner::run_sample(st, samples[0], sdir, [] { return true; });
   CHECK(stopped.status == "interrupted");
   CHECK(io::StudyFolder::status(sdir).empty());
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a study's relaxation amplitudes and one packing's displacement fields reach the analysis") {
+  const auto dir = scratch("amplitudes");
+  const std::string text = R"(
+[study]
+name = "amp"
+seed = 3
+packings = 2
+N = 32
+pressure = 1e-3
+protocols = ["relax"]
+[relax]
+gamma0 = [1e-6, 1e-4]
+t_end = 1e4
+frame_every = 4
+)";
+  { std::ofstream(dir / "amp.toml") << text; }
+  const auto st = protocol::load_study((dir / "amp.toml").string());
+  const io::StudyFolder folder((dir / "run").string());
+  folder.adopt(st);
+  for (const auto& smp : protocol::study_samples(st))
+    REQUIRE(runner::run_sample(st, smp, folder.sample_dir(st, smp)).status == "done");
+  const auto data = io::read_study_data((dir / "run").string());
+  REQUIRE(data.conditions.size() == 1);
+  const auto& c = data.conditions[0];
+  REQUIRE(c.samples.size() == 2);
+  for (const auto& s : c.samples) {
+    REQUIRE(s.relax_amplitudes.size() == 2);
+    CHECK(s.relax_amplitudes.at(1e-6).y == s.relax.y);  // the sample's own relaxation is the first
+  }
+  // The larger step relaxes on its own run, in its own file.
+  const auto sd = folder.sample_dir(st, protocol::study_samples(st)[0]);
+  CHECK(io::read_relax(io::StudyFolder::relax_amplitude_file(sd, 1e-4)).run.status == protocol::RunStatus::kFinished);
+  CHECK(c.samples[0].relax_amplitudes.at(1e-4).y != c.samples[0].relax.y);
+  // The averages, one per amplitude.
+  const auto res = analysis::analyse_condition(c, {0, 1}, analysis::AnalysisOptions{});
+  REQUIRE(res.relax_amplitudes.size() == 2);
+  const auto& a6 = res.relax_amplitudes.at(1e-6);
+  REQUIRE(a6.mean.size() == res.relax.mean.size());
+  for (std::size_t k = 0; k < a6.mean.size(); ++k) CHECK(a6.mean[k] == doctest::Approx(res.relax.mean[k]));
+  // The fields: u = the affine step + the non-affine part, exactly; affine just after the step,
+  // non-affine once relaxed.
+  REQUIRE(data.fields.size() == 1);
+  REQUIRE(data.fields[0].has_value());
+  const auto& fl = *data.fields[0];
+  const std::size_t n = fl.x.size();
+  REQUIRE(n == 32);
+  REQUIRE(fl.t.size() == 3);
+  CHECK(fl.t[0] < fl.t[1]);
+  CHECK(fl.t[1] < fl.t[2]);
+  CHECK(fl.gamma0 == 1e-6);
+  auto share = [&](std::size_t k) {
+    double na = 0.0, all = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      CHECK(fl.ux[k * n + i] - fl.nonaffine_ux[k * n + i] == doctest::Approx(fl.gamma0 * fl.y[i]).epsilon(1e-9));
+      CHECK(fl.uy[k * n + i] == fl.nonaffine_uy[k * n + i]);
+      na += fl.nonaffine_ux[k * n + i] * fl.nonaffine_ux[k * n + i] +
+            fl.nonaffine_uy[k * n + i] * fl.nonaffine_uy[k * n + i];
+      all += fl.gamma0 * fl.gamma0 * fl.y[i] * fl.y[i];
+    }
+    return na / all;
+  };
+  CHECK(share(0) < 1e-2);
+  CHECK(share(2) > 10.0 * share(0));
   fs::remove_all(dir);
 }
 
