@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The paper's figures (Boschan et al. 2016, Figs. 1-9) from a `jamrheo analyze` file.
 
-Usage: plot_study.py analysis.h5 -o OUTDIR
+Usage: plot_study.py analysis.h5 -o OUTDIR [--fixed-steps OTHER_analysis.h5]
 Writes fig1_stress_strain, fig2_relaxation, fig3_collapses, fig4_quasistatic, fig5_softening,
 fig6_hertz, fig7_contact_changes, fig8_startup and fig9_linear_window (and fig_oscillation,
 fig_creep), each as PNG and PDF; a figure whose data the study does not have is skipped with a
@@ -271,23 +271,42 @@ def softening_inset(ax, cs, deltas, power, nu=None):
     ins.legend(fontsize=5)
 
 
-def fig4_5(conds, deltas, ex, out):
+def fig4_5(conds, deltas, ex, out, fixed=None):
+    """Fig. 4 (and 5): <sigma - sigma(0)> against gamma; with `fixed` (the conditions of another
+    study's analysis, fixed strain steps), its curves dashed at the same pressures, as the
+    paper's dashed curves (steps of 1e-3 to a strain of 1)."""
     cs = with_data(conds, "quasistatic")
-    if not cs:
+    fs = with_data(fixed, "quasistatic") if fixed else []
+    if not cs and not fs:
         return print("fig4/5: no quasistatic data; skipped")
     fig, ax = plt.subplots(figsize=(5, 4))
     ys = []
-    for c, col in zip(cs, colours(len(cs))):
+    ps = sorted({c["p"] for c in cs} | {c["p"] for c in fs}, reverse=True)
+    col_of = dict(zip(ps, colours(len(ps))))
+    for c in cs:
         q = c["g"]["quasistatic"]
         g = q["gamma"][:]
         ys.append(q["sigma_over_gamma"][:] * g)
-        ax.plot(g, ys[-1], color=col, label=f"p = {c['p']:.2g}")
-        ax.plot(g, c["G0"] * g, color=col, ls=":", lw=0.8)
-    neg = signed_axis(ax, *ys, linthresh=min(c["G0"] * 1e-6 for c in cs))
+        ax.plot(g, ys[-1], color=col_of[c["p"]], label=f"p = {c['p']:.2g}")
+        ax.plot(g, c["G0"] * g, color=col_of[c["p"]], ls=":", lw=0.8)
+    for c in fs:
+        q = c["g"]["quasistatic"]
+        g = q["gamma"][:]
+        ys.append(q["sigma_over_gamma"][:] * g)
+        ax.plot(g, ys[-1], color=col_of[c["p"]], ls="--", lw=1.0,
+                label=None if any(d["p"] == c["p"] for d in cs) else f"p = {c['p']:.2g}")
+    G0s = [c["G0"] for c in cs + fs if np.isfinite(c["G0"])]
+    neg = signed_axis(ax, *ys, linthresh=min(G0s) * 1e-6 if G0s else 1e-8)
+    title = f"Quasistatic shear, N = {(cs or fs)[0]['N']} (cf. Fig. 4; dotted: Hooke"
+    if fs:
+        q = fs[0]["g"]["quasistatic"]
+        title += f";\ndashed: fixed steps, N = {fs[0]['N']}, to $\\gamma$ = {q['gamma'][-1]:.2g}"
     ax.set(xscale="log", xlabel=r"$\gamma$", ylabel=r"$\sigma - \sigma(0)$" + (" (symmetric log)" if neg else ""),
-           title=f"Quasistatic shear, N = {cs[0]['N']} (cf. Fig. 4; dotted: Hooke)")
+           title=title + ")")
     ax.legend(fontsize=7)
     save(fig, out, "fig4_quasistatic")
+    if not cs:
+        return
     nu = exponent(ex, "onset collapse sigma/(G0 gamma) against gamma / p^nu, harmonic", np.nan)
     fig, axs = plt.subplots(1, 2, figsize=(12, 4.5))
     quasistatic_panel(axs[0], cs, 1.0, r"$\gamma/p$")
@@ -536,13 +555,17 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("analysis")
     ap.add_argument("-o", "--out", default=".")
+    ap.add_argument("--fixed-steps", metavar="ANALYSIS",
+                    help="another study's analysis file whose quasistatic runs took fixed strain steps: "
+                         "its curves are drawn dashed on Fig. 4, as in the paper")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     f, conds, deltas, ex = load(a.analysis)
+    fixed = load(a.fixed_steps)[1] if a.fixed_steps else None
     fig1(conds, deltas, a.out)
     fig2(conds, a.out)
     fig3(conds, ex, a.out)
-    fig4_5(conds, deltas, ex, a.out)
+    fig4_5(conds, deltas, ex, a.out, fixed)
     fig6(conds, deltas, ex, a.out)
     fig7(conds, ex, a.out)
     fig8(conds, ex, a.out)
