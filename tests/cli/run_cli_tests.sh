@@ -467,6 +467,9 @@ assert all(len(e[k]) == n for k in ('se', 'ci_low', 'ci_high', 'weighted', 'weig
 print(f.attrs['schema'], list(c['samples'][:]), c['gamma_dagger'].shape, n)" "$T/smoke/analysis/analysis.h5")
 [ "$st" = "jamrheo/analysis [3, 3, 3, 3] (4, 3) 17" ] && ok || bad "analysis file: '$st'"
 grep -q "| 64 | 0.001 | 2 | 3 |" "$T/smoke/analysis/report.md" && ok || bad "report lacks the N = 64, p = 1e-3 row"
+# Fig. 4's dashed curves from another study's analysis (here the same one).
+expect_rc 0 "wrote .*f4plots/fig4_quasistatic.png" -- $PY "$here/src/analysis/plot_study.py" "$T/smoke/analysis/analysis.h5" \
+  -o "$T/f4plots" --fixed-steps "$T/smoke/analysis/analysis.h5"
 grep -q "| onset collapse sigma/(G0 gamma) against gamma / p^nu, harmonic | nu |" "$T/smoke/analysis/report.md" && ok ||
   bad "report lacks nu's onset collapse"
 # The cost estimate: the smoke study measured its own runs; paper-small calibrated on them.
