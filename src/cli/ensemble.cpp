@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -97,10 +98,16 @@ void run_local(const protocol::Study& st, const std::vector<protocol::Sample>& t
       r.exit_code = kExitInternal;
       r.status = StopSignalGuard::requested() ? "interrupted" : "failed";
     }
-    if (r.status == "failed") {
-      if (s != "failed") {
-        r.message = WIFSIGNALED(status) ? fmt::format("the worker was killed by signal {}", WTERMSIG(status))
-                                        : fmt::format("the worker exited with code {} and left no result", r.exit_code);
+    if (r.status == "failed" && s != "failed") {
+      // A worker killed by a signal (out of memory, a job's processes killed) leaves its sample
+      // unfinished, without a marker, so that the next run continues it from its checkpoints;
+      // one that exited without a result has failed.
+      if (WIFSIGNALED(status)) {
+        r.message =
+            fmt::format("the worker was killed by signal {}; the next run continues the sample", WTERMSIG(status));
+        std::ofstream(io::StudyFolder::log_file(dir.string()), std::ios::app) << "jamrheo: " << r.message << "\n";
+      } else {
+        r.message = fmt::format("the worker exited with code {} and left no result", r.exit_code);
         io::StudyFolder::write_marker(dir.string(), st, smp, r);
       }
     }
