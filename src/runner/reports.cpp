@@ -415,6 +415,23 @@ std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& 
          "C the kick of the step (the dashpots while the strain jumps and the velocities they leave, which G_r "
          "from rest leaves out), one constant per condition from all rates.\n";
   }
+  bool any_amplitudes = false;
+  for (const auto& v : a.conditions) any_amplitudes = any_amplitudes || !v.relax_amplitudes.empty();
+  if (any_amplitudes) {
+    r += "\n### Relaxation at several strain amplitudes (Fig. 2)\n\n| condition | γ0 | packings | ⟨G_r⟩/⟨G0⟩ at "
+         "the first output | at the last | last time |\n| --- | --- | --- | --- | --- | --- |\n";
+    for (std::size_t k = 0; k < d.conditions.size(); ++k) {
+      const double G0 = a.conditions[k].G0;
+      for (const auto& [g0, av] : a.conditions[k].relax_amplitudes) {
+        if (av.x.empty()) continue;
+        r += fmt::format("| {} | {:g} | {} | {} | {} | {:.3g} |\n", d.conditions[k].name, g0, av.n.back(),
+                         pm(av.mean.front() / G0, av.se.front() / G0), pm(av.mean.back() / G0, av.se.back() / G0),
+                         av.x.back());
+      }
+    }
+    r += "\nIn linear response the last value is 1 at every amplitude; below 1, the step has rearranged the packing "
+         "(plastic events lower the stress it can hold). Errors: the standard error over packings.\n";
+  }
   r += oscillation_study_section(d, a);
   bool any_creep = false;
   for (const auto& v : a.conditions) any_creep = any_creep || !v.creep.x.empty();

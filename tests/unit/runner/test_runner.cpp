@@ -287,6 +287,11 @@ frame_every = 4
   const auto& a6 = res.relax_amplitudes.at(1e-6);
   REQUIRE(a6.mean.size() == res.relax.mean.size());
   for (std::size_t k = 0; k < a6.mean.size(); ++k) CHECK(a6.mean[k] == doctest::Approx(res.relax.mean[k]));
+  analysis::AnalysisOptions quick;
+  quick.bootstrap = 0;
+  const std::string report = runner::study_report(data, analysis::analyse_study(data.conditions, quick), quick);
+  CHECK(report.find("### Relaxation at several strain amplitudes") != std::string::npos);
+  CHECK(report.find("| N32_p1.000e-03_a2 | 0.0001 | 2 |") != std::string::npos);
   // The fields: u = the affine step + the non-affine part, exactly; affine just after the step,
   // non-affine once relaxed.
   REQUIRE(data.fields.size() == 1);
