@@ -145,9 +145,10 @@ def draw_field(ax, fl, k, label):
     Lx, Ly = float(fl.attrs["Lx"]), float(fl.attrs["Ly"])
     ax.add_collection(EllipseCollection(2 * r, 2 * r, 0.0, units="xy", offsets=np.c_[x % Lx, y % Ly],
                                         transOffset=ax.transData, facecolors="none", edgecolors="0.75", lw=0.3))
-    scale = 0.8 / max(np.max(np.hypot(ux, uy)), 1e-300)
-    ax.quiver(x % Lx, y % Ly, ux * scale, uy * scale, angles="xy", scale_units="xy", scale=1.0, width=0.004,
-              color="C3")
+    # The 90th percentile of |u| drawn as the larger of 1.2 mean diameters and 1/15 of the box.
+    scale = max(1.2, Lx / 15.0) / max(np.quantile(np.hypot(ux, uy), 0.9), 1e-300)
+    ax.quiver(x % Lx, y % Ly, ux * scale, uy * scale, angles="xy", scale_units="xy", scale=1.0, width=0.005,
+              headwidth=3, color="C3")
     nx, ny = nx - np.mean(nx), ny - np.mean(ny)
     share = float(np.sum(nx ** 2 + ny ** 2) / max(np.sum(ux ** 2 + uy ** 2), 1e-300))
     ax.set(xlim=(0, Lx), ylim=(0, Ly), aspect="equal", xticks=[], yticks=[])
