@@ -467,6 +467,23 @@ assert all(len(e[k]) == n for k in ('se', 'ci_low', 'ci_high', 'weighted', 'weig
 print(f.attrs['schema'], list(c['samples'][:]), c['gamma_dagger'].shape, n)" "$T/smoke/analysis/analysis.h5")
 [ "$st" = "jamrheo/analysis [3, 3, 3, 3] (4, 3) 17" ] && ok || bad "analysis file: '$st'"
 grep -q "| 64 | 0.001 | 2 | 3 |" "$T/smoke/analysis/report.md" && ok || bad "report lacks the N = 64, p = 1e-3 row"
+# Fig. 2 from a study with a list of amplitudes and stored frames: the amplitudes' curves and the
+# displacement panels, and the report's table of plateaus.
+cat >"$T/amp.toml" <<'EOS'
+[study]
+name = "amp"
+packings = 2
+N = 16
+pressure = 1e-2
+protocols = ["relax"]
+[relax]
+gamma0 = [1e-6, 1e-4]
+t_end = 1e3
+frame_every = 4
+EOS
+expect_rc 0 "2 samples: 2 done now" -- "$J" ensemble "$T/amp.toml" -o "$T/amp" --workers 1
+expect_rc 0 "wrote .*fig2_relaxation.png" -- "$J" analyze "$T/amp" --bootstrap 5
+grep -q "| N16_p1.000e-02_a2 | 0.0001 | 2 |" "$T/amp/analysis/report.md" && ok || bad "report lacks the amplitude rows"
 # Fig. 4's dashed curves from another study's analysis (here the same one).
 expect_rc 0 "wrote .*f4plots/fig4_quasistatic.png" -- $PY "$here/src/analysis/plot_study.py" "$T/smoke/analysis/analysis.h5" \
   -o "$T/f4plots" --fixed-steps "$T/smoke/analysis/analysis.h5"
