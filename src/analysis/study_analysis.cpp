@@ -160,10 +160,9 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
   std::map<double, std::vector<Curve>> amp;
   std::map<double, std::vector<bool>> amp_settled;
   for (std::size_t i : idx)
-    for (const auto& [amp_g0, cv] : c.samples[i].relax_amplitudes) {
-      amp[amp_g0].push_back(cv);
-      const auto it = c.samples[i].relax_amplitudes_settled.find(amp_g0);
-      amp_settled[amp_g0].push_back(it != c.samples[i].relax_amplitudes_settled.end() && it->second);
+    for (const auto& [amp_g0, rl] : c.samples[i].relax_amplitudes) {
+      amp[amp_g0].push_back(rl.G_r);
+      amp_settled[amp_g0].push_back(rl.settled);
     }
   for (auto& [amp_g0, cvs] : amp) {
     hold_settled(cvs, amp_settled[amp_g0]);

@@ -55,14 +55,13 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st,
       for (std::size_t k = 0; k < st.gamma0s.size(); ++k) {
         const double g0 = st.gamma0s[k];
         if (k == 0) {
-          s.relax_amplitudes[g0] = s.relax;
-          s.relax_amplitudes_settled[g0] = s.relax_settled;
+          s.relax_amplitudes[g0] = {s.relax, s.relax_settled};
           continue;
         }
         Hdf5File a(StudyFolder::relax_amplitude_file(dir.string(), g0), Hdf5File::Mode::kRead);
-        s.relax_amplitudes[g0] = curve(a.read_doubles("/relax/t"), a.read_doubles("/relax/G_r"));
-        s.relax_amplitudes_settled[g0] =
-            protocol::parse_run_status(a.attr_string("/relax", "status")) == protocol::RunStatus::kRelaxed;
+        s.relax_amplitudes[g0] = {
+            curve(a.read_doubles("/relax/t"), a.read_doubles("/relax/G_r")),
+            protocol::parse_run_status(a.attr_string("/relax", "status")) == protocol::RunStatus::kRelaxed};
       }
     }
     if (p == "quasistatic") {

@@ -117,23 +117,27 @@ io::SampleMarker run_sample(const protocol::Study& st, const protocol::Sample& s
       r.protocol_seconds.emplace_back(std::move(what), seconds);
       clock = Clock::now();
     };
+    auto prepare_with_retries = [&] {
+      for (r.prepare_attempts = 1;; ++r.prepare_attempts) {
+        try {
+          note(prepare_report(packing, prepare(o.prepare, packing, argv)));
+          timed("prepare");
+          return;
+        } catch (const ConvergenceError& e) {
+          if (r.prepare_attempts >= st.prepare_attempts) throw;
+          note(fmt::format("jamrheo: seed {} not prepared ({}); trying the next seed\n", r.seed_used, e.what()));
+          r.seed_used = protocol::retry_seed(r.seed_used);
+          o.prepare.set("seed", fmt::format("{}", r.seed_used), "the sample's seed");
+        }
+      }
+    };
     if (kept) {
       r.seed_used = kept->seed;
       r.prepare_attempts = kept->attempts;
       note(fmt::format("jamrheo: kept the packing {} (seed {})\n", packing, kept->seed));
       stored("prepare", kept->seconds);
-    }
-    for (r.prepare_attempts = kept ? kept->attempts : 1; !kept; ++r.prepare_attempts) {
-      try {
-        note(prepare_report(packing, prepare(o.prepare, packing, argv)));
-        timed("prepare");
-        break;
-      } catch (const ConvergenceError& e) {
-        if (r.prepare_attempts >= st.prepare_attempts) throw;
-        note(fmt::format("jamrheo: seed {} not prepared ({}); trying the next seed\n", r.seed_used, e.what()));
-        r.seed_used = protocol::retry_seed(r.seed_used);
-        o.prepare.set("seed", fmt::format("{}", r.seed_used), "the sample's seed");
-      }
+    } else {
+      prepare_with_retries();
     }
     RelaxHooks hooks;
     hooks.should_stop = should_stop;

@@ -414,7 +414,7 @@ b = h5py.File('$cs/startup_g1e-07.h5')['startup']
 assert a['gamma'].shape == b['gamma'].shape, 'output grids differ'
 ds = np.max(np.abs(a['sigma_xy'][:] - b['sigma_xy'][:])) / np.max(np.abs(a['sigma_xy'][:]))
 dp = np.max(np.abs(a['p'][:] - b['p'][:])) / np.max(np.abs(a['p'][:]))
-good = ds < 1e-2 and dp < 1e-3
+good = ds < 5e-3 and dp < 1e-4
 print('agree' if good else 'differ', ds, dp)
 sys.exit(0 if good else 1)"
 # Impossible physics gets a diagnosis: a packing below jamming, a strain that unjams a packing.

@@ -17,13 +17,16 @@ namespace jamrheo::analysis {
 struct SampleData {
   double G0 = 0.0, p = 0.0, z = 0.0, delta_z = 0.0;
   Curve relax;  ///< G_r(t)
-  /// With further amplitudes (protocol::Study::gamma0s): gamma0 -> G_r(t), every amplitude's
-  /// relaxation, the sample's own (`relax`) included.
-  std::map<double, Curve> relax_amplitudes;
-  std::map<double, bool> relax_amplitudes_settled;  ///< as relax_settled, per amplitude
-  bool relax_settled = false;                       ///< stopped once G_r settled: continued at its last value
-  Curve qs;                                         ///< (sigma - sigma(0)) / gamma against gamma, quasistatic
-  Curve qs_ncc, qs_make, qs_break;                  ///< n_cc, N_make / N, N_break / N against gamma, quasistatic
+  /// With further amplitudes (protocol::Study::gamma0s): gamma0 -> its relaxation, the sample's
+  /// own (`relax`) included; `settled` as relax_settled.
+  struct Relaxation {
+    Curve G_r;
+    bool settled = false;
+  };
+  std::map<double, Relaxation> relax_amplitudes;
+  bool relax_settled = false;       ///< stopped once G_r settled: continued at its last value
+  Curve qs;                         ///< (sigma - sigma(0)) / gamma against gamma, quasistatic
+  Curve qs_ncc, qs_make, qs_break;  ///< n_cc, N_make / N, N_break / N against gamma, quasistatic
   /// Strain of the first contact change in quasistatic shear (NaN: none, or not run).
   double first_change = std::numeric_limits<double>::quiet_NaN();
   std::map<double, Curve> startup;    ///< rate -> (sigma - sigma(0)) / gamma against gamma

@@ -275,12 +275,12 @@ frame_every = 4
   REQUIRE(c.samples.size() == 2);
   for (const auto& s : c.samples) {
     REQUIRE(s.relax_amplitudes.size() == 2);
-    CHECK(s.relax_amplitudes.at(1e-6).y == s.relax.y);  // the sample's own relaxation is the first
+    CHECK(s.relax_amplitudes.at(1e-6).G_r.y == s.relax.y);  // the sample's own relaxation is the first
   }
   // The larger step relaxes on its own run, in its own file.
   const auto sd = folder.sample_dir(st, protocol::study_samples(st)[0]);
   CHECK(io::read_relax(io::StudyFolder::relax_amplitude_file(sd, 1e-4)).run.status == protocol::RunStatus::kFinished);
-  CHECK(c.samples[0].relax_amplitudes.at(1e-4).y != c.samples[0].relax.y);
+  CHECK(c.samples[0].relax_amplitudes.at(1e-4).G_r.y != c.samples[0].relax.y);
   // The averages, one per amplitude.
   const auto res = analysis::analyse_condition(c, {0, 1}, analysis::AnalysisOptions{});
   REQUIRE(res.relax_amplitudes.size() == 2);
