@@ -18,6 +18,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.collections import EllipseCollection  # noqa: E402
 import numpy as np  # noqa: E402
 
 
@@ -137,7 +138,6 @@ def fig2(conds, out):
 def draw_field(ax, fl, k, label):
     """One packing's displacement u(t_k) since before the step (less its mean), as arrows on its
     disks, and the non-affine share of it, sum |u - gamma0 y e_x|^2 / sum |u|^2."""
-    from matplotlib.collections import EllipseCollection
     x, y, r = fl["x"][:], fl["y"][:], fl["radius"][:]
     # The affine part is fixed up to a translation: the mean displacement is taken out.
     ux, uy = fl["ux"][k, :] - np.mean(fl["ux"][k, :]), fl["uy"][k, :] - np.mean(fl["uy"][k, :])
