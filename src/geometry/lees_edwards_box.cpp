@@ -25,17 +25,6 @@ void LeesEdwardsBox::scale(double factor) {
   update_offset();
 }
 
-Separation LeesEdwardsBox::separation(const Vec2& ri, const Vec2& rj) const {
-  double dx = rj.x() - ri.x();
-  double dy = rj.y() - ri.y();
-  const double n = std::nearbyint(dy / Ly_);
-  dy -= n * Ly_;
-  dx -= n * offset_;
-  dx -= Lx_ * std::nearbyint(dx / Lx_);
-  // The image used for j is -n boxes up.
-  return {Vec2(dx, dy), -static_cast<int>(n)};
-}
-
 void LeesEdwardsBox::wrap(Vec2& r, Vec2* v) const {
   const double n = std::floor(r.y() / Ly_);
   if (n != 0.0) {

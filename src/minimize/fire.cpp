@@ -21,10 +21,12 @@ FireResult fire_minimize(State& s, neighbor::VerletCache& nl, const physics::Pow
     F = -d.gradient;
     const double area = s.box.area();
     res = Residual{};
+    double max_f2 = 0.0;
     for (std::size_t i = 0; i < s.size(); ++i) {
       const auto f = dofs.first[i];
-      res.max_force = std::max(res.max_force, std::hypot(F[f], F[f + 1]));
+      max_f2 = std::max(max_f2, F[f] * F[f] + F[f + 1] * F[f + 1]);
     }
+    res.max_force = std::sqrt(max_f2);
     if (dofs.eps >= 0) {
       res.pressure = target.pressure - d.gradient[dofs.eps] / (2.0 * area);
       res.pressure_error = std::abs(res.pressure - target.pressure) / target.pressure;

@@ -1,6 +1,8 @@
 #pragma once
 // The sheared periodic ("sliding brick") box of Lees & Edwards. This is the only code in the
 // project that turns r_j - r_i into a displacement and that knows how images move.
+#include <cmath>
+
 #include "jamrheo/core/types.hpp"
 
 namespace jamrheo::geometry {
@@ -59,5 +61,17 @@ class LeesEdwardsBox {
   double offset_ = 0.0;
   void update_offset();
 };
+
+// Inline: the innermost call of every force, Jacobian and neighbour-list loop.
+inline Separation LeesEdwardsBox::separation(const Vec2& ri, const Vec2& rj) const {
+  double dx = rj.x() - ri.x();
+  double dy = rj.y() - ri.y();
+  const double n = std::nearbyint(dy / Ly_);
+  dy -= n * Ly_;
+  dx -= n * offset_;
+  dx -= Lx_ * std::nearbyint(dx / Lx_);
+  // The image used for j is -n boxes up.
+  return {Vec2(dx, dy), -static_cast<int>(n)};
+}
 
 }  // namespace jamrheo::geometry

@@ -10,9 +10,15 @@ struct PowerLawContact {
   double alpha = 2.0;
   double tau0 = 1.0;  ///< viscous time of Eq. 4; 0 switches damping off
 
+  /// delta^e, the exponents of the harmonic (0, 1, 2) and Hertzian (1/2, 3/2, 5/2) laws without
+  /// a call to pow, which costs as much as the rest of a contact's force evaluation.
   double pow_(double delta, double e) const {
     if (e == 0.0) return 1.0;
     if (e == 1.0) return delta;
+    if (e == 2.0) return delta * delta;
+    if (e == 0.5) return std::sqrt(delta);
+    if (e == 1.5) return delta * std::sqrt(delta);
+    if (e == 2.5) return delta * delta * std::sqrt(delta);
     return std::pow(delta, e);
   }
   /// Contact stiffness k(delta).

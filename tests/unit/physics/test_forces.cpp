@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "helpers.hpp"
@@ -42,6 +43,24 @@ TEST_CASE("elastic forces are minus the gradient of the energy (harmonic, Hertz,
       }
     }
     CHECK(worst < 1e-8);
+  }
+}
+
+TEST_CASE("the contact law's powers of the overlap agree with std::pow for every exponent") {
+  // The harmonic and Hertzian exponents take products and square roots; any other goes to pow.
+  for (double alpha : {2.0, 2.5, 2.2, 3.0, 3.5}) {
+    const physics::PowerLawContact law{alpha, 1.0};
+    double worst = 0.0;
+    for (double delta = 1e-12; delta < 0.5; delta *= 1.37) {
+      const double rs = 1.3;
+      const auto rel = [](double a, double b) { return std::abs(a - b) / std::abs(b); };
+      worst = std::max(worst, rel(law.force(delta), std::pow(delta, alpha - 1.0)));
+      worst = std::max(worst, rel(law.stiffness(delta), std::pow(delta, alpha - 2.0)));
+      worst = std::max(worst, rel(law.energy(delta, rs), rs * std::pow(delta, alpha) / alpha));
+      worst = std::max(worst, rel(law.curvature(delta, rs), (alpha - 1.0) * std::pow(delta, alpha - 2.0) / rs));
+    }
+    CAPTURE(alpha);
+    CHECK(worst < 7e-16);  // three roundings of delta * delta * sqrt(delta) against pow's own
   }
 }
 
