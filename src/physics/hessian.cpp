@@ -31,6 +31,30 @@ EnthalpyDerivatives enthalpy_derivatives(const State& s, const neighbor::Neighbo
   std::vector<Eigen::Triplet<double>> trip;
   if (want_hessian) trip.reserve(nl.pairs().size() * 36);
 
+  if (!want_hessian) {
+    // The gradient alone (FIRE's every iteration): the terms of the loop below without the
+    // local-coordinate tables, in the same floating-point operations.
+    for_each_contact(s, nl, [&](const Contact& c) {
+      if (inert && ((*inert)[static_cast<std::size_t>(c.i)] || (*inert)[static_cast<std::size_t>(c.j)])) return;
+      out.enthalpy += law.energy(c.delta, c.radius_sum);
+      const double u1 = -law.force(c.delta);  // U'(r)
+      const Vec2& e = c.rhat;
+      const auto fi = dofs.first[static_cast<std::size_t>(c.i)];
+      const auto fj = dofs.first[static_cast<std::size_t>(c.j)];
+      if (fi >= 0) {
+        out.gradient[fi] += u1 * -e.x();
+        out.gradient[fi + 1] += u1 * -e.y();
+      }
+      if (fj >= 0) {
+        out.gradient[fj] += u1 * e.x();
+        out.gradient[fj + 1] += u1 * e.y();
+      }
+      if (dofs.eps >= 0) out.gradient[dofs.eps] += u1 * e.dot(c.dr);
+      if (dofs.shear >= 0) out.gradient[dofs.shear] += u1 * (e.x() * c.dr.y() + e.y() * 0.0);
+    });
+    if (dofs.eps >= 0) out.gradient[dofs.eps] += 2.0 * pressure * area;
+    return out;
+  }
   for_each_contact(s, nl, [&](const Contact& c) {
     if (inert && ((*inert)[static_cast<std::size_t>(c.i)] || (*inert)[static_cast<std::size_t>(c.j)])) return;
     out.enthalpy += law.energy(c.delta, c.radius_sum);

@@ -62,14 +62,22 @@ class LeesEdwardsBox {
   void update_offset();
 };
 
+/// std::nearbyint in the default rounding mode (to nearest, ties to even) without a library call:
+/// adding and subtracting 1.5 * 2^52 leaves x rounded to an integer wherever |x| < 2^51.
+inline double round_to_integer(double x) {
+  constexpr double kShift = 6755399441055744.0;                       // 1.5 * 2^52
+  if (!(std::abs(x) < 2251799813685248.0)) return std::nearbyint(x);  // 2^51, and NaN
+  return (x + kShift) - kShift;
+}
+
 // Inline: the innermost call of every force, Jacobian and neighbour-list loop.
 inline Separation LeesEdwardsBox::separation(const Vec2& ri, const Vec2& rj) const {
   double dx = rj.x() - ri.x();
   double dy = rj.y() - ri.y();
-  const double n = std::nearbyint(dy / Ly_);
+  const double n = round_to_integer(dy / Ly_);
   dy -= n * Ly_;
   dx -= n * offset_;
-  dx -= Lx_ * std::nearbyint(dx / Lx_);
+  dx -= Lx_ * round_to_integer(dx / Lx_);
   // The image used for j is -n boxes up.
   return {Vec2(dx, dy), -static_cast<int>(n)};
 }
