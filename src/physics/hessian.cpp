@@ -31,45 +31,31 @@ EnthalpyDerivatives enthalpy_derivatives(const State& s, const neighbor::Neighbo
   std::vector<Eigen::Triplet<double>> trip;
   if (want_hessian) trip.reserve(nl.pairs().size() * 36);
 
-  if (!want_hessian) {
-    // The gradient alone (FIRE's every iteration): the terms of the loop below without the
-    // local-coordinate tables, in the same floating-point operations.
-    for_each_contact(s, nl, [&](const Contact& c) {
-      if (inert && ((*inert)[static_cast<std::size_t>(c.i)] || (*inert)[static_cast<std::size_t>(c.j)])) return;
-      out.enthalpy += law.energy(c.delta, c.radius_sum);
-      const double u1 = -law.force(c.delta);  // U'(r)
-      const Vec2& e = c.rhat;
-      const auto fi = dofs.first[static_cast<std::size_t>(c.i)];
-      const auto fj = dofs.first[static_cast<std::size_t>(c.j)];
-      if (fi >= 0) {
-        out.gradient[fi] += u1 * -e.x();
-        out.gradient[fi + 1] += u1 * -e.y();
-      }
-      if (fj >= 0) {
-        out.gradient[fj] += u1 * e.x();
-        out.gradient[fj + 1] += u1 * e.y();
-      }
-      if (dofs.eps >= 0) out.gradient[dofs.eps] += u1 * e.dot(c.dr);
-      if (dofs.shear >= 0) out.gradient[dofs.shear] += u1 * (e.x() * c.dr.y() + e.y() * 0.0);
-    });
-    if (dofs.eps >= 0) out.gradient[dofs.eps] += 2.0 * pressure * area;
-    return out;
-  }
   for_each_contact(s, nl, [&](const Contact& c) {
     if (inert && ((*inert)[static_cast<std::size_t>(c.i)] || (*inert)[static_cast<std::size_t>(c.j)])) return;
     out.enthalpy += law.energy(c.delta, c.radius_sum);
-    const double u1 = -law.force(c.delta);                   // U'(r)
-    const double u2 = law.curvature(c.delta, c.radius_sum);  // U''(r)
+    const double u1 = -law.force(c.delta);  // U'(r)
     const Vec2& e = c.rhat;
-    // Local coordinates and dq/da for each: u_ix, u_iy, u_jx, u_jy, eps, g.
+    // dH/da = U' e . dq/da for the coordinates a = u_ix, u_iy, u_jx, u_jy, eps, g, with
+    // dq/da = -x, -y, x, y, dr and (dr_y, 0).
     const auto fi = dofs.first[static_cast<std::size_t>(c.i)];
     const auto fj = dofs.first[static_cast<std::size_t>(c.j)];
+    if (fi >= 0) {
+      out.gradient[fi] -= u1 * e.x();
+      out.gradient[fi + 1] -= u1 * e.y();
+    }
+    if (fj >= 0) {
+      out.gradient[fj] += u1 * e.x();
+      out.gradient[fj + 1] += u1 * e.y();
+    }
+    if (dofs.eps >= 0) out.gradient[dofs.eps] += u1 * e.dot(c.dr);
+    if (dofs.shear >= 0) out.gradient[dofs.shear] += u1 * (e.x() * c.dr.y());
+    if (!want_hessian) return;
+    const double u2 = law.curvature(c.delta, c.radius_sum);  // U''(r)
+    // Local coordinates and dq/da, as above, for the second derivatives.
     const std::array<Index, 6> idx = {
         fi < 0 ? -1 : fi, fi < 0 ? -1 : fi + 1, fj < 0 ? -1 : fj, fj < 0 ? -1 : fj + 1, dofs.eps, dofs.shear};
     const std::array<Vec2, 6> dq = {Vec2(-1, 0), Vec2(0, -1), Vec2(1, 0), Vec2(0, 1), c.dr, Vec2(c.dr.y(), 0)};
-    for (std::size_t a = 0; a < 6; ++a)
-      if (idx[a] >= 0) out.gradient[idx[a]] += u1 * e.dot(dq[a]);
-    if (!want_hessian) return;
     // K = U'' e e^T + (U'/r)(1 - e e^T), the Hessian of U(|q|) in q.
     const Mat2 K = u2 * e * e.transpose() + (u1 / c.r) * (Mat2::Identity() - e * e.transpose());
     // U' e . d^2q/(da db), nonzero only for pairs with a box coordinate.

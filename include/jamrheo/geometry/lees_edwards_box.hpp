@@ -63,7 +63,9 @@ class LeesEdwardsBox {
 };
 
 /// std::nearbyint in the default rounding mode (to nearest, ties to even) without a library call:
-/// adding and subtracting 1.5 * 2^52 leaves x rounded to an integer wherever |x| < 2^51.
+/// adding and subtracting 1.5 * 2^52 leaves x rounded to an integer wherever |x| < 2^51. Exact
+/// IEEE arithmetic is assumed: a build with -ffast-math (which this one never sets) could fold
+/// the two operations away.
 inline double round_to_integer(double x) {
   constexpr double kShift = 6755399441055744.0;                       // 1.5 * 2^52
   if (!(std::abs(x) < 2251799813685248.0)) return std::nearbyint(x);  // 2^51, and NaN

@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdint>
 
 #include "helpers.hpp"
 #include "jamrheo/geometry/lees_edwards_box.hpp"
@@ -9,6 +10,27 @@
 
 using namespace jamrheo;
 using geometry::LeesEdwardsBox;
+
+TEST_CASE("the minimum image's rounding is nearbyint: ties to even, signs, large and non-finite values") {
+  const double big = std::ldexp(1.0, 51);
+  for (double x : {0.0, -0.0, 0.3, -0.3, 0.5, -0.5, 1.5, -1.5, 2.5, -2.5, 0.49999999999999994, 1e6 + 0.5,
+                   -7.5000000000000009, big - 0.5, big, -big - 1.0, 1e300, -1e300}) {
+    CAPTURE(x);
+    CHECK(geometry::round_to_integer(x) == std::nearbyint(x));
+  }
+  CHECK(std::isnan(geometry::round_to_integer(std::nan(""))));
+  CHECK(std::isinf(geometry::round_to_integer(INFINITY)));
+  // Random arguments over the range separations use (|dy / Ly| and |dx / Lx| of order 1).
+  std::uint64_t state = 12345;
+  for (int k = 0; k < 100000; ++k) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    const double x = (static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5) * 8.0;
+    if (geometry::round_to_integer(x) != std::nearbyint(x)) {
+      CHECK(geometry::round_to_integer(x) == std::nearbyint(x));
+      break;
+    }
+  }
+}
 
 TEST_CASE("minimum image equals the nearest of the explicitly replicated images") {
   for (double gamma : {0.0, 0.1, 0.37, -0.8, 2.3}) {
