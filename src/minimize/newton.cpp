@@ -48,12 +48,20 @@ bool same_pairs(const std::vector<neighbor::Pair>& a, const std::vector<neighbor
 
 std::size_t free_rattlers(State& s, neighbor::VerletCache& nl, const std::vector<bool>& rattler, double margin) {
   std::size_t stuck = 0;
+  // The neighbour pairs with a rattler in them, in the list's order, kept while the list is.
+  std::vector<neighbor::Pair> theirs;
+  std::size_t list_build = 0;
+  std::vector<physics::Contact> overl;
   for (int sweep = 0; sweep < 100; ++sweep) {
     nl.update(s);
-    std::vector<physics::Contact> overl;
-    physics::for_each_contact(s, nl.list(), [&](const physics::Contact& c) {
-      if (rattler[static_cast<std::size_t>(c.i)] || rattler[static_cast<std::size_t>(c.j)]) overl.push_back(c);
-    });
+    if (sweep == 0 || nl.builds() != list_build) {
+      list_build = nl.builds();
+      theirs.clear();
+      for (const auto& p : nl.list().pairs())
+        if (rattler[static_cast<std::size_t>(p.i)] || rattler[static_cast<std::size_t>(p.j)]) theirs.push_back(p);
+    }
+    overl.clear();
+    physics::for_each_contact(s, theirs, [&](const physics::Contact& c) { overl.push_back(c); });
     if (overl.empty()) return 0;
     std::vector<bool> seen(s.size(), false);
     stuck = 0;
@@ -90,6 +98,7 @@ NewtonResult newton_polish(State& s, neighbor::VerletCache& nl, const physics::P
     const bool s_ok = !target.box_shear || std::abs(m.residual.sigma_xy) <= opt.shear_tol * pscale;
     return force_ok && p_ok && s_ok;
   };
+  std::vector<double> merits;  // after each accepted step
   for (int it = 0; it < opt.max_iterations; ++it) {
     out.iterations = it;
     nl.update(s);
@@ -116,13 +125,20 @@ NewtonResult newton_polish(State& s, neighbor::VerletCache& nl, const physics::P
     // makes or breaks a contact leaves the quadratic model it came from, so it is taken as it is
     // (a semismooth Newton step) and the next iteration works with the new contact network.
     const auto contacts_before = physics::contact_pairs(s, nl.list());
-    bool improved = false;
+    // Once converged, a step is taken only while it still divides the residual by floor_gain:
+    // short of the floor of double precision, and a state at it is left as it is.
+    const bool polishing = opt.floor_gain > 0.0 && converged(cur);
+    bool improved = false, at_floor = false;
     for (double lambda = 1.0; lambda > 1e-3; lambda *= 0.5) {
       State trial = s;
       physics::apply_step(trial, dofs, lambda * step);
       // Rattlers are held fixed; the backbone moving towards one would count as a residual.
       free_rattlers(trial, nl, out.network.rattler, opt.rattler_margin);
       const Merit m = measure(trial, nl, law, target);
+      if (polishing && !(m.value * opt.floor_gain < cur.value)) {
+        at_floor = true;
+        break;
+      }
       const bool network_changed = lambda == 1.0 && forced_steps < opt.max_network_changes &&
                                    !same_pairs(contacts_before, physics::contact_pairs(trial, nl.list()));
       if (m.value < cur.value || network_changed) {
@@ -134,7 +150,12 @@ NewtonResult newton_polish(State& s, neighbor::VerletCache& nl, const physics::P
       }
     }
     // No decrease along the Newton direction: the floor of double precision is reached.
-    if (!improved) break;
+    if (!improved || at_floor) break;
+    out.iterations = it + 1;
+    merits.push_back(cur.value);
+    const auto w = static_cast<std::size_t>(opt.stall_window);
+    if (w > 0 && !converged(cur) && merits.size() > w && cur.value * opt.stall_gain > merits[merits.size() - 1 - w])
+      break;
   }
   // Final bookkeeping on the state as returned.
   nl.update(s);

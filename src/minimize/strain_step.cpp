@@ -1,5 +1,6 @@
 #include "jamrheo/minimize/strain_step.hpp"
 
+#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <vector>
 
@@ -18,11 +19,60 @@ void affine_shear(State& s, double dgamma) {
   physics::apply_step(s, dofs, x);
 }
 
+bool linear_response_shear(State& s, neighbor::VerletCache& nl, const physics::PowerLawContact& law, double dgamma) {
+  nl.update(s);
+  const auto net = physics::analyze_contacts(s.size(), physics::contact_pairs(s, nl.list()));
+  State affine = s;
+  affine_shear(affine, dgamma);
+  if (net.n_rattlers == s.size()) {
+    s = std::move(affine);
+    return false;
+  }
+  std::vector<bool> fixed = net.rattler;
+  fixed[static_cast<std::size_t>(std::find(fixed.begin(), fixed.end(), false) - fixed.begin())] = true;
+  const auto dofs = physics::DofMap::make(fixed, false, true);
+  const auto d = physics::enthalpy_derivatives(s, nl.list(), law, dofs, 0.0, true, &net.rattler);
+  // [H_uu 0; 0 1] x = [-H_ug dgamma; dgamma]: x holds u and the shear step itself.
+  const Index g = dofs.shear;
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(static_cast<std::size_t>(d.hessian.nonZeros()));
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(dofs.size);
+  for (Index c = 0; c < d.hessian.outerSize(); ++c)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(d.hessian, c); it; ++it) {
+      if (it.col() == g && it.row() != g) rhs[it.row()] -= it.value() * dgamma;
+      if (it.row() != g && it.col() != g) trip.emplace_back(it.row(), it.col(), it.value());
+    }
+  trip.emplace_back(g, g, 1.0);
+  rhs[g] = dgamma;
+  Eigen::SparseMatrix<double> m(dofs.size, dofs.size);
+  m.setFromTriplets(trip.begin(), trip.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(m);
+  if (ldlt.info() != Eigen::Success || ldlt.vectorD().minCoeff() <= 0.0) {
+    s = std::move(affine);
+    return false;
+  }
+  const Eigen::VectorXd x = ldlt.solve(rhs);
+  State predicted = s;
+  physics::apply_step(predicted, dofs, x);
+  nl.update(affine);
+  const double e_affine = physics::elastic_energy(affine, nl.list(), law);
+  nl.update(predicted);
+  const double e_predicted = physics::elastic_energy(predicted, nl.list(), law);
+  const bool better = e_predicted <= e_affine;
+  s = better ? std::move(predicted) : std::move(affine);
+  return better;
+}
+
 ReminimiseResult reminimise(State& s, neighbor::VerletCache& nl, const physics::PowerLawContact& law,
                             const ReminimiseOptions& opt) {
   ReminimiseResult out;
   NewtonOptions nopt;
   nopt.restore_on_failure = true;
+  // A strain step starts near a minimum, and most steps end in a few Newton iterations: stop
+  // near the floor of the residual rather than after the last step that still lowers it, and
+  // give a crawl across contact changes to FIRE early.
+  nopt.floor_gain = 4.0;
+  nopt.stall_window = 8;
   auto r = newton_polish(s, nl, law, Target{}, nopt);
   out.newton_iterations = r.iterations;
   if (!r.converged) {

@@ -84,12 +84,20 @@ void quasistatic(const State& packing, double alpha, QuasistaticRun& run,
     QuasistaticStep st{};
     st.gamma = strains[k];
     if (k > 0) {
-      // Affine step plus offset shift, then re-minimisation at fixed box.
-      minimize::affine_shear(s, strains[k] - strains[k - 1]);
-      // The box strain is the accumulated strain itself, not a sum of rounded steps.
+      // Affine step plus offset shift, with the non-affine displacements the linear response
+      // predicts, then re-minimisation at fixed box. The box strain is the accumulated strain
+      // itself, not a sum of rounded steps.
+      const double dgamma = strains[k] - strains[k - 1];
+      {
+        State affine = s;
+        minimize::affine_shear(affine, dgamma);
+        affine.box.set_gamma(packing.box.gamma() + strains[k]);
+        nl.update(affine);
+        st.energy_affine = physics::elastic_energy(affine, nl.list(), law);
+      }
+      minimize::linear_response_shear(s, nl, law, dgamma);
       s.box.set_gamma(packing.box.gamma() + strains[k]);
       nl.update(s);
-      st.energy_affine = physics::elastic_energy(s, nl.list(), law);
       minimize::ReminimiseOptions ro;
       ro.fire_tol = opt.fire_tol;
       ro.max_fire_iterations = static_cast<std::size_t>(opt.max_fire_iterations);

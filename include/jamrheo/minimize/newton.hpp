@@ -24,6 +24,14 @@ struct NewtonOptions {
   /// Full steps that change the contact network are taken even when the residual grows, at most
   /// this many times.
   int max_network_changes = 6;
+  /// Once converged, Newton goes on towards the floor of double precision while a step still
+  /// divides the residual by more than floor_gain (0: until a step no longer decreases it).
+  double floor_gain = 0.0;
+  /// Not converged, it gives up when stall_window iterations have divided the residual by less
+  /// than stall_gain: a line search crawling across contact changes, where FIRE does better
+  /// (0: never).
+  int stall_window = 0;
+  double stall_gain = 10.0;
   /// Give back the state as it came in when Newton does not converge. Semismooth steps across
   /// contact changes can land far from the minimum (after a plastic event the Hessian has soft
   /// modes), and a minimiser continuing from there may find another, distant minimum.

@@ -18,9 +18,18 @@ namespace jamrheo::minimize {
 /// The affine shear step of every disk and of the box at fixed area.
 void affine_shear(State& s, double dgamma);
 
+/// The shear step as the linear response of a minimum predicts it: the affine step plus the
+/// non-affine displacements u = -H_uu^-1 H_ug dgamma of the backbone, from the Hessian of the
+/// elastic energy without rattlers (they carry no load and move affinely). Newton then starts a
+/// step of second order in dgamma from the new minimum, where after the affine step alone a
+/// contact of small overlap can open and close again. Returns false, with the affine step taken,
+/// where the backbone's Hessian is not positive definite or the prediction has more energy than
+/// the affine step.
+bool linear_response_shear(State& s, neighbor::VerletCache& nl, const physics::PowerLawContact& law, double dgamma);
+
 struct ReminimiseOptions {
-  double fire_tol = 1e-8;                          ///< FIRE hands over to Newton at max|F| < fire_tol x mean force
-  std::size_t max_fire_iterations = 10'000'000;    ///< FIRE budget of one re-minimisation
+  double fire_tol = 1e-8;                        ///< FIRE hands over to Newton at max|F| < fire_tol x mean force
+  std::size_t max_fire_iterations = 10'000'000;  ///< FIRE budget of one re-minimisation
 };
 
 struct ReminimiseResult {

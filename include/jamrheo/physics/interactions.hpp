@@ -1,6 +1,7 @@
 #pragma once
 // The pair loop, written once: every observable that sums over contacts goes through
 // `for_each_contact`.
+#include <utility>
 #include <vector>
 
 #include "jamrheo/core/state.hpp"
@@ -22,9 +23,10 @@ struct Contact {
   int n;
 };
 
+/// Calls f on every overlapping pair among `pairs`, in their order.
 template <class F>
-void for_each_contact(const State& s, const neighbor::NeighborList& nl, F&& f) {
-  for (const auto& p : nl.pairs()) {
+void for_each_contact(const State& s, const std::vector<neighbor::Pair>& pairs, F&& f) {
+  for (const auto& p : pairs) {
     const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
     const auto sep = s.box.separation(s.pos[i], s.pos[j]);
     const double rs = s.radius[i] + s.radius[j];
@@ -33,6 +35,11 @@ void for_each_contact(const State& s, const neighbor::NeighborList& nl, F&& f) {
     const double r = std::sqrt(r2);
     f(Contact{p.i, p.j, sep.dr, sep.dr / r, r, rs, 1.0 - r / rs, sep.n});
   }
+}
+
+template <class F>
+void for_each_contact(const State& s, const neighbor::NeighborList& nl, F&& f) {
+  for_each_contact(s, nl.pairs(), std::forward<F>(f));
 }
 
 /// What a scene includes in the force and stress evaluation.
