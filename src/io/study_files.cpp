@@ -188,7 +188,10 @@ StudyData read_study_data(const std::string& dir) {
         const auto protocols = protocol::sample_protocols(data.study, smp);
         if (!fields_tried && std::find(protocols.begin(), protocols.end(), "relax") != protocols.end()) {
           fields_tried = true;
-          fields = relax_fields(StudyFolder::relax_file(sd.string()), smp.dir(data.study));
+          // Only a relaxation that stored frames has fields to draw; the others are not read whole.
+          const std::string rf = StudyFolder::relax_file(sd.string());
+          if (Hdf5File(rf, Hdf5File::Mode::kRead).exists("/relax/frame_sample"))
+            fields = relax_fields(rf, smp.dir(data.study));
         }
       } else if (status == "failed") {
         ++failed;

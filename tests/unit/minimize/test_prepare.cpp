@@ -2,11 +2,13 @@
 
 #include <cmath>
 
+#include "../helpers.hpp"
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/minimize/prepare.hpp"
 #include "jamrheo/minimize/strain_step.hpp"
 #include "jamrheo/neighbor/verlet_cache.hpp"
 #include "jamrheo/physics/interactions.hpp"
+#include "jamrheo/physics/rattlers.hpp"
 
 using namespace jamrheo;
 
@@ -105,4 +107,54 @@ TEST_CASE("the reported FIRE iterations are all the budget a preparation needs, 
   CHECK(minimize::prepare_packing(o).fire_iterations == r.fire_iterations);
   o.max_fire_iterations = r.fire_iterations - 1;
   CHECK_THROWS_AS(minimize::prepare_packing(o), ConvergenceError);
+}
+
+TEST_CASE(
+    "the linear-response shear step misses the re-minimised state at second order in the strain, the affine at first") {
+  minimize::PrepareOptions o;
+  o.N = 128;
+  o.pressure = 1e-2;
+  o.seed = 5;
+  const State s = minimize::prepare_packing(o).state;
+  const physics::PowerLawContact law{2.0, 1.0};
+  neighbor::VerletCache nl0;
+  nl0.update(s);
+  const auto net = physics::analyze_contacts(s.size(), physics::contact_pairs(s, nl0.list()));
+  // Largest distance over the backbone: rattlers are held by Newton and only pushed off.
+  auto distance = [&](const State& a, const State& b) {
+    double d = 0.0;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (!net.rattler[i]) d = std::max(d, a.box.separation(a.pos[i], b.pos[i]).dr.norm());
+    return d;
+  };
+  std::vector<double> miss_linear, miss_affine;
+  for (const double dg : {1e-6, 1e-7}) {
+    State predicted = s, affine = s;
+    neighbor::VerletCache nl;
+    CHECK(minimize::linear_response_shear(predicted, nl, law, dg));
+    minimize::affine_shear(affine, dg);
+    CHECK(predicted.box.gamma() == affine.box.gamma());
+    State minimum = predicted;
+    const auto r = minimize::reminimise(minimum, nl, law);
+    REQUIRE(r.converged);
+    nl.update(minimum);
+    const auto after = physics::analyze_contacts(s.size(), physics::contact_pairs(minimum, nl.list()));
+    REQUIRE(after.z == doctest::Approx(net.z));  // no contact change: the response is smooth
+    miss_linear.push_back(distance(predicted, minimum));
+    miss_affine.push_back(distance(affine, minimum));
+    MESSAGE("dgamma = " << dg << ": linear response misses by " << miss_linear.back() << ", affine by "
+                        << miss_affine.back());
+  }
+  CHECK(miss_affine[0] / miss_affine[1] == doctest::Approx(10.0).epsilon(0.2));
+  CHECK(miss_linear[0] / miss_linear[1] > 50.0);
+  CHECK(miss_linear[1] < 1e-3 * miss_affine[1]);
+}
+
+TEST_CASE("the linear-response shear step of a packing without a backbone is the affine step") {
+  State s = test::random_sheared_state(32, 0.3, 3, 0.0);  // dilute: no disk carries load
+  neighbor::VerletCache nl;
+  State affine = s;
+  minimize::affine_shear(affine, 1e-3);
+  CHECK_FALSE(minimize::linear_response_shear(s, nl, {2.0, 1.0}, 1e-3));
+  for (std::size_t i = 0; i < s.size(); ++i) CHECK(s.pos[i] == affine.pos[i]);
 }
