@@ -527,5 +527,39 @@ expect_rc 2 "'reverse' is not a protocol of a study \(allowed: relax, startup, q
 mkdir -p "$T/empty"
 expect_rc 3 "not a study folder" -- "$J" analyze "$T/empty" --no-plots
 
+# A study's digest (benchmarks/study_digest.py): packed in two parts, unpacked, it analyses to
+# the same numbers, bit for bit, and a rerun of the study on it runs nothing again.
+cat >"$T/dg.toml" <<'EOS'
+[study]
+packings = 3
+N = 16
+pressure = [1e-2, 1e-3]
+protocols = ["relax", "quasistatic"]
+[relax]
+t_end = 100
+[quasistatic]
+gamma_max = 1e-3
+steps = 20
+EOS
+DG="$PY $here/benchmarks/study_digest.py"
+expect_rc 0 "6 samples: 6 done now" -- "$J" ensemble "$T/dg.toml" -o "$T/dg" --workers 2
+mkdir -p "$T/dg_half" && cp "$T/dg/study.toml" "$T/dg_half/" && cp -r "$T/dg/N16_p1.000e-02_a2" "$T/dg_half/"
+expect_rc 0 "3 samples \(0 in earlier parts, 3 done" -- $DG pack "$T/dg_half" "$T/dg1.h5"
+expect_rc 0 "3 samples \(3 in earlier parts, 6 done" -- $DG pack "$T/dg" "$T/dg2.h5" "$T/dg1.h5"
+expect_rc 0 "6 samples unpacked from 2 digest" -- $DG unpack "$T/dg1.h5" "$T/dg2.h5" "$T/dg_un"
+expect_rc 0 "6 done before" -- "$J" ensemble "$T/dg.toml" -o "$T/dg_un"
+expect_rc 0 "## Exponents" -- "$J" analyze "$T/dg" --no-plots -o "$T/dg_a"
+expect_rc 0 "## Exponents" -- "$J" analyze "$T/dg_un" --no-plots -o "$T/dg_un_a"
+st=$($PY -c "
+import h5py, numpy as np, sys
+a, b = h5py.File(sys.argv[1]), h5py.File(sys.argv[2])
+names = []
+a.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
+diff = [n for n in names if not np.array_equal(a[n][()], b[n][()], equal_nan=a[n].dtype.kind == 'f')]
+print(len(names) > 50, diff)" "$T/dg_a/analysis.h5" "$T/dg_un_a/analysis.h5")
+[ "$st" = "True []" ] && ok || bad "analysis of the unpacked digest differs: '$st'"
+mkdir -p "$T/dg_other" && sed 's/packings = 3/packings = 4/' "$T/dg/study.toml" >"$T/dg_other/study.toml"
+expect_rc 1 "dg1.h5: digests another study" -- $DG pack "$T/dg_other" "$T/dg3.h5" "$T/dg1.h5"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
