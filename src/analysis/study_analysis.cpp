@@ -37,11 +37,13 @@ double theta_of_master_curve(const std::vector<ConditionData>& conds, const std:
     if (!harmonic(conds[k]) || !std::isfinite(res[k].tau_star)) continue;
     const auto& a = res[k].relax;
     for (std::size_t i = 0; i < a.x.size(); ++i) {
+      if (a.x[i] < t_min) continue;
       const double r = a.mean[i] / res[k].G0;
-      if (a.x[i] >= t_min && r >= R_min) {
-        s.push_back(a.x[i] / res[k].tau_star);
-        R.push_back(r);
-      }
+      // The initial decay only: a mean that rises above R_min again later (one packing's plastic
+      // event during its relaxation) is not the short-time power law.
+      if (!(r >= R_min)) break;
+      s.push_back(a.x[i] / res[k].tau_star);
+      R.push_back(r);
     }
   }
   return -fit_power_law(s, R).exponent;

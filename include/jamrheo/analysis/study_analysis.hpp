@@ -144,8 +144,9 @@ struct Exponent {
 };
 
 /// theta as the paper defines it: the power law R = <G_r> / G0 ~ s^-theta, s = t / tau*, fitted to
-/// the master curve of the harmonic conditions with a finite tau* where t >= t_min tau0 and
-/// R >= R_min; NaN where no condition gives two such points.
+/// the master curve of the harmonic conditions with a finite tau*, over each condition's initial
+/// decay from t = t_min tau0 until R first falls below R_min; NaN where no condition gives two
+/// such points.
 double theta_of_master_curve(const std::vector<ConditionData>& conds, const std::vector<ConditionResult>& res,
                              double t_min, double R_min);
 

@@ -401,6 +401,32 @@ TEST_CASE("theta as the paper defines it: R = G_r / G0 ~ s^-theta over the power
   CHECK(it->systematic == doctest::Approx(0.0).epsilon(1e-9));
 }
 
+TEST_CASE("theta as the paper defines it leaves out a mean that rises above R_min after its initial decay") {
+  // One condition's mean jumps to 60 G0 late in the relaxation (one packing's plastic event while
+  // it relaxes, as measured in paper-medium at N = 512, p = 3.2e-4): the short-time power law is
+  // still the planted one.
+  const double theta = 0.44, s1 = 0.3;
+  std::vector<ConditionData> conds;
+  std::vector<jamrheo::analysis::ConditionResult> res;
+  for (double p : {1e-2, 1e-3, 1e-4}) {
+    ConditionData c;
+    c.N = 256;
+    c.pressure = p;
+    jamrheo::analysis::ConditionResult r;
+    r.G0 = std::sqrt(p);
+    r.tau_star = 1.0 / p;
+    for (int k = 0; k <= 120; ++k) {
+      const double t = std::pow(10.0, -2.0 + 0.1 * k);
+      const double bump = (p == 1e-3 && t > 30.0 * r.tau_star) ? 60.0 : 1.0;
+      r.relax.x.push_back(t);
+      r.relax.mean.push_back(r.G0 * bump * std::max(1.0, std::pow(t / r.tau_star / s1, -theta)));
+    }
+    conds.push_back(c);
+    res.push_back(r);
+  }
+  CHECK(jamrheo::analysis::theta_of_master_curve(conds, res, 10.0, 2.0) == doctest::Approx(theta).epsilon(1e-10));
+}
+
 TEST_CASE("Eq. 17: the start-up stress of linear response from the relaxation modulus") {
   // G_r / G0 = 1 + A exp(-t / tau1): (1/t) int_0^t G_r = G0 (1 + A tau1 (1 - exp(-t / tau1)) / t).
   const double G0 = 0.05, A = 3.0, tau1 = 40.0;
