@@ -206,19 +206,23 @@ def fig3(conds, ex, out):
                title=r"(b) $\tau^*$ collapse (cf. Fig. 3b)")
     allc = colours(len(cs))
     smin, smax = np.inf, 0
+    master = []
     for c, cc in zip(sorted(cs, key=lambda c: (c["N"], -c["p"])), allc):
         if c["g"] is None or "relax" not in c["g"] or not np.isfinite(c["tau"]):
             continue
         t, G = c["g"]["relax"]["t"][:], c["g"]["relax"]["G_r"][:]
         keep = t >= 10.0
         s = t[keep] / c["tau"]
-        axs[2].plot(s, G[keep] / c["G0"], color=cc, lw=1, label=f"N={c['N']}, p={c['p']:.1g}")
+        master.append(G[keep] / c["G0"])
+        axs[2].plot(s, master[-1], color=cc, lw=1, label=f"N={c['N']}, p={c['p']:.1g}")
         if len(s):
             smin, smax = min(smin, s.min()), max(smax, s.max())
     if np.isfinite(smin):
         ss = np.logspace(np.log10(smin), np.log10(min(smax, 0.3)), 20)
         axs[2].plot(ss, 0.5 * ss ** (-theta), "k--", lw=1, label=fr"slope $-\theta$ = {-theta:.2f}")
-    axs[2].set(xscale="log", yscale="log", xlabel=r"$t/\tau^*$", ylabel=r"$G_r/G_0$",
+    # A mean that a packing's plastic event takes below zero stays on the axis (symmetric log).
+    signed_axis(axs[2], *master, linthresh=0.1)
+    axs[2].set(xscale="log", xlabel=r"$t/\tau^*$", ylabel=r"$G_r/G_0$",
                title=r"(c) master curve, $t \geq 10\tau_0$ (cf. Fig. 3c)")
     for a in axs:
         a.legend(fontsize=6)
