@@ -366,13 +366,12 @@ TEST_CASE("creep ensembles: the mean compliance and the fraction of runs that ar
   CHECK(std::isnan(none.creep_arrested));
 }
 
-TEST_CASE("theta as the paper defines it: R = G_r / G0 ~ s^-theta over the power-law window of the master curve") {
-  // Planted master curve R(s) = max(1, (s / s1)^-theta), the same for every pressure once t is
-  // scaled by tau*: the fit over R >= R_min gives theta back exactly, for any window inside the
-  // power law, so the spread over windows vanishes.
-  const double theta = 0.44, s1 = 0.3;
-  std::vector<ConditionData> conds;
-  std::vector<jamrheo::analysis::ConditionResult> res;
+namespace {
+/// Planted master curve R(s) = max(1, (s / s1)^-theta) at N = 256, p = 1e-2, 1e-3, 1e-4, with
+/// tau* = 1/p; at p = bump_p the mean is multiplied by 60 beyond 30 tau* (one packing's plastic
+/// event late in its relaxation).
+void planted_master_curve(double theta, double s1, double bump_p, std::vector<ConditionData>& conds,
+                          std::vector<jamrheo::analysis::ConditionResult>& res) {
   for (double p : {1e-2, 1e-3, 1e-4}) {
     ConditionData c;
     c.N = 256;
@@ -384,12 +383,23 @@ TEST_CASE("theta as the paper defines it: R = G_r / G0 ~ s^-theta over the power
     r.gamma_dagger_median = r.gamma_dagger;
     for (int k = 0; k <= 120; ++k) {
       const double t = std::pow(10.0, -2.0 + 0.1 * k);
+      const double bump = (p == bump_p && t > 30.0 * r.tau_star) ? 60.0 : 1.0;
       r.relax.x.push_back(t);
-      r.relax.mean.push_back(r.G0 * std::max(1.0, std::pow(t / r.tau_star / s1, -theta)));
+      r.relax.mean.push_back(r.G0 * bump * std::max(1.0, std::pow(t / r.tau_star / s1, -theta)));
     }
     conds.push_back(c);
     res.push_back(r);
   }
+}
+}  // namespace
+
+TEST_CASE("theta as the paper defines it: R = G_r / G0 ~ s^-theta over the power-law window of the master curve") {
+  // The fit over R >= R_min gives theta back exactly, for any window inside the power law, so
+  // the spread over windows vanishes.
+  const double theta = 0.44;
+  std::vector<ConditionData> conds;
+  std::vector<jamrheo::analysis::ConditionResult> res;
+  planted_master_curve(theta, 0.3, 0.0, conds, res);
   CHECK(jamrheo::analysis::theta_of_master_curve(conds, res, 10.0, 2.0) == doctest::Approx(theta).epsilon(1e-10));
   CHECK(jamrheo::analysis::theta_of_master_curve(conds, res, 30.0, 3.0) == doctest::Approx(theta).epsilon(1e-10));
   // A window beyond the power law holds no points: not determined.
@@ -402,28 +412,12 @@ TEST_CASE("theta as the paper defines it: R = G_r / G0 ~ s^-theta over the power
 }
 
 TEST_CASE("theta as the paper defines it leaves out a mean that rises above R_min after its initial decay") {
-  // One condition's mean jumps to 60 G0 late in the relaxation (one packing's plastic event while
-  // it relaxes, as measured in paper-medium at N = 512, p = 3.2e-4): the short-time power law is
-  // still the planted one.
-  const double theta = 0.44, s1 = 0.3;
+  // One condition's mean jumps to 60 G0 late (as measured in paper-medium at N = 512,
+  // p = 3.2e-4): the short-time power law is still the planted one.
+  const double theta = 0.44;
   std::vector<ConditionData> conds;
   std::vector<jamrheo::analysis::ConditionResult> res;
-  for (double p : {1e-2, 1e-3, 1e-4}) {
-    ConditionData c;
-    c.N = 256;
-    c.pressure = p;
-    jamrheo::analysis::ConditionResult r;
-    r.G0 = std::sqrt(p);
-    r.tau_star = 1.0 / p;
-    for (int k = 0; k <= 120; ++k) {
-      const double t = std::pow(10.0, -2.0 + 0.1 * k);
-      const double bump = (p == 1e-3 && t > 30.0 * r.tau_star) ? 60.0 : 1.0;
-      r.relax.x.push_back(t);
-      r.relax.mean.push_back(r.G0 * bump * std::max(1.0, std::pow(t / r.tau_star / s1, -theta)));
-    }
-    conds.push_back(c);
-    res.push_back(r);
-  }
+  planted_master_curve(theta, 0.3, 1e-3, conds, res);
   CHECK(jamrheo::analysis::theta_of_master_curve(conds, res, 10.0, 2.0) == doctest::Approx(theta).epsilon(1e-10));
 }
 
