@@ -133,9 +133,12 @@ SampleOptions sample_options(const Study& st, const Sample* smp) {
     else
       o.relax_amplitudes.push_back(std::move(r));
   }
-  for (double g : st.gamma_dots) {
+  for (std::size_t k = 0; k < st.gamma_dots.size(); ++k) {
+    const double g = st.gamma_dots[k];
     auto s = startup_keys();
     apply(s, st.startup, st.path + " [startup]");
+    if (k < st.startup_per_rate.size())
+      apply(s, st.startup_per_rate[k], fmt::format("{} [startup] (the value for gamma_dot = {})", st.path, g));
     s.set("gamma_dot", fmt::format("{}", g), st.path + " [startup] gamma_dot");
     o.startup.push_back(std::move(s));
   }
@@ -330,7 +333,24 @@ Study parse_study(const std::string& text, const std::string& path) {
   if (auto* t = table("startup")) {
     toml::table rest = protocol_table("startup", *t);
     s.gamma_dots = r.reals(*t, "startup", startup_keys().spec("gamma_dot"));
+    if (s.gamma_dots.empty()) s.gamma_dots = {1e-6};
     rest.erase("gamma_dot");
+    // Any other key given as a list has one value per rate (a final strain per rate, say).
+    std::vector<toml::table> per_rate(s.gamma_dots.size());
+    std::vector<std::string> listed;
+    for (const auto& [k, v] : rest) {
+      const auto* a = v.as_array();
+      if (!a) continue;
+      const std::string key(k.str());
+      if (a->size() != s.gamma_dots.size())
+        throw InputError(fmt::format("{} is a list of {}; give one value, or a list of {}, one per rate of gamma_dot",
+                                     r.where("startup", key, t->get(key)), a->size(), s.gamma_dots.size()));
+      for (std::size_t i = 0; i < a->size(); ++i) per_rate[i].insert(key, *a->get(i));
+      listed.push_back(key);
+    }
+    for (const auto& key : listed) rest.erase(key);
+    if (!listed.empty())
+      for (const auto& one : per_rate) s.startup_per_rate.push_back(r.assignments(one, "startup", {}));
     s.startup = r.assignments(rest, "startup", {});
   }
   if (s.gamma_dots.empty()) s.gamma_dots = {1e-6};

@@ -42,6 +42,9 @@ struct Study {
   std::vector<std::string> protocols;  ///< subset of relax, startup, quasistatic, oscillate, creep, in this order
   Assignments prepare, relax, startup, quasistatic, oscillate, creep;
   std::vector<double> gamma_dots;  ///< [startup] gamma_dot: one start-up run per rate
+  /// [startup] keys given as a list, one value per rate of gamma_dots (in its order): entry k
+  /// holds rate k's values, applied over Study::startup. Empty when no key is a list.
+  std::vector<Assignments> startup_per_rate;
   /// [relax] gamma0 given as a list: one relaxation per strain amplitude (Fig. 2). The first is
   /// the sample's relaxation (relax.h5, the one behind tau*, theta and lambda); each further
   /// one goes to relax_amplitude_file_name. Empty: gamma0 as one value, or the default.

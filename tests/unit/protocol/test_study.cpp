@@ -142,6 +142,36 @@ TEST_CASE("a list of relaxation amplitudes gives one run per amplitude, the firs
             .find("[relax] gamma0 = 2 is out of range") != std::string::npos);
 }
 
+TEST_CASE("a [startup] key given as a list has one value per rate, in gamma_dot's order") {
+  const auto s = parse_study(
+      "[study]\nN = 64\npressure = 1e-3\n[startup]\ngamma_dot = [1e-6, 1e-9, 1e-10]\n"
+      "gamma_max = [1e-2, 1e-3, 2e-3]\nrtol = 1e-7\n",
+      "s.toml");
+  const auto o = protocol::sample_options(s, nullptr);
+  REQUIRE(o.startup.size() == 3);
+  const std::vector<double> g_max{1e-2, 1e-3, 2e-3};
+  for (std::size_t k = 0; k < 3; ++k) {
+    CHECK(o.startup[k].get_real("gamma_dot") == s.gamma_dots[k]);
+    CHECK(o.startup[k].get_real("gamma_max") == g_max[k]);
+    CHECK(o.startup[k].get_real("rtol") == 1e-7);  // one value: every rate's
+  }
+  // Without gamma_dot the one default rate takes a one-entry list.
+  const auto one = parse_study("[study]\nN = 64\npressure = 1e-3\n[startup]\ngamma_max = [3e-3]\n", "s.toml");
+  REQUIRE(protocol::sample_options(one, nullptr).startup.size() == 1);
+  CHECK(protocol::sample_options(one, nullptr).startup[0].get_real("gamma_max") == 3e-3);
+  CHECK(error_of("[study]\nN = 64\npressure = 1e-3\n[startup]\ngamma_dot = [1e-6, 1e-8]\ngamma_max = [1e-2]\n")
+            .find("s.toml:6: [startup] gamma_max is a list of 1; give one value, or a list of 2, one per rate of "
+                  "gamma_dot") != std::string::npos);
+  const std::string range = test::input_error_of([] {
+    protocol::sample_options(
+        parse_study("[study]\nN = 64\npressure = 1e-3\n[startup]\ngamma_dot = [1e-6, 1e-8]\ngamma_max = [1e-2, 20]\n",
+                    "s.toml"),
+        nullptr);
+  });
+  CHECK(range.find("[startup] (the value for gamma_dot = 1e-08): gamma_max = '20' is out of range") !=
+        std::string::npos);
+}
+
 TEST_CASE("bad studies name the file, the table and the key") {
   CHECK(error_of("[study]\nN = 64\n").find("[study] needs both N and pressure") != std::string::npos);
   CHECK(error_of("[study]\nname = \"x\"\n").find("or [[conditions]] tables") != std::string::npos);
