@@ -7,13 +7,13 @@
 pack writes, for every sample with a `done` marker that no digest named after the output already
 holds, what `jamrheo analyze` reads of it: the marker itself, the packing's /summary attributes,
 the relaxation's G_r(t) and status, the quasistatic shear's gamma, sigma_xy - sigma(0), n_cc,
-n_make, n_break and first_change_gamma (amplitude relaxations, start-up, oscillation and creep
-samples are refused: their files are not digested). The first digest named is the one written;
+n_make, n_break and first_change_gamma, and each start-up's gamma, t, G_r and status (amplitude
+relaxations, oscillation and creep samples are refused: their files are not digested). The first digest named is the one written;
 the others are earlier parts, whose samples it leaves out, so that each part holds only what was
 new when it was made.
 
 unpack writes those back as a study folder (study.toml, and per sample its marker and slim
-packing.h5, relax.h5, quasistatic.h5) that `jamrheo analyze` reads like the original and that
+packing.h5, relax.h5, quasistatic.h5, startup_g*.h5) that `jamrheo analyze` reads like the original and that
 `jamrheo ensemble` resumes: it skips every sample with a marker and runs the rest. Numbers are
 copied bit for bit (float64). The slim files hold no configurations, so that nothing that needs
 one (relaxation frames, `jamrheo info`) can be drawn from them. Needs Debian's h5py.
@@ -25,10 +25,12 @@ import h5py
 import numpy as np
 
 FORMAT = "jamrheo/study-digest"
-VERSION = 1
+VERSION = 2  # 2 added the start-ups; a version-1 digest reads as one without any
 RELAX = ["t", "G_r"]
 QUASISTATIC = ["gamma", "dsigma_xy", "n_cc", "n_make", "n_break"]
+STARTUP = ["gamma", "t", "G_r"]
 SUMMARY = ["G0", "p", "z", "delta_z", "phi", "n_rattlers"]
+TEXT = ("name", "marker", "relax_status", "qs_status", "su_file", "su_status")
 
 
 def fail(msg):
@@ -53,10 +55,14 @@ STR = h5py.string_dtype()
 def read_digest(path):
     """The digest's columns as a dict of numpy arrays (and its study text)."""
     with h5py.File(path, "r") as f:
-        if f.attrs.get("format") != FORMAT or int(f.attrs.get("version", -1)) != VERSION:
-            fail(f"{path}: not a {FORMAT} file of version {VERSION}")
+        if f.attrs.get("format") != FORMAT or int(f.attrs.get("version", -1)) not in (1, VERSION):
+            fail(f"{path}: not a {FORMAT} file of version 1 or {VERSION}")
         cols = {k: f[k][()] for k in f.keys()}
-        for k in ("name", "marker", "relax_status", "qs_status"):
+        if "su_file" not in cols:  # version 1: no start-ups
+            cols.update(su_sample=np.zeros(0, np.int64), su_file=[], su_status=[])
+            cols.update({f"su_{k}": np.zeros(0) for k in STARTUP})
+            cols.update({f"su_{k}_offset": np.zeros(1, np.int64) for k in STARTUP})
+        for k in TEXT:
             cols[k] = [x.decode() if isinstance(x, bytes) else x for x in cols[k]]
         return f.attrs["study_text"], cols
 
@@ -82,10 +88,13 @@ def pack(folder, out, earlier):
     c.update({"summary_" + a: [] for a in SUMMARY})
     series = {("relax", k): [] for k in RELAX}
     series.update({("qs", k): [] for k in QUASISTATIC})
+    series.update({("su", k): [] for k in STARTUP})
+    su = {"su_sample": [], "su_file": [], "su_status": []}
     for key in todo:
         d = os.path.join(folder, key)
         names = set(os.listdir(d))
-        extra = names - {"done", "log.txt", "packing.h5", "relax.h5", "quasistatic.h5"}
+        startups = sorted(n for n in names if n.startswith("startup_g") and n.endswith(".h5"))
+        extra = names - {"done", "log.txt", "packing.h5", "relax.h5", "quasistatic.h5"} - set(startups)
         if extra:
             fail(f"{d}: holds {sorted(extra)}, which this digest does not carry")
         c["name"].append(key)
@@ -104,17 +113,24 @@ def pack(folder, out, earlier):
                 series[("qs", k)].append(q["quasistatic"][k][()] if has_q else np.zeros(0))
             c["qs_status"].append(q["quasistatic"].attrs["status"] if has_q else "")
             c["qs_first_change_gamma"].append(q["quasistatic"].attrs["first_change_gamma"] if has_q else np.nan)
+        for fn in startups:
+            with h5py.File(os.path.join(d, fn), "r") as u:
+                for k in STARTUP:
+                    series[("su", k)].append(u["startup"][k][()])
+                su["su_status"].append(u["startup"].attrs["status"])
+            su["su_sample"].append(len(c["name"]) - 1)
+            su["su_file"].append(fn)
     tmp = out + ".part"
     with h5py.File(tmp, "w") as f:
         f.attrs["format"] = FORMAT
         f.attrs["version"] = VERSION
         f.attrs["study_text"] = text
         z = dict(compression="gzip", compression_opts=9, shuffle=True)
-        for k, v in c.items():
-            if k in ("name", "marker", "relax_status", "qs_status"):
+        for k, v in {**c, **su}.items():
+            if k in TEXT:
                 f.create_dataset(k, data=np.array(v, dtype=object), dtype=STR, **z)
             else:
-                f.create_dataset(k, data=np.array(v, dtype=np.int64 if k == "N" else np.float64), **z)
+                f.create_dataset(k, data=np.array(v, dtype=np.int64 if k in ("N", "su_sample") else np.float64), **z)
         for (proto, k), arrs in series.items():
             name = f"{proto}_{k}"
             off = np.cumsum([0] + [len(a) for a in arrs]).astype(np.int64)
@@ -124,7 +140,10 @@ def pack(folder, out, earlier):
             f.create_dataset(name, data=data, **z)
             f.create_dataset(name + "_offset", data=off, **z)
     os.replace(tmp, out)
-    print(f"{out}: {len(todo)} samples ({len(skip)} in earlier parts, {len(samples_done(folder))} done in {folder})")
+    print(
+        f"{out}: {len(todo)} samples with {len(su['su_file'])} start-ups ({len(skip)} in earlier parts, "
+        f"{len(samples_done(folder))} done in {folder})"
+    )
 
 
 class _none:
@@ -151,13 +170,16 @@ def unpack(digests, folder):
         open(study, "w").write(text)
     n = 0
     for cols in parts:
+        runs = {}  # sample index -> its start-up runs' indices
+        for r, k in enumerate(cols["su_sample"]):
+            runs.setdefault(int(k), []).append(r)
         for k, name in enumerate(cols["name"]):
             d = os.path.join(folder, name)
             if os.path.exists(os.path.join(d, "done")):
                 continue
             os.makedirs(d, exist_ok=True)
-            for fn in ("packing.h5", "relax.h5", "quasistatic.h5", "failed"):
-                if os.path.exists(os.path.join(d, fn)):
+            for fn in os.listdir(d):
+                if fn in ("packing.h5", "relax.h5", "quasistatic.h5", "failed") or fn.startswith("startup_g"):
                     os.remove(os.path.join(d, fn))
             with h5py.File(os.path.join(d, "packing.h5"), "w") as o:
                 o.attrs["schema"] = "jamrheo/packing-digest"
@@ -181,6 +203,13 @@ def unpack(digests, folder):
                         g.create_dataset(key, data=ragged(cols, "qs_" + key, k))
                     g.attrs["first_change_gamma"] = cols["qs_first_change_gamma"][k]
                     g.attrs["status"] = cols["qs_status"][k]
+            for r in runs.get(k, []):
+                with h5py.File(os.path.join(d, cols["su_file"][r]), "w") as o:
+                    o.attrs["schema"] = "jamrheo/startup-digest"
+                    g = o.create_group("startup")
+                    for key in STARTUP:
+                        g.create_dataset(key, data=ragged(cols, "su_" + key, r))
+                    g.attrs["status"] = cols["su_status"][r]
             # The marker last: a sample counts as done only once its files are whole.
             open(os.path.join(d, "done"), "w").write(cols["marker"][k])
             n += 1

@@ -528,15 +528,19 @@ mkdir -p "$T/empty"
 expect_rc 3 "not a study folder" -- "$J" analyze "$T/empty" --no-plots
 
 # A study's digest (benchmarks/study_digest.py): packed in two parts, unpacked, it analyses to
-# the same numbers, bit for bit, and a rerun of the study on it runs nothing again.
+# the same numbers, bit for bit, and a rerun of the study on it runs nothing again. Its start-ups
+# stop at a final strain per rate.
 cat >"$T/dg.toml" <<'EOS'
 [study]
 packings = 3
 N = 16
 pressure = [1e-2, 1e-3]
-protocols = ["relax", "quasistatic"]
+protocols = ["relax", "startup", "quasistatic"]
 [relax]
 t_end = 100
+[startup]
+gamma_dot = [1e-3, 1e-4]
+gamma_max = [1e-2, 1e-3]
 [quasistatic]
 gamma_max = 1e-3
 steps = 20
@@ -544,8 +548,13 @@ EOS
 DG="$PY $here/benchmarks/study_digest.py"
 expect_rc 0 "6 samples: 6 done now" -- "$J" ensemble "$T/dg.toml" -o "$T/dg" --workers 2
 mkdir -p "$T/dg_half" && cp "$T/dg/study.toml" "$T/dg_half/" && cp -r "$T/dg/N16_p1.000e-02_a2" "$T/dg_half/"
-expect_rc 0 "3 samples \(0 in earlier parts, 3 done" -- $DG pack "$T/dg_half" "$T/dg1.h5"
-expect_rc 0 "3 samples \(3 in earlier parts, 6 done" -- $DG pack "$T/dg" "$T/dg2.h5" "$T/dg1.h5"
+expect_rc 0 "3 samples with 6 start-ups \(0 in earlier parts, 3 done" -- $DG pack "$T/dg_half" "$T/dg1.h5"
+expect_rc 0 "3 samples with 6 start-ups \(3 in earlier parts, 6 done" -- $DG pack "$T/dg" "$T/dg2.h5" "$T/dg1.h5"
+st=$($PY -c "
+import h5py, sys
+g = [h5py.File(sys.argv[1] + '/N16_p1.000e-02_a2/s0000/startup_g' + r + '.h5')['startup/gamma'][-1] for r in ('0.001', '0.0001')]
+print(' '.join(f'{x:.12g}' for x in g))" "$T/dg")
+[ "$st" = "0.01 0.001" ] && ok || bad "the start-ups do not end at their own gamma_max: '$st'"
 expect_rc 0 "6 samples unpacked from 2 digest" -- $DG unpack "$T/dg1.h5" "$T/dg2.h5" "$T/dg_un"
 expect_rc 0 "6 done before" -- "$J" ensemble "$T/dg.toml" -o "$T/dg_un"
 expect_rc 0 "## Exponents" -- "$J" analyze "$T/dg" --no-plots -o "$T/dg_a"
