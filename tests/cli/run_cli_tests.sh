@@ -428,6 +428,16 @@ expect_rc 2 "$nj" -- "$J" quasistatic "$T/loose.h5" -o "$T/lq.h5"
 "$J" prepare --N 16 --pressure 1e-7 --seed 1 -o "$T/p7.h5" >/dev/null
 expect_rc 0 "unjammed                at [0-9]+ of the strains, first at gamma = [0-9.]+e-0[0-9]" -- "$J" quasistatic "$T/p7.h5" \
   --schedule fixed --gamma-step 1e-3 --gamma-max 0.03 -o "$T/q7.h5"
+# ... and the strain it names is the file's, a strain of the schedule at which the stress is zero.
+st=$($PY -c "
+import h5py, sys
+q = h5py.File(sys.argv[1])['quasistatic']
+g0, g, s = q.attrs['first_unjammed_gamma'], q['gamma'][:], q['sigma_xy'][:]
+k = [i for i in range(len(g)) if abs(g[i] - g0) < 1e-12]
+print(f'{g0:.4e}', len(k) == 1 and s[k[0]] == 0.0)" "$T/q7.h5")
+"$J" quasistatic "$T/p7.h5" --schedule fixed --gamma-step 1e-3 --gamma-max 0.03 -o "$T/q7b.h5" 2>&1 |
+  grep -q "first at gamma = ${st% *}: no contact" && [ "${st#* }" = "True" ] && ok ||
+  bad "the first unjammed strain printed is not the file's unjammed strain: '$st'"
 # Two runs on one folder: the second refuses at once, naming the first; the first is untouched.
 "$J" ensemble "$T/study8.toml" -o "$T/lk" --workers 1 >"$T/lk.log" 2>&1 &
 pid=$!
