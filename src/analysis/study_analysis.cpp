@@ -508,19 +508,32 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
     }
   }
   {
-    std::vector<CollapseCurve> curves;
-    for (std::size_t k = 0; k < conds.size(); ++k) {
-      if (!harmonic(conds[k]) || res[k].qs_ncc.x.empty()) continue;
-      CollapseCurve cc;
-      cc.w = 1.0 / conds[k].pressure;
-      for (std::size_t i = 0; i < res[k].qs_ncc.x.size(); ++i) {
-        cc.x.push_back(res[k].qs_ncc.x[i] / conds[k].pressure);
-        cc.y.push_back(res[k].qs_ncc.mean[i]);
+    // n_cc / p^tau against gamma / p where the mean counts at least `least` changes per packing.
+    auto ncc_collapse = [&](double least) {
+      std::vector<CollapseCurve> curves;
+      for (std::size_t k = 0; k < conds.size(); ++k) {
+        if (!harmonic(conds[k]) || res[k].qs_ncc.x.empty()) continue;
+        CollapseCurve cc;
+        cc.w = 1.0 / conds[k].pressure;
+        const double N = static_cast<double>(conds[k].N);
+        for (std::size_t i = 0; i < res[k].qs_ncc.x.size(); ++i)
+          if (res[k].qs_ncc.mean[i] * N >= least) {
+            cc.x.push_back(res[k].qs_ncc.x[i] / conds[k].pressure);
+            cc.y.push_back(res[k].qs_ncc.mean[i]);
+          }
+        curves.push_back(cc);
       }
-      curves.push_back(cc);
+      return fit_collapse(curves, 0.0, 1.5).exponent;
+    };
+    const double m = opt.ncc_min_changes;
+    add("contact-change density collapse", "tau", ncc_collapse(m),
+        "n_cc / p^tau against gamma / p, quasistatic, harmonic, where the mean counts >= " + fmt_g(m) +
+            " contact changes per packing (n_cc N >= " + fmt_g(m) + ")",
+        "1/2");
+    if (m > 0.0) {
+      out.back().systematic = spread({ncc_collapse(0.5 * m), out.back().value, ncc_collapse(2.0 * m)});
+      out.back().windows = "n_cc N >= " + fmt_g(0.5 * m) + ", " + fmt_g(m) + ", " + fmt_g(2.0 * m);
     }
-    add("contact-change density collapse", "tau", fit_collapse(curves, 0.0, 1.5).exponent,
-        "n_cc / p^tau against gamma / p, quasistatic, harmonic", "1/2");
   }
   power("closing rate gamma-dot-dagger against p", "1 + lambda",
         at_largest_N([](const ConditionResult& r) { return r.gamma_dot_dagger; }, 2.0), 1.0,

@@ -216,9 +216,10 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
     f.set_attr("/", "study_text", data.study.text);
     f.set_attr("/", "options",
                fmt::format("bins_per_decade = {}\ndelta_tau = {}\ndelta_star = {}\nbootstrap = {}\nseed = {}\n"
-                           "theta_t_min = {}\ntheta_R_min = {}\ntheta_s_max = {}\nnu_drop_min = {}\nnu_drop_max = {}\n",
+                           "theta_t_min = {}\ntheta_R_min = {}\ntheta_s_max = {}\nnu_drop_min = {}\nnu_drop_max = {}\n"
+                           "ncc_min_changes = {}\n",
                            opt.bins_per_decade, opt.delta_tau, opt.delta_star, opt.bootstrap, opt.seed, opt.theta_t_min,
-                           opt.theta_R_min, opt.theta_s_max, opt.nu_drop_min, opt.nu_drop_max));
+                           opt.theta_R_min, opt.theta_s_max, opt.nu_drop_min, opt.nu_drop_max, opt.ncc_min_changes));
     const auto nc = static_cast<std::uint64_t>(data.conditions.size());
     f.create_group("/conditions");
     auto col = [&](const std::string& name, auto get, const char* units, const char* what) {

@@ -488,6 +488,8 @@ protocol::Options analysis_keys() {
           real("nu_drop_min", d.nu_drop_min, 1e-6, 1.0, "",
                "nu's onset collapse: from where sigma / (G0 gamma) has fallen by this fraction of its start ..."),
           real("nu_drop_max", d.nu_drop_max, 1e-6, 1.0, "", "... to where it has fallen by this fraction"),
+          real("ncc_min_changes", d.ncc_min_changes, 0, 1e6, "",
+               "n_cc collapse: strains where the mean counts at least this many contact changes per packing"),
           integer("seed", static_cast<std::int64_t>(d.seed), 0, 9007199254740991.0, "seed of the bootstrap"),
       });
 }
@@ -503,6 +505,7 @@ analysis::AnalysisOptions analysis_from(const protocol::Options& k) {
   a.theta_R_min = k.get_real("theta_R_min");
   a.nu_drop_min = k.get_real("nu_drop_min");
   a.nu_drop_max = k.get_real("nu_drop_max");
+  a.ncc_min_changes = k.get_real("ncc_min_changes");
   if (!(a.nu_drop_max > a.nu_drop_min))
     throw InputError(fmt::format("--nu-drop-max = {} must exceed --nu-drop-min = {}", a.nu_drop_max, a.nu_drop_min));
   a.seed = static_cast<std::uint64_t>(k.get_int("seed"));

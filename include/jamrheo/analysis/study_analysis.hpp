@@ -80,6 +80,12 @@ struct AnalysisOptions {
   /// ... counting only exponents at which at least this fraction of the most point-curve pairs
   /// overlap (rescaled abscissae slide the curves apart; see fit_collapse).
   double nu_min_overlap = 0.5;
+  /// The n_cc collapse takes a condition's strains only where its mean counts at least this many
+  /// contact changes per packing (n_cc N >= ncc_min_changes). Below one, the mean of a finite
+  /// ensemble is a few packings' single changes (counting noise, and marginal contacts that
+  /// change at any strain), which stand far above the density's scaling in log; fitted, they
+  /// pull the exponent towards 0.
+  double ncc_min_changes = 1.0;
   int bootstrap = 200;     ///< bootstrap replicates (0: no error bars)
   std::uint64_t seed = 1;  ///< of the bootstrap
 };

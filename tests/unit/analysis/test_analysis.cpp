@@ -330,6 +330,60 @@ TEST_CASE(
   CHECK(std::isnan(jamrheo::analysis::crossover_frequency({1.0, 2.0}, {1.0, 1.0}, {0.1, 0.2})));
 }
 
+TEST_CASE("the n_cc collapse leaves out strains where the mean counts less than a change per packing") {
+  // Each packing's contact changes arrive as a Poisson process in strain with the planted
+  // density n_cc = sqrt(p) (gamma/p) / sqrt(1 + gamma/p) per disk, so that its n_cc is an
+  // integer count over N; one packing in ten also has a marginal contact that changes at the
+  // first strain, whatever the pressure. At small strains the ensemble mean is those few
+  // packings' single changes, far above the planted curve in log.
+  std::mt19937_64 rng(11);
+  std::bernoulli_distribution marginal(0.1);
+  const auto g = log_grid(1e-8, 1e-2, 20);
+  std::vector<ConditionData> conds;
+  for (const int N : {256, 1024})
+    for (double p : {1e-2, 1e-3, 1e-4}) {
+      ConditionData c;
+      c.N = N;
+      c.pressure = p;
+      auto density = [p](double gg) { return std::sqrt(p) * (gg / p) / std::sqrt(1.0 + gg / p); };
+      for (int k = 0; k < 40; ++k) {
+        SampleData s;
+        s.G0 = std::sqrt(p);
+        std::int64_t count = marginal(rng) ? 1 : 0;
+        double before = 0.0;
+        for (double gg : g) {
+          std::poisson_distribution<std::int64_t> more(N * (density(gg) - before));
+          count += more(rng);
+          before = density(gg);
+          s.qs.x.push_back(gg);
+          s.qs.y.push_back(s.G0);
+          s.qs_ncc.x.push_back(gg);
+          s.qs_ncc.y.push_back(static_cast<double>(count) / N);
+        }
+        s.qs_make = s.qs_break = s.qs_ncc;
+        c.samples.push_back(s);
+      }
+      conds.push_back(c);
+    }
+  auto tau = [&](double least) {
+    AnalysisOptions opt;
+    opt.bootstrap = 0;
+    opt.ncc_min_changes = least;
+    for (const auto& e : analyse_study(conds, opt).exponents)
+      if (e.name == "contact-change density collapse") return e;
+    FAIL("no n_cc collapse");
+    return Exponent{};
+  };
+  const auto windowed = tau(1.0);
+  CHECK(std::abs(windowed.value - 0.5) < 0.05);
+  CHECK(windowed.systematic < 0.05);
+  CHECK(windowed.windows == "n_cc N >= 0.5, 1, 2");
+  // Every strain, the single changes too: the fit follows them.
+  const auto all = tau(0.0);
+  CHECK(std::abs(all.value - 0.5) > 0.1);
+  CHECK(all.windows.empty());
+}
+
 TEST_CASE("creep ensembles: the mean compliance and the fraction of runs that arrested") {
   using jamrheo::analysis::SampleData;
   jamrheo::analysis::ConditionData c;
