@@ -43,6 +43,15 @@ def load(path):
     return f, conds, list(c["deltas"][:]), ex
 
 
+def analysis_option(f, key, fallback):
+    """A key of the options the analysis ran with (the file's `options` attribute)."""
+    for line in str(f.attrs.get("options", "")).splitlines():
+        k, _, v = line.partition("=")
+        if k.strip() == key:
+            return float(v)
+    return fallback
+
+
 def exponent(ex, name, fallback):
     v = ex.get(name, (np.nan, np.nan))[0]
     return v if np.isfinite(v) else fallback
@@ -342,7 +351,10 @@ def fig6(conds, deltas, ex, out):
     save(fig, out, "fig6_hertz")
 
 
-def fig7(conds, ex, out):
+def fig7(conds, ex, out, least=1.0):
+    """n_cc against strain at one pressure and at the largest N, and the collapse; in the
+    collapse, the strains where a condition's mean counts fewer than `least` changes per packing
+    (left out of the fit of tau) are drawn faint."""
     cs = [c for c in conds if c["alpha"] == 2.0 and c["g"] is not None and "quasistatic" in c["g"]]
     if not cs:
         return print("fig7: no quasistatic data; skipped")
@@ -368,7 +380,10 @@ def fig7(conds, ex, out):
     for c, col in zip(sorted(cs, key=lambda c: (c["N"], -c["p"])), colours(len(cs))):
         q = c["g"]["quasistatic"]
         y = q["n_cc_gamma"][:] / c["p"]
-        axs[2].plot(y, q["n_cc"][:] / c["p"] ** tau, color=col, lw=1, label=f"N={c['N']}, p={c['p']:.1g}")
+        n = q["n_cc"][:]
+        axs[2].plot(y, np.where(n * c["N"] >= least, n, np.nan) / c["p"] ** tau, color=col, lw=1,
+                    label=f"N={c['N']}, p={c['p']:.1g}")
+        axs[2].plot(y, np.where(n * c["N"] < least, n, np.nan) / c["p"] ** tau, color=col, lw=0.6, alpha=0.3)
         ymin, ymax = min(ymin, y.min()), max(ymax, y.max())
     if np.isfinite(ymin):
         y1 = np.logspace(np.log10(ymin), 0, 10)
@@ -376,7 +391,7 @@ def fig7(conds, ex, out):
         axs[2].plot(y1, 0.3 * y1, "k--", lw=0.8, label="slope 1")
         axs[2].plot(y2, 0.3 * y2 ** 0.5, "k-.", lw=0.8, label="slope 1/2")
     axs[2].set(xscale="log", yscale="log", xlabel=r"$\gamma/p$", ylabel=fr"$n_{{cc}}/p^\tau$, $\tau$ = {tau:.3f}",
-               title="(c) collapse (cf. Fig. 7c)")
+               title=fr"(c) collapse (cf. Fig. 7c; faint: $n_{{cc}} N$ < {least:g}, not fitted)")
     # Below one change in the whole ensemble the mean is a single packing's step.
     floor = 0.5 / max(c["N"] * max(1, int(c["g"]["quasistatic"]["n"][:].max())) for c in cs)
     axs[0].set_ylim(bottom=floor)
@@ -572,7 +587,7 @@ def main():
     fig3(conds, ex, a.out)
     fig4_5(conds, deltas, ex, a.out, fixed)
     fig6(conds, deltas, ex, a.out)
-    fig7(conds, ex, a.out)
+    fig7(conds, ex, a.out, analysis_option(f, "ncc_min_changes", 1.0))
     fig8(conds, ex, a.out)
     fig9(conds, deltas, a.out)
     fig_oscillation(conds, a.out)
