@@ -565,6 +565,7 @@ import h5py, sys
 g = [h5py.File(sys.argv[1] + '/N16_p1.000e-02_a2/s0000/startup_g' + r + '.h5')['startup/gamma'][-1] for r in ('0.001', '0.0001')]
 print(' '.join(f'{x:.12g}' for x in g))" "$T/dg")
 [ "$st" = "0.01 0.001" ] && ok || bad "the start-ups do not end at their own gamma_max: '$st'"
+expect_rc 0 "^\| 1e-04 \| 0.001 \| 6 \|" -- $PY "$here/benchmarks/startup_study_table.py" "$T/dg"
 expect_rc 0 "6 samples unpacked from 2 digest" -- $DG unpack "$T/dg1.h5" "$T/dg2.h5" "$T/dg_un"
 expect_rc 0 "6 done before" -- "$J" ensemble "$T/dg.toml" -o "$T/dg_un"
 expect_rc 0 "## Exponents" -- "$J" analyze "$T/dg" --no-plots -o "$T/dg_a"
