@@ -421,6 +421,32 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
     out.back().windows = tau_windows;
   }
 
+  // Other contact laws: the paper's scaling in terms of the typical contact stiffness
+  // k = k0 p^((alpha - 2) / (alpha - 1)) (k0 = 1), G0 / k ~ (p / k)^mu and tau* ~ (k / p)^lambda
+  // tau0. With p / k = p^(1 / (alpha - 1)) both are power laws in p, whose exponents times
+  // (alpha - 1) are mu and -lambda.
+  for (double alpha : alphas) {
+    if (alpha == 2.0) continue;
+    const double r = (alpha - 2.0) / (alpha - 1.0);
+    auto over_k = [r](Series s) {
+      for (std::size_t i = 0; i < s.p.size(); ++i) {
+        const double k = std::pow(s.p[i], r);
+        s.y[i] /= k;
+        s.sy[i] /= k;
+      }
+      return s;
+    };
+    std::int64_t n = 0;
+    for (const auto& c : conds)
+      if (c.alpha == alpha) n = std::max(n, c.N);
+    const std::string nmax = std::to_string(n);
+    power("G0 / k against p / k" + suffix(alpha), "mu",
+          over_k(at_largest_N([](const ConditionResult& c) { return c.G0; }, alpha)), alpha - 1.0,
+          "power-law fit G0/k ~ (p/k)^mu with k = p^((alpha-2)/(alpha-1)), N = " + nmax, "1/2");
+    power("tau* against k / p" + suffix(alpha), "lambda", at_largest_N(tau_at(0), alpha), -(alpha - 1.0),
+          "power-law fit tau* ~ (k/p)^lambda with k = p^((alpha-2)/(alpha-1)), N = " + nmax, "1.13 (theory 1)");
+  }
+
   // Master curve G_r / G0 against t / tau*, short-time power law: theta as the paper defines it,
   // with the spread over fit windows around the chosen one.
   {

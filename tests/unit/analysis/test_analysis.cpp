@@ -330,6 +330,43 @@ TEST_CASE(
   CHECK(std::isnan(jamrheo::analysis::crossover_frequency({1.0, 2.0}, {1.0, 1.0}, {0.1, 0.2})));
 }
 
+TEST_CASE("Hertzian G0 and tau* scale with the contact stiffness k ~ p^(1/3)") {
+  // Planted G0 = k (p/k)^(1/2) and tau* proportional to k/p, k = p^(1/3): in p, G0 ~ p^(2/3) and
+  // tau* ~ p^(-2/3), neither of them the exponent itself.
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const auto t = log_grid(1e-2, 1e8, 20);
+  std::vector<ConditionData> conds;
+  for (double p : {1e-2, 1e-3, 1e-4}) {
+    ConditionData c;
+    c.N = 1024;
+    c.pressure = p;
+    c.alpha = 2.5;
+    const double k = std::cbrt(p), tau1 = 2.0 * k / p;
+    for (int i = 0; i < 20; ++i) {
+      SampleData s;
+      s.G0 = k * std::sqrt(p / k) * (1.0 + 0.05 * noise(rng));
+      for (double tt : t) {
+        s.relax.x.push_back(tt);
+        s.relax.y.push_back(s.G0 * (1.0 + std::pow(tt / tau1, -0.44)));
+      }
+      c.samples.push_back(s);
+    }
+    conds.push_back(c);
+  }
+  AnalysisOptions opt;
+  opt.bootstrap = 0;
+  const auto a = analyse_study(conds, opt);
+  auto find = [&](const std::string& name) {
+    for (const auto& e : a.exponents)
+      if (e.name == name) return e.value;
+    FAIL("no exponent " << name);
+    return 0.0;
+  };
+  CHECK(find("G0 / k against p / k, alpha = 2.50") == doctest::Approx(0.5).epsilon(0.03));
+  CHECK(find("tau* against k / p, alpha = 2.50") == doctest::Approx(1.0).epsilon(1e-3));
+}
+
 TEST_CASE("the n_cc collapse leaves out strains where the mean counts less than a change per packing") {
   // Each packing's contact changes arrive as a Poisson process in strain with the planted
   // density n_cc = sqrt(p) (gamma/p) / sqrt(1 + gamma/p) per disk, so that its n_cc is an
