@@ -587,6 +587,35 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
     add("first contact change against p", "a", ab[0], "fit gamma_cc ~ p^a N^b, harmonic, quasistatic", "1/2");
     add("first contact change against N", "b", ab[1], "same fit", "-1");
   }
+  // Eq. 16: the contact-change density at the softening strain, n_cc(gamma-dagger) ~ Delta z, at
+  // the largest harmonic N; gamma-dagger(0.1) of the mean curve, and the packings' median.
+  if (!opt.deltas.empty()) {
+    const std::size_t d = reference_delta(opt);
+    auto at = [](const Averaged& c, double x) {  // log-log interpolation of the mean n_cc at x
+      for (std::size_t i = 1; i < c.x.size(); ++i)
+        if (c.x[i - 1] <= x && x <= c.x[i] && c.mean[i - 1] > 0.0 && c.mean[i] > 0.0 && c.x[i - 1] > 0.0) {
+          const double f = std::log(x / c.x[i - 1]) / std::log(c.x[i] / c.x[i - 1]);
+          return std::exp(std::log(c.mean[i - 1]) + f * std::log(c.mean[i] / c.mean[i - 1]));
+        }
+      return kNaN;
+    };
+    for (const bool median : {false, true}) {
+      std::vector<double> dz, n;
+      for (std::size_t k = 0; k < conds.size(); ++k)
+        if (harmonic(conds[k]) && conds[k].N == n_max) {
+          const auto& g = median ? res[k].gamma_dagger_median : res[k].gamma_dagger;
+          dz.push_back(res[k].delta_z);
+          n.push_back(d < g.size() ? at(res[k].qs_ncc, g[d]) : kNaN);
+        }
+      add(median ? "contact changes at the packings' median gamma-dagger against delta z"
+                 : "contact changes at gamma-dagger against delta z",
+          "kappa", fit_power_law(dz, n).exponent,
+          "power-law fit of the mean n_cc at gamma-dagger(" + fmt_g(opt.deltas[d]) + ")" +
+              (median ? " (the packings' median)" : " (of the mean curve)") +
+              " against delta z, harmonic, N = " + std::to_string(n_max),
+          "1 (Eq. 16)");
+    }
+  }
   return out;
 }
 

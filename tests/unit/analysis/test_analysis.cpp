@@ -200,6 +200,7 @@ TEST_CASE("a synthetic ensemble gives back its planted crossovers, with bootstra
       SampleData s;
       s.G0 = std::sqrt(p) * (1.0 + 0.1 * noise(rng));
       s.first_change = 0.8 * std::sqrt(p) / 256.0 * (1.0 + 0.2 * noise(rng));
+      s.delta_z = std::sqrt(p);
       for (double tt : t) {
         s.relax.x.push_back(tt);
         s.relax.y.push_back(s.G0 * (1.0 + std::pow(tt / tau1, -theta)));
@@ -256,6 +257,20 @@ TEST_CASE("a synthetic ensemble gives back its planted crossovers, with bootstra
   CHECK(find("median of the packings' gamma-dagger(0.1) against p, harmonic").value ==
         doctest::Approx(0.9).epsilon(0.02));
   CHECK(find("contact-change density collapse").value == doctest::Approx(0.5).epsilon(0.02));
+  // Eq. 16: n_cc at gamma-dagger(0.1) against delta z = sqrt(p), the planted curves' own slope.
+  {
+    std::vector<double> dz, n;
+    for (double p : {1e-2, 1e-3, 1e-4}) {
+      const double gd = 0.5 * std::pow(p, 0.9) * std::sqrt(0.1 / 0.9);
+      dz.push_back(std::sqrt(p));
+      n.push_back(std::sqrt(p) * (gd / p) / std::sqrt(1.0 + gd / p));
+    }
+    const double slope = fit_power_law(dz, n).exponent;
+    CHECK(slope == doctest::Approx(0.83).epsilon(0.02));  // not 1: the planted softening is p^0.9
+    CHECK(find("contact changes at gamma-dagger against delta z").value == doctest::Approx(slope).epsilon(0.02));
+    CHECK(find("contact changes at the packings' median gamma-dagger against delta z").value ==
+          doctest::Approx(slope).epsilon(0.02));
+  }
   // nu as a collapse exponent: sigma/(G0 gamma) depends on gamma / p^0.9 alone, and does so in
   // every onset window; the gamma-dagger fits agree at every Delta.
   const auto nc = find("onset collapse sigma/(G0 gamma) against gamma / p^nu, harmonic");
