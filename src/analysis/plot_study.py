@@ -473,7 +473,7 @@ def fig8(conds, ex, out):
     if "quasistatic" in c["g"]:
         q = c["g"]["quasistatic"]
         ys.append(q["sigma_over_gamma"][:] / c["G0"])
-        ax.plot(q["gamma"][:], ys[-1], "k-", lw=1.5, label="quasistatic")
+        ax.plot(q["gamma"][:], ys[-1], color="0.6", lw=3.5, zorder=0, label="quasistatic")  # under the rates
     ax.axhline(1.0, color="k", ls=":", lw=0.8)
     neg = signed_axis(ax, *ys)
     bands(ax, curves, neg)
