@@ -475,7 +475,7 @@ import h5py,sys; f=h5py.File(sys.argv[1]); c=f['/conditions']
 e=f['/exponents']; n=len(e['value'])
 assert all(len(e[k]) == n for k in ('se', 'ci_low', 'ci_high', 'weighted', 'weighted_se', 'systematic'))
 print(f.attrs['schema'], list(c['samples'][:]), c['gamma_dagger'].shape, n)" "$T/smoke/analysis/analysis.h5")
-[ "$st" = "jamrheo/analysis [3, 3, 3, 3] (4, 3) 17" ] && ok || bad "analysis file: '$st'"
+[ "$st" = "jamrheo/analysis [3, 3, 3, 3] (4, 3) 19" ] && ok || bad "analysis file: '$st'"
 grep -q "| 64 | 0.001 | 2 | 3 |" "$T/smoke/analysis/report.md" && ok || bad "report lacks the N = 64, p = 1e-3 row"
 # Fig. 2 from a study with a list of amplitudes and stored frames: the amplitudes' curves and the
 # displacement panels, and the report's table of plateaus.
