@@ -332,11 +332,15 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
   struct Series {
     std::vector<double> p, y, sy;
   };
-  auto at_largest_N = [&](auto value, double alpha) {
-    Series s;
+  auto largest_N = [&](double alpha) {
     std::int64_t nm = 0;
     for (const auto& c : conds)
       if (c.alpha == alpha) nm = std::max(nm, c.N);
+    return nm;
+  };
+  auto at_largest_N = [&](auto value, double alpha) {
+    Series s;
+    const std::int64_t nm = largest_N(alpha);
     for (std::size_t k = 0; k < conds.size(); ++k)
       if (conds[k].alpha == alpha && conds[k].N == nm) {
         s.p.push_back(conds[k].pressure);
@@ -436,10 +440,7 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
       }
       return s;
     };
-    std::int64_t n = 0;
-    for (const auto& c : conds)
-      if (c.alpha == alpha) n = std::max(n, c.N);
-    const std::string nmax = std::to_string(n);
+    const std::string nmax = std::to_string(largest_N(alpha));
     power("G0 / k against p / k" + suffix(alpha), "mu",
           over_k(at_largest_N([](const ConditionResult& c) { return c.G0; }, alpha)), alpha - 1.0,
           "power-law fit G0/k ~ (p/k)^mu with k = p^((alpha-2)/(alpha-1)), N = " + nmax, "1/2");

@@ -330,10 +330,10 @@ Study parse_study(const std::string& text, const std::string& path) {
     s.quasistatic = r.assignments(protocol_table("quasistatic", *t), "quasistatic", {});
   if (auto* t = table("oscillate")) s.oscillate = r.assignments(protocol_table("oscillate", *t), "oscillate", {});
   if (auto* t = table("creep")) s.creep = r.assignments(protocol_table("creep", *t), "creep", {});
+  s.gamma_dots = {startup_keys().get_real("gamma_dot")};  // the start-up's own default rate
   if (auto* t = table("startup")) {
     toml::table rest = protocol_table("startup", *t);
-    s.gamma_dots = r.reals(*t, "startup", startup_keys().spec("gamma_dot"));
-    if (s.gamma_dots.empty()) s.gamma_dots = {1e-6};
+    if (auto v = r.reals(*t, "startup", startup_keys().spec("gamma_dot")); !v.empty()) s.gamma_dots = std::move(v);
     rest.erase("gamma_dot");
     // Any other key given as a list has one value per rate (a final strain per rate, say).
     std::vector<toml::table> per_rate(s.gamma_dots.size());
@@ -353,7 +353,6 @@ Study parse_study(const std::string& text, const std::string& path) {
       for (const auto& one : per_rate) s.startup_per_rate.push_back(r.assignments(one, "startup", {}));
     s.startup = r.assignments(rest, "startup", {});
   }
-  if (s.gamma_dots.empty()) s.gamma_dots = {1e-6};
   std::set<std::string> files;
   for (double g : s.gamma_dots)
     if (!files.insert(startup_file_name(g)).second)
