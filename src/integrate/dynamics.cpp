@@ -290,6 +290,12 @@ void Dynamics::set_sliding(std::size_t pair) {
   ++pattern_version_;
 }
 
+void Dynamics::reinstate(std::size_t pair, const double* y) {
+  sliding_[pair] = 0;
+  mode_[pair] = overlap(pair, y) > 0.0 ? 1 : 0;
+  ++pattern_version_;
+}
+
 std::size_t Dynamics::sync_modes(const double* y) {
   sync(y);
   std::size_t changed = 0;

@@ -134,6 +134,7 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     f.set_attr(G, "scene", scene_text(run.options));
     f.set_attr(G, "wall_seconds", run.wall);
     f.set_attr(G, "sliding_pairs", run.sliding_pairs);
+    f.set_attr(G, "reinstated_pairs", run.reinstated_pairs);
     f.set_attr(G, "missed_crossings", run.missed_crossings);
     f.set_attr(G, "rebuilds", run.rebuilds);
     f.set_attr(G, "recoveries", run.recoveries);
@@ -353,6 +354,7 @@ RelaxFile read_relax(const std::string& path) {
   r.message = f.attr_string(G, "message");
   r.wall = f.attr_double(G, "wall_seconds");
   r.sliding_pairs = f.attr_int(G, "sliding_pairs");
+  if (f.has_attr(G, "reinstated_pairs")) r.reinstated_pairs = f.attr_int(G, "reinstated_pairs");
   r.missed_crossings = f.attr_int(G, "missed_crossings");
   r.rebuilds = f.attr_int(G, "rebuilds");
   if (f.has_attr(G, "recoveries")) r.recoveries = f.attr_int(G, "recoveries");

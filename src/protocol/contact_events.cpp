@@ -32,7 +32,8 @@ bool ContactEventBook::cross(std::size_t k, bool make, double t, double gamma, c
   return false;
 }
 
-void ContactEventBook::track(const double* y) {
+std::size_t ContactEventBook::track(const double* y, double band) {
+  std::size_t back = 0;
   if (tracked_build_ != dyn_->rebuilds()) {
     // The pairs were rebuilt: their indices changed.
     tracked_.clear();
@@ -44,8 +45,15 @@ void ContactEventBook::track(const double* y) {
   }
   for (const auto& [k, kk] : tracked_) {
     double& e = excursion_[kk];
-    e = std::max(e, std::abs(dyn_->overlap(k, y)));
+    const double d = std::abs(dyn_->overlap(k, y));
+    e = std::max(e, d);
+    if (band > 0.0 && dyn_->sliding(k) && d > band) {
+      dyn_->reinstate(k, y);
+      history_[kk].count = 0;
+      ++back;
+    }
   }
+  return back;
 }
 
 std::size_t ContactEventBook::sweep(double t, double gamma, const double* y, std::int64_t steps,

@@ -61,6 +61,9 @@ std::vector<OptionSpec> integrator_and_scene_keys() {
                   "a pair given up as grazing engages its dashpot across |delta| < atol (else by the sign of delta)")),
       fixed(integer("max_pair_events", d.max_pair_events, 1, 1e9,
                     "crossings of one pair within a decade of time before its root function is retired (grazing)")),
+      fixed(real("reinstate_band", d.reinstate_band, 0, 1e6, "atol",
+                 "a pair given up as grazing gets its root function back once |delta| > reinstate_band * atol "
+                 "(0: never)")),
       fixed(integer("frame_every", d.frame_every, 0, 1e9,
                     "store a configuration frame (H5MD, /particles) at every k-th output and the last (0: none)")),
       real("checkpoint_interval", d.checkpoint_interval, 0, 1e9, "s", "wall time between checkpoints (0: none)"),
@@ -366,6 +369,7 @@ RelaxOptions relax_from(const Options& opt, const std::string& origin) {
   }
   r.max_pair_events = opt.get_int("max_pair_events");
   r.graze_band = opt.get_bool("graze_band");
+  r.reinstate_band = opt.get_real("reinstate_band");
   r.frame_every = opt.get_int("frame_every");
   r.checkpoint_interval = opt.get_real("checkpoint_interval");
   r.max_steps = opt.get_int("max_steps");

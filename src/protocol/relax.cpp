@@ -288,6 +288,8 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     run.wall = wall_before + since(wall0);
   };
   ContactEventBook book(dyn, opt.max_pair_events);
+  // A grazing pair is given back its root function once |delta| leaves this band.
+  const double reinstate_band = scene.events ? opt.reinstate_band * atol : 0.0;
   auto log_crossing = [&](std::size_t k, bool make, double t, const Eigen::VectorXd& y) {
     if (book.cross(k, make, t, gamma_at(t, y), y.data(), steps_now, run.events)) ++run.sliding_pairs;
   };
@@ -396,9 +398,11 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
       ++run.next_sample;
     }
     dyn.set_time(t);
-    book.track(in.y().data());
+    // Pairs given back their root function change the root count: a restart.
+    const std::size_t given_back = book.track(in.y().data(), reinstate_band);
+    run.reinstated_pairs += static_cast<std::int64_t>(given_back);
     if (relaxed || run.next_sample >= times.size()) break;
-    bool restart = false;
+    bool restart = given_back > 0;
     const Eigen::VectorXd& y = in.y();
     if (out == integrate::Integrator::Outcome::kEvent) {
       const auto found = in.roots_found();

@@ -151,10 +151,11 @@ std::string relax_report(const std::string& output, const protocol::RelaxRun& r)
   }
   long makes = 0, breaks = 0;
   for (const auto& e : r.events) (e.kind > 0 ? makes : breaks)++;
-  fmt::format_to(out,
-                 "  contact events    {} ({} makes, {} breaks; {} pairs given up as grazing, {} crossings caught at "
-                 "restarts)\n",
-                 r.events.size(), makes, breaks, r.sliding_pairs, r.missed_crossings);
+  fmt::format_to(
+      out,
+      "  contact events    {} ({} makes, {} breaks; {} pairs given up as grazing, {} given back, {} crossings "
+      "caught at restarts)\n",
+      r.events.size(), makes, breaks, r.sliding_pairs, r.reinstated_pairs, r.missed_crossings);
   const auto& c = r.solver;
   if (r.options.integrator == integrate::IntegratorKind::kVerlet)
     fmt::format_to(out, "  Verlet            {} steps of dt = {}\n", r.verlet_steps, r.options.dt);

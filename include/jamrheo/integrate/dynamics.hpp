@@ -203,6 +203,8 @@ class Dynamics {
   void set_mode(std::size_t pair, bool in_contact);
   /// Give up root finding on a pair (grazing): its mode then follows the sign of delta.
   void set_sliding(std::size_t pair);
+  /// Give a grazing pair its root function back at y, in the mode of the sign of its overlap.
+  void reinstate(std::size_t pair, const double* y);
   bool sliding(std::size_t pair) const { return sliding_[pair] != 0; }
   /// Set every mode from the sign of the overlap at y; returns how many changed.
   std::size_t sync_modes(const double* y);

@@ -2,9 +2,10 @@
 // The bookkeeping of contact events over a run, apart from the integrator: at a crossing the
 // pair's mode flips and the crossing is logged with its rate, its grazing flag, the pair's largest
 // |delta| since its previous crossing and the step count; a pair that crosses more than a budget
-// within a decade of time is given up as grazing (its mode then follows the sign of delta); and
-// modes that disagree with the sign of their overlap (a crossing the root finder could not report,
-// an overlap exactly zero at a restart) are found and logged.
+// within a decade of time is given up as grazing (its mode then follows the sign of delta) until
+// its overlap leaves a band about zero; and modes that disagree with the sign of their overlap (a
+// crossing the root finder could not report, an overlap exactly zero at a restart) are found and
+// logged.
 #include <cstdint>
 #include <unordered_map>
 #include <utility>
@@ -26,8 +27,11 @@ class ContactEventBook {
   /// Returns true if the pair was given up as grazing by this crossing.
   bool cross(std::size_t k, bool make, double t, double gamma, const double* y, std::int64_t steps,
              std::vector<ContactEvent>& log);
-  /// After each accepted step: the excursions of the pairs that have crossed, at state y.
-  void track(const double* y);
+  /// After each accepted step: the excursions of the pairs that have crossed, at state y. A pair
+  /// given up as grazing whose |delta| exceeds `band` (> 0) has left the switching surface: it
+  /// gets its root function back, its mode from the sign of delta, and a fresh crossing budget.
+  /// Returns how many pairs were given back (the integrator must then restart).
+  std::size_t track(const double* y, double band = 0.0);
   /// Pairs (not grazing) whose mode disagrees with the sign of their overlap at y: each is logged
   /// as a crossing at t and its mode set. Returns how many; `retired` counts those given up.
   std::size_t sweep(double t, double gamma, const double* y, std::int64_t steps, std::vector<ContactEvent>& log,

@@ -115,6 +115,10 @@ struct RelaxOptions {
   /// instead of by the sign of delta.
   bool graze_band = false;
   std::int64_t max_pair_events = 20;  ///< events of one pair within a decade of time before it is declared grazing
+  /// A pair given up as grazing gets its root function back once |delta| exceeds
+  /// reinstate_band * atol at a step: it has left the switching surface (a rattler that leaves
+  /// the neighbour it chattered against, or is pressed into it). 0: never.
+  double reinstate_band = 10.0;
   /// A configuration frame (positions, velocities, spins, box) at every frame_every-th output,
   /// counting from the first, and at the last (0: none).
   std::int64_t frame_every = 0;
@@ -165,7 +169,8 @@ struct RelaxRun {
   long verlet_steps = 0, rhs_evals = 0;  ///< Verlet's steps and right-hand sides
   double sigma_pre = 0.0, p_pre = 0.0;   ///< pre-step shear stress and pressure
   double G0 = 0.0, G_affine = 0.0;       ///< from the Hessian of the packing
-  std::int64_t sliding_pairs = 0;        ///< pairs given up to grazing
+  std::int64_t sliding_pairs = 0;        ///< pairs given up to grazing (a pair given back may count again)
+  std::int64_t reinstated_pairs = 0;     ///< pairs given back their root function (RelaxOptions::reinstate_band)
   std::int64_t missed_crossings = 0;     ///< modes corrected at restarts
   std::int64_t rebuilds = 0;
   std::int64_t recoveries = 0;  ///< solver failures recovered by a restart with modes synced

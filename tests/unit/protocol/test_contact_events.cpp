@@ -71,3 +71,37 @@ TEST_CASE("the sweep logs and corrects every mode that disagrees with its overla
   CHECK(book.sweep(6.0, 0.0, y.data(), 3, log, retired) == 0);
   CHECK(retired == 0);
 }
+
+TEST_CASE("a grazing pair gets its root function back once its overlap leaves the band, with a fresh budget") {
+  const double delta = 1e-3;
+  integrate::Dynamics d(two_disks(delta), {2.0, 1.0}, 0.0, {});
+  protocol::ContactEventBook book(d, 1);
+  std::vector<protocol::ContactEvent> log;
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(d.size());
+  CHECK_FALSE(book.cross(0, false, 1.0, 0.0, y.data(), 0, log));
+  CHECK(book.cross(0, true, 2.0, 0.0, y.data(), 0, log));  // the second crossing: given up
+  REQUIRE(d.sliding(0));
+  std::vector<double> g(1);
+  d.overlaps(y.data(), g.data());
+  CHECK(g[0] == 1.0);  // a grazing pair has no root function
+  // Inside the band (|delta| = 1e-3 < 2e-3) it stays given up; the band 0 never gives it back.
+  CHECK(book.track(y.data(), 2e-3) == 0);
+  CHECK(book.track(y.data(), 0.0) == 0);
+  CHECK(d.sliding(0));
+  // Disk 1 moves apart: delta = 1e-3 - 3e-3 = -2e-3, outside a band of 1.5e-3.
+  y[d.u_index(1)] = 3e-3 * 1.2;
+  CHECK(book.track(y.data(), 1.5e-3) == 1);
+  CHECK_FALSE(d.sliding(0));
+  CHECK(d.modes()[0] == 0);  // the mode of the sign of delta: out
+  d.overlaps(y.data(), g.data());
+  CHECK(g[0] == doctest::Approx(-2e-3).epsilon(1e-9));
+  CHECK(d.root_directions()[0] == 1);  // waits for the overlap to rise
+  // A fresh budget: the next crossing is not given up at once, the one after is.
+  CHECK_FALSE(book.cross(0, true, 3.0, 0.0, y.data(), 0, log));
+  CHECK(book.cross(0, false, 4.0, 0.0, y.data(), 0, log));
+  // Pressed in: given back in contact.
+  y[d.u_index(1)] = -3e-3 * 1.2;
+  CHECK(book.track(y.data(), 1.5e-3) == 1);
+  CHECK(d.modes()[0] == 1);
+  CHECK(d.root_directions()[0] == -1);
+}

@@ -73,6 +73,7 @@ TEST_CASE("the key tables resolve, at their defaults, to the library's default o
     CHECK(r.scene.subtract_residual_forces == rd.scene.subtract_residual_forces);
     CHECK(r.graze_band == rd.graze_band);
     CHECK(r.max_pair_events == rd.max_pair_events);
+    CHECK(r.reinstate_band == rd.reinstate_band);
     CHECK(r.frame_every == rd.frame_every);
     CHECK(r.checkpoint_interval == rd.checkpoint_interval);
     CHECK(r.max_steps == rd.max_steps);
@@ -158,10 +159,22 @@ TEST_CASE("--resume keeps the keys that define a run, and only those") {
   for (const auto& keys : {protocol::relax_keys(), protocol::startup_keys()})
     for (const auto& s : keys.specs())
       if (s.fixed_on_resume) fixed.insert(s.key);
-  const std::set<std::string> defining{
-      "gamma0",         "t_min",  "gamma_dot", "gamma_min", "samples_per_decade",       "integrator", "spins",
-      "kinetic_stress", "events", "dynamics",  "skin",      "subtract_residual_forces", "graze_band", "max_pair_events",
-      "frame_every"};
+  const std::set<std::string> defining{"gamma0",
+                                       "t_min",
+                                       "gamma_dot",
+                                       "gamma_min",
+                                       "samples_per_decade",
+                                       "integrator",
+                                       "spins",
+                                       "kinetic_stress",
+                                       "events",
+                                       "dynamics",
+                                       "skin",
+                                       "subtract_residual_forces",
+                                       "graze_band",
+                                       "max_pair_events",
+                                       "reinstate_band",
+                                       "frame_every"};
   CHECK(fixed == defining);
   const auto stored = protocol::relax_keys();
   auto longer = stored;

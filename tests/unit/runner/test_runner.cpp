@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 #include <string>
 
 #include "helpers.hpp"
@@ -115,6 +116,45 @@ TEST_CASE("a relaxation interrupted by the runner resumes from its file to the u
     const auto text = runner::relax_report(part_path, resumed);
     CHECK(text.find(part_path + ": finished (cvode)") == 0);
   }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a run stored before grazing pairs were given back resumes without giving them back") {
+  const auto dir = scratch("resume_old_rule");
+  const std::string packing = packing_file(dir);
+  auto keys = protocol::startup_keys();
+  keys.set("gamma_dot", "1e-5", "test");
+  keys.set("gamma_max", "1e-2", "test");
+  const std::string path = (dir / "part.h5").string();
+  long polls = 0;
+  runner::RelaxHooks stop_early;
+  stop_early.should_stop = [&] { return ++polls == 50; };
+  REQUIRE(runner::relax({packing, path, keys, false, {}, "test"}, stop_early).run.status ==
+          protocol::RunStatus::kInterrupted);
+  const auto fresh = protocol::startup_keys();
+  // A stored protocol that has the key keeps its value.
+  {
+    auto f = io::read_relax(path);
+    REQUIRE(f.meta.protocol.find("reinstate_band = 10") != std::string::npos);
+  }
+  // Take the key out of the stored protocol, as in a file written before it existed.
+  auto f = io::read_relax(path);
+  std::string text;
+  std::istringstream lines(f.meta.protocol);
+  for (std::string line; std::getline(lines, line);)
+    if (line.rfind("reinstate_band", 0) != 0) text += line + "\n";
+  f.meta.protocol = text;
+  io::write_relax(path, f.packing, f.alpha, f.run, f.meta);
+  // Giving the key on the command line is a change of a key that defines the run.
+  const std::string msg = test::input_error_of([&] {
+    runner::relax({"", path, fresh, true, {"reinstate_band=10"}, "test"});
+  });
+  CHECK(msg.find("reinstate_band = 0 defines it") != std::string::npos);
+  const auto resumed = runner::relax({"", path, fresh, true, {}, "test"}).run;
+  CHECK(resumed.status == protocol::RunStatus::kFinished);
+  CHECK(resumed.options.reinstate_band == 0.0);
+  CHECK(resumed.reinstated_pairs == 0);
+  CHECK(io::read_relax(path).meta.protocol.find("reinstate_band = 0") != std::string::npos);
   fs::remove_all(dir);
 }
 
