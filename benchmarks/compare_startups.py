@@ -4,9 +4,10 @@
 
 Usage: /usr/bin/python3 benchmarks/compare_startups.py FOLDER_A FOLDER_B [--gamma-from G] [--gamma-to G]
 
-Only runs finished in both folders are compared. The difference is the largest and the median
-of |s_B - s_A| / |s_A| over the outputs at gamma-from <= gamma <= gamma-to (default 1e-5 and
-every strain) that both runs have.
+Only runs finished in both folders are compared, over the outputs at gamma-from <= gamma <=
+gamma-to (default 1e-5 and every strain) that both runs have: the largest |s_B - s_A| relative to
+the largest |s_A| there (so that a curve crossing zero does not blow it up), the strain where it
+is largest, and the median of |s_B - s_A| / |s_A|.
 """
 import argparse
 import glob
@@ -45,15 +46,18 @@ def main():
     if not both:
         sys.exit(f"no start-up finished in both {o.a} and {o.b}")
     print(f"A = {o.a}, B = {o.b}; difference of sigma/(G0 gamma) over {o.gamma_from:g} <= gamma <= {o.gamma_to:g}\n")
-    print("| run | events A, B | steps A, B | setups A, B | wall A, B (s) | steps A / B | largest difference | median |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| run | events A, B | steps A, B | setups A, B | wall A, B (s) | steps A / B | largest difference | at gamma | median |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for k in both:
         a, b = A[k], B[k]
         n = min(len(a["gamma"]), len(b["gamma"]))
         m = (a["gamma"][:n] >= o.gamma_from) & (a["gamma"][:n] <= o.gamma_to * (1 + 1e-9))
-        d = np.abs(b["s"][:n] - a["s"][:n])[m] / np.abs(a["s"][:n][m])
+        sa, sb, g = a["s"][:n][m], b["s"][:n][m], a["gamma"][:n][m]
+        d = np.abs(sb - sa)
+        worst = int(np.argmax(d))
         print(f"| {k} | {a['events']}, {b['events']} | {a['steps']}, {b['steps']} | {a['setups']}, {b['setups']} | "
-              f"{a['wall']:.0f}, {b['wall']:.0f} | {a['steps'] / b['steps']:.1f} | {d.max():.1e} | {np.median(d):.1e} |")
+              f"{a['wall']:.0f}, {b['wall']:.0f} | {a['steps'] / b['steps']:.1f} | {d[worst] / np.abs(sa).max():.1e} | "
+              f"{g[worst]:.2e} | {np.median(d / np.abs(sa)):.1e} |")
 
 
 if __name__ == "__main__":
