@@ -289,7 +289,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   };
   ContactEventBook book(dyn, opt.max_pair_events);
   // A grazing pair is given back its root function once |delta| leaves this band.
-  const double reinstate_band = scene.events ? opt.reinstate_band * atol : 0.0;
+  const double reinstate_band = opt.reinstate_band * atol;
   auto log_crossing = [&](std::size_t k, bool make, double t, const Eigen::VectorXd& y) {
     if (book.cross(k, make, t, gamma_at(t, y), y.data(), steps_now, run.events)) ++run.sliding_pairs;
   };
