@@ -35,6 +35,8 @@ def load(path):
             G0=float(c["G0"][k]), tau=float(c["tau_star"][k]), tau_se=float(c["tau_star_se"][k]),
             G0_se=float(c["G0_se"][k]), gd=c["gamma_dagger"][k, :], gd_se=c["gamma_dagger_se"][k, :],
             gdd=float(c["gamma_dot_dagger"][k]), gdd_est=float(c["gamma_dot_dagger_est"][k]),
+            gdm=c["gamma_dagger_median"][k, :] if "gamma_dagger_median" in c else None,
+            gddm=float(c["gamma_dot_dagger_median"][k]) if "gamma_dot_dagger_median" in c else float("nan"),
             g=f["/condition/" + name] if ("/condition/" + name) in f else None))
     ex = {}
     e = f["/exponents"]
@@ -497,7 +499,8 @@ def fig8(conds, ex, out):
 def fig9(conds, deltas, out):
     """The window of quasistatic linear response in the (rate, strain) plane at the largest N:
     gamma* = gamma-dot tau* (rising) and gamma-dagger (flat) per pressure, shaded between them
-    up to gamma-dot-dagger = gamma-dagger / tau*, the measured gamma-dot-dagger marked."""
+    up to gamma-dot-dagger = gamma-dagger / tau*, the measured gamma-dot-dagger marked (x; +: the
+    closing rate at the packings' median gamma-dagger, at that strain)."""
     ref = reference_delta(deltas)
     cs = [c for c in harmonic_largest_N(conds) if ref is not None and np.isfinite(c["tau"]) and
           np.isfinite(c["gd"][ref]) and c["gd"][ref] > 0]
@@ -515,9 +518,11 @@ def fig9(conds, deltas, out):
         ax.plot([gd / tau], [gd], "o", color=col, mfc="none", ms=6)
         if np.isfinite(c["gdd"]):
             ax.plot([c["gdd"]], [gd], "x", color=col, ms=7)
+        if np.isfinite(c["gddm"]):
+            ax.plot([c["gddm"]], [c["gdm"][ref]], "+", color=col, ms=8)
     ax.set(xscale="log", yscale="log", xlabel=r"$\dot\gamma_0 \tau_0$", ylabel=r"$\gamma$",
            ylim=(1e-9, 1.0), title=f"Linear window, N = {cs[0]['N']} (cf. Fig. 9; o: " +
-           r"$\gamma^\dagger/\tau^*$, x: measured $\dot\gamma^\dagger$)")
+           r"$\gamma^\dagger/\tau^*$, x: measured $\dot\gamma^\dagger$, +: at the median $\gamma^\dagger$)")
     ax.legend(fontsize=7, loc="lower right")
     save(fig, out, "fig9_linear_window")
 

@@ -114,6 +114,24 @@ void hold_settled(std::vector<Curve>& cvs, const std::vector<bool>& settled) {
   }
 }
 
+/// The rate where the linear window gamma* < gamma < gamma_dagger closes: where
+/// log(gamma*(rate) / gamma_dagger) first changes sign from <= 0 to > 0 between two rates of
+/// `gamma_star` (ascending), interpolated in log rate; NaN if it does not.
+double closing_rate(const std::map<double, double>& gamma_star, double gamma_dagger) {
+  double prev_rate = kNaN, prev_q = kNaN;
+  for (const auto& [rate, gs] : gamma_star) {
+    const double q = std::log(gs / gamma_dagger);
+    if (!std::isfinite(q)) continue;
+    if (std::isfinite(prev_q) && prev_q <= 0.0 && q > 0.0) {
+      const double f = -prev_q / (q - prev_q);
+      return std::exp(std::log(prev_rate) + f * (std::log(rate) - std::log(prev_rate)));
+    }
+    prev_rate = rate;
+    prev_q = q;
+  }
+  return kNaN;
+}
+
 }  // namespace
 
 ConditionResult analyse_condition(const ConditionData& c, const std::vector<std::size_t>& idx,
@@ -254,22 +272,9 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
     }
   }
   r.gamma_dot_dagger_est = gd / r.tau_star;
-  r.gamma_dot_dagger = kNaN;
-  // The linear window gamma* < gamma < gamma-dagger closes where log(gamma* / gamma-dagger)
-  // changes sign between two rates; interpolate in log rate.
-  double prev_rate = kNaN, prev_q = kNaN;
-  for (const auto& [rate, gs] : gamma_star_bound) {
-    const double q = std::log(gs / gd);
-    if (std::isfinite(q)) {
-      if (std::isfinite(prev_q) && prev_q <= 0.0 && q > 0.0) {
-        const double f = -prev_q / (q - prev_q);
-        r.gamma_dot_dagger = std::exp(std::log(prev_rate) + f * (std::log(rate) - std::log(prev_rate)));
-        break;
-      }
-      prev_rate = rate;
-      prev_q = q;
-    }
-  }
+  r.gamma_dot_dagger = closing_rate(gamma_star_bound, gd);
+  r.gamma_dot_dagger_median =
+      opt.deltas.empty() ? kNaN : closing_rate(gamma_star_bound, r.gamma_dagger_median[reference_delta(opt)]);
   return r;
 }
 
@@ -659,6 +664,7 @@ StudyAnalysis analyse_study(const std::vector<ConditionData>& conds, const Analy
     s.creep_arrested = sd([](const ConditionResult& r) { return r.creep_arrested; });
     s.gamma_dot_dagger = sd([](const ConditionResult& r) { return r.gamma_dot_dagger; });
     s.gamma_dot_dagger_est = sd([](const ConditionResult& r) { return r.gamma_dot_dagger_est; });
+    s.gamma_dot_dagger_median = sd([](const ConditionResult& r) { return r.gamma_dot_dagger_median; });
     s.gamma_dagger.resize(opt.deltas.size());
     s.gamma_dagger_median.resize(opt.deltas.size());
     for (std::size_t d = 0; d < opt.deltas.size(); ++d) {

@@ -259,6 +259,9 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
         "gamma_dot_dagger", [](const auto& r) { return r.gamma_dot_dagger; }, "1/tau0",
         "rate where gamma* = gamma-dagger");
     col(
+        "gamma_dot_dagger_median", [](const auto& r) { return r.gamma_dot_dagger_median; }, "1/tau0",
+        "rate where gamma* = the packings' median gamma-dagger");
+    col(
         "gamma_dot_dagger_est", [](const auto& r) { return r.gamma_dot_dagger_est; }, "1/tau0", "gamma-dagger / tau*");
     const auto nd = static_cast<std::uint64_t>(opt.deltas.size());
     std::vector<double> gd, gde;

@@ -373,13 +373,14 @@ std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& 
       "packings ({} replicates). tau*: G_r(tau*) = (1 + {:.4g}) G0 on the ensemble-averaged G_r; "
       "gamma-dagger(Delta): the quasistatic <sigma - sigma(0)>/(<G0> gamma) has fallen by Delta from its value at "
       "the smallest strain; gamma*: the start-up curve has come down to 1 + {:.3g}; gamma-dot-dagger: the rate at "
-      "which gamma* reaches gamma-dagger({:.3g}).\n\n",
+      "which gamma* reaches gamma-dagger({:.3g}) (of the mean curve; also at the packings' median gamma-dagger, "
+      "which one packing's early plastic event does not set).\n\n",
       d.conditions.size(), total, failed, missing, o.bootstrap, o.delta_tau, o.delta_star,
       o.deltas.empty() ? 0.0 : o.deltas[analysis::reference_delta(o)]);
   r += "## Conditions\n\n| N | p | alpha | packings | G0 | Δz | τ* | ";
   for (double dl : o.deltas) r += fmt::format("γ†({:g}) | ", dl);
-  r += "γ† median of packings | γ_cc | γ̇† | γ†/τ* |\n|";
-  for (std::size_t k = 0; k < 11 + o.deltas.size(); ++k) r += " --- |";
+  r += "γ† median of packings | γ_cc | γ̇† | γ̇† at the median γ† | γ†/τ* |\n|";
+  for (std::size_t k = 0; k < 12 + o.deltas.size(); ++k) r += " --- |";
   r += "\n";
   for (std::size_t k = 0; k < d.conditions.size(); ++k) {
     const auto& c = d.conditions[k];
@@ -391,7 +392,8 @@ std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& 
     for (std::size_t dl = 0; dl < o.deltas.size(); ++dl) r += pm(v.gamma_dagger[dl], e.gamma_dagger[dl]) + " | ";
     const std::size_t ref = analysis::reference_delta(o);
     r += (o.deltas.empty() ? std::string("–") : pm(v.gamma_dagger_median[ref], e.gamma_dagger_median[ref])) + " | ";
-    r += fmt::format("{} | {} | {} |\n", pm(v.gamma_cc, e.gamma_cc), pm(v.gamma_dot_dagger, e.gamma_dot_dagger),
+    r += fmt::format("{} | {} | {} | {} |\n", pm(v.gamma_cc, e.gamma_cc), pm(v.gamma_dot_dagger, e.gamma_dot_dagger),
+                     pm(v.gamma_dot_dagger_median, e.gamma_dot_dagger_median),
                      pm(v.gamma_dot_dagger_est, e.gamma_dot_dagger_est));
   }
   bool any_startup = false;

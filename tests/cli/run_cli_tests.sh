@@ -474,6 +474,7 @@ st=$($PY -c "
 import h5py,sys; f=h5py.File(sys.argv[1]); c=f['/conditions']
 e=f['/exponents']; n=len(e['value'])
 assert all(len(e[k]) == n for k in ('se', 'ci_low', 'ci_high', 'weighted', 'weighted_se', 'systematic'))
+assert all(len(c[k]) == len(c['N']) for k in ('gamma_dot_dagger', 'gamma_dot_dagger_median', 'gamma_dot_dagger_median_se'))
 print(f.attrs['schema'], list(c['samples'][:]), c['gamma_dagger'].shape, n)" "$T/smoke/analysis/analysis.h5")
 [ "$st" = "jamrheo/analysis [3, 3, 3, 3] (4, 3) 19" ] && ok || bad "analysis file: '$st'"
 grep -q "| 64 | 0.001 | 2 | 3 |" "$T/smoke/analysis/report.md" && ok || bad "report lacks the N = 64, p = 1e-3 row"

@@ -122,6 +122,9 @@ struct ConditionResult {
   double eq17_kick = std::numeric_limits<double>::quiet_NaN();
   double gamma_dot_dagger = 0.0;      ///< rate where gamma* = gamma-dagger (measured; NaN: not bracketed)
   double gamma_dot_dagger_est = 0.0;  ///< gamma-dagger / tau* (Eq. 19 with gamma* = gamma-dot tau*)
+  /// The same closing rate with the packings' median gamma-dagger (gamma_dagger_median at the
+  /// reference Delta) in place of the mean curve's: not set by one packing's early plastic event.
+  double gamma_dot_dagger_median = 0.0;
 };
 
 /// The index of the Delta closest to 0.1: the gamma-dagger the closing rate and the median are

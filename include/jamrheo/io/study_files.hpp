@@ -3,9 +3,10 @@
 // file (schema "jamrheo/analysis", version 1):
 //   /                    attrs schema, schema_version, study (name), study_text, options
 //   /conditions          one row per condition: N, pressure, alpha, samples, failed, G0, z,
-//                        delta_z, tau_star, gamma_cc, gamma_dot_dagger, gamma_dot_dagger_est, each
-//                        with <name>_se (bootstrap standard error); gamma_dagger and
-//                        gamma_dagger_se (conditions x deltas); deltas
+//                        delta_z, tau_star, gamma_cc, gamma_dot_dagger, gamma_dot_dagger_median,
+//                        gamma_dot_dagger_est, each with <name>_se (bootstrap standard error);
+//                        gamma_dagger, gamma_dagger_median and their _se (conditions x deltas);
+//                        deltas
 //   /condition/<name>/   relax/{t, G_r, G_r_se, n}, quasistatic/{gamma, sigma_over_gamma, ..._se,
 //                        n, n_cc, n_cc_se, n_make, n_break}, startup/g<rate>/{gamma, t,
 //                        sigma_over_gamma, sigma_over_gamma_se, n} with attrs gamma_dot,

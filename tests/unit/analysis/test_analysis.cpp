@@ -10,6 +10,10 @@
 using namespace jamrheo::analysis;
 
 namespace {
+/// Relative closeness: doctest::Approx alone also allows an absolute epsilon, which is no check
+/// at all for the small strains, rates and frequencies of these tests.
+doctest::Approx rel(double value, double eps) { return doctest::Approx(value).epsilon(eps).scale(0.0); }
+
 std::vector<double> log_grid(double lo, double hi, int per_decade) {
   std::vector<double> x;
   const int k0 = static_cast<int>(std::lround(std::log10(lo) * per_decade));
@@ -340,8 +344,8 @@ TEST_CASE(
     return std::exp(lo);
   };
   // G' = G'' once, near 10 per tau0; with G' halved first near 0.03 (it crosses back later).
-  CHECK(a.omega_c.at(1e-6) == doctest::Approx(exact(1.0, 1.0, 100.0)).epsilon(2e-3));
-  CHECK(a.omega_c.at(1e-3) == doctest::Approx(exact(0.5, 1e-3, 0.1)).epsilon(2e-3));
+  CHECK(a.omega_c.at(1e-6) == rel(exact(1.0, 1.0, 100.0), 2e-3));
+  CHECK(a.omega_c.at(1e-3) == rel(exact(0.5, 1e-3, 0.1), 3e-3));
   CHECK(std::isnan(jamrheo::analysis::crossover_frequency({1.0, 2.0}, {1.0, 1.0}, {0.1, 0.2})));
 }
 
@@ -585,4 +589,74 @@ TEST_CASE("Eq. 17: the start-up stress of linear response from the relaxation mo
   const auto rs = build(-0.6, 1.1);
   CHECK(rs.eq17_deviation.at(1e-6) > 0.05);
   CHECK(rs.eq17_deviation.at(1e-7) < 3e-3);
+}
+
+TEST_CASE("gamma* per rate and the closing rate gamma-dot-dagger, of the mean curve and at the median gamma-dagger") {
+  // Planted: sigma/(G0 gamma) = 1 + 0.1 gamma*/gamma in start-up, gamma* = 2e4 gamma-dot (linear
+  // in the rate, so the interpolation in log rate is exact); quasistatic sigma/(G0 gamma) =
+  // 1 / (1 + (gamma / g)^2), so each packing's own gamma-dagger(0.1) is g / 3. Four packings
+  // soften at g = 1e-3, one (a plastic event early on) at g = 1e-5: the mean curve's gamma-dagger
+  // is set by that one packing, the median by the other four.
+  const double G0 = 0.05, slope = 2e4, g_soft = 1e-3, g_early = 1e-5;
+  const std::vector<double> rates = {1e-10, 1e-9, 1e-8, 1e-7, 1e-6};
+  ConditionData c;
+  c.N = 64;
+  c.pressure = 1e-3;
+  for (int k = 0; k < 5; ++k) {
+    SampleData d;
+    d.G0 = G0;
+    const double g = k == 2 ? g_early : g_soft;
+    for (double x : log_grid(1e-9, 1e-1, 20)) {
+      d.qs.x.push_back(x);
+      d.qs.y.push_back(G0 / (1.0 + (x / g) * (x / g)));
+    }
+    d.qs_ncc = d.qs_make = d.qs_break = d.qs;
+    for (double rate : rates) {
+      Curve s;
+      for (double x : log_grid(1e-9, 1e-1, 20)) {
+        s.x.push_back(x);
+        s.y.push_back(G0 * (1.0 + 0.1 * slope * rate / x));
+      }
+      d.startup[rate] = s;
+    }
+    c.samples.push_back(d);
+  }
+  const AnalysisOptions opt;
+  const std::size_t ref = reference_delta(opt);
+  REQUIRE(opt.deltas[ref] == 0.1);
+  auto r = analyse_condition(c, {0, 1, 2, 3, 4}, opt);
+  for (double rate : rates) {
+    CAPTURE(rate);
+    CHECK(r.gamma_star.at(rate) == rel(slope * rate, 1e-3));
+  }
+  // The median: g_soft / 3, reached by gamma* at 1.667e-8 (to the accuracy of the gamma* found).
+  CHECK(r.gamma_dagger_median[ref] == rel(g_soft / 3.0, 5e-3));
+  CHECK(r.gamma_dot_dagger_median == rel(r.gamma_dagger_median[ref] / slope, 1e-3));
+  CHECK(r.gamma_dot_dagger_median == rel(g_soft / 3.0 / slope, 5e-3));
+  // The mean curve: (4 / (1 + (x/g_soft)^2) + 1 / (1 + (x/g_early)^2)) / 5 = 0.9, by bisection in log x.
+  auto mean_ratio = [&](double x) {
+    return (4.0 / (1.0 + std::pow(x / g_soft, 2)) + 1.0 / (1.0 + std::pow(x / g_early, 2))) / 5.0;
+  };
+  double lo = 1e-7, hi = 1e-3;
+  for (int it = 0; it < 200; ++it) {
+    const double mid = std::sqrt(lo * hi);
+    (mean_ratio(mid) / mean_ratio(1e-9) > 0.9 ? lo : hi) = mid;
+  }
+  const double gd_mean = std::sqrt(lo * hi);
+  CHECK(gd_mean < 0.1 * g_soft / 3.0);
+  // The mean curve is sampled at 20 points a decade, where the crossing is interpolated.
+  CHECK(r.gamma_dagger[ref] == rel(gd_mean, 2e-2));
+  CHECK(r.gamma_dot_dagger == rel(r.gamma_dagger[ref] / slope, 1e-3));
+  CHECK(r.gamma_dot_dagger < 0.1 * r.gamma_dot_dagger_median);
+  // No relaxation, no tau*: the estimate gamma-dagger / tau* is not determined.
+  CHECK(std::isnan(r.gamma_dot_dagger_est));
+  // Rates whose gamma* all lie above gamma-dagger do not bracket the closing rate.
+  for (auto& d : c.samples) {
+    d.startup.erase(1e-10);
+    d.startup.erase(1e-9);
+    d.startup.erase(1e-8);
+  }
+  r = analyse_condition(c, {0, 1, 2, 3, 4}, opt);
+  CHECK(std::isnan(r.gamma_dot_dagger));
+  CHECK(std::isnan(r.gamma_dot_dagger_median));
 }

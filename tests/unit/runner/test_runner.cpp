@@ -346,7 +346,9 @@ frame_every = 4
   auto share = [&](std::size_t k) {
     double na = 0.0, all = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
-      CHECK(fl.ux[k * n + i] - fl.nonaffine_ux[k * n + i] == doctest::Approx(fl.gamma0 * fl.y[i]).epsilon(1e-9));
+      // To the rounding of u = r(t) - r(0-) (positions of order Ly): epsilon times gamma0 Ly.
+      CHECK(fl.ux[k * n + i] - fl.nonaffine_ux[k * n + i] ==
+            doctest::Approx(fl.gamma0 * fl.y[i]).epsilon(1e-8).scale(fl.gamma0 * fl.Ly));
       CHECK(fl.uy[k * n + i] == fl.nonaffine_uy[k * n + i]);
       na += fl.nonaffine_ux[k * n + i] * fl.nonaffine_ux[k * n + i] +
             fl.nonaffine_uy[k * n + i] * fl.nonaffine_uy[k * n + i];
