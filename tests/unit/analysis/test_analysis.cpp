@@ -344,6 +344,8 @@ TEST_CASE(
     return std::exp(lo);
   };
   // G' = G'' once, near 10 per tau0; with G' halved first near 0.03 (it crosses back later).
+  // Relative tolerances: the second crossover comes out 2.1e-3 from the exact one (measured),
+  // which an absolute epsilon of 2e-3 at omega ~ 0.013 would not have tested.
   CHECK(a.omega_c.at(1e-6) == rel(exact(1.0, 1.0, 100.0), 2e-3));
   CHECK(a.omega_c.at(1e-3) == rel(exact(0.5, 1e-3, 0.1), 3e-3));
   CHECK(std::isnan(jamrheo::analysis::crossover_frequency({1.0, 2.0}, {1.0, 1.0}, {0.1, 0.2})));
@@ -643,7 +645,7 @@ TEST_CASE("gamma* per rate and the closing rate gamma-dot-dagger, of the mean cu
     (mean_ratio(mid) / mean_ratio(1e-9) > 0.9 ? lo : hi) = mid;
   }
   const double gd_mean = std::sqrt(lo * hi);
-  CHECK(gd_mean < 0.1 * g_soft / 3.0);
+  REQUIRE(gd_mean < 0.1 * g_soft / 3.0);  // the planted curves themselves: the early packing sets it
   // The mean curve is sampled at 20 points a decade, where the crossing is interpolated.
   CHECK(r.gamma_dagger[ref] == rel(gd_mean, 2e-2));
   CHECK(r.gamma_dot_dagger == rel(r.gamma_dagger[ref] / slope, 1e-3));
