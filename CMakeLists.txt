@@ -139,6 +139,11 @@ if(JAMRHEO_BUILD_TESTS)
 
   add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/run_cli_tests.sh $<TARGET_FILE:jamrheo_cli>)
   set_tests_properties(cli PROPERTIES LABELS "cli")
+  # Bad values for every key of every subcommand, generated from `jamrheo keys` (about 1200 runs;
+  # in the plain build only, label catalogue: under the sanitizers it adds minutes and no checks).
+  add_test(NAME bad_input COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/bad_input_catalogue.py
+                                  $<TARGET_FILE:jamrheo_cli>)
+  set_tests_properties(bad_input PROPERTIES LABELS "catalogue" TIMEOUT 900)
   # SIGKILL at 20 random moments of each protocol, a file-size limit, corrupted checkpoints.
   # No include reaches up the layers (README, "Design").
   add_test(NAME layers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/layers/check_layers.py

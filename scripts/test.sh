@@ -13,4 +13,4 @@ ctest --test-dir "$root/build" -LE validation --output-on-failure
 
 "$root/scripts/setup.sh" "$root/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DJAMRHEO_SANITIZE=ON
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --test-dir "$root/build-asan" -LE "validation|faults|reference" --output-on-failure
+  ctest --test-dir "$root/build-asan" -LE "validation|faults|reference|catalogue" --output-on-failure

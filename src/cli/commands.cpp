@@ -2,14 +2,54 @@
 
 #include <fmt/format.h>
 #include <unistd.h>
+#include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <thread>
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/exchange.hpp"
 #include "jamrheo/io/packing_file.hpp"
+#include "jamrheo/io/quasistatic_file.hpp"
+#include "jamrheo/io/relax_file.hpp"
 #include "stop_signals.hpp"
 
 namespace jamrheo::cli {
+
+namespace {
+
+std::string json_string(const std::string& v) {
+  std::string out = "\"";
+  for (const char c : v) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      out += fmt::format("\\u{:04x}", static_cast<int>(c));
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string json_number(double x) {
+  if (std::abs(x) >= 1e308) return "null";  // unbounded
+  return fmt::format("{}", x);
+}
+
+}  // namespace
+
+std::string key_table_json(const std::string& command, const protocol::Options& table) {
+  std::string out;
+  for (const auto& s : table.specs())
+    out += fmt::format(
+        "{{\"command\": {}, \"key\": {}, \"flag\": {}, \"type\": {}, \"default\": {}, \"min\": {}, \"max\": {}, "
+        "\"min_exclusive\": {}, \"units\": {}, \"fixed_on_resume\": {}, \"help\": {}}}\n",
+        json_string(command), json_string(s.key), json_string(protocol::flag_name(s.key)),
+        json_string(protocol::type_label(s.type)), json_string(s.default_value), json_number(s.min), json_number(s.max),
+        s.min_exclusive ? "true" : "false", json_string(s.units), s.fixed_on_resume ? "true" : "false",
+        json_string(s.help));
+  return out;
+}
 
 int run_prepare(const protocol::Options& opt, const std::string& output, const std::string& argv) {
   fmt::print("{}", runner::prepare_report(output, runner::prepare(opt, output, argv)));
@@ -17,6 +57,20 @@ int run_prepare(const protocol::Options& opt, const std::string& output, const s
 }
 
 int run_info(const std::string& path) {
+  const std::string schema = io::schema_of(path);
+  if (io::is_relax_schema(schema)) {
+    fmt::print("{}", runner::run_info_report(path, io::read_relax(path)));
+    return kExitOk;
+  }
+  if (schema == "jamrheo/quasistatic") {
+    const auto q = io::read_quasistatic_frames(path);
+    io::PackingData d;
+    d.state = q.packing;
+    d.alpha = q.alpha;
+    fmt::print("{}the packing it began from:\n{}", runner::run_stamp_line(path, io::read_run_stamp(path)),
+               runner::info_report(path, d));
+    return kExitOk;
+  }
   fmt::print("{}", runner::info_report(path, io::read_packing(path)));
   return kExitOk;
 }
@@ -96,6 +150,43 @@ int run_events(const std::string& path, const runner::EventFilter& filter, const
   fmt::print("{}", runner::events_report(path, io::read_relax(path), filter));
   if (!plot.empty() && run_plot_script("plot_events.py", path, plot)) fmt::print("# drew {}\n", plot);
   return kExitOk;
+}
+
+int follow_events(const std::string& path, const runner::EventFilter& filter) {
+  if (filter.view != "crossings")
+    throw InputError("events --follow prints crossings as they come (--view crossings); episodes need the whole log");
+  const StopSignalGuard stop_guard;
+  using namespace std::chrono_literals;
+  // A run writes its file at its start; give a run that is starting a little time to appear.
+  for (int k = 0; k < 100 && !std::filesystem::exists(path); ++k) std::this_thread::sleep_for(100ms);
+  std::size_t printed = 0;
+  std::filesystem::file_time_type seen{};
+  bool header = false;
+  for (;;) {
+    const auto stamp = std::filesystem::last_write_time(path);
+    if (!header || stamp != seen) {
+      const auto d = io::read_relax(path);  // each version of the file is whole: it is renamed into place
+      seen = stamp;
+      if (!header) {
+        fmt::print("# following {}", runner::run_stamp_line(path, io::read_run_stamp(path)));
+        fmt::print("{}", runner::crossing_header());
+        header = true;
+      }
+      const auto& E = d.run.events;
+      for (; printed < E.size(); ++printed) {
+        const auto& e = E[printed];
+        if (runner::event_matches(filter, e.t, e.i, e.j, e.kind)) fmt::print("{}", runner::crossing_line(e));
+      }
+      std::fflush(stdout);
+      if (d.run.status != protocol::RunStatus::kRunning) {
+        fmt::print("# {}: status {} at t = {:.6e} tau0, {} contact crossings\n", path, name(d.run.status), d.run.t,
+                   E.size());
+        return kExitOk;
+      }
+    }
+    if (StopSignalGuard::requested()) return kExitInterrupted;
+    std::this_thread::sleep_for(200ms);
+  }
 }
 
 int run_oscillate(const runner::OscillateRequest& request, const std::string& plot) {

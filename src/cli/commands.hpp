@@ -12,6 +12,9 @@
 
 namespace jamrheo::cli {
 
+/// `jamrheo keys`: one JSON object a line for each key of `table`, the subcommand `command`'s.
+std::string key_table_json(const std::string& command, const protocol::Options& table);
+
 int run_prepare(const protocol::Options& opt, const std::string& output, const std::string& argv);
 int run_info(const std::string& path);
 int run_modulus(const std::string& path, double dgamma);
@@ -27,6 +30,9 @@ int run_quasistatic(const std::string& packing, const protocol::Options& opt, co
                     const std::string& argv);
 /// The event table; with `plot` also the picture of plot_events.py.
 int run_events(const std::string& path, const runner::EventFilter& filter, const std::string& plot);
+/// `events --follow`: the crossings of a running run as they are written (polling its file, which
+/// a run rewrites atomically), until its status is no longer running or a signal stops it.
+int follow_events(const std::string& path, const runner::EventFilter& filter);
 
 /// `jamrheo ensemble`: every sample of a study, in parallel over local worker processes or
 /// over MPI ranks, each sample's files in its own folder, written as soon as the sample is done.
@@ -48,12 +54,19 @@ struct AnalyzeOptions {
   std::string output;  ///< folder (default <study_dir>/analysis)
   analysis::AnalysisOptions analysis;
   bool plots = true;
+  bool overwrite = false;  ///< replace an earlier analysis in the output folder
 };
 
 int run_analyze(const AnalyzeOptions& opt);
 
+/// InputError unless `picture` ends in a format the plot scripts draw (.png, .pdf, .svg).
+void check_picture_format(const std::string& picture);
+/// Where `draw` puts the data of the picture `picture`: <stem>.drawing.h5 beside it.
+std::string drawing_data_path(const std::string& picture);
+
 /// Run src/analysis/<script> on `input` with `-o output`; false (and a note on stderr) if the
-/// script or /usr/bin/python3 is missing, FileError if it fails.
+/// script or /usr/bin/python3 is missing. If it fails: FileError with the last line the script
+/// wrote to stderr, and no `output` left behind.
 bool run_plot_script(const char* script, const std::string& input, const std::string& output);
 
 /// `jamrheo draw`: the drawing's data (runner::drawing) next to `output` as <stem>.drawing.h5,

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -20,6 +21,17 @@ using namespace jamrheo;
 namespace fs = std::filesystem;
 
 namespace {
+
+runner::ExistingOutput existing(bool resume, bool overwrite) {
+  return resume ? runner::ExistingOutput::kResume
+         : overwrite ? runner::ExistingOutput::kOverwrite
+                     : runner::ExistingOutput::kKeep;
+}
+
+/// --overwrite on a subcommand that writes files.
+CLI::Option* overwrite_flag(CLI::App* sub, bool& flag) {
+  return sub->add_flag("--overwrite", flag, "replace the outputs if they exist (without it existing outputs are kept)");
+}
 
 /// A --flag for every key of a table, with its type, units, default and range in the help.
 struct KeyFlags {
@@ -57,23 +69,27 @@ struct ProtocolCommand {
   std::string packing, file, output;
   std::vector<std::string> sets;
   bool resume = false;
+  bool overwrite = false;
+  bool resumable = false;
   KeyFlags flags;
 
   ProtocolCommand(CLI::App& app, const char* name, const char* what, protocol::Options table, bool takes_packing,
-                  bool resumable, const char* default_output)
+                  bool can_resume, const char* default_output)
       : sub(app.add_subcommand(name, what)),
         output(default_output),
-        flags(common_options(name, takes_packing, resumable), std::move(table)) {}
+        resumable(can_resume),
+        flags(common_options(name, takes_packing, can_resume), std::move(table)) {}
   /// The options before the key flags (the members they bind are initialised by then).
-  CLI::App* common_options(const char* name, bool takes_packing, bool resumable) {
+  CLI::App* common_options(const char* name, bool takes_packing, bool can_resume) {
     if (takes_packing) {
       auto* o = sub->add_option("packing", packing, "packing HDF5 file (from prepare or import)");
-      if (!resumable) o->required();
+      if (!can_resume) o->required();
     }
     sub->add_option("protocol", file, fmt::format("protocol file (TOML), e.g. protocols/{}.toml", name));
     sub->add_option("-o,--output", output, fmt::format("output HDF5 file (default {})", output));
     sub->add_option("--set", sets, "override a protocol key: --set key=value (repeatable)");
-    if (resumable)
+    sub->add_flag("--overwrite", overwrite, "replace the output if it exists (without it an existing output is kept)");
+    if (can_resume)
       sub->add_flag("--resume", resume,
                     "continue the interrupted run in the output file (its options, overridden by the flags given)");
     return sub;
@@ -91,12 +107,22 @@ struct ProtocolCommand {
     }
     if (sub->get_option_no_throw("--resume") && packing.empty() && !resume)
       throw InputError(fmt::format("{}: give the packing file (or --resume)", sub->get_name()));
+    if (resume && overwrite)
+      throw InputError(fmt::format("{}: --resume continues the output and --overwrite replaces it; give one of them",
+                                   sub->get_name()));
     return given;
+  }
+  /// The outputs checked against the inputs and against replacement, before any work.
+  void claim(const std::vector<std::string>& more_outputs = {}) const {
+    std::vector<std::string> outputs{output};
+    outputs.insert(outputs.end(), more_outputs.begin(), more_outputs.end());
+    runner::claim_outputs(outputs, {packing, file}, existing(resume, overwrite), resumable);
   }
 
   /// What a relaxation or start-up is asked to do; on --resume the stored keys, with `given` over them.
   runner::RelaxRequest relax_request(const std::string& argv, const protocol::Options& fresh) {
     const auto given = resolve();
+    claim();
     return {packing, output, resume ? fresh : keys(), resume, given, argv};
   }
 };
@@ -136,10 +162,13 @@ int run(int argc, char** argv) {
   exp->add_option("file", exp_in, "packing HDF5 file")->required();
   exp->add_option("-o,--output", exp_out, "output file")->required();
   exp->add_option("--format", exp_format, formats);
+  bool exp_overwrite = false, imp_overwrite = false;
+  overwrite_flag(exp, exp_overwrite);
   auto* imp = app.add_subcommand("import", "read a packing from text or a LAMMPS data file into a packing HDF5 file");
   imp->add_option("file", imp_in, "text packing or LAMMPS data file")->required();
   imp->add_option("-o,--output", imp_out, "output HDF5 file")->required();
   imp->add_option("--format", imp_format, formats);
+  overwrite_flag(imp, imp_overwrite);
 
   ProtocolCommand rel(app, "relax",
                       "stress relaxation after a step strain (Hatano protocol): G_r(t) over many decades of time",
@@ -176,6 +205,10 @@ int run(int argc, char** argv) {
                  "also draw the cumulative makes and breaks, the grazing crossings and n_cc against time (strain "
                  "in a start-up) into this picture (.png, .pdf, .svg)");
   KeyFlags ev_flags(ev, runner::event_filter_keys());
+  bool ev_overwrite = false, ev_follow = false;
+  overwrite_flag(ev, ev_overwrite);
+  ev->add_flag("--follow", ev_follow,
+               "on a running run: print the contact changes as they are written (as tail -f does), until it stops");
 
   std::string draw_in, draw_out;
   auto* drw =
@@ -188,6 +221,8 @@ int run(int argc, char** argv) {
   KeyFlags draw_flags(drw, runner::draw_keys());
   bool draw_u = false;
   drw->add_flag("--displacements", draw_u, "arrows of the non-affine displacement since the start");
+  bool draw_overwrite = false;
+  overwrite_flag(drw, draw_overwrite);
 
   cli::EnsembleOptions ens_opt;
   bool ens_skip_failed = false;
@@ -218,6 +253,16 @@ int run(int argc, char** argv) {
       ->check(CLI::Range(1e-6, 0.999));
   KeyFlags an_flags(an, runner::analysis_keys());
   an->add_flag("--no-plots", an_no_plots, "write the analysis file and the report only");
+  overwrite_flag(an, an_opt.overwrite);
+
+  auto* keys_cmd = app.add_subcommand(
+      "keys", "the key table of every subcommand (name, type, default, range, units, help) as JSON, one object a key");
+  const std::vector<std::pair<std::string, protocol::Options>> key_tables{
+      {"prepare", protocol::prepare_keys()},        {"relax", protocol::relax_keys()},
+      {"startup", protocol::startup_keys()},        {"reverse", protocol::reverse_keys()},
+      {"creep", protocol::creep_keys()},            {"oscillate", protocol::oscillate_keys()},
+      {"quasistatic", protocol::quasistatic_keys()}, {"events", runner::event_filter_keys()},
+      {"draw", runner::draw_keys()},                {"analyze", runner::analysis_keys()}};
 
   try {
     app.parse(argc, argv);
@@ -229,6 +274,7 @@ int run(int argc, char** argv) {
   try {
     if (prep.sub->parsed()) {
       prep.resolve();
+      prep.claim();
       return cli::run_prepare(prep.keys(), prep.output, argline);
     }
     if (rel.sub->parsed()) return cli::run_relax(rel.relax_request(argline, protocol::relax_keys()));
@@ -237,17 +283,26 @@ int run(int argc, char** argv) {
     if (crp.sub->parsed()) return cli::run_relax(crp.relax_request(argline, protocol::creep_keys()));
     if (osc.sub->parsed()) {
       osc.resolve();
+      if (!osc_plot.empty()) cli::check_picture_format(osc_plot);
+      osc.claim({osc_plot});
       return cli::run_oscillate({osc.packing, osc.output, osc.keys(), osc.resume, osc_linear, argline}, osc_plot);
     }
     if (qs.sub->parsed()) {
       qs.resolve();
+      qs.claim();
       return cli::run_quasistatic(qs.packing, qs.keys(), qs.output, argline);
     }
     if (ev->parsed()) {
       ev_flags.apply();
-      return cli::run_events(ev_in, runner::event_filter_from(ev_flags.keys), ev_plot);
+      if (ev_follow && !ev_plot.empty()) throw InputError("events: --follow prints as the run goes; --plot draws once: give one of them");
+      if (!ev_plot.empty()) cli::check_picture_format(ev_plot);
+      runner::claim_outputs({ev_plot}, {ev_in}, existing(false, ev_overwrite));
+      return ev_follow ? cli::follow_events(ev_in, runner::event_filter_from(ev_flags.keys))
+                       : cli::run_events(ev_in, runner::event_filter_from(ev_flags.keys), ev_plot);
     }
     if (an->parsed()) {
+      for (const double d : an_opt.analysis.deltas)
+        if (!std::isfinite(d)) throw InputError(fmt::format("--deltas: {} is not a number in 1e-06 ... 0.999", d));
       an_opt.plots = !an_no_plots;
       an_flags.apply();
       const auto deltas = an_opt.analysis.deltas;
@@ -263,12 +318,30 @@ int run(int argc, char** argv) {
       draw_flags.apply();
       auto o = runner::draw_from(draw_flags.keys);
       o.displacements = draw_u;
-      return cli::run_draw(draw_in, draw_out.empty() ? fs::path(draw_in).stem().string() + ".png" : draw_out, o);
+      const std::string picture = draw_out.empty() ? fs::path(draw_in).stem().string() + ".png" : draw_out;
+      cli::check_picture_format(picture);
+      runner::claim_outputs({picture, cli::drawing_data_path(picture)}, {draw_in}, existing(false, draw_overwrite));
+      return cli::run_draw(draw_in, picture, o);
+    }
+    if (keys_cmd->parsed()) {
+      for (const auto& [command, table] : key_tables) fmt::print("{}", cli::key_table_json(command, table));
+      return kExitOk;
     }
     if (info->parsed()) return cli::run_info(info_in);
-    if (mod->parsed()) return cli::run_modulus(mod_in, dgamma);
-    if (exp->parsed()) return cli::run_export(exp_in, exp_out, exp_format);
-    if (imp->parsed()) return cli::run_import(imp_in, imp_out, imp_format, argline);
+    if (mod->parsed()) {
+      // CLI11's range check lets NaN through (every comparison with it is false).
+      if (!std::isfinite(dgamma))
+        throw InputError(fmt::format("--dgamma = {} is not a number in 1e-15 ... 0.01", dgamma));
+      return cli::run_modulus(mod_in, dgamma);
+    }
+    if (exp->parsed()) {
+      runner::claim_outputs({exp_out}, {exp_in}, existing(false, exp_overwrite));
+      return cli::run_export(exp_in, exp_out, exp_format);
+    }
+    if (imp->parsed()) {
+      runner::claim_outputs({imp_out}, {imp_in}, existing(false, imp_overwrite));
+      return cli::run_import(imp_in, imp_out, imp_format, argline);
+    }
   } catch (const std::exception& e) {
     const auto c = classify(e);
     fmt::print(stderr, "jamrheo: {}: {}\n", c.kind, e.what());

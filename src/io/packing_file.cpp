@@ -17,8 +17,6 @@
 #include "jamrheo/physics/packing.hpp"
 
 namespace jamrheo::io {
-namespace {
-
 std::string utc_now() {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
@@ -27,6 +25,15 @@ std::string utc_now() {
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buf;
 }
+
+double seconds_since(const std::string& utc) {
+  std::tm tm{};
+  const char* end = strptime(utc.c_str(), "%Y-%m-%dT%H:%M:%SZ", &tm);
+  if (end == nullptr || *end != '\0') return std::nan("");
+  return std::difftime(std::time(nullptr), timegm(&tm));
+}
+
+namespace {
 
 std::vector<double> flatten(const Vec2Array& v) {
   std::vector<double> out;
@@ -49,7 +56,9 @@ void write_meta(Hdf5File& f, const Meta& meta) {
   f.set_attr("/meta", "argv", meta.argv);
   f.set_attr("/meta", "protocol", meta.protocol);
   f.set_attr("/meta", "protocol_file", meta.protocol_file);
-  f.set_attr("/meta", "created", utc_now());
+  const std::string now = utc_now();
+  f.set_attr("/meta", "created", meta.created.empty() ? now : meta.created);
+  f.set_attr("/meta", "written", now);
 }
 
 void write_packing_group(Hdf5File& f, const std::string& group, const State& s, double alpha) {
@@ -171,6 +180,8 @@ Meta read_meta(const Hdf5File& f) {
     if (f.has_attr("/meta", "protocol")) m.protocol = f.attr_string("/meta", "protocol");
     if (f.has_attr("/meta", "protocol_file")) m.protocol_file = f.attr_string("/meta", "protocol_file");
     if (f.has_attr("/meta", "seed")) m.seed = f.attr_int("/meta", "seed");
+    if (f.has_attr("/meta", "created")) m.created = f.attr_string("/meta", "created");
+    if (f.has_attr("/meta", "written")) m.written = f.attr_string("/meta", "written");
   }
   return m;
 }
@@ -178,6 +189,20 @@ Meta read_meta(const Hdf5File& f) {
 std::string schema_of(const std::string& path) {
   const Hdf5File f(path, Hdf5File::Mode::kRead);
   return f.has_attr("/", "schema") ? f.attr_string("/", "schema") : "";
+}
+
+RunStamp read_run_stamp(const std::string& path) {
+  const Hdf5File f(path, Hdf5File::Mode::kRead);
+  RunStamp r;
+  r.schema = f.has_attr("/", "schema") ? f.attr_string("/", "schema") : "";
+  // A run's group is named after its schema ("jamrheo/startup" -> /startup) and holds its status.
+  const std::string group = r.schema.rfind("jamrheo/", 0) == 0 ? r.schema.substr(7) : "";
+  if (!group.empty() && group != "/packing" && f.exists(group) && f.has_attr(group, "status"))
+    r.status = f.attr_string(group, "status");
+  const Meta m = read_meta(f);
+  r.created = m.created;
+  r.written = m.written;
+  return r;
 }
 
 PackingData read_packing(const std::string& path) {

@@ -66,7 +66,9 @@ std::vector<OptionSpec> integrator_and_scene_keys() {
                  "(0: never)")),
       fixed(integer("frame_every", d.frame_every, 0, 1e9,
                     "store a configuration frame (H5MD, /particles) at every k-th output and the last (0: none)")),
-      real("checkpoint_interval", d.checkpoint_interval, 0, 1e9, "s", "wall time between checkpoints (0: none)"),
+      real("checkpoint_interval", d.checkpoint_interval, 0, 1e9, "s",
+           "wall time between rewrites of the running output (its checkpoint), and at least 99 times a write's "
+           "duration (0: only at the start and the end)"),
       integer("max_steps", d.max_steps, 0, 9e15, "integrator step budget (0: none); spending it is a failure"),
   };
 }

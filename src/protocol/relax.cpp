@@ -294,7 +294,12 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     if (book.cross(k, make, t, gamma_at(t, y), y.data(), steps_now, run.events)) ++run.sliding_pairs;
   };
 
-  auto wall_last_ckpt = Clock::now(), wall_last_progress = Clock::now();
+  RefreshClock refresh(opt.checkpoint_interval);
+  auto wall_last_progress = Clock::now();
+  auto write_checkpoint = [&] {
+    refresh.write([&] { cb.checkpoint(run); });
+    run.write_wall = refresh.total_write_seconds();
+  };
   auto housekeeping = [&](double t, const Eigen::VectorXd& y, double h) -> bool {
     if (cb.progress && since(wall_last_progress) > 1.0) {
       snapshot(t, y, h);
@@ -307,10 +312,9 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
       run.message = "stopped by a signal; continue with --resume";
       return true;
     }
-    if (cb.checkpoint && opt.checkpoint_interval > 0 && since(wall_last_ckpt) > opt.checkpoint_interval) {
+    if (cb.checkpoint && refresh.due()) {
       snapshot(t, y, h);
-      cb.checkpoint(run);
-      wall_last_ckpt = Clock::now();
+      write_checkpoint();
     }
     return false;
   };
@@ -357,6 +361,11 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   };
   double t_stop = stop_after(run.t);
   in.start(run.t, run.y, run.last_step, t_stop);
+  // The output exists, status running, before the first step: a run can be looked at at once.
+  if (cb.checkpoint) {
+    snapshot(run.t, run.y, run.last_step);
+    write_checkpoint();
+  }
   Eigen::VectorXd ytmp;
   int failures_in_row = 0;
   while (run.next_sample < times.size()) {

@@ -140,7 +140,7 @@ Oscillated oscillate(const OscillateRequest& rq, const RelaxHooks& hooks,
   Oscillated out;
   out.sweep = rq.linear || sweep.sweeps();
   const auto lin = linear_moduli(d.state, d.alpha, ro, sweep.points);
-  const io::Meta meta{rq.argv, rq.keys.to_toml(), rq.keys.file_text(), d.meta.seed};
+  const io::Meta meta{rq.argv, rq.keys.to_toml(), rq.keys.file_text(), d.meta.seed, io::utc_now(), ""};
   if (rq.linear) {
     out.G0 = physics::shear_modulus_hessian(d.state, physics::PowerLawContact{d.alpha, 1.0}).G0;
     for (const auto& pt : sweep.points) {

@@ -166,10 +166,14 @@ std::string relax_report(const std::string& output, const protocol::RelaxRun& r)
                    r.options.integrator == integrate::IntegratorKind::kEsdirk ? "ARKODE ESDIRK" : "CVODE BDF", c.steps,
                    c.rhs_evals, c.linear_setups, c.analyses, c.nonlinear_iterations, c.error_test_failures,
                    c.nonlinear_failures, c.order_reductions, c.restarts);
-  fmt::format_to(out, "  wall time         {:.2f} s{}\n", r.wall,
+  fmt::format_to(out, "  wall time         {:.2f} s{}{}\n", r.wall,
                  r.events.empty() || r.wall <= 0
                      ? ""
-                     : fmt::format(" ({:.0f} events per second)", static_cast<double>(r.events.size()) / r.wall));
+                     : fmt::format(" ({:.0f} events per second)", static_cast<double>(r.events.size()) / r.wall),
+                 r.wall > 0 && r.write_wall > 0
+                     ? fmt::format("; writing the output while it ran {:.3f} s ({:.2f} %)", r.write_wall,
+                                   100 * r.write_wall / r.wall)
+                     : "");
   if (!r.message.empty()) fmt::format_to(out, "  note              {}\n", r.message);
   return text;
 }
@@ -209,6 +213,56 @@ EventFilter event_filter_from(const protocol::Options& k) {
   return f;
 }
 
+bool event_matches(const EventFilter& flt, double t, std::int32_t i, std::int32_t j, int kind) {
+  if (flt.kind == "make" && kind <= 0) return false;
+  if (flt.kind == "break" && kind >= 0) return false;
+  if (t < flt.t_min || t > flt.t_max) return false;
+  return flt.particle < 0 || i == flt.particle || j == flt.particle;
+}
+
+std::string crossing_header() {
+  return fmt::format("# {:>14} {:>12} {:>6} {:>6} {:>6} {:>12} {:>5} {:>11}\n", "t", "gamma", "i", "j", "kind",
+                     "ddelta/dt", "graze", "excursion");
+}
+
+std::string crossing_line(const protocol::ContactEvent& e) {
+  return fmt::format("  {:>14.8e} {:>12.4e} {:>6} {:>6} {:>6} {:>12.4e} {:>5} {:>11.3e}\n", e.t, e.gamma, e.i, e.j,
+                     e.kind > 0 ? "make" : "break", e.rate, e.graze, e.excursion);
+}
+
+std::string run_stamp_line(const std::string& path, const io::RunStamp& st) {
+  std::string kind = st.schema.rfind("jamrheo/", 0) == 0 ? st.schema.substr(8) : st.schema;
+  std::string text = kind.empty() ? path : fmt::format("{}: a {} file", path, kind);
+  if (!st.status.empty()) text += fmt::format(", status {}", st.status);
+  if (st.status == "running") {
+    const double ago = io::seconds_since(st.written);
+    text += fmt::format(" (still running, or stopped without a trace: last written {}{})",
+                        st.written.empty() ? "at an unknown time" : st.written,
+                        std::isfinite(ago) ? fmt::format(", {:.0f} s ago", ago) : "");
+  } else if (!st.written.empty()) {
+    text += fmt::format(", written {}", st.written);
+  }
+  return text + "\n";
+}
+
+std::string run_info_report(const std::string& path, const io::RelaxFile& d) {
+  const auto& r = d.run;
+  std::string text = run_stamp_line(path, io::read_run_stamp(path));
+  auto out = std::back_inserter(text);
+  const double gamma = r.samples.empty() ? 0.0 : r.samples.back().gamma;
+  fmt::format_to(out, "  reached           t = {:.6e} tau0, gamma = {:.6e} ({} outputs, {} contact crossings)\n", r.t,
+                 gamma, r.samples.size(), r.events.size());
+  if (!r.message.empty()) fmt::format_to(out, "  message           {}\n", r.message);
+  if (!d.meta.created.empty()) fmt::format_to(out, "  begun             {}\n", d.meta.created);
+  fmt::format_to(out, "the packing it began from:\n");
+  io::PackingData p;
+  p.state = d.packing;
+  p.alpha = d.alpha;
+  p.meta = d.meta;
+  text += info_report(path, p);
+  return text;
+}
+
 std::string events_report(const std::string& path, const io::RelaxFile& d, const EventFilter& flt) {
   std::string text;
   auto out = std::back_inserter(text);
@@ -222,10 +276,7 @@ std::string events_report(const std::string& path, const io::RelaxFile& d, const
   const auto episodes = protocol::contact_episodes(E, band);
   long makes = 0, breaks = 0, grazes = 0, shown = 0, matched = 0;
   auto pass = [&](double t, std::int32_t i, std::int32_t j, int kind) {
-    if (flt.kind == "make" && kind <= 0) return false;
-    if (flt.kind == "break" && kind >= 0) return false;
-    if (t < flt.t_min || t > flt.t_max) return false;
-    if (flt.particle >= 0 && i != flt.particle && j != flt.particle) return false;
+    if (!event_matches(flt, t, i, j, kind)) return false;
     ++matched;
     if (flt.limit >= 0 && shown >= flt.limit) return false;
     ++shown;
@@ -235,14 +286,13 @@ std::string events_report(const std::string& path, const io::RelaxFile& d, const
     (e.kind > 0 ? makes : breaks)++;
     grazes += e.graze;
   }
+  if (d.run.status == protocol::RunStatus::kRunning)
+    fmt::format_to(out, "# {}", run_stamp_line(path, {"", "running", d.meta.created, d.meta.written}));
   if (flt.view == "crossings") {
     fmt::format_to(out, "# {}: {} contact crossings (status {})\n", path, E.size(), name(d.run.status));
-    fmt::format_to(out, "# {:>14} {:>12} {:>6} {:>6} {:>6} {:>12} {:>5} {:>11}\n", "t", "gamma", "i", "j", "kind",
-                   "ddelta/dt", "graze", "excursion");
+    text += crossing_header();
     for (const auto& e : E)
-      if (pass(e.t, e.i, e.j, e.kind))
-        fmt::format_to(out, "  {:>14.8e} {:>12.4e} {:>6} {:>6} {:>6} {:>12.4e} {:>5} {:>11.3e}\n", e.t, e.gamma, e.i,
-                       e.j, e.kind > 0 ? "make" : "break", e.rate, e.graze, e.excursion);
+      if (pass(e.t, e.i, e.j, e.kind)) text += crossing_line(e);
   } else {
     fmt::format_to(out, "# {}: {} contact crossings in {} episodes (band |delta| < {:.3e}; status {})\n", path,
                    E.size(), episodes.size(), band, name(d.run.status));

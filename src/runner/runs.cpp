@@ -24,6 +24,51 @@ void check_writable(const std::string& output) {
   std::remove(probe.c_str());
 }
 
+namespace {
+
+/// Whether two paths name one file: both exist and share device and inode (so symlinks, hard
+/// links and relative spellings are seen through), or both are absent and spell the same path.
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ea, eb;
+  const bool xa = std::filesystem::exists(a, ea), xb = std::filesystem::exists(b, eb);
+  if (xa && xb) {
+    std::error_code ec;
+    return std::filesystem::equivalent(a, b, ec);
+  }
+  if (xa || xb) return false;
+  std::error_code ec1, ec2;
+  return std::filesystem::weakly_canonical(a, ec1) == std::filesystem::weakly_canonical(b, ec2) && !ec1 && !ec2;
+}
+
+}  // namespace
+
+void claim_outputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs,
+                   ExistingOutput existing, bool resumable) {
+  for (std::size_t k = 0; k < outputs.size(); ++k) {
+    const std::string& out = outputs[k];
+    if (out.empty()) continue;
+    for (const auto& in : inputs)
+      if (!in.empty() && same_file(out, in))
+        throw InputError(fmt::format("the output {} is the input {} (the same file); give the output another name",
+                                     out, in));
+    for (std::size_t q = 0; q < k; ++q)
+      if (!outputs[q].empty() && same_file(out, outputs[q]))
+        throw InputError(fmt::format("the outputs {} and {} are the same file", outputs[q], out));
+  }
+  for (const auto& out : outputs) {
+    if (out.empty()) continue;
+    std::error_code ec;
+    const auto st = std::filesystem::symlink_status(out, ec);
+    const bool present = !ec && std::filesystem::exists(st);
+    if (present && std::filesystem::is_directory(out, ec))
+      throw FileError(fmt::format("{}: is a folder, not an output file", out));
+    if (present && existing == ExistingOutput::kKeep)
+      throw OutputExistsError(fmt::format("{} exists and is kept; --overwrite replaces it{}", out,
+                                          resumable ? ", --resume continues the run it holds" : ""));
+    if (existing != ExistingOutput::kResume || !present) check_writable(out);
+  }
+}
+
 Prepared prepare(const protocol::Options& keys, const std::string& output, const std::string& argv) {
   check_writable(output);
   Prepared out;
@@ -48,10 +93,41 @@ Prepared prepare(const protocol::Options& keys, const std::string& output, const
   sum.add("newton_iterations", static_cast<std::int64_t>(r.newton_iterations));
   sum.add("seconds", r.seconds);
   for (bool b : o.net.rattler) sum.rattler.push_back(b ? 1 : 0);
-  const io::Meta meta{argv, keys.to_toml(), keys.file_text(), keys.get_int("seed")};
+  const io::Meta meta{argv, keys.to_toml(), keys.file_text(), keys.get_int("seed"), io::utc_now(), ""};
   io::write_packing(output, r.state, out.options.alpha, &sum, meta);
   return out;
 }
+
+namespace {
+
+/// The schema a protocol's runs are written under.
+std::string schema_of_protocol(const std::string& protocol) {
+  if (protocol == "reverse") return "jamrheo/reversal";
+  return "jamrheo/" + protocol;
+}
+
+/// --resume continues only a run of the protocol asked for, and of the packing given (if one is).
+void check_resumes_kind(const RelaxRequest& rq, const io::RelaxFile& d) {
+  const std::string have = io::schema_of(rq.output), want = schema_of_protocol(rq.keys.protocol());
+  if (have != want)
+    throw InputError(fmt::format("{}: --resume of a {} run, but the file is a {} file (schema {}); resume it with "
+                                 "its own subcommand, or give another output",
+                                 rq.output, rq.keys.protocol(), have.substr(have.find('/') + 1), have));
+  if (rq.packing.empty()) return;
+  const auto p = io::read_packing(rq.packing);
+  const State& a = p.state;
+  const State& b = d.packing;
+  bool same = a.size() == b.size() && a.box.Lx() == b.box.Lx() && a.box.Ly() == b.box.Ly() &&
+              a.box.gamma() == b.box.gamma() && p.alpha == d.alpha;
+  for (std::size_t k = 0; same && k < a.size(); ++k)
+    same = a.pos[k] == b.pos[k] && a.radius[k] == b.radius[k];
+  if (!same)
+    throw InputError(fmt::format("{}: --resume with the packing {}, but the run in it is of another packing ({} "
+                                 "disks against {}); give the run's own packing, or none",
+                                 rq.output, rq.packing, b.size(), a.size()));
+}
+
+}  // namespace
 
 Relaxed relax(const RelaxRequest& rq, const RelaxHooks& hooks) {
   State packing;
@@ -65,6 +141,7 @@ Relaxed relax(const RelaxRequest& rq, const RelaxHooks& hooks) {
       throw FileError(
           fmt::format("{}: --resume needs the output file of an earlier run, and there is none", rq.output));
     auto d = io::read_relax(rq.output);
+    check_resumes_kind(rq, d);
     if (protocol::complete(d.run.status)) {
       out.run = std::move(d.run);
       out.already_complete = true;
@@ -97,6 +174,7 @@ Relaxed relax(const RelaxRequest& rq, const RelaxHooks& hooks) {
     alpha = d.alpha;
     meta.argv = rq.argv;
     meta.seed = d.meta.seed;
+    meta.created = io::utc_now();
   }
   run.options = protocol::relax_from(keys, rq.resume ? rq.output : "relax options");
   meta.protocol = keys.to_toml();
@@ -126,9 +204,15 @@ protocol::QuasistaticRun quasistatic(const std::string& packing, const protocol:
   physics::require_jammed(d.state, packing, "quasistatic");
   protocol::QuasistaticRun run;
   run.options = protocol::quasistatic_from(keys, "quasistatic options");
-  const io::Meta meta{argv, keys.to_toml(), keys.file_text(), d.meta.seed};
+  io::Meta meta{argv, keys.to_toml(), keys.file_text(), d.meta.seed, io::utc_now(), ""};
   auto save = [&](const protocol::QuasistaticRun& r) { io::write_quasistatic(output, d.state, d.alpha, r, meta); };
-  protocol::quasistatic(d.state, d.alpha, run, save, should_stop);
+  // Written before the first strain (status running), then as often as the refresh clock allows.
+  protocol::RefreshClock refresh(protocol::RefreshClock::kDefaultInterval);
+  refresh.write([&] { save(run); });
+  auto after_step = [&](const protocol::QuasistaticRun& r) {
+    if (refresh.due()) refresh.write([&] { save(r); });
+  };
+  protocol::quasistatic(d.state, d.alpha, run, after_step, should_stop);
   save(run);
   return run;
 }

@@ -12,7 +12,7 @@ import sys
 import h5py
 import numpy as np
 
-SKIP = ("wall", "seconds", "argv", "created")
+SKIP = ("wall", "seconds", "argv", "created", "written")
 
 
 def skipped(name):

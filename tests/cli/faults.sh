@@ -76,7 +76,7 @@ for k in $(seq 1 "$kills"); do
     opens q.h5 && ok || bad "quasistatic killed (trial $k): q.h5 does not open"
     partial=$((partial + 1))
   fi
-  "$J" "${quasi[@]}" -o q.h5 >/dev/null && ok || bad "quasistatic rerun (trial $k)"
+  "$J" "${quasi[@]}" -o q.h5 --overwrite >/dev/null && ok || bad "quasistatic rerun (trial $k)"
   out=$($cmp ref_q.h5 q.h5 /quasistatic/sigma_xy) && ok || bad "quasistatic rerun (trial $k) differs: $out"
 done
 echo "quasistatic: $kills kills, $partial left a partial file that opens; every rerun bit for bit"

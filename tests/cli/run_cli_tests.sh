@@ -3,6 +3,7 @@
 # clear line and the documented exit code, and nothing is left under an output name on failure.
 set -u
 J="$1"
+case $J in /*) ;; *) J=$(pwd)/$J ;; esac
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 pass=0
@@ -198,8 +199,8 @@ expect_rc 2 "gamma_max = 0.001 must be larger than gamma_min = 0.01" -- "$J" sta
 expect_rc 2 "gamma_dot = '0' is out of range" -- "$J" startup "$T/p.h5" --gamma-dot 0 -o "$T/x.h5"
 
 # Quasistatic shear.
-expect_rc 0 "finished \\(log schedule, 40 strains" -- "$J" quasistatic "$T/p.h5" "$here/protocols/quasistatic.toml" --steps 40 -o "$T/q.h5"
-st=$($PY -c "import h5py,sys; f=h5py.File(sys.argv[1]); print(len(f['/quasistatic/gamma']), f['/quasistatic'].attrs['status'])" "$T/q.h5")
+expect_rc 0 "finished \\(log schedule, 40 strains" -- "$J" quasistatic "$T/p.h5" "$here/protocols/quasistatic.toml" --steps 40 -o "$T/qs.h5"
+st=$($PY -c "import h5py,sys; f=h5py.File(sys.argv[1]); print(len(f['/quasistatic/gamma']), f['/quasistatic'].attrs['status'])" "$T/qs.h5")
 [ "$st" = "41 finished" ] && ok || bad "quasistatic file: '$st'"
 expect_rc 2 "schedule = 'random' \\(allowed: fixed, log\\)" -- "$J" quasistatic "$T/p.h5" --schedule random -o "$T/x.h5"
 expect_rc 0 "finished" -- "$J" quasistatic "$T/p.h5" --steps 20 --frame-every 10 -o "$T/qf.h5"
@@ -207,7 +208,7 @@ expect_rc 0 "quasistatic shear at gamma = 0.01 \\(step 20, frame 2 of 3\\)" -- "
 expect_rc 0 "wrote 64 disks in 3 frames" -- "$J" export "$T/qf.h5" -o "$T/qf.xyz"
 qt=$(/usr/bin/python3 -c "import h5py,sys; t=h5py.File(sys.argv[1])['/particles/all/position/time']; print(['%.3g' % x for x in t[:]], 'unit' in t.attrs)" "$T/qf.h5")
 [ "$qt" = "['0', '2.07e-06', '0.01'] False" ] && ok || bad "quasistatic frames are labelled '$qt'"
-expect_rc 3 "stored no frames" -- "$J" draw "$T/q.h5" -o "$T/qx.png"
+expect_rc 3 "stored no frames" -- "$J" draw "$T/qs.h5" -o "$T/qx.png"
 expect_rc 2 "gamma_min = 0.1 must be below gamma_max" -- "$J" quasistatic "$T/p.h5" --gamma-min 0.1 -o "$T/x.h5"
 
 # Oscillation: one run, a sweep with its table, the linear response alone, resume, plots, errors.
@@ -274,7 +275,7 @@ for f in "$here"/protocols/*.toml; do
     *oscillate*) args=(oscillate "$T/tiny.h5" "$f" --cycles 1 --omega 0.1 --omega-max 0 --gamma0 1e-6 --gamma0-max 0) ;;
     *) args=(quasistatic "$T/tiny.h5" "$f" --steps 3 --gamma-max 0.002) ;;
   esac
-  expect_rc 0 "" -- "$J" "${args[@]}" -o "$T/proto.h5"
+  expect_rc 0 "" -- "$J" "${args[@]}" -o "$T/proto.h5" --overwrite
 done
 
 # Ensembles: the same per-sample results with 1 and 2 workers and with 1 and 2 MPI ranks; a study
@@ -581,6 +582,81 @@ print(len(names) > 50, diff)" "$T/dg_a/analysis.h5" "$T/dg_un_a/analysis.h5")
 [ "$st" = "True []" ] && ok || bad "analysis of the unpacked digest differs: '$st'"
 mkdir -p "$T/dg_other" && sed 's/packings = 3/packings = 4/' "$T/dg/study.toml" >"$T/dg_other/study.toml"
 expect_rc 1 "dg1.h5: digests another study" -- $DG pack "$T/dg_other" "$T/dg3.h5" "$T/dg1.h5"
+
+# A run never destroys what the user has: an output that is an input (the same path, a symlink,
+# a hard link, another spelling) is refused before any work, exit 2, and the input is untouched.
+cp "$T/p.h5" "$T/own.h5"
+ln -s own.h5 "$T/own_link.h5"
+ln "$T/own.h5" "$T/own_hard.h5"
+own_sum=$(sha256sum <"$T/own.h5")
+for o in own.h5 own_link.h5 own_hard.h5 "./sub/../own.h5"; do
+  mkdir -p "$T/sub"
+  expect_rc 2 "the output $o is the input own.h5" -- env -C "$T" "$J" relax own.h5 --gamma0 1e-6 --t-end 1 -o "$o"
+done
+expect_rc 2 "is the input" -- env -C "$T" "$J" startup own.h5 --gamma-dot 1e-3 --gamma-max 1e-5 -o own_link.h5
+expect_rc 2 "is the input" -- env -C "$T" "$J" quasistatic own.h5 --steps 3 -o own_hard.h5
+expect_rc 2 "is the input" -- env -C "$T" "$J" oscillate own.h5 --cycles 1 -o own_link.h5
+expect_rc 2 "is the input" -- env -C "$T" "$J" export own.h5 -o own_link.h5 --format text
+expect_rc 2 "is the input" -- env -C "$T" "$J" import own.h5 -o own_hard.h5
+cp "$here/protocols/prepare.toml" "$T/proto_in.toml"
+expect_rc 2 "is the input proto_in.toml" -- env -C "$T" "$J" prepare proto_in.toml -o proto_in.toml
+expect_rc 2 "is the input" -- env -C "$T" "$J" draw own.drawing.h5 -o own.png
+[ "$own_sum" = "$(sha256sum <"$T/own.h5")" ] && cmp -s "$here/protocols/prepare.toml" "$T/proto_in.toml" && ok ||
+  bad "a refused output changed its input"
+[ ! -e "$T/own.png" ] && ok || bad "a refused draw wrote its picture"
+
+# An existing output is kept (exit 7, naming --overwrite and --resume) unless the user says so.
+expect_rc 0 "" -- "$J" relax "$T/p.h5" --gamma0 1e-6 --t-end 10 -o "$T/kept.h5"
+kept_sum=$(sha256sum <"$T/kept.h5")
+expect_rc 7 "kept.h5 exists and is kept; --overwrite replaces it, --resume continues" -- \
+  "$J" relax "$T/p.h5" --gamma0 1e-6 --t-end 5 -o "$T/kept.h5"
+expect_rc 7 "exists and is kept; --overwrite replaces it$" -- "$J" prepare --N 16 -o "$T/kept.h5"
+expect_rc 7 "exists and is kept" -- "$J" export "$T/p.h5" -o "$T/p.txt"
+[ "$kept_sum" = "$(sha256sum <"$T/kept.h5")" ] && ok || bad "a kept output was changed"
+expect_rc 0 "" -- "$J" relax "$T/p.h5" --gamma0 1e-6 --t-end 5 -o "$T/kept.h5" --overwrite
+[ "$kept_sum" != "$(sha256sum <"$T/kept.h5")" ] && ok || bad "--overwrite did not replace the output"
+expect_rc 2 "give one of them" -- "$J" relax "$T/p.h5" -o "$T/kept.h5" --overwrite --resume
+
+# --resume continues only a run of the subcommand asked for, and of the packing given.
+expect_rc 2 "--resume of a startup run, but the file is a relax file" -- \
+  "$J" startup "$T/p.h5" --gamma-dot 1e-6 -o "$T/kept.h5" --resume
+expect_rc 2 "of another packing" -- "$J" relax "$T/tiny.h5" -o "$T/kept.h5" --resume
+expect_rc 0 "already finished" -- "$J" relax "$T/p.h5" -o "$T/kept.h5" --resume
+
+# Pictures fail like the rest: one line, the formats that exist, nothing left behind.
+expect_rc 2 "pictures are drawn as .png, .pdf or .svg, not '.bmpx'" -- "$J" draw "$T/kept.h5" -o "$T/x.bmpx"
+expect_rc 2 "pictures are drawn as" -- "$J" events "$T/kept.h5" --plot "$T/x.gif"
+out=$(MPLBACKEND=no-such-backend "$J" draw "$T/kept.h5" -o "$T/x.png" 2>&1)
+rc=$?
+[ $rc -eq 3 ] && [ "$(wc -l <<<"$out")" -eq 1 ] && grep -q "the plot failed (draw.py exited 1: .*no-such-backend" <<<"$out" &&
+  ok || bad "a failing plot script: rc $rc, '$out'"
+[ ! -e "$T/x.png" ] && [ ! -e "$T/x.drawing.h5" ] && [ ! -e "$T/x.bmpx" ] && ok || bad "a failed drawing left files behind"
+
+# A running run can be looked at: its file exists from the start (status running), info, events and
+# draw say so, and events --follow prints the crossings as they are written until the run ends.
+expect_rc 0 "" -- "$J" prepare --N 128 --pressure 1e-4 --seed 3 -o "$T/live_p.h5"
+"$J" relax "$T/live_p.h5" --gamma0 1e-4 --t-end 1e7 --checkpoint-interval 0.05 -o "$T/live.h5" >/dev/null 2>&1 &
+live=$!
+for _ in $(seq 1 100); do [ -e "$T/live.h5" ] && break; sleep 0.05; done
+kill -STOP $live
+sleep 0.3  # a rename under way completes
+expect_rc 0 "a relax file, status running \(still running, or stopped without a trace: last written .*s ago\)" -- \
+  "$J" info "$T/live.h5"
+expect_rc 0 "status running" -- "$J" events "$T/live.h5"
+expect_rc 0 "still running" -- "$J" draw "$T/live.h5" -o "$T/live.png"
+timeout 2 "$J" events "$T/live.h5" --follow >"$T/follow1.txt"
+[ $? -eq 124 ] && grep -q "^# following .*status running" "$T/follow1.txt" && ok ||
+  bad "events --follow on a stopped-but-running run should wait: $(head -2 "$T/follow1.txt")"
+"$J" events "$T/live.h5" --follow >"$T/follow.txt" &
+follow=$!
+kill -CONT $live
+wait $live && ok || bad "the followed relaxation failed"
+wait $follow && ok || bad "events --follow did not end with the run"
+n_follow=$(grep -c '^  [0-9]' "$T/follow.txt")
+n_all=$("$J" events "$T/live.h5" --limit 1000000 | grep -c '^  [0-9]')
+[ "$n_follow" -eq "$n_all" ] && [ "$n_all" -gt 0 ] && tail -1 "$T/follow.txt" | grep -q "status finished" && ok ||
+  bad "events --follow printed $n_follow crossings, the finished file has $n_all: $(tail -1 "$T/follow.txt")"
+expect_rc 2 "--follow prints as the run goes" -- "$J" events "$T/live.h5" --follow --plot "$T/e.png"
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -14,6 +14,11 @@ struct InputError : std::runtime_error {
 struct FileError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+/// An output that already exists and was not to be replaced (no --overwrite, no --resume):
+/// nothing was done and the file is as it was.
+struct OutputExistsError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 /// A numerical method that did not reach its target (minimiser, linear solve, integrator).
 struct ConvergenceError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -27,6 +32,8 @@ enum ExitCode : int {
   kExitFile = 3,
   kExitConvergence = 4,
   kExitInterrupted = 5,
+  kExitSamplesFailed = 6,  ///< a study in which some samples failed (the others are complete)
+  kExitOutputExists = 7,   ///< the output exists and was kept (give --overwrite or --resume)
 };
 
 /// The exit code of an error, and the words that introduce its message ("input error", "file
@@ -38,6 +45,7 @@ struct ErrorClass {
 inline ErrorClass classify(const std::exception& e) {
   if (dynamic_cast<const InputError*>(&e)) return {kExitInput, "input error"};
   if (dynamic_cast<const FileError*>(&e)) return {kExitFile, "file error"};
+  if (dynamic_cast<const OutputExistsError*>(&e)) return {kExitOutputExists, "output kept"};
   if (dynamic_cast<const ConvergenceError*>(&e)) return {kExitConvergence, "not converged"};
   return {kExitInternal, "internal error"};
 }

@@ -28,7 +28,16 @@ struct Meta {
   std::string protocol;       ///< the resolved protocol, as TOML
   std::string protocol_file;  ///< the protocol file's text verbatim, if one was given
   std::int64_t seed = -1;
+  /// When the run began (UTC, ISO 8601); "" : now. Kept by every rewrite of a running run's
+  /// file and on --resume; /meta/written says when this version of the file was written.
+  std::string created;
+  std::string written;  ///< read back from a file; write_meta sets it to now
 };
+
+/// The time now, UTC, ISO 8601 to the second ("2026-12-21T14:05:03Z").
+std::string utc_now();
+/// Seconds since a utc_now() text; NaN if it does not parse.
+double seconds_since(const std::string& utc);
 
 /// Scalar results of a preparation, written as attributes of /summary.
 using SummaryValue = std::variant<double, std::int64_t>;
@@ -51,6 +60,13 @@ PackingData read_packing(const std::string& path);
 
 /// The /schema attribute of a jamrheo HDF5 file ("" if it has none): which reader it is for.
 std::string schema_of(const std::string& path);
+
+/// What a jamrheo output file says of itself: its schema, the status of the run it holds ("" for
+/// a packing), and when the run began and this version of the file was written.
+struct RunStamp {
+  std::string schema, status, created, written;
+};
+RunStamp read_run_stamp(const std::string& path);
 
 class Hdf5File;
 /// Pieces shared by every output schema: /meta, a packing group, and atomic writing (the

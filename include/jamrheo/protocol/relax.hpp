@@ -122,7 +122,10 @@ struct RelaxOptions {
   /// A configuration frame (positions, velocities, spins, box) at every frame_every-th output,
   /// counting from the first, and at the last (0: none).
   std::int64_t frame_every = 0;
-  double checkpoint_interval = 600.0;  ///< wall seconds between checkpoints (0: none)
+  /// Wall seconds between rewrites of the output while the run goes on (its checkpoint, which
+  /// `info`, `events --follow` and `draw` read); RefreshClock keeps writing under 1 % of the
+  /// run. 0: written only at the start and the end.
+  double checkpoint_interval = RefreshClock::kDefaultInterval;
   std::int64_t max_steps = 0;          ///< integrator step budget (0: none); exceeding it is a failure
 };
 
@@ -175,6 +178,7 @@ struct RelaxRun {
   std::int64_t rebuilds = 0;
   std::int64_t recoveries = 0;  ///< solver failures recovered by a restart with modes synced
   double wall = 0.0;            ///< seconds, summed over resumed segments
+  double write_wall = 0.0;      ///< seconds of it spent writing the output (this segment; not stored)
   RunStatus status = RunStatus::kRunning;
   std::string message;
   // Checkpoint: the state at time t, the pairs and modes, the last step size.
@@ -228,7 +232,9 @@ std::vector<double> output_times(const RelaxOptions& opt);
 
 struct RelaxCallbacks {
   std::function<bool()> should_stop;                ///< polled after every step (signals)
-  std::function<void(const RelaxRun&)> checkpoint;  ///< called every checkpoint_interval, and at the end
+  /// Called at the start (the output exists from the first moment, status running), as often as
+  /// RefreshClock(checkpoint_interval) allows, and at the end.
+  std::function<void(const RelaxRun&)> checkpoint;
   std::function<void(const RelaxRun&)> progress;    ///< called about once a second
 };
 

@@ -18,6 +18,11 @@ std::string packing_report(const State& s, const physics::PackingObservables& o)
 std::string prepare_report(const std::string& output, const Prepared& p);
 /// A packing file: its packing report and what its summary holds.
 std::string info_report(const std::string& path, const io::PackingData& d);
+/// The first line `info`, `events` and `draw` print of a run's file: what it is, its status and,
+/// while it runs, when it was last written and how long ago.
+std::string run_stamp_line(const std::string& path, const io::RunStamp& stamp);
+/// `info` of a relaxation-family file: the stamp, how far the run got, and the packing it began from.
+std::string run_info_report(const std::string& path, const io::RelaxFile& d);
 /// G0 both ways, their relative difference, and whether the strain step changed contacts.
 std::string modulus_report(const std::string& path, const Moduli& m);
 /// G_r or sigma / (G0 gamma) at the first and last outputs, contact events, the integrator's work.
@@ -40,6 +45,11 @@ EventFilter event_filter_from(const protocol::Options& keys);
 /// The contact-change log of a relaxation file as a table, and a summary; InputError for a
 /// filter outside its allowed values.
 std::string events_report(const std::string& path, const io::RelaxFile& d, const EventFilter& filter);
+/// Whether a crossing passes the filter's kind, time and particle (not its limit).
+bool event_matches(const EventFilter& filter, double t, std::int32_t i, std::int32_t j, int kind);
+/// The crossings view's column header, and one crossing as a line of it (`events`, `events --follow`).
+std::string crossing_header();
+std::string crossing_line(const protocol::ContactEvent& e);
 
 /// `ensemble --dry-run`: the study's conditions, protocols and what is done in `folder`.
 std::string study_plan_report(const protocol::Study& st, const io::StudyPlan& plan, const std::string& folder);

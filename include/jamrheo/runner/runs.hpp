@@ -22,6 +22,19 @@ namespace jamrheo::runner {
 /// FileError before any computation if `output` cannot be written.
 void check_writable(const std::string& output);
 
+/// What may become of an output file that already exists.
+enum class ExistingOutput {
+  kKeep,       ///< refuse the run (the default: a result is never replaced without a word)
+  kOverwrite,  ///< --overwrite: replace it
+  kResume,     ///< --resume: continue the run it holds
+};
+/// The outputs of one command, checked before any work: InputError if an output is the same file
+/// as an input (through symlinks, hard links or relative paths) or as another output;
+/// OutputExistsError if an output exists and `existing` is kKeep (`resumable`: the message
+/// names --resume too); FileError if one cannot be written. Empty paths are skipped.
+void claim_outputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs,
+                   ExistingOutput existing, bool resumable = false);
+
 struct Prepared {
   minimize::PrepareOptions options;
   minimize::PrepareResult result;

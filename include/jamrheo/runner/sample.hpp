@@ -24,8 +24,6 @@ namespace jamrheo::runner {
 io::SampleMarker run_sample(const protocol::Study& st, const protocol::Sample& smp, const std::string& dir,
                             const std::function<bool()>& should_stop = {});
 
-/// Exit code of a study in which some samples failed (the others are complete).
-inline constexpr int kExitSamplesFailed = 6;
 
 /// The counts of a study's run, its progress lines and its closing summary.
 class StudyTally {

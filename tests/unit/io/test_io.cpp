@@ -35,7 +35,7 @@ TEST_CASE("HDF5 packing round trip is exact and carries its metadata") {
   io::Summary sum;
   sum.add("G0", 0.5);
   sum.add("n_rattlers", std::int64_t{3});
-  io::Meta meta{"jamrheo prepare --N 30", "[prepare]\nN = 30\n", "", 99};
+  io::Meta meta{"jamrheo prepare --N 30", "[prepare]\nN = 30\n", "", 99, "", ""};
   const auto path = tmp.file("p.h5");
   io::write_packing(path, s, 2.5, &sum, meta);
   CHECK_FALSE(fs::exists(path + ".part"));

@@ -374,7 +374,7 @@ TEST_CASE("a study's tally counts samples and gives the run's exit code") {
   CHECK(line.find("[3/4] c/s2 failed") == 0);
   CHECK(line.find("FIRE budget") != std::string::npos);
   const auto [text, code] = t.summary("f", false);
-  CHECK(code == runner::kExitSamplesFailed);
+  CHECK(code == kExitSamplesFailed);
   CHECK(text.find("failed c/s2: not converged: FIRE budget") != std::string::npos);
   CHECK(t.summary("f", true).second == kExitInterrupted);
   runner::StudyTally ok(1, 0);
@@ -410,4 +410,36 @@ TEST_CASE("the flag tables of events, draw and analyze give their structs' defau
   auto bad = runner::draw_keys();
   bad.set("events", "3:1", "test");
   CHECK(test::input_error_of([&] { runner::draw_from(bad); }).find("0 <= T1 < T2") != std::string::npos);
+}
+
+TEST_CASE("an output is never an input, and an existing one is kept unless the caller says otherwise") {
+  const fs::path d = scratch("claim");
+  const std::string in = (d / "in.h5").string(), out = (d / "out.h5").string();
+  std::ofstream(in) << "packing";
+  fs::create_symlink("in.h5", d / "link.h5");
+  fs::create_hard_link(in, d / "hard.h5");
+  using runner::ExistingOutput;
+  for (const auto* o : {"in.h5", "link.h5", "hard.h5", "sub/../in.h5"}) {
+    fs::create_directories(d / "sub");
+    CHECK_THROWS_AS(runner::claim_outputs({(d / o).string()}, {in}, ExistingOutput::kOverwrite), InputError);
+  }
+  // A relative spelling of the same path, the file not yet there: the same file all the same.
+  CHECK_THROWS_AS(runner::claim_outputs({(d / "new.h5").string()}, {(d / "sub" / ".." / "new.h5").string()},
+                                        ExistingOutput::kKeep),
+                  InputError);
+  CHECK_THROWS_AS(runner::claim_outputs({out, (d / "sub/../out.h5").string()}, {in}, ExistingOutput::kKeep),
+                  InputError);
+  CHECK_NOTHROW(runner::claim_outputs({out, ""}, {in, ""}, ExistingOutput::kKeep));
+  CHECK_FALSE(fs::exists(out + ".part"));
+  std::ofstream(out) << "result";
+  CHECK_THROWS_AS(runner::claim_outputs({out}, {in}, ExistingOutput::kKeep), OutputExistsError);
+  CHECK_NOTHROW(runner::claim_outputs({out}, {in}, ExistingOutput::kOverwrite));
+  CHECK_NOTHROW(runner::claim_outputs({out}, {in}, ExistingOutput::kResume));
+  std::ifstream kept(out);
+  std::string text;
+  kept >> text;
+  CHECK(text == "result");
+  CHECK(classify(OutputExistsError("x")).exit_code == kExitOutputExists);
+  CHECK_THROWS_AS(runner::claim_outputs({d.string()}, {in}, ExistingOutput::kOverwrite), FileError);
+  fs::remove_all(d);
 }
