@@ -12,7 +12,7 @@ out=${2:-out/creep}
 mkdir -p "$out"
 cd "$out"
 [ -f p256_1e-3.h5 ] || "$J" prepare --N 256 --pressure 1e-3 --seed 1 -o p256_1e-3.h5 >/dev/null
-one() { timeout 150 "$J" creep p256_1e-3.h5 --sigma "$1" --t-end 1e5 -o "creep_$1.h5" >/dev/null 2>&1 || true; }
+one() { timeout 150 "$J" creep p256_1e-3.h5 --sigma "$1" --t-end 1e5 -o "creep_$1.h5" --overwrite >/dev/null 2>&1 || true; }
 for pair in "1e-8 1e-6" "1e-5 3e-5" "1e-4 3e-4" "1e-3"; do
   for s in $pair; do one "$s" & done
   wait

@@ -15,11 +15,11 @@ cd "$out"
 rm -rf sweep sweep.h5 verlet_*.h5
 start=$(date +%s.%N)
 "$J" oscillate p256_1e-3.h5 --omega 1e-9 --omega-max 1 --omegas-per-decade 1 --gamma0 1e-6 --cycles 5 \
-  --checkpoint-interval 0 -o sweep.h5 >/dev/null
+  --checkpoint-interval 0 -o sweep.h5 --overwrite >/dev/null
 end=$(date +%s.%N)
 for w in 1 1e-2; do
   "$J" oscillate p256_1e-3.h5 --omega $w --gamma0 1e-6 --cycles 2 --integrator verlet --dt 0.03 \
-    --checkpoint-interval 0 -o verlet_$w.h5 >/dev/null
+    --checkpoint-interval 0 -o verlet_$w.h5 --overwrite >/dev/null
 done
 /usr/bin/python3 - "$start" "$end" <<'EOP'
 import sys, h5py, numpy as np

@@ -7,13 +7,13 @@ J=$(realpath "${1:-build/jamrheo}")
 out=${2:-out/bench}
 mkdir -p "$out"
 cd "$out"
-"$J" prepare --N 256 --pressure 1e-3 --seed 1 -o se_p1e-3.h5 >/dev/null
-"$J" prepare --N 256 --pressure 3.16e-4 --seed 1 -o se_p3e-4.h5 >/dev/null
+"$J" prepare --N 256 --pressure 1e-3 --seed 1 -o se_p1e-3.h5 --overwrite >/dev/null
+"$J" prepare --N 256 --pressure 3.16e-4 --seed 1 -o se_p3e-4.h5 --overwrite >/dev/null
 echo "| packing | gamma_dot | gamma_max | rtol | events | steps | steps / event | setups / event | wall (s) |"
 echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
 run() {  # run PACKING GAMMA_DOT GAMMA_MAX RTOL
   local f="se_$(basename "$1" .h5)_g$2_r$4.h5"
-  "$J" startup "$1" --gamma-dot "$2" --gamma-max "$3" --rtol "$4" -o "$f" >/dev/null
+  "$J" startup "$1" --gamma-dot "$2" --gamma-max "$3" --rtol "$4" -o "$f" --overwrite >/dev/null
   /usr/bin/python3 - "$f" "$1" "$2" "$3" "$4" <<'EOP'
 import sys, h5py
 f = h5py.File(sys.argv[1], "r")

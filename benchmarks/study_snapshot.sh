@@ -27,7 +27,7 @@ k=$((${#parts[@]} + 1))
 $PY "$here/benchmarks/study_digest.py" pack "$snap" "$results/digest/part-$k.h5" "${parts[@]}"
 # The analysis of every sample so far, from the digests alone (what the repository can redo).
 $PY "$here/benchmarks/study_digest.py" unpack "$results"/digest/part-*.h5 "$snap/all"
-"$J" analyze "$snap/all" -o "$snap/analysis" >"$snap/analyze.log"
+"$J" analyze "$snap/all" -o "$snap/analysis" --overwrite >"$snap/analyze.log"
 cp "$snap/analysis/report.md" "$snap/analysis/analysis.h5" "$results/"
 cp "$snap/analysis/"*.png "$results/"
 tail -n 3 "$snap/analyze.log"

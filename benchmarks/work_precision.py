@@ -18,7 +18,7 @@ import numpy as np
 
 
 def run(jamrheo, packing, out, args):
-    cmd = [jamrheo, "relax", packing, "-o", out] + args
+    cmd = [jamrheo, "relax", packing, "-o", out, "--overwrite"] + args
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     with h5py.File(out) as f:
         s = dict(f["/solver"].attrs)

@@ -8,10 +8,10 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/setup.sh" "$root/build"
 out="$root/out/demo"
 mkdir -p "$out"
-"$root/build/jamrheo" prepare "$root/protocols/prepare.toml" -o "$out/packing.h5"
+"$root/build/jamrheo" prepare "$root/protocols/prepare.toml" -o "$out/packing.h5" --overwrite
 "$root/build/jamrheo" modulus "$out/packing.h5"
-"$root/build/jamrheo" relax "$out/packing.h5" "$root/protocols/relax.toml" -o "$out/relax.h5"
+"$root/build/jamrheo" relax "$out/packing.h5" "$root/protocols/relax.toml" -o "$out/relax.h5" --overwrite
 "$root/build/jamrheo" events "$out/relax.h5" --limit 10
 /usr/bin/python3 "$root/src/analysis/plot_relax.py" "$out/relax.h5" -o "$out/G_r.png"
-"$root/build/jamrheo" draw "$out/relax.h5" -o "$out/packing.png"
+"$root/build/jamrheo" draw "$out/relax.h5" -o "$out/packing.png" --overwrite
 echo "packing, relaxation, plot and drawing written to out/demo/ (packing.h5, relax.h5, G_r.png, packing.png)"
