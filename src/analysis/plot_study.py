@@ -32,7 +32,9 @@ def load(path):
         name = f"N{int(c['N'][k])}_p{c['pressure'][k]:.3e}_a{c['alpha'][k]:g}"
         conds.append(dict(
             k=k, name=name, N=int(c["N"][k]), p=float(c["pressure"][k]), alpha=float(c["alpha"][k]),
-            G0=float(c["G0"][k]), tau=float(c["tau_star"][k]), tau_se=float(c["tau_star_se"][k]),
+            G0=float(c["G0"][k]), tau=float(c["tau_star"][k]),
+            # G_r is averaged over the relaxed packings in linear response: normalised by their G0.
+            G0r=float(c["G0_relaxed"][k]) if "G0_relaxed" in c else float(c["G0"][k]), tau_se=float(c["tau_star_se"][k]),
             G0_se=float(c["G0_se"][k]), gd=c["gamma_dagger"][k, :], gd_se=c["gamma_dagger_se"][k, :],
             gdd=float(c["gamma_dot_dagger"][k]), gdd_est=float(c["gamma_dot_dagger_est"][k]),
             gdm=c["gamma_dagger_median"][k, :] if "gamma_dagger_median" in c else None,
@@ -41,7 +43,9 @@ def load(path):
     ex = {}
     e = f["/exponents"]
     for k in range(len(e["value"])):
-        ex[e.attrs[f"e{k}_name"]] = (float(e["value"][k]), float(e["se"][k]))
+        # By the exponent's stable id (files before ids: by its name).
+        key = e.attrs.get(f"e{k}_id", e.attrs[f"e{k}_name"])
+        ex[key] = (float(e["value"][k]), float(e["se"][k]))
     return f, conds, list(c["deltas"][:]), ex
 
 
@@ -137,7 +141,7 @@ def fig2(conds, out):
     fig, ax = plt.subplots(figsize=(5, 4))
     for c, col in zip(cs, colours(len(cs))):
         r = c["g"]["relax"]
-        band(ax, r["t"][:], r["G_r"][:] / c["G0"], r["G_r_se"][:] / c["G0"], color=col, label=f"p = {c['p']:.2g}")
+        band(ax, r["t"][:], r["G_r"][:] / c["G0r"], r["G_r_se"][:] / c["G0r"], color=col, label=f"p = {c['p']:.2g}")
     ax.axhline(1.0, color="k", lw=0.8, ls="--")
     ax.set(xscale="log", yscale="log", xlabel=r"$t/\tau_0$", ylabel=r"$G_r(t)/G_0$",
            title=f"Stress relaxation, N = {cs[0]['N']} (cf. Fig. 2; one amplitude: "
@@ -174,7 +178,7 @@ def fig2_amplitudes(c, out):
     keys = sorted(ra.keys(), key=lambda k: float(ra[k].attrs["gamma0"]))
     for k, col in zip(keys, colours(len(keys))):
         a = ra[k]
-        band(ax, a["t"][:], a["G_r"][:] / c["G0"], a["G_r_se"][:] / c["G0"], color=col,
+        band(ax, a["t"][:], a["G_r"][:] / c["G0r"], a["G_r_se"][:] / c["G0r"], color=col,
              label=rf"$\gamma_0$ = {float(a.attrs['gamma0']):.0e}")
     ax.axhline(1.0, color="k", lw=0.8, ls="--")
     npk = int(np.max(ra[keys[0]]["n"][:])) if keys else 0
@@ -195,9 +199,9 @@ def fig3(conds, ex, out):
     cs = [c for c in conds if c["alpha"] == 2.0]
     if not cs:
         return print("fig3: no harmonic conditions; skipped")
-    mu = exponent(ex, "G0 finite-size collapse", 0.5)
-    lam = exponent(ex, "tau* finite-size collapse", 1.13)
-    theta = exponent(ex, "theta: R = G_r / G0 against s = t / tau* (the paper's)", mu / lam)
+    mu = exponent(ex, "mu", 0.5)
+    lam = exponent(ex, "lambda", 1.13)
+    theta = exponent(ex, "theta_fit", mu / lam)
     Ns = sorted({c["N"] for c in cs})
     col = dict(zip(Ns, colours(len(Ns))))
     fig, axs = plt.subplots(1, 3, figsize=(14, 4))
@@ -224,7 +228,7 @@ def fig3(conds, ex, out):
         t, G = c["g"]["relax"]["t"][:], c["g"]["relax"]["G_r"][:]
         keep = t >= 10.0
         s = t[keep] / c["tau"]
-        master.append(G[keep] / c["G0"])
+        master.append(G[keep] / c["G0r"])
         axs[2].plot(s, master[-1], color=cc, lw=1, label=f"N={c['N']}, p={c['p']:.1g}")
         if len(s):
             smin, smax = min(smin, s.min()), max(smax, s.max())
@@ -323,7 +327,7 @@ def fig4_5(conds, deltas, ex, out, fixed=None):
     save(fig, out, "fig4_quasistatic")
     if not cs:
         return
-    nu = exponent(ex, "onset collapse sigma/(G0 gamma) against gamma / p^nu, harmonic", np.nan)
+    nu = exponent(ex, "nu_harmonic_onset_collapse", np.nan)
     fig, axs = plt.subplots(1, 2, figsize=(12, 4.5))
     quasistatic_panel(axs[0], cs, 1.0, r"$\gamma/p$")
     axs[0].set_title(f"(a) Softening, harmonic, N = {cs[0]['N']} (cf. Fig. 5)")
@@ -340,7 +344,7 @@ def fig6(conds, deltas, ex, out):
     cs = with_data(conds, "quasistatic", 2.5)
     if not cs:
         return print("fig6: no Hertzian quasistatic data; skipped")
-    nu = exponent(ex, "onset collapse sigma/(G0 gamma) against gamma / p^nu, alpha = 2.50", np.nan)
+    nu = exponent(ex, "nu_hertz_onset_collapse", np.nan)
     fig, axs = plt.subplots(1, 2, figsize=(12, 4.5))
     quasistatic_panel(axs[0], cs, 2.0 / 3.0, r"$\gamma/p^{2/3}$")
     axs[0].set_title(f"(a) Softening, Hertzian, N = {cs[0]['N']} (cf. Fig. 6)")
@@ -360,7 +364,7 @@ def fig7(conds, ex, out, least=1.0):
     cs = [c for c in conds if c["alpha"] == 2.0 and c["g"] is not None and "quasistatic" in c["g"]]
     if not cs:
         return print("fig7: no quasistatic data; skipped")
-    tau = exponent(ex, "contact-change density collapse", 0.5)
+    tau = exponent(ex, "tau", 0.5)
     fig, axs = plt.subplots(1, 3, figsize=(14, 4))
     ps = sorted({c["p"] for c in cs})
     pmid = ps[len(ps) // 2]
@@ -457,7 +461,7 @@ def fig8(conds, ex, out):
     if c is None:
         return print("fig8: no start-up data; skipped")
     su, rates = startup_rates(c)
-    theta = exponent(ex, "theta: R = G_r / G0 against s = t / tau* (the paper's)", 0.44)
+    theta = exponent(ex, "theta_fit", 0.44)
     fig, ax = plt.subplots(figsize=(6, 4.5))
     ins = ax.inset_axes([0.6, 0.58, 0.37, 0.38])
     ys, curves, tmin, tmax = [], [], np.inf, 0.0

@@ -38,7 +38,7 @@ double theta_of_master_curve(const std::vector<ConditionData>& conds, const std:
     const auto& a = res[k].relax;
     for (std::size_t i = 0; i < a.x.size(); ++i) {
       if (a.x[i] < t_min) continue;
-      const double r = a.mean[i] / res[k].G0;
+      const double r = a.mean[i] / res[k].G0_relaxed;
       // The initial decay only: a mean that rises above R_min again later (one packing's plastic
       // event during its relaxation) is not the short-time power law.
       if (!(r >= R_min)) break;
@@ -138,7 +138,9 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
                                   const AnalysisOptions& opt) {
   ConditionResult r;
   r.samples = idx.size();
-  std::vector<double> g0, z, dz, first;
+  std::vector<double> g0, z, dz, first, g0_relaxed, final_relaxed;
+  std::vector<bool> intact;
+  std::size_t unsettled = 0;
   std::vector<Curve> relax, qs, ncc, mk, br;
   std::map<double, std::vector<Curve>> su, su_t;
   std::vector<const std::vector<OscillationPoint>*> osc;
@@ -155,7 +157,14 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
     z.push_back(s.z);
     dz.push_back(s.delta_z);
     first.push_back(s.first_change);
-    if (!s.relax.x.empty()) relax.push_back(s.relax);
+    if (!s.relax.x.empty()) {
+      relax.push_back(s.relax);
+      g0_relaxed.push_back(s.G0);
+      final_relaxed.push_back(s.relax.y.back());
+      // Only a run that has settled can be said to have ended away from its G0.
+      intact.push_back(!s.relax_settled || std::abs(s.relax.y.back() / s.G0 - 1.0) <= opt.rearranged_tol);
+      unsettled += s.relax_settled ? 0 : 1;
+    }
     if (!s.qs.x.empty()) {
       qs.push_back(s.qs);
       ncc.push_back(s.qs_ncc);
@@ -193,11 +202,36 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
   r.delta_z = mean_se(dz).mean;
   r.gamma_cc = mean_se(first).mean;
   const int b = opt.bins_per_decade;
-  r.relax = log_bin_average(relax, b);
-  const auto R = scaled(r.relax.mean, 1.0 / r.G0);
-  r.tau_star = relax.empty() ? kNaN : crossing_down(r.relax.x, R, 1.0 + opt.delta_tau);
+  // The linear-response ensemble: the relaxed packings that did not rearrange (their final G_r is
+  // within rearranged_tol of their own G0), as the paper's (verified in the linear regime) were.
+  r.relaxed = relax.size();
+  std::vector<Curve> linear_resp;
+  std::vector<double> linear_g0, linear_final;
+  for (std::size_t k = 0; k < relax.size(); ++k)
+    if (intact[k]) {
+      linear_resp.push_back(relax[k]);
+      linear_g0.push_back(g0_relaxed[k]);
+      linear_final.push_back(final_relaxed[k]);
+    }
+  r.rearranged = relax.size() - linear_resp.size();
+  r.unsettled = unsettled;
+  r.relax = log_bin_average(linear_resp, b);
+  r.G0_relaxed = linear_resp.empty() ? kNaN : mean_se(linear_g0).mean;
+  r.G_r_final = linear_resp.empty() ? kNaN : mean_se(linear_final).mean;
+  // tau* as the paper defines it: where <G_r> has decayed to within Delta of its final value, the
+  // numerator and the denominator over the same packings.
+  const auto R = scaled(r.relax.mean, 1.0 / r.G_r_final);
+  r.tau_star = linear_resp.empty() ? kNaN : crossing_down(r.relax.x, R, 1.0 + opt.delta_tau);
   for (const double dt : opt.delta_tau_alternatives)
-    r.tau_star_alt.push_back(relax.empty() ? kNaN : crossing_down(r.relax.x, R, 1.0 + dt));
+    r.tau_star_alt.push_back(linear_resp.empty() ? kNaN : crossing_down(r.relax.x, R, 1.0 + dt));
+  r.tau_star_G0 =
+      linear_resp.empty() ? kNaN : crossing_down(r.relax.x, scaled(r.relax.mean, 1.0 / r.G0_relaxed), 1.0 + opt.delta_tau);
+  // The same with the packings that rearranged kept in: what leaving them out changes.
+  r.tau_star_all = kNaN;
+  if (!relax.empty()) {
+    const auto all = log_bin_average(relax, b);
+    r.tau_star_all = crossing_down(all.x, scaled(all.mean, 1.0 / mean_se(final_relaxed).mean), 1.0 + opt.delta_tau);
+  }
   r.gamma_dagger.assign(opt.deltas.size(), kNaN);
   if (!qs.empty()) {
     r.qs = log_bin_average(qs, b);
@@ -318,17 +352,34 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
       Ns.insert(c.N);
     }
   }
+  // Packings behind the exponents: all, those relaxed, sheared quasistatically, started up.
+  std::size_t n_all = 0, n_relaxed = 0, n_qs = 0, n_startup = 0;
+  for (std::size_t k = 0; k < conds.size(); ++k) {
+    n_all += conds[k].samples.size();
+    n_relaxed += res[k].relaxed;
+    for (const auto& smp : conds[k].samples) {
+      n_qs += smp.qs.x.empty() ? 0 : 1;
+      n_startup += smp.startup.empty() ? 0 : 1;
+    }
+  }
+  auto nu_id = [](double alpha) {
+    return alpha == 2.0 ? std::string("nu_harmonic") : alpha == 2.5 ? std::string("nu_hertz") : "nu_alpha_" + fmt_g(alpha);
+  };
   // Harmonic curves grouped by N: x = p N^2.
-  auto by_N = [&](auto value, double w_power) {
+  // Only the conditions with x in [collapse_x_min, collapse_x_max] and p < p_below enter.
+  auto by_N = [&](auto value, double w_power, double p_below = std::numeric_limits<double>::infinity()) {
     std::vector<CollapseCurve> curves;
     for (std::int64_t N : Ns) {
       CollapseCurve cc;
       cc.w = std::pow(static_cast<double>(N), w_power);
-      for (std::size_t k = 0; k < conds.size(); ++k)
-        if (harmonic(conds[k]) && conds[k].N == N) {
-          cc.x.push_back(conds[k].pressure * static_cast<double>(N * N));
+      for (std::size_t k = 0; k < conds.size(); ++k) {
+        const double x = conds[k].pressure * static_cast<double>(N * N);
+        if (harmonic(conds[k]) && conds[k].N == N && x >= opt.collapse_x_min && x <= opt.collapse_x_max &&
+            conds[k].pressure < p_below) {
+          cc.x.push_back(x);
           cc.y.push_back(value(res[k]));
         }
+      }
       curves.push_back(cc);
     }
     return curves;
@@ -371,6 +422,13 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
         std::move(paper));
     if (se) out.back().weighted = sign * fit_power_law(s.p, s.y, s.sy).exponent;
   };
+  // The stable id of the exponent just added, whether it is the paper's estimator, and the
+  // packings behind it.
+  auto tag = [&](std::string id, bool primary, std::size_t packings) {
+    out.back().id = std::move(id);
+    out.back().primary = primary;
+    out.back().n_packings = packings;
+  };
   // Half the spread of the finite values (NaN: none).
   auto spread = [](const std::vector<double>& v) {
     double lo = kNaN, hi = kNaN;
@@ -396,8 +454,10 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
 
   const auto mu_c = fit_collapse(by_N([](const ConditionResult& r) { return r.G0; }, 2.0), 0.0, 1.5);
   add("G0 finite-size collapse", "mu", mu_c.exponent, "G0 N^(2 mu) against p N^2, harmonic", "1/2");
+  tag("mu", true, n_all);
   power("G0 against p at the largest N", "mu", at_largest_N([](const ConditionResult& r) { return r.G0; }, 2.0), 1.0,
         "power-law fit G0 ~ p^mu, harmonic, N = " + std::to_string(n_max), "1/2 (large pN^2)");
+  tag("mu_largest_N", false, n_all);
 
   // tau* at the level Delta of the analysis, and at the alternative levels for the spread.
   std::vector<double> tau_deltas{opt.delta_tau};
@@ -407,10 +467,20 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
       return j == 0 ? r.tau_star : (j - 1 < r.tau_star_alt.size() ? r.tau_star_alt[j - 1] : kNaN);
     };
   };
-  const std::string tau_windows = "G_r(tau*) = (1 + Delta) G0 with Delta = " + list(tau_deltas);
+  const std::string tau_windows = "<G_r>(tau*) = (1 + Delta) <G_r(end)> with Delta = " + list(tau_deltas);
+  const std::string x_window =
+      std::isfinite(opt.collapse_x_max) || opt.collapse_x_min > 0
+          ? fmt_g(opt.collapse_x_min) + " <= p N^2 <= " + fmt_g(opt.collapse_x_max)
+          : "every p N^2 of the study";
   const auto lam_c = fit_collapse(by_N(tau_at(0), -2.0), 0.0, 3.0);
-  add("tau* finite-size collapse", "lambda", lam_c.exponent, "tau* / N^(2 lambda) against p N^2, harmonic",
+  add("tau* finite-size collapse (the paper's: <G_r>(tau*) = (1 + 1/e) times its final value)", "lambda",
+      lam_c.exponent,
+      "tau* / N^(2 lambda) against x = p N^2, harmonic, " + x_window +
+          "; <G_r> and its final value over the same relaxed packings, those that rearranged left out; collapse "
+          "residual " +
+          fmt_g(lam_c.residual, 3),
       "1.13 (theory 1)");
+  tag("lambda", true, n_relaxed);
   if (windows && tau_deltas.size() > 1) {
     std::vector<double> v;
     for (std::size_t j = 0; j < tau_deltas.size(); ++j)
@@ -420,6 +490,7 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
   }
   power("tau* against p at the largest N", "lambda", at_largest_N(tau_at(0), 2.0), -1.0,
         "power-law fit tau* ~ p^-lambda, harmonic, N = " + std::to_string(n_max), "1.13");
+  tag("lambda_largest_N", false, n_relaxed);
   if (windows && tau_deltas.size() > 1) {
     std::vector<double> v;
     for (std::size_t j = 0; j < tau_deltas.size(); ++j) {
@@ -428,6 +499,26 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
     }
     out.back().systematic = std::isfinite(out.back().value) ? spread(v) : kNaN;
     out.back().windows = tau_windows;
+  }
+
+  // Secondary estimators of lambda, each another choice the paper does not make.
+  {
+    const auto v = fit_collapse(by_N(tau_at(0), -2.0, 0.99e-2), 0.0, 3.0);
+    add("tau* finite-size collapse without p = 1e-2", "lambda", v.exponent,
+        "as lambda, the conditions at p >= 1e-2 left out; residual " + fmt_g(v.residual, 3), "1.13");
+    tag("lambda_without_p1e-2", false, n_relaxed);
+    const auto g = fit_collapse(by_N([](const ConditionResult& r) { return r.tau_star_G0; }, -2.0), 0.0, 3.0);
+    add("tau* against the mean G0 of the relaxed packings, collapse", "lambda", g.exponent,
+        "<G_r>(tau*) = (1 + 1/e) <G0> of the same packings (not the final value); residual " + fmt_g(g.residual, 3),
+        "1.13");
+    tag("lambda_tau_G0", false, n_relaxed);
+    const auto i = fit_collapse(by_N([](const ConditionResult& r) { return r.tau_star_all; }, -2.0), 0.0, 3.0);
+    add("tau* with the packings that rearranged kept in, collapse", "lambda", i.exponent,
+        "the paper's tau* over every relaxed packing, those whose final G_r is more than rearranged_tol from their G0 "
+        "(out of linear response) included; residual " +
+            fmt_g(i.residual, 3),
+        "1.13");
+    tag("lambda_with_rearranged", false, n_relaxed);
   }
 
   // Other contact laws: the paper's scaling in terms of the typical contact stiffness
@@ -449,8 +540,10 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
     power("G0 / k against p / k" + suffix(alpha), "mu",
           over_k(at_largest_N([](const ConditionResult& c) { return c.G0; }, alpha)), alpha - 1.0,
           "power-law fit G0/k ~ (p/k)^mu with k = p^((alpha-2)/(alpha-1)), N = " + nmax, "1/2");
+    tag("mu_alpha_" + fmt_g(alpha), false, n_all);
     power("tau* against k / p" + suffix(alpha), "lambda", at_largest_N(tau_at(0), alpha), -(alpha - 1.0),
           "power-law fit tau* ~ (k/p)^lambda with k = p^((alpha-2)/(alpha-1)), N = " + nmax, "1.13 (theory 1)");
+    tag("lambda_alpha_" + fmt_g(alpha), false, n_relaxed);
   }
 
   // Master curve G_r / G0 against t / tau*, short-time power law: theta as the paper defines it,
@@ -462,6 +555,7 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
                   "power-law fit of R = G_r/G0 against s = t/tau* where t >= %g tau0 and R >= %g, harmonic",
                   opt.theta_t_min, opt.theta_R_min);
     add("theta: R = G_r / G0 against s = t / tau* (the paper's)", "theta", theta, m, "0.44 (= mu / lambda)");
+    tag("theta_fit", true, n_relaxed);
     if (windows) {
       std::vector<double> v{theta};
       for (const double tm : {opt.theta_t_min, 3.0 * opt.theta_t_min})
@@ -482,7 +576,7 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
         const double si = a.x[i] / res[k].tau_star;
         if (a.x[i] >= opt.theta_t_min && si <= opt.theta_s_max) {
           s.push_back(si);
-          R.push_back(a.mean[i] / res[k].G0 - 1.0);
+          R.push_back(a.mean[i] / res[k].G0_relaxed - 1.0);
         }
       }
     }
@@ -490,8 +584,16 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
         "power-law fit of (G_r - G0)/G0 against t/tau*, t >= 10 tau0, t <= 0.1 tau*, harmonic: the decay beyond the "
         "plateau, not the paper's R",
         "0.44 is for R itself");
+    tag("theta_excess", false, n_relaxed);
     add("mu / lambda from the collapses", "theta", mu_c.exponent / lam_c.exponent,
         "ratio of the two collapse exponents", "0.44");
+    tag("theta_mu_over_lambda", true, n_relaxed);
+    // The paper's theta = mu / lambda, tested inside the data: the difference and its bootstrap se
+    // (the two are correlated through tau*, so their own se do not add).
+    const double theta_fit = theta_of_master_curve(conds, res, opt.theta_t_min, opt.theta_R_min);
+    add("theta fitted minus mu / lambda (0 if theta = mu / lambda holds)", "theta - mu/lambda",
+        theta_fit - mu_c.exponent / lam_c.exponent, "difference of theta_fit and theta_mu_over_lambda", "0");
+    tag("theta_fit_minus_mu_over_lambda", false, n_relaxed);
   }
   // nu from gamma-dagger(Delta) at each Delta, each with the spread over the Deltas beside it.
   for (double alpha : alphas) {
@@ -501,6 +603,7 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
       power("softening strain gamma-dagger(" + fmt_g(opt.deltas[d]) + ") against p" + suffix(alpha), "nu",
             at_largest_N([d](const ConditionResult& r) { return r.gamma_dagger[d]; }, alpha), 1.0,
             "power-law fit gamma-dagger ~ p^nu at the largest N", nu_paper(alpha));
+      tag(nu_id(alpha) + (d == reference_delta(opt) ? "" : "_delta_" + fmt_g(opt.deltas[d])), d == reference_delta(opt), n_qs);
       v.push_back(out.back().value);
     }
     if (windows && opt.deltas.size() > 1)
@@ -517,6 +620,7 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
     power("median of the packings' gamma-dagger(" + fmt_g(opt.deltas.empty() ? 0.0 : opt.deltas[d]) + ") against p" +
               suffix(alpha),
           "nu", s, 1.0, "power-law fit at the largest N; each packing's own crossing", nu_paper(alpha));
+    tag(nu_id(alpha) + "_median", false, n_qs);
   }
   // nu as the paper's collapse exponent over the onset of softening.
   for (double alpha : alphas) {
@@ -526,6 +630,7 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
         "where it has fallen by " +
             fmt_g(opt.nu_drop_min) + " ... " + fmt_g(opt.nu_drop_max) + ", at the largest N",
         nu_paper(alpha));
+    tag(nu_id(alpha) + "_onset_collapse", false, n_qs);
     if (windows) {
       std::vector<double> v{nu};
       std::string w;
@@ -562,6 +667,7 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
         "n_cc / p^tau against gamma / p, quasistatic, harmonic, where the mean counts >= " + fmt_g(m) +
             " contact changes per packing (n_cc N >= " + fmt_g(m) + ")",
         "1/2");
+    tag("tau", true, n_qs);
     if (m > 0.0) {
       out.back().systematic = spread({ncc_collapse(0.5 * m), out.back().value, ncc_collapse(2.0 * m)});
       out.back().windows = "n_cc N >= " + fmt_g(0.5 * m) + ", " + fmt_g(m) + ", " + fmt_g(2.0 * m);
@@ -570,9 +676,11 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
   power("closing rate gamma-dot-dagger against p", "1 + lambda",
         at_largest_N([](const ConditionResult& r) { return r.gamma_dot_dagger; }, 2.0), 1.0,
         "power-law fit, gamma-dot-dagger where gamma*(rate) = gamma-dagger(0.1), harmonic, largest N", "2.1");
+  tag("one_plus_lambda", true, n_startup);
   power("gamma-dagger / tau* against p", "1 + lambda",
         at_largest_N([](const ConditionResult& r) { return r.gamma_dot_dagger_est; }, 2.0), 1.0,
         "power-law fit of the estimate gamma-dagger(0.1) / tau*, harmonic, largest N", "2.1");
+  tag("one_plus_lambda_estimate", false, n_startup);
   {
     std::vector<double> p, N, g;
     std::set<double> ps;
@@ -591,7 +699,9 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
     else if (Ns.size() >= 2)
       ab[1] = fit_power_law(N, g).exponent;
     add("first contact change against p", "a", ab[0], "fit gamma_cc ~ p^a N^b, harmonic, quasistatic", "1/2");
+    tag("gamma_cc_p", true, n_qs);
     add("first contact change against N", "b", ab[1], "same fit", "-1");
+    tag("gamma_cc_N", true, n_qs);
   }
   // Eq. 16: the contact-change density at the softening strain, n_cc(gamma-dagger) ~ Delta z, at
   // the largest harmonic N; gamma-dagger(0.1) of the mean curve, and the packings' median.
@@ -620,6 +730,7 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
               (median ? " (the packings' median)" : " (of the mean curve)") +
               " against delta z, harmonic, N = " + std::to_string(n_max),
           "1 (Eq. 16)");
+      tag(median ? "kappa_median" : "kappa", !median, n_qs);
     }
   }
   return out;
@@ -657,6 +768,13 @@ StudyAnalysis analyse_study(const std::vector<ConditionData>& conds, const Analy
     s.z = sd([](const ConditionResult& r) { return r.z; });
     s.delta_z = sd([](const ConditionResult& r) { return r.delta_z; });
     s.tau_star = sd([](const ConditionResult& r) { return r.tau_star; });
+    s.tau_star_G0 = sd([](const ConditionResult& r) { return r.tau_star_G0; });
+    s.tau_star_all = sd([](const ConditionResult& r) { return r.tau_star_all; });
+    s.G0_relaxed = sd([](const ConditionResult& r) { return r.G0_relaxed; });
+    s.G_r_final = sd([](const ConditionResult& r) { return r.G_r_final; });
+    s.relaxed = a.conditions[c].relaxed;
+    s.rearranged = a.conditions[c].rearranged;
+    s.unsettled = a.conditions[c].unsettled;
     s.tau_star_alt.resize(a.conditions[c].tau_star_alt.size());
     for (std::size_t j = 0; j < s.tau_star_alt.size(); ++j)
       s.tau_star_alt[j] = sd([j](const ConditionResult& r) { return r.tau_star_alt[j]; });

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/core/json.hpp"
 #include "jamrheo/io/exchange.hpp"
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/io/quasistatic_file.hpp"
@@ -16,27 +17,6 @@
 
 namespace jamrheo::cli {
 
-namespace {
-
-std::string json_string(const std::string& v) {
-  std::string out = "\"";
-  for (const char c : v) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      out += fmt::format("\\u{:04x}", static_cast<int>(c));
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
-
-std::string json_number(double x) {
-  if (std::abs(x) >= 1e308) return "null";  // unbounded
-  return fmt::format("{}", x);
-}
-
-}  // namespace
 
 std::string key_table_json(const std::string& command, const protocol::Options& table) {
   std::string out;

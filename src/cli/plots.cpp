@@ -93,7 +93,7 @@ int run_analyze(const AnalyzeOptions& opt) {
                           opt.overwrite ? runner::ExistingOutput::kOverwrite : runner::ExistingOutput::kKeep);
   const auto r = runner::analyze(opt.study_dir, opt.output, opt.analysis);
   fmt::print("{}", r.report);
-  fmt::print("\nwrote {} and {}\n", r.h5, r.report_md);
+  fmt::print("\nwrote {}, {} and {}\n", r.h5, r.report_md, r.exponents_json);
   if (opt.plots) run_plot_script("plot_study.py", r.h5, r.folder);
   return kExitOk;
 }

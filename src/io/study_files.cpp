@@ -252,7 +252,27 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
     col(
         "delta_z", [](const auto& r) { return r.delta_z; }, "", "mean z - 4");
     col(
-        "tau_star", [](const auto& r) { return r.tau_star; }, "tau0", "G_r(tau*) = (1 + delta_tau) G0");
+        "tau_star", [](const auto& r) { return r.tau_star; }, "tau0",
+        "the paper's: <G_r>(tau*) = (1 + delta_tau) <G_r(end)>, over the same relaxed packings");
+    col(
+        "tau_star_G0", [](const auto& r) { return r.tau_star_G0; }, "tau0",
+        "<G_r>(tau*) = (1 + delta_tau) <G0> of the relaxed packings (secondary)");
+    col(
+        "tau_star_all", [](const auto& r) { return r.tau_star_all; }, "tau0",
+        "the paper's tau* with the packings that rearranged kept in (secondary)");
+    col(
+        "G0_relaxed", [](const auto& r) { return r.G0_relaxed; }, "k0", "mean G0 of the relaxed packings");
+    col(
+        "G_r_final", [](const auto& r) { return r.G_r_final; }, "k0",
+        "mean over the relaxed packings of G_r at the end of each run");
+    col(
+        "relaxed", [](const auto& r) { return static_cast<double>(r.relaxed); }, "", "packings relaxed");
+    col(
+        "unsettled", [](const auto& r) { return static_cast<double>(r.unsettled); }, "",
+        "relaxed packings whose run ended before G_r settled");
+    col(
+        "rearranged", [](const auto& r) { return static_cast<double>(r.rearranged); }, "",
+        "relaxed packings whose final G_r differs from their G0 by more than rearranged_tol (left out of G_r, tau*)");
     col(
         "gamma_cc", [](const auto& r) { return r.gamma_cc; }, "", "mean strain of the first contact change");
     col(
@@ -407,6 +427,8 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
       we.push_back(x.weighted_se);
       if (!x.windows.empty()) f.set_attr("/exponents", fmt::format("e{}_windows", k), x.windows);
       reps.push_back(static_cast<std::int64_t>(x.replicates));
+      f.set_attr("/exponents", fmt::format("e{}_id", k), x.id);
+      f.set_attr("/exponents", fmt::format("e{}_primary", k), static_cast<std::int64_t>(x.primary ? 1 : 0));
       f.set_attr("/exponents", fmt::format("e{}_name", k), x.name);
       f.set_attr("/exponents", fmt::format("e{}_symbol", k), x.symbol);
       f.set_attr("/exponents", fmt::format("e{}_method", k), x.method);

@@ -7,9 +7,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <iterator>
 
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/core/json.hpp"
 #include "jamrheo/protocol/contact_episodes.hpp"
 
 namespace fs = std::filesystem;
@@ -420,25 +422,29 @@ std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& 
   }
   r += fmt::format(
       "{} conditions, {} finished packings ({} failed, {} not run). Errors are bootstrap standard errors over "
-      "packings ({} replicates). tau*: G_r(tau*) = (1 + {:.4g}) G0 on the ensemble-averaged G_r; "
+      "packings ({} replicates). tau* (the paper's): <G_r>(tau*) = (1 + {:.4g}) <G_r(end)>, the "
+      "ensemble-averaged G_r against its own final value over the same relaxed packings (a packing whose final G_r "
+      "differs from its G0 by more than rearranged_tol has rearranged); "
       "gamma-dagger(Delta): the quasistatic <sigma - sigma(0)>/(<G0> gamma) has fallen by Delta from its value at "
       "the smallest strain; gamma*: the start-up curve has come down to 1 + {:.3g}; gamma-dot-dagger: the rate at "
       "which gamma* reaches gamma-dagger({:.3g}) (of the mean curve; also at the packings' median gamma-dagger, "
       "which one packing's early plastic event does not set).\n\n",
       d.conditions.size(), total, failed, missing, o.bootstrap, o.delta_tau, o.delta_star,
       o.deltas.empty() ? 0.0 : o.deltas[analysis::reference_delta(o)]);
-  r += "## Conditions\n\n| N | p | alpha | packings | G0 | Δz | τ* | ";
+  r += "## Conditions\n\n| N | p | alpha | packings | G0 | Δz | τ* | relaxed (rearranged) | <G_r(end)>/<G0> | τ* vs <G0> | ";
   for (double dl : o.deltas) r += fmt::format("γ†({:g}) | ", dl);
   r += "γ† median of packings | γ_cc | γ̇† | γ̇† at the median γ† | γ†/τ* |\n|";
-  for (std::size_t k = 0; k < 12 + o.deltas.size(); ++k) r += " --- |";
+  for (std::size_t k = 0; k < 15 + o.deltas.size(); ++k) r += " --- |";
   r += "\n";
   for (std::size_t k = 0; k < d.conditions.size(); ++k) {
     const auto& c = d.conditions[k];
     const auto& v = a.conditions[k];
     const auto& e = a.se[k];
-    r += fmt::format("| {} | {:g} | {:g} | {}{} | {} | {} | {} | ", c.N, c.pressure, c.alpha, c.samples.size(),
-                     d.failed[k] ? fmt::format(" ({} failed)", d.failed[k]) : "", pm(v.G0, e.G0),
-                     pm(v.delta_z, e.delta_z), pm(v.tau_star, e.tau_star));
+    r += fmt::format("| {} | {:g} | {:g} | {}{} | {} | {} | {} | {} ({}) | {} | {} | ", c.N, c.pressure, c.alpha,
+                     c.samples.size(), d.failed[k] ? fmt::format(" ({} failed)", d.failed[k]) : "", pm(v.G0, e.G0),
+                     pm(v.delta_z, e.delta_z), pm(v.tau_star, e.tau_star), v.relaxed, v.rearranged,
+                     v.relaxed ? fmt::format("{:.4f}", v.G_r_final / v.G0_relaxed) : "–",
+                     pm(v.tau_star_G0, e.tau_star_G0));
     for (std::size_t dl = 0; dl < o.deltas.size(); ++dl) r += pm(v.gamma_dagger[dl], e.gamma_dagger[dl]) + " | ";
     const std::size_t ref = analysis::reference_delta(o);
     r += (o.deltas.empty() ? std::string("–") : pm(v.gamma_dagger_median[ref], e.gamma_dagger_median[ref])) + " | ";
@@ -501,16 +507,34 @@ std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& 
     r += "\nJ G0 = γ G0/σ: 1 where the strain arrests in linear response; arrested: the fraction of runs whose strain "
          "rate at the end would move the strain by less than 1e-3 of itself over as long again.\n";
   }
-  r +=
-      "\n## Exponents\n\n| quantity | symbol | this study (± bootstrap se) | 95 % bootstrap interval | weighted fit "
-      "(± bootstrap se) | systematic (fit windows) | paper | method |\n| --- | --- | --- | --- | --- | --- | --- | --- "
-      "|\n";
+  const std::string head =
+      "| id | quantity | symbol | this study (± bootstrap se) | 95 % bootstrap interval | weighted fit (± bootstrap se) "
+      "| systematic (fit windows) | paper | packings | method |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | "
+      "--- |\n";
+  auto rows = [&](bool primary) {
+    std::string t;
+    for (const auto& x : a.exponents)
+      if (x.primary == primary)
+        t += fmt::format(
+            "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", x.id, x.name, x.symbol, pm(x.value, x.se),
+            std::isfinite(x.value) && std::isfinite(x.ci_low) ? fmt::format("[{:.3g}, {:.3g}]", x.ci_low, x.ci_high)
+                                                                : "–",
+            std::isfinite(x.weighted) ? pm(x.weighted, x.weighted_se) : "–",
+            std::isfinite(x.systematic) ? fmt::format("± {:.2g} ({})", x.systematic, x.windows) : "–", x.paper,
+            x.n_packings, x.method);
+    return t;
+  };
+  r += "\n## Exponents: the paper's estimators\n\nEach computed as the paper defines it; these are the numbers to "
+       "hold against the paper's.\n\n" +
+       head + rows(true);
   for (const auto& x : a.exponents)
-    r += fmt::format(
-        "| {} | {} | {} | {} | {} | {} | {} | {} |\n", x.name, x.symbol, pm(x.value, x.se),
-        std::isfinite(x.value) && std::isfinite(x.ci_low) ? fmt::format("[{:.3g}, {:.3g}]", x.ci_low, x.ci_high) : "–",
-        std::isfinite(x.weighted) ? pm(x.weighted, x.weighted_se) : "–",
-        std::isfinite(x.systematic) ? fmt::format("± {:.2g} ({})", x.systematic, x.windows) : "–", x.paper, x.method);
+    if (x.id == "theta_fit_minus_mu_over_lambda" && std::isfinite(x.value) && x.se > 0)
+      r += fmt::format("\nθ = μ/λ inside this study: θ_fit − μ/λ = {:.3g} ± {:.2g}, {:.1f} standard errors from 0.\n",
+                       x.value, x.se, std::abs(x.value) / x.se);
+  r += "\n## Other observables (not the paper's estimators)\n\nOther choices of normalisation, fit or ensemble "
+       "statistic; they show how far each choice moves a number, and are never compared with the paper's value as if "
+       "they were its estimator.\n\n" +
+       head + rows(false);
   r += "\nThe interval holds the middle 95 % of the bootstrap replicates. The weighted fit weights each condition "
        "by 1/(se/value)² with its bootstrap se, so that a condition one packing's plastic event has made uncertain "
        "counts less. The systematic error is half the spread of the value over the fit windows or levels named.\n";
@@ -531,7 +555,13 @@ protocol::Options analysis_keys() {
       "analyze",
       {
           integer("bootstrap", d.bootstrap, 0, 1e5, "bootstrap replicates for the error bars (0: none)"),
-          real("delta_tau", d.delta_tau, 1e-6, 100, "", "tau*: G_r(tau*) = (1 + delta_tau) G0 (paper: 1/e)"),
+          real("delta_tau", d.delta_tau, 1e-6, 100, "",
+               "tau*: <G_r>(tau*) = (1 + delta_tau) times its final value (paper: 1/e)"),
+          real("rearranged_tol", d.rearranged_tol, 0, 10, "",
+               "a relaxed packing whose final G_r differs from its G0 by more than this fraction has rearranged"),
+          real("collapse_x_min", d.collapse_x_min, 0, 1e300, "", "finite-size collapses (mu, lambda): p N^2 from ..."),
+          real("collapse_x_max", std::numeric_limits<double>::max(), 0, std::numeric_limits<double>::max(), "",
+               "... to this (the largest: every condition)"),
           real("delta_star", d.delta_star, 1e-6, 100, "", "gamma*: start-up sigma/(G0 gamma) down to 1 + delta_star"),
           integer("bins_per_decade", d.bins_per_decade, 1, 1000, "log bins of the averages"),
           real("theta_t_min", d.theta_t_min, 0, 1e12, "tau0", "fit of theta: from this time on"),
@@ -552,6 +582,13 @@ analysis::AnalysisOptions analysis_from(const protocol::Options& k) {
   a.bootstrap = static_cast<int>(k.get_int("bootstrap"));
   a.delta_tau = k.get_real("delta_tau");
   a.delta_star = k.get_real("delta_star");
+  a.rearranged_tol = k.get_real("rearranged_tol");
+  a.collapse_x_min = k.get_real("collapse_x_min");
+  a.collapse_x_max = k.get_real("collapse_x_max");
+  if (a.collapse_x_max >= std::numeric_limits<double>::max()) a.collapse_x_max = std::numeric_limits<double>::infinity();
+  if (!(a.collapse_x_max > a.collapse_x_min))
+    throw InputError(fmt::format("--collapse-x-max = {} must exceed --collapse-x-min = {}", a.collapse_x_max,
+                                 a.collapse_x_min));
   a.bins_per_decade = static_cast<int>(k.get_int("bins_per_decade"));
   a.theta_t_min = k.get_real("theta_t_min");
   a.theta_s_max = k.get_real("theta_s_max");
@@ -563,6 +600,23 @@ analysis::AnalysisOptions analysis_from(const protocol::Options& k) {
     throw InputError(fmt::format("--nu-drop-max = {} must exceed --nu-drop-min = {}", a.nu_drop_max, a.nu_drop_min));
   a.seed = static_cast<std::uint64_t>(k.get_int("seed"));
   return a;
+}
+
+std::string exponents_json(const io::StudyData& d, const analysis::StudyAnalysis& a) {
+  std::size_t packings = 0;
+  for (const auto& c : d.conditions) packings += c.samples.size();
+  std::string t = fmt::format("{{\n  \"study\": {},\n  \"packings\": {},\n  \"exponents\": [\n",
+                              json_string(d.study.name), packings);
+  for (std::size_t k = 0; k < a.exponents.size(); ++k) {
+    const auto& x = a.exponents[k];
+    t += fmt::format(
+        "    {{\"id\": {}, \"primary\": {}, \"symbol\": {}, \"value\": {}, \"se\": {}, \"systematic\": {}, "
+        "\"ci_low\": {}, \"ci_high\": {}, \"n_packings\": {}, \"paper\": {}, \"name\": {}, \"estimator\": {}}}{}\n",
+        json_string(x.id), x.primary ? "true" : "false", json_string(x.symbol), json_number(x.value),
+        json_number(x.se), json_number(x.systematic), json_number(x.ci_low), json_number(x.ci_high), x.n_packings,
+        json_string(x.paper), json_string(x.name), json_string(x.method), k + 1 < a.exponents.size() ? "," : "");
+  }
+  return t + "  ]\n}\n";
 }
 
 Analysed analyze(const std::string& study_dir, const std::string& output, const analysis::AnalysisOptions& o) {
@@ -583,6 +637,10 @@ Analysed analyze(const std::string& study_dir, const std::string& output, const 
   std::ofstream f(r.report_md);
   f << r.report;
   if (!f) throw FileError(fmt::format("{}: cannot write", r.report_md));
+  r.exponents_json = (out / "exponents.json").string();
+  std::ofstream j(r.exponents_json);
+  j << exponents_json(data, a);
+  if (!j) throw FileError(fmt::format("{}: cannot write", r.exponents_json));
   return r;
 }
 

@@ -476,8 +476,17 @@ import h5py,sys; f=h5py.File(sys.argv[1]); c=f['/conditions']
 e=f['/exponents']; n=len(e['value'])
 assert all(len(e[k]) == n for k in ('se', 'ci_low', 'ci_high', 'weighted', 'weighted_se', 'systematic'))
 assert all(len(c[k]) == len(c['N']) for k in ('gamma_dot_dagger', 'gamma_dot_dagger_median', 'gamma_dot_dagger_median_se'))
-print(f.attrs['schema'], list(c['samples'][:]), c['gamma_dagger'].shape, n)" "$T/smoke/analysis/analysis.h5")
-[ "$st" = "jamrheo/analysis [3, 3, 3, 3] (4, 3) 19" ] && ok || bad "analysis file: '$st'"
+import json
+j = json.load(open(sys.argv[2]))
+ids = [x['id'] for x in j['exponents']]
+assert len(ids) == n and len(set(ids)) == n, ids
+assert [e.attrs[f'e{k}_id'] for k in range(n)] == ids
+need = {'mu', 'lambda', 'theta_fit', 'theta_mu_over_lambda', 'nu_harmonic', 'tau', 'one_plus_lambda'}
+assert need <= set(ids), need - set(ids)
+assert all(x['primary'] == (x['id'] in need | {'nu_hertz', 'gamma_cc_p', 'gamma_cc_N', 'kappa'}) for x in j['exponents']), ids
+assert all(set(x) >= {'value', 'se', 'systematic', 'estimator', 'paper', 'n_packings'} for x in j['exponents'])
+print(f.attrs['schema'], list(c['samples'][:]), c['gamma_dagger'].shape, j['packings'])" "$T/smoke/analysis/analysis.h5" "$T/smoke/analysis/exponents.json")
+[ "$st" = "jamrheo/analysis [3, 3, 3, 3] (4, 3) 12" ] && ok || bad "analysis file and exponents.json: '$st'"
 grep -q "| 64 | 0.001 | 2 | 3 |" "$T/smoke/analysis/report.md" && ok || bad "report lacks the N = 64, p = 1e-3 row"
 # Fig. 2 from a study with a list of amplitudes and stored frames: the amplitudes' curves and the
 # displacement panels, and the report's table of plateaus.

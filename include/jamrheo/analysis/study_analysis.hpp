@@ -86,6 +86,13 @@ struct AnalysisOptions {
   /// change at any strain), which stand far above the density's scaling in log; fitted, they
   /// pull the exponent towards 0.
   double ncc_min_changes = 1.0;
+  /// A relaxed packing whose G_r at the end of its run differs from its own G0 by more than this
+  /// fraction has rearranged (contacts changed and it found another minimum): counted, reported,
+  /// and left out of the secondary tau* "intact".
+  double rearranged_tol = 0.01;
+  /// The window of x = p N^2 over which the finite-size collapses (mu, lambda) are fitted.
+  double collapse_x_min = 0.0;
+  double collapse_x_max = std::numeric_limits<double>::infinity();
   int bootstrap = 200;     ///< bootstrap replicates (0: no error bars)
   std::uint64_t seed = 1;  ///< of the bootstrap
 };
@@ -102,7 +109,20 @@ struct ConditionResult {
   OscillationAverage osc;                       ///< <G'>, <G''> against (omega, gamma0); omega_c
   Averaged creep;                               ///< <J(t) G0> against t
   double creep_arrested = 0.0;                  ///< fraction of the creep runs that arrested (NaN: none)
-  double tau_star = 0.0;                        ///< NaN: not resolved
+  /// The relaxed packings (those with a G_r curve), and how many of them rearranged (their run
+  /// settled with a final G_r more than rearranged_tol from their own G0). The others are the
+  /// linear-response ensemble that `relax`, G0_relaxed (their mean G0), G_r_final (the mean of
+  /// their G_r at the end of each run) and tau* are taken over.
+  std::size_t relaxed = 0, rearranged = 0;
+  /// Relaxed packings whose run ended (t_end) before G_r settled: their last G_r stands in for the
+  /// final value, and they cannot be told to have rearranged.
+  std::size_t unsettled = 0;
+  double G0_relaxed = 0.0, G_r_final = 0.0;
+  /// tau* as the paper defines it: <G_r>(tau*) = (1 + Delta) times its final value, <G_r> and the
+  /// final value over the same packings (NaN: not resolved).
+  double tau_star = 0.0;
+  double tau_star_G0 = 0.0;   ///< the same against the mean G0 of the same packings (secondary)
+  double tau_star_all = 0.0;  ///< the paper's with the packings that rearranged kept in (secondary)
   std::vector<double> tau_star_alt;             ///< one per AnalysisOptions::delta_tau_alternatives
   std::vector<double> gamma_dagger;             ///< one per AnalysisOptions::deltas
   /// The median over packings of each packing's own gamma-dagger(Delta) (its sigma/(G0 gamma)
@@ -137,6 +157,12 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
 /// An exponent, its bootstrap standard error and percentile interval, the paper's value and how
 /// it was obtained.
 struct Exponent {
+  /// A stable identifier (exponents.json, the README's table, tests): mu, lambda, theta_fit, ...
+  std::string id;
+  /// The paper's estimator of the paper's exponent; the others are other observables, never
+  /// compared with the paper's value as if they were it.
+  bool primary = false;
+  std::size_t n_packings = 0;  ///< packings behind it
   std::string name, symbol, method, paper;
   double value = 0.0, se = 0.0;
   std::size_t replicates = 0;  ///< finite bootstrap replicates behind se

@@ -66,9 +66,13 @@ analysis::AnalysisOptions analysis_from(const protocol::Options& keys);
 
 /// What `jamrheo analyze` wrote.
 struct Analysed {
-  std::string folder, h5, report_md;
+  std::string folder, h5, report_md, exponents_json;
   std::string report;  ///< the Markdown report's text
 };
+/// The exponents of an analysis as JSON: the study's name and packings, and for each exponent its
+/// stable id, whether it is the paper's estimator, value, se, systematic, interval, packings, the
+/// paper's value and the estimator in one line (null where not determined).
+std::string exponents_json(const io::StudyData& d, const analysis::StudyAnalysis& a);
 /// Analyse the finished samples of a study folder and write analysis.h5 and report.md to
 /// `output` (default <study_dir>/analysis); FileError if no sample has finished.
 Analysed analyze(const std::string& study_dir, const std::string& output, const analysis::AnalysisOptions& o);

@@ -191,7 +191,9 @@ TEST_CASE("collapse fits recover planted exponents from noisy finite-size data")
 TEST_CASE("a synthetic ensemble gives back its planted crossovers, with bootstrap errors of the right size") {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> noise(0.0, 1.0);
-  const auto t = log_grid(1e-2, 1e8, 20), g = log_grid(1e-8, 1e-1, 20);
+  // Out to t = 1e20, where the planted G_r/G0 - 1 < 2e-7 at every pressure: each run ends at its G0,
+  // as a settled relaxation does, so tau* against the final value is tau* against G0.
+  const auto t = log_grid(1e-2, 1e20, 20), g = log_grid(1e-8, 1e-1, 20);
   std::vector<ConditionData> conds;
   const double theta = 0.44;
   for (double p : {1e-2, 1e-3, 1e-4}) {
@@ -228,6 +230,10 @@ TEST_CASE("a synthetic ensemble gives back its planted crossovers, with bootstra
     const auto& r = a.conditions[k];
     // <G_r>/<G0> = 1 + (t/tau1)^-theta exactly, since every packing shares the shape.
     CHECK(r.tau_star == doctest::Approx(2.0 / p * std::exp(1.0 / theta)).epsilon(2e-3));
+    CHECK(r.tau_star_G0 == doctest::Approx(2.0 / p * std::exp(1.0 / theta)).epsilon(2e-3));
+    CHECK(r.relaxed == 40);
+    CHECK(r.rearranged == 0);
+    CHECK(r.unsettled == 40);
     for (std::size_t d = 0; d < opt.deltas.size(); ++d) {
       const double D = opt.deltas[d];
       CHECK(r.gamma_dagger[d] == doctest::Approx(0.5 * std::pow(p, 0.9) * std::sqrt(D / (1.0 - D))).epsilon(2e-2));
@@ -356,7 +362,7 @@ TEST_CASE("Hertzian G0 and tau* scale with the contact stiffness k ~ p^(1/3)") {
   // tau* ~ p^(-2/3), neither of them the exponent itself.
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0.0, 1.0);
-  const auto t = log_grid(1e-2, 1e8, 20);
+  const auto t = log_grid(1e-2, 1e20, 20);  // out to where every run has reached its G0
   std::vector<ConditionData> conds;
   for (double p : {1e-2, 1e-3, 1e-4}) {
     ConditionData c;
@@ -478,6 +484,51 @@ TEST_CASE("creep ensembles: the mean compliance and the fraction of runs that ar
   CHECK(std::isnan(none.creep_arrested));
 }
 
+TEST_CASE("tau* is taken against the final value of the same packings, without those that rearranged") {
+  // Ten packings relax as G_r = G0 (1 + (t / tau1)^-theta) and settle at their G0; two of them
+  // rearrange late and settle 20 % above it. The paper's tau* (final value of the same packings,
+  // the linear-response ensemble) is the planted one; kept in, the two raise the final value and
+  // move tau*; against the mean G0 of all ten packings (the one normalisation that ignores which
+  // packings relaxed) the crossing moves again.
+  const auto t = log_grid(1e-2, 1e20, 20);
+  const double theta = 0.44, tau1 = 100.0;
+  ConditionData c;
+  c.N = 256;
+  c.pressure = 1e-3;
+  for (int k = 0; k < 12; ++k) {
+    SampleData s;
+    s.G0 = 0.03 * (1.0 + 0.02 * k);
+    if (k < 10) {  // the last two are prepared but not relaxed
+      s.relax_settled = true;
+      for (double tt : t) {
+        s.relax.x.push_back(tt);
+        const double bump = (k >= 8 && tt > 1e6) ? 1.2 : 1.0;
+        s.relax.y.push_back(s.G0 * bump * (1.0 + std::pow(tt / tau1, -theta)));
+      }
+    }
+    c.samples.push_back(s);
+  }
+  AnalysisOptions opt;
+  std::vector<std::size_t> idx(c.samples.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  const auto r = jamrheo::analysis::analyse_condition(c, idx, opt);
+  CHECK(r.relaxed == 10);
+  CHECK(r.rearranged == 2);
+  CHECK(r.unsettled == 0);
+  double g0 = 0.0;
+  for (int k = 0; k < 8; ++k) g0 += c.samples[static_cast<std::size_t>(k)].G0 / 8.0;
+  CHECK(r.G0_relaxed == doctest::Approx(g0).epsilon(1e-12));
+  CHECK(r.G_r_final == doctest::Approx(g0).epsilon(1e-6));
+  const double planted = tau1 * std::exp(std::log(1.0 / opt.delta_tau) / theta);
+  CHECK(r.tau_star == doctest::Approx(planted).epsilon(2e-3));
+  CHECK(r.tau_star_G0 == doctest::Approx(planted).epsilon(2e-3));
+  // With the two kept in, the final value is (8 + 2 x 1.2) / 10 of the G0 scale: tau* moves earlier.
+  CHECK(r.tau_star_all < 0.9 * planted);
+  // A tighter tolerance than their 20 % still counts them; a looser one takes them as linear.
+  opt.rearranged_tol = 0.5;
+  CHECK(jamrheo::analysis::analyse_condition(c, idx, opt).rearranged == 0);
+}
+
 namespace {
 /// Planted master curve R(s) = max(1, (s / s1)^-theta) at N = 256, p = 1e-2, 1e-3, 1e-4, with
 /// tau* = 1/p; at p = bump_p the mean is multiplied by 60 beyond 30 tau* (one packing's plastic
@@ -489,7 +540,7 @@ void planted_master_curve(double theta, double s1, double bump_p, std::vector<Co
     c.N = 256;
     c.pressure = p;
     jamrheo::analysis::ConditionResult r;
-    r.G0 = std::sqrt(p);
+    r.G0 = r.G0_relaxed = std::sqrt(p);
     r.tau_star = 1.0 / p;
     r.gamma_dagger.assign(AnalysisOptions{}.deltas.size(), std::nan(""));
     r.gamma_dagger_median = r.gamma_dagger;
