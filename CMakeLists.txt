@@ -152,6 +152,8 @@ if(JAMRHEO_BUILD_TESTS)
   add_test(NAME regression COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/regression/regression.py
                                    $<TARGET_FILE:jamrheo_cli>)
   set_tests_properties(regression PROPERTIES LABELS reference)
+  # The README's exponent table is the one the committed studies' exponents.json give.
+  add_test(NAME readme_exponents COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/readme_exponents.py --check)
   add_test(NAME faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/faults.sh $<TARGET_FILE:jamrheo_cli> 20)
   set_tests_properties(faults PROPERTIES LABELS "faults" TIMEOUT 1800)
 
