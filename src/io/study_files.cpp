@@ -163,7 +163,7 @@ std::optional<RelaxFields> relax_fields(const std::string& file, const std::stri
   return out;
 }
 
-StudyData read_study_data(const std::string& dir) {
+StudyData read_study_data(const std::string& dir, std::int64_t max_packings) {
   const StudyFolder folder(dir);
   if (!fs::exists(folder.study_file()))
     throw FileError(fmt::format("{}: not a study folder (no study.toml; run `jamrheo ensemble` first)", dir));
@@ -179,7 +179,8 @@ StudyData read_study_data(const std::string& dir) {
     std::size_t failed = 0, missing = 0;
     std::optional<RelaxFields> fields;
     bool fields_tried = false;
-    for (std::int64_t i = 0; i < protocol::condition_packings(data.study, ci); ++i) {
+    const std::int64_t packings = protocol::condition_packings(data.study, ci);
+    for (std::int64_t i = 0; i < (max_packings > 0 ? std::min(packings, max_packings) : packings); ++i) {
       const protocol::Sample smp{ci, i, 0};
       const fs::path sd = folder.sample_dir(data.study, smp);
       const std::string status = StudyFolder::status(sd.string());

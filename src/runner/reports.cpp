@@ -420,6 +420,8 @@ std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& 
     failed += d.failed[k];
     missing += d.missing[k];
   }
+  if (o.max_packings > 0)
+    r += fmt::format("Only the first {} packings of each condition are analysed (--max-packings).\n\n", o.max_packings);
   r += fmt::format(
       "{} conditions, {} finished packings ({} failed, {} not run). Errors are bootstrap standard errors over "
       "packings ({} replicates). tau* (the paper's): <G_r>(tau*) = (1 + {:.4g}) <G_r(end)>, the "
@@ -555,6 +557,8 @@ protocol::Options analysis_keys() {
       "analyze",
       {
           integer("bootstrap", d.bootstrap, 0, 1e5, "bootstrap replicates for the error bars (0: none)"),
+          integer("max_packings", d.max_packings, 0, 1e9,
+                  "only the first max_packings packings of each condition (0: all): the exponents as the ensemble grows"),
           real("delta_tau", d.delta_tau, 1e-6, 100, "",
                "tau*: <G_r>(tau*) = (1 + delta_tau) times its final value (paper: 1/e)"),
           real("rearranged_tol", d.rearranged_tol, 0, 10, "",
@@ -580,6 +584,7 @@ protocol::Options analysis_keys() {
 analysis::AnalysisOptions analysis_from(const protocol::Options& k) {
   analysis::AnalysisOptions a;
   a.bootstrap = static_cast<int>(k.get_int("bootstrap"));
+  a.max_packings = k.get_int("max_packings");
   a.delta_tau = k.get_real("delta_tau");
   a.delta_star = k.get_real("delta_star");
   a.rearranged_tol = k.get_real("rearranged_tol");
@@ -620,7 +625,7 @@ std::string exponents_json(const io::StudyData& d, const analysis::StudyAnalysis
 }
 
 Analysed analyze(const std::string& study_dir, const std::string& output, const analysis::AnalysisOptions& o) {
-  const auto data = io::read_study_data(study_dir);
+  const auto data = io::read_study_data(study_dir, o.max_packings);
   std::size_t total = 0;
   for (const auto& c : data.conditions) total += c.samples.size();
   if (total == 0)

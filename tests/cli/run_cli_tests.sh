@@ -487,6 +487,11 @@ assert all(x['primary'] == (x['id'] in need | {'nu_hertz', 'gamma_cc_p', 'gamma_
 assert all(set(x) >= {'value', 'se', 'systematic', 'estimator', 'paper', 'n_packings'} for x in j['exponents'])
 print(f.attrs['schema'], list(c['samples'][:]), c['gamma_dagger'].shape, j['packings'])" "$T/smoke/analysis/analysis.h5" "$T/smoke/analysis/exponents.json")
 [ "$st" = "jamrheo/analysis [3, 3, 3, 3] (4, 3) 12" ] && ok || bad "analysis file and exponents.json: '$st'"
+# The ensemble as it grows: the first K packings of each condition.
+expect_rc 0 "Only the first 1 packings of each condition" -- "$J" analyze "$T/smoke" --max-packings 1 --bootstrap 0 --no-plots -o "$T/smoke1"
+[ "$($PY -c "import json,sys; print(json.load(open(sys.argv[1]))['packings'])" "$T/smoke1/exponents.json")" = 4 ] && ok ||
+  bad "--max-packings 1 did not analyse one packing per condition"
+expect_rc 7 "analysis.h5 exists and is kept" -- "$J" analyze "$T/smoke" --max-packings 1 --no-plots -o "$T/smoke1"
 grep -q "| 64 | 0.001 | 2 | 3 |" "$T/smoke/analysis/report.md" && ok || bad "report lacks the N = 64, p = 1e-3 row"
 # Fig. 2 from a study with a list of amplitudes and stored frames: the amplitudes' curves and the
 # displacement panels, and the report's table of plateaus.

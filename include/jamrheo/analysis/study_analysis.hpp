@@ -94,6 +94,9 @@ struct AnalysisOptions {
   double collapse_x_min = 0.0;
   double collapse_x_max = std::numeric_limits<double>::infinity();
   int bootstrap = 200;     ///< bootstrap replicates (0: no error bars)
+  /// Only the first max_packings packings of each condition (0: all): how an exponent converges
+  /// as the ensemble grows.
+  std::int64_t max_packings = 0;
   std::uint64_t seed = 1;  ///< of the bootstrap
 };
 

@@ -54,8 +54,10 @@ struct StudyData {
   std::vector<std::optional<RelaxFields>> fields;
 };
 
-/// Every finished sample of the study in `dir` (its study.toml names the conditions).
-StudyData read_study_data(const std::string& dir);
+/// Every finished sample of the study in `dir` (its study.toml names the conditions); with
+/// `max_packings` > 0 only those of the first max_packings packings of each condition (the
+/// ensemble as it stood when it had grown that far).
+StudyData read_study_data(const std::string& dir, std::int64_t max_packings = 0);
 
 void write_analysis(const std::string& path, const StudyData& data, const analysis::StudyAnalysis& a,
                     const analysis::AnalysisOptions& opt);
