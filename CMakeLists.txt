@@ -44,6 +44,7 @@ add_library(jamrheo
   src/physics/rattlers.cpp
   src/physics/observables.cpp
   src/physics/modulus.cpp
+  src/physics/modes.cpp
   src/minimize/fire.cpp
   src/minimize/newton.cpp
   src/minimize/strain_step.cpp

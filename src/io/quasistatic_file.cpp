@@ -55,6 +55,9 @@ void write_quasistatic(const std::string& path, const State& packing, double alp
     real(
         "energy", [](auto& s) { return s.energy; }, "k0 (mean diameter)^2", "elastic energy");
     real(
+        "soft_mode", [](auto& s) { return s.soft_mode; }, "k0",
+        "lowest non-trivial eigenvalue of the backbone Hessian (rattlers, translations removed; NaN: not computed)");
+    real(
         "energy_affine", [](auto& s) { return s.energy_affine; }, "k0 (mean diameter)^2",
         "elastic energy right after the affine step, before re-minimisation");
     real(

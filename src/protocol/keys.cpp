@@ -266,6 +266,9 @@ Options quasistatic_keys() {
           real("plastic_tol", d.plastic_tol, 0, 1, "", "relative energy drop that counts as a plastic event"),
           integer("frame_every", d.frame_every, 0, 1e9,
                   "store a configuration frame (H5MD, /particles) at every k-th strain and the last (0: none)"),
+          boolean("soft_modes", d.soft_modes,
+                  "at every strain the lowest non-trivial Hessian eigenvalue (how near the packing is to an "
+                  "instability)"),
       });
 }
 
@@ -405,6 +408,7 @@ QuasistaticOptions quasistatic_from(const Options& opt, const std::string& origi
   o.max_fire_iterations = opt.get_int("max_fire_iterations");
   o.plastic_tol = opt.get_real("plastic_tol");
   o.frame_every = opt.get_int("frame_every");
+  o.soft_modes = opt.get_bool("soft_modes");
   if (o.schedule == StrainSchedule::kLog && o.gamma_min >= o.gamma_max)
     throw InputError(fmt::format("{}: gamma_min = {} must be below gamma_max = {}", origin, o.gamma_min, o.gamma_max));
   return o;

@@ -13,6 +13,7 @@
 #include "jamrheo/physics/hessian.hpp"
 #include "jamrheo/physics/interactions.hpp"
 #include "jamrheo/physics/modulus.hpp"
+#include "jamrheo/physics/modes.hpp"
 #include "jamrheo/physics/rattlers.hpp"
 
 namespace jamrheo::protocol {
@@ -135,6 +136,14 @@ void quasistatic(const State& packing, double alpha, QuasistaticRun& run,
     for (const auto& [i, j] : now) np.push_back({i, j});
     const auto net = physics::analyze_contacts(s.size(), np);
     st.z = net.z;
+    st.soft_mode = std::nan("");
+    if (opt.soft_modes && physics::is_jammed(net)) {
+      try {
+        st.soft_mode = physics::soft_modes(s, law, 1).eigenvalues.at(0);
+      } catch (const ConvergenceError&) {
+        // a backbone that cannot be factorised: left NaN
+      }
+    }
     if (!physics::is_jammed(net)) {
       // No contact carries load at this minimum: the strain has unjammed the packing (finite
       // packings at low pressure can; further strain may jam them again). The stress is zero.

@@ -3,6 +3,7 @@
 #include "jamrheo/runner/oscillate.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cmath>
 #include <filesystem>
@@ -12,6 +13,7 @@
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/core/json.hpp"
+#include "jamrheo/physics/modes.hpp"
 #include "jamrheo/protocol/contact_episodes.hpp"
 
 namespace fs = std::filesystem;
@@ -50,6 +52,19 @@ std::string packing_report(const State& s, const physics::PackingObservables& o)
   return text;
 }
 
+/// The lowest non-trivial Hessian eigenvalues (rattlers and translations removed): how near the
+/// packing is to an instability.
+std::string soft_modes_line(const State& s, double alpha) {
+  try {
+    const auto m = physics::soft_modes(s, physics::PowerLawContact{alpha, 1.0}, physics::kSoftModesReported);
+    return fmt::format("  soft modes        {:.6e}  (lowest non-trivial Hessian eigenvalues, k0; rattlers and "
+                       "translations removed)\n",
+                       fmt::join(m.eigenvalues, ", "));
+  } catch (const ConvergenceError& e) {
+    return fmt::format("  soft modes        – ({})\n", e.what());
+  }
+}
+
 std::string prepare_report(const std::string& output, const Prepared& p) {
   std::string text;
   auto out = std::back_inserter(text);
@@ -71,6 +86,7 @@ std::string info_report(const std::string& path, const io::PackingData& d) {
   fmt::format_to(out, "{}\n", path);
   text += packing_report(d.state, physics::observe_packing(d.state, d.alpha));
   fmt::format_to(out, "  alpha             {}\n", d.alpha);
+  text += soft_modes_line(d.state, d.alpha);
   if (d.summary) {
     const auto& s = *d.summary;
     if (s.count("pressure_target")) fmt::format_to(out, "  target pressure   {:.6g}\n", s.at("pressure_target"));
@@ -95,6 +111,9 @@ std::string modulus_report(const std::string& path, const Moduli& m) {
   fmt::format_to(out, "  G0 (step +/-{:.1e}, re-minimised)   {:.12e}   (Newton iterations {}, max|F| {:.2e})\n",
                  m.dgamma, st.G0, st.newton_iterations, st.max_force);
   fmt::format_to(out, "  relative difference                 {:.3e}\n", std::abs(st.G0 - h.G0) / std::abs(h.G0));
+  if (!m.soft_modes.eigenvalues.empty())
+    fmt::format_to(out, "  lowest non-trivial eigenvalues      {:.6e}  (Hessian of the backbone, k0)\n",
+                   fmt::join(m.soft_modes.eigenvalues, ", "));
   if (st.contacts_changed)
     text += "  note: the step made or broke a contact; the two need not agree (use a smaller --dgamma)\n";
   return text;

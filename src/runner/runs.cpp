@@ -212,7 +212,12 @@ protocol::QuasistaticRun quasistatic(const std::string& packing, const protocol:
   auto after_step = [&](const protocol::QuasistaticRun& r) {
     if (refresh.due()) refresh.write([&] { save(r); });
   };
-  protocol::quasistatic(d.state, d.alpha, run, after_step, should_stop);
+  try {
+    protocol::quasistatic(d.state, d.alpha, run, after_step, should_stop);
+  } catch (const ConvergenceError&) {
+    save(run);  // status failed, every strain done so far
+    throw;
+  }
   save(run);
   return run;
 }
@@ -228,6 +233,7 @@ Moduli modulus(const std::string& packing, double dgamma) {
   physics::require_jammed(d.state, packing, "modulus");
   m.hessian = physics::shear_modulus_hessian(d.state, law);
   m.step = minimize::shear_modulus_step(d.state, law, dgamma);
+  m.soft_modes = physics::soft_modes(d.state, law, physics::kSoftModesReported);
   return m;
 }
 

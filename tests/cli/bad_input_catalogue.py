@@ -120,7 +120,8 @@ for s in tables:
             accepted(c, k, flag, fmt_value(hi, integer), "the upper end")
             refused(c, k, flag, str(int(hi) + 1) if integer else fmt_value(nudge(hi, True), False),
                     "just above the range")
-            refused(c, k, flag, "1e300" if not integer else "9" * 30, "a huge value")
+            if integer or hi < 1e299:
+                refused(c, k, flag, "1e300" if not integer else "9" * 30, "a huge value")
         for v in ("nan", "inf", "-inf", "1e400", "ten"):
             refused(c, k, flag, v, "not a finite number")
         if integer:

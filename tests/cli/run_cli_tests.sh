@@ -209,6 +209,12 @@ expect_rc 0 "wrote 64 disks in 3 frames" -- "$J" export "$T/qf.h5" -o "$T/qf.xyz
 qt=$(/usr/bin/python3 -c "import h5py,sys; t=h5py.File(sys.argv[1])['/particles/all/position/time']; print(['%.3g' % x for x in t[:]], 'unit' in t.attrs)" "$T/qf.h5")
 [ "$qt" = "['0', '2.07e-06', '0.01'] False" ] && ok || bad "quasistatic frames are labelled '$qt'"
 expect_rc 3 "stored no frames" -- "$J" draw "$T/qs.h5" -o "$T/qx.png"
+# A quasistatic run that fails keeps every strain done, with status failed, and its soft modes.
+expect_rc 4 "did not converge" -- "$J" quasistatic "$T/p.h5" --steps 20 --max-fire-iterations 1 --fire-tol 1e-30 -o "$T/qfail.h5"
+st=$($PY -c "
+import h5py, numpy as np, sys; g = h5py.File(sys.argv[1])['/quasistatic']; s = g['soft_mode'][:]
+print(g.attrs['status'], len(g['gamma']) > 1, bool(np.all(s[np.isfinite(s)] > 0)) and np.isfinite(s).sum() > 1)" "$T/qfail.h5")
+[ "$st" = "failed True True" ] && ok || bad "a failed quasistatic run: '$st'"
 expect_rc 2 "gamma_min = 0.1 must be below gamma_max" -- "$J" quasistatic "$T/p.h5" --gamma-min 0.1 -o "$T/x.h5"
 
 # Oscillation: one run, a sweep with its table, the linear response alone, resume, plots, errors.

@@ -37,6 +37,9 @@ struct QuasistaticOptions {
   /// A configuration frame at every frame_every-th strain, counting from gamma = 0, and at the
   /// last (0: none); its H5MD time is the strain.
   std::int64_t frame_every = 0;
+  /// At every strain the lowest non-trivial eigenvalue of the backbone Hessian
+  /// (physics::soft_modes): it goes to zero as the packing approaches a plastic instability.
+  bool soft_modes = true;
 };
 
 struct QuasistaticStep {
@@ -44,6 +47,7 @@ struct QuasistaticStep {
   double energy_affine;  ///< energy right after the affine step, before re-minimisation
   std::int64_t contacts, n_make, n_break, changed, fire_iterations, newton_iterations, plastic;
   double n_cc;
+  double soft_mode;  ///< lowest non-trivial Hessian eigenvalue (NaN: not computed, or unjammed)
 };
 
 /// A pair that is in contact at this step and was not at the previous one (kind +1), or the reverse.

@@ -11,6 +11,7 @@
 #include "jamrheo/io/relax_file.hpp"
 #include "jamrheo/minimize/prepare.hpp"
 #include "jamrheo/minimize/strain_step.hpp"
+#include "jamrheo/physics/modes.hpp"
 #include "jamrheo/physics/modulus.hpp"
 #include "jamrheo/physics/observables.hpp"
 #include "jamrheo/protocol/options.hpp"
@@ -86,6 +87,7 @@ struct Moduli {
   double dgamma = 0.0;
   bool off_minimum = false;
   double max_force = 0.0;
+  physics::SoftModes soft_modes;  ///< the lowest non-trivial Hessian eigenvalues
 };
 Moduli modulus(const std::string& packing, double dgamma);
 
