@@ -249,6 +249,21 @@ def bands(ax, curves, neg):
         fill_se(ax, x, y, se, col, neg)
 
 
+def what_carries(ax, x, q, name, scale, col):
+    """Beside the mean: the median over packings (dashed), the bootstrap band of the mean (shaded)
+    and a cross where one packing moves the mean by more than its standard error (the mean is
+    that packing's there). Files from before these datasets: nothing drawn."""
+    if name + "_median" in q:
+        ax.plot(x, q[name + "_median"][:] * scale, color=col, ls="--", lw=0.7)
+    if name + "_band_lo" in q:
+        lo, hi = q[name + "_band_lo"][:] * scale, q[name + "_band_hi"][:] * scale
+        ok = np.isfinite(lo) & np.isfinite(hi)
+        ax.fill_between(x[ok], lo[ok], hi[ok], color=col, alpha=0.15, lw=0)
+    if name + "_dominance" in q:
+        one = q[name + "_dominance"][:] > 1.0
+        ax.plot(x[one], (q[name][:] * scale)[one], "x", color=col, ms=3, mew=0.8)
+
+
 def quasistatic_panel(ax, cs, xscale_power, label):
     ys, curves = [], []
     for c, col in zip(cs, colours(len(cs))):
@@ -257,9 +272,8 @@ def quasistatic_panel(ax, cs, xscale_power, label):
         y = q["sigma_over_gamma"][:] / c["G0"]
         ys.append(y)
         ax.plot(x, y, color=col, label=f"p = {c['p']:.2g}")
-        curves.append((x, y, q["sigma_over_gamma_se"][:] / c["G0"], col))
+        what_carries(ax, x, q, "sigma_over_gamma", 1.0 / c["G0"], col)
     neg = signed_axis(ax, *ys)
-    bands(ax, curves, neg)
     ax.set(xscale="log", xlabel=label, ylabel=r"$\sigma/(G_0\gamma)$" + (" (symmetric log)" if neg else ""))
     ax.legend(fontsize=7, loc="lower left")
 
@@ -309,6 +323,7 @@ def fig4_5(conds, deltas, ex, out, fixed=None):
         ys.append(q["sigma_over_gamma"][:] * g)
         ax.plot(g, ys[-1], color=col_of[c["p"]], label=f"p = {c['p']:.2g}")
         ax.plot(g, c["G0"] * g, color=col_of[c["p"]], ls=":", lw=0.8)
+        what_carries(ax, g, q, "sigma_over_gamma", g, col_of[c["p"]])
     for c in fs:
         q = c["g"]["quasistatic"]
         g = q["gamma"][:]
@@ -317,7 +332,8 @@ def fig4_5(conds, deltas, ex, out, fixed=None):
                 label=None if any(d["p"] == c["p"] for d in cs) else f"p = {c['p']:.2g}")
     G0s = [c["G0"] for c in cs + fs if np.isfinite(c["G0"])]
     neg = signed_axis(ax, *ys, linthresh=min(G0s) * 1e-6 if G0s else 1e-8)
-    title = f"Quasistatic shear, N = {(cs or fs)[0]['N']} (cf. Fig. 4; dotted: Hooke"
+    title = (f"Quasistatic shear, N = {(cs or fs)[0]['N']} (cf. Fig. 4; mean, its bootstrap band, median dashed,\n"
+             "x: one packing moves the mean by more than its se; dotted: Hooke")
     if fs:
         q = fs[0]["g"]["quasistatic"]
         title += f";\ndashed: fixed steps, N = {fs[0]['N']}, to $\\gamma$ = {q['gamma'][-1]:.2g}"
@@ -330,7 +346,7 @@ def fig4_5(conds, deltas, ex, out, fixed=None):
     nu = exponent(ex, "nu_harmonic_onset_collapse", np.nan)
     fig, axs = plt.subplots(1, 2, figsize=(12, 4.5))
     quasistatic_panel(axs[0], cs, 1.0, r"$\gamma/p$")
-    axs[0].set_title(f"(a) Softening, harmonic, N = {cs[0]['N']} (cf. Fig. 5)")
+    axs[0].set_title(f"(a) Softening, harmonic, N = {cs[0]['N']} (cf. Fig. 5; dashed: median, x: one packing's)")
     softening_inset(axs[0], cs, deltas, 1.0, nu)
     if np.isfinite(nu):
         quasistatic_panel(axs[1], cs, nu, fr"$\gamma/p^{{\nu}}$, $\nu$ = {nu:.3f}")

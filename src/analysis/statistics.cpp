@@ -42,6 +42,25 @@ Averaged log_bin_average(const std::vector<Curve>& curves, int bins_per_decade) 
     a.mean.push_back(ms.mean);
     a.se.push_back(ms.se);
     a.n.push_back(static_cast<std::int64_t>(ms.n));
+    a.median.push_back(quantile(acc.ymeans, 0.5));
+    // With d = y - mean: leaving packing i out moves the mean by d_i / (n - 1), and the others'
+    // squared deviations from their own mean sum to Q - d_i^2 n / (n - 1), Q = sum d^2.
+    double most = std::nan("");
+    const std::size_t np = acc.ymeans.size();
+    if (np >= 3) {
+      const double nn = static_cast<double>(np);
+      double Q = 0.0;
+      for (const double y : acc.ymeans) Q += (y - ms.mean) * (y - ms.mean);
+      most = 0.0;
+      for (const double y : acc.ymeans) {
+        const double d = y - ms.mean;
+        const double shift = std::abs(d) / (nn - 1.0);
+        const double var = std::max(Q - d * d * nn / (nn - 1.0), 0.0) / (nn - 2.0);
+        const double se = std::sqrt(var / (nn - 1.0));
+        most = std::max(most, se > 0.0 ? shift / se : (shift > 0.0 ? std::numeric_limits<double>::infinity() : 0.0));
+      }
+    }
+    a.dominance.push_back(most);
   }
   return a;
 }

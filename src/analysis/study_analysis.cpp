@@ -754,6 +754,32 @@ StudyAnalysis analyse_study(const std::vector<ConditionData>& conds, const Analy
     for (const auto& c : conds) rr.push_back(analyse_condition(c, rs.draw(c.samples.size()), opt));
     reps.push_back(std::move(rr));
   }
+  // The bootstrap band of the mean curves that single packings' events carry: quasistatic shear
+  // and relaxation, point by point over the replicates that have the point.
+  auto band = [&](Averaged& full, auto get) {
+    full.band_lo.assign(full.x.size(), kNaN);
+    full.band_hi.assign(full.x.size(), kNaN);
+    if (reps.empty()) return;
+    for (std::size_t i = 0; i < full.x.size(); ++i) {
+      std::vector<double> v;
+      for (const auto& rr : reps) {
+        const Averaged& r = get(rr);
+        for (std::size_t j = 0; j < r.x.size(); ++j)
+          if (r.x[j] == full.x[i]) {
+            v.push_back(r.mean[j]);
+            break;
+          }
+      }
+      if (v.size() >= 2) {
+        full.band_lo[i] = quantile(v, 0.025);
+        full.band_hi[i] = quantile(v, 0.975);
+      }
+    }
+  };
+  for (std::size_t c = 0; c < nc; ++c) {
+    band(a.conditions[c].qs, [c](const std::vector<ConditionResult>& rr) -> const Averaged& { return rr[c].qs; });
+    band(a.conditions[c].relax, [c](const std::vector<ConditionResult>& rr) -> const Averaged& { return rr[c].relax; });
+  }
   a.se.resize(nc);
   for (std::size_t c = 0; c < nc; ++c) {
     auto sd = [&](auto get) {

@@ -311,6 +311,15 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
       f.write(g + "/" + yname, av.mean, {n}, yunits, "mean over packings");
       f.write(g + "/" + yname + "_se", av.se, {n}, yunits, "standard error of the mean");
       f.write(g + "/n", av.n, {n}, "", "packings in the bin");
+      if (av.median.size() == av.x.size()) f.write(g + "/" + yname + "_median", av.median, {n}, yunits, "median over packings");
+      if (av.dominance.size() == av.x.size())
+        f.write(g + "/" + yname + "_dominance", av.dominance, {n}, "",
+                "max over packings of |mean - mean without it| / (se of the mean without it); above 1: one "
+                "packing's");
+      if (av.band_lo.size() == av.x.size()) {
+        f.write(g + "/" + yname + "_band_lo", av.band_lo, {n}, yunits, "2.5 % quantile of the bootstrap means");
+        f.write(g + "/" + yname + "_band_hi", av.band_hi, {n}, yunits, "97.5 % quantile of the bootstrap means");
+      }
     };
     for (std::size_t k = 0; k < nc; ++k) {
       const auto& r = a.conditions[k];

@@ -18,6 +18,13 @@ struct Curve {
 struct Averaged {
   std::vector<double> x, mean, se;
   std::vector<std::int64_t> n;
+  std::vector<double> median;  ///< median over packings
+  /// How far one packing carries the mean: the largest, over packings, of |mean - mean without it|
+  /// in units of the standard error of the mean without it (NaN with fewer than three). Above 1
+  /// the mean there is that one packing's (a single plastic event), not the ensemble's.
+  std::vector<double> dominance;
+  /// The middle 95 % of the bootstrap replicates of the mean (empty where not computed).
+  std::vector<double> band_lo, band_hi;
 };
 
 /// Average curves over packings in bins of equal width in log10 x, `bins_per_decade` per

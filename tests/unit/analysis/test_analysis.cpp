@@ -45,6 +45,38 @@ TEST_CASE("log-binned averages: point by point on the output grid, standard erro
   CHECK(log_bin_average({d}, 10).x.empty());
 }
 
+TEST_CASE("log-binned averages say what carries the mean: the median, and where one packing does") {
+  // Twenty packings on a common grid, each 1 + 0.01 k; at the middle point one of them has a
+  // plastic event and stands at 30. There the mean is that packing's: leaving it out moves the
+  // mean by far more than the others' standard error, and the median moves by one rank only.
+  const auto x = log_grid(1e-3, 1e-1, 10);
+  const std::size_t mid = x.size() / 2;
+  std::vector<Curve> cs;
+  for (int k = 0; k < 20; ++k) {
+    Curve c{x, std::vector<double>(x.size(), 1.0 + 0.01 * k)};
+    if (k == 7) c.y[mid] = 30.0;
+    cs.push_back(c);
+  }
+  const auto av = log_bin_average(cs, 10);
+  REQUIRE(av.dominance.size() == x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    INFO("point " << i);
+    CHECK(av.median[i] == doctest::Approx(i == mid ? 1.105 : 1.095).epsilon(1e-12));
+    if (i == mid) {
+      CHECK(av.mean[i] == doctest::Approx(1.095 + (30.0 - 1.07) / 20.0).epsilon(1e-12));
+      // Without packing 7: mean 1.0942..., se of the 19 others 0.0131...; the shift is 1.52.
+      CHECK(av.dominance[i] > 100.0);
+    } else {
+      // Evenly spread values: leaving out an extreme one (0.095 from the mean) moves the mean by
+      // 0.095 / 19; the other 19, spaced 0.01, have variance 0.01^2 (19^2 - 1) / 12 x 19 / 18.
+      const double se_rest = std::sqrt(0.01 * 0.01 * (19.0 * 19.0 - 1.0) / 12.0 * 19.0 / 18.0 / 19.0);
+      CHECK(av.dominance[i] == doctest::Approx(0.095 / 19.0 / se_rest).epsilon(1e-6));
+      CHECK(av.dominance[i] < 1.0);
+    }
+  }
+  CHECK(std::isnan(log_bin_average({cs[0], cs[1]}, 10).dominance[0]));  // fewer than three
+}
+
 TEST_CASE("crossings, power laws and log-linear fits recover planted values") {
   const auto x = log_grid(1e-3, 1e3, 20);
   std::vector<double> y;
