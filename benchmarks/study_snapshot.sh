@@ -28,7 +28,7 @@ $PY "$here/benchmarks/study_digest.py" pack "$snap" "$results/digest/part-$k.h5"
 # The analysis of every sample so far, from the digests alone (what the repository can redo).
 $PY "$here/benchmarks/study_digest.py" unpack "$results"/digest/part-*.h5 "$snap/all"
 "$J" analyze "$snap/all" -o "$snap/analysis" --overwrite >"$snap/analyze.log"
-cp "$snap/analysis/report.md" "$snap/analysis/analysis.h5" "$results/"
+cp "$snap/analysis/report.md" "$snap/analysis/analysis.h5" "$snap/analysis/exponents.json" "$results/"
 cp "$snap/analysis/"*.png "$results/"
 tail -n 3 "$snap/analyze.log"
 echo "$results: digest part $k, report and figures of $(grep -c . <("$PY" -c "

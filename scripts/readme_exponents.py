@@ -30,7 +30,7 @@ ROWS = [
     ("gamma_cc_p", "γ_cc ∝ p^a"),
     ("gamma_cc_N", "γ_cc ∝ N^b"),
     ("kappa", "κ (Eq. 16)"),
-    ("one_plus_lambda", "1 + λ"),
+    ("one_plus_lambda", "1 + λ (Eq. 19)"),
 ]
 BEGIN, END = "<!-- exponents:begin -->", "<!-- exponents:end -->"
 

@@ -673,14 +673,21 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
       out.back().windows = "n_cc N >= " + fmt_g(0.5 * m) + ", " + fmt_g(m) + ", " + fmt_g(2.0 * m);
     }
   }
-  power("closing rate gamma-dot-dagger against p", "1 + lambda",
-        at_largest_N([](const ConditionResult& r) { return r.gamma_dot_dagger; }, 2.0), 1.0,
-        "power-law fit, gamma-dot-dagger where gamma*(rate) = gamma-dagger(0.1), harmonic, largest N", "2.1");
-  tag("one_plus_lambda", true, n_startup);
-  power("gamma-dagger / tau* against p", "1 + lambda",
+  // Eq. 19 as the paper derives it: gamma* = gamma-dot tau* (the strain at which a start-up has
+  // relaxed) meets gamma-dagger at gamma-dot-dagger = gamma-dagger / tau*, both from the
+  // quasistatic and relaxation ensembles.
+  power("gamma-dot-dagger = gamma-dagger(0.1) / tau* against p (Eq. 19)", "1 + lambda",
         at_largest_N([](const ConditionResult& r) { return r.gamma_dot_dagger_est; }, 2.0), 1.0,
-        "power-law fit of the estimate gamma-dagger(0.1) / tau*, harmonic, largest N", "2.1");
-  tag("one_plus_lambda_estimate", false, n_startup);
+        "power-law fit of gamma-dagger(0.1) / tau*, the rate where gamma* = gamma-dot tau* reaches gamma-dagger, "
+        "harmonic, largest N",
+        "2.1 (= 1 + lambda)");
+  tag("one_plus_lambda", true, n_relaxed);
+  power("closing rate measured on start-ups against p", "1 + lambda",
+        at_largest_N([](const ConditionResult& r) { return r.gamma_dot_dagger; }, 2.0), 1.0,
+        "power-law fit of the rate where the start-ups' own gamma* (sigma/(G0 gamma) down to 1 + delta_star) "
+        "reaches gamma-dagger(0.1), harmonic, largest N: a test of gamma* = gamma-dot tau*",
+        "2.1");
+  tag("one_plus_lambda_startup", false, n_startup);
   {
     std::vector<double> p, N, g;
     std::set<double> ps;
