@@ -155,6 +155,9 @@ if(JAMRHEO_BUILD_TESTS)
   set_tests_properties(regression PROPERTIES LABELS reference)
   # The README's exponent table is the one the committed studies' exponents.json give.
   add_test(NAME readme_exponents COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/readme_exponents.py --check)
+  # docs/keys.md is the one the key tables give (regenerate: scripts/gen_keys_doc.py build/jamrheo).
+  add_test(NAME docs_keys COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/gen_keys_doc.py
+                                  $<TARGET_FILE:jamrheo_cli> --check)
   add_test(NAME faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/faults.sh $<TARGET_FILE:jamrheo_cli> 20)
   set_tests_properties(faults PROPERTIES LABELS "faults" TIMEOUT 1800)
 

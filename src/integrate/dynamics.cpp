@@ -344,7 +344,7 @@ void Dynamics::rhs(const double* y, double* ydot) const {
   nonlinear_rhs(y, ydot);
 }
 
-// Newton's equations (SPEC): m_i dv_i/dt = sum_j f_ij^el + f_ij^visc, I_i dw_i/dt = sum_j T_i, with
+// Newton's equations (docs/model.md): m_i dv_i/dt = sum_j f_ij^el + f_ij^visc, I_i dw_i/dt = sum_j T_i, with
 // f^el = -k(delta) delta rhat (Eq. 2), f^visc = -tau0 k(delta) dv^c (Eq. 4),
 // dv^c = v_i - v_j + (w_i R_i + w_j R_j) t, t = z x rhat, T_i = R_i t . f^visc.
 void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {

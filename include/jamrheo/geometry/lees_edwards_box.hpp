@@ -36,7 +36,7 @@ class LeesEdwardsBox {
   /// Scale both box lengths (and so the offset) by `factor`.
   void scale(double factor);
 
-  /// Minimum image (SPEC): n = round(dy/Ly); dy -= n Ly; dx -= n s; then wrap dx by Lx.
+  /// Minimum image (docs/model.md): n = round(dy/Ly); dy -= n Ly; dx -= n s; then wrap dx by Lx.
   Separation separation(const Vec2& ri, const Vec2& rj) const;
   /// Velocity of image `n` of a disk moving with v, relative to the disk itself: (n gamma_dot Ly, 0).
   Vec2 image_velocity_shift(int n) const { return {n * gamma_dot_ * Ly_, 0.0}; }

@@ -1,5 +1,5 @@
 #pragma once
-// The particle equations of the Durian bubble model as a first-order ODE system (SPEC "Units
+// The particle equations of the Durian bubble model as a first-order ODE system (docs/model.md "Units
 // and model"), written in displacements from a reference configuration.
 //
 // Reference: the packing r0_i in its box, deformed affinely by the imposed strain gamma

@@ -12,7 +12,7 @@
 //   <id> <type> <diameter> <density> <x> <y> <z> [<ix> <iy> <iz>]
 // Units: mean diameter, k0, tau0 (LAMMPS `units lj` with these as its sigma, epsilon, tau). The
 // density is mass / (4/3 pi R^3), LAMMPS's sphere convention, chosen so that the mass is the
-// disk's pi R^2 (SPEC); on import the model's mass is used whatever the file's density. The
+// disk's pi R^2 (docs/model.md); on import the model's mass is used whatever the file's density. The
 // tilt gives the offset only mod Lx: the accumulated strain gamma comes back exactly from the
 // title's "jamrheo ... gamma" when it is consistent with xy, and as xy / Ly otherwise. Numbers
 // are written with 17 significant digits, so a round trip is exact.

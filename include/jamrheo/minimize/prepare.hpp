@@ -1,5 +1,5 @@
 #pragma once
-// Shear-stabilised packings at a target pressure (SPEC protocol 1): random positions, then the
+// Shear-stabilised packings at a target pressure (docs/model.md, protocol 1): random positions, then the
 // enthalpy U + P V minimised over disk positions, box area and box shear (Dagois-Bohy et al.,
 // PRL 109, 095703 (2012)) by FIRE, then polished by Newton to the floor of double precision.
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// Strain and re-minimise (SPEC protocols 2 and 5): an affine shear step x -> x + dgamma y with
+// Strain and re-minimise (docs/model.md, protocols 2 and 5): an affine shear step x -> x + dgamma y with
 // the Lees–Edwards offset shifted by dgamma Ly, then the disks re-minimised at fixed box. Newton
 // on the Hessian first (it crosses a few contact changes as semismooth steps); where it does not
 // converge, the state it came in with goes to FIRE and Newton again; where Newton cycles across a

@@ -1,5 +1,5 @@
 #pragma once
-// The linear quasistatic shear modulus G0 from the Hessian (SPEC protocol 2): the affine modulus
+// The linear quasistatic shear modulus G0 from the Hessian (docs/model.md, protocol 2): the affine modulus
 // minus the non-affine correction. The other way, by a strain step and re-minimisation, is
 // minimize::shear_modulus_step (strain_step.hpp).
 #include "jamrheo/core/state.hpp"

@@ -1,7 +1,7 @@
 #pragma once
-// Quasistatic shear (SPEC protocol 5): strain steps, each an affine step x -> x + dgamma y with
+// Quasistatic shear (docs/model.md, protocol 5): strain steps, each an affine step x -> x + dgamma y with
 // the Lees–Edwards offset shifted by dgamma Ly, followed by re-minimisation of the disks at fixed
-// box (FIRE, then Newton on the Hessian). Contact changes (SPEC protocol 6) are counted against
+// box (FIRE, then Newton on the Hessian). Contact changes (docs/model.md, protocol 6) are counted against
 // the network at gamma = 0 and logged step by step.
 #include <cstdint>
 #include <functional>
@@ -89,7 +89,7 @@ struct ContactDiff {
 ContactDiff diff_contacts(const std::vector<std::pair<std::int32_t, std::int32_t>>& before,
                           const std::vector<std::pair<std::int32_t, std::int32_t>>& after);
 
-/// The contact-change density (SPEC protocol 6): n_cc = (N_make + N_break) / N, contacts made
+/// The contact-change density (docs/model.md, protocol 6): n_cc = (N_make + N_break) / N, contacts made
 /// and broken against the network at zero strain, per disk.
 inline double contact_change_density(std::int64_t made, std::int64_t broken, std::size_t n_disks) {
   return static_cast<double>(made + broken) / static_cast<double>(n_disks);

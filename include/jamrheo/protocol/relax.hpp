@@ -1,5 +1,5 @@
 #pragma once
-// Stress relaxation (SPEC protocol 3, the Hatano protocol): at t = 0 every disk is displaced
+// Stress relaxation (docs/model.md, protocol 3, the Hatano protocol): at t = 0 every disk is displaced
 // affinely, x -> x + gamma0 y, the Lees–Edwards offset shifts by gamma0 Ly and stays fixed, and
 // the dynamics run from rest. G_r(t) = (sigma_xy(t) - sigma_xy(pre-step)) / gamma0 at
 // log-spaced times.
@@ -19,7 +19,7 @@
 
 namespace jamrheo::protocol {
 
-/// Stress relaxation's imposed strain (SPEC protocol 3): a step gamma0 at t = 0, held; outputs
+/// Stress relaxation's imposed strain (docs/model.md, protocol 3): a step gamma0 at t = 0, held; outputs
 /// at t = 0 and log-spaced in time from t_min to t_end.
 struct StepStrain {
   double gamma0 = 1e-6;  ///< step strain
@@ -27,7 +27,7 @@ struct StepStrain {
   double t_end = 1e5;    ///< last output time, tau0
 };
 
-/// Flow start-up's imposed strain (SPEC protocol 4): gamma = gamma_dot t from rest, every disk
+/// Flow start-up's imposed strain (docs/model.md, protocol 4): gamma = gamma_dot t from rest, every disk
 /// starting with the affine velocity; outputs log-spaced in strain from gamma_min to gamma_max.
 struct LinearShear {
   double gamma_dot = 1e-6;  ///< 1 / tau0

@@ -1,6 +1,6 @@
 #pragma once
 // The text reports of runs, as the command line prints them and a study's sample logs keep
-// them: what was computed, in the units of SPEC.md, with enough digits to compare runs.
+// them: what was computed, in the units of docs/model.md, with enough digits to compare runs.
 #include <string>
 
 #include "jamrheo/analysis/study_analysis.hpp"
