@@ -49,7 +49,10 @@ add_library(jamrheo
   src/io/text_packing.cpp
   src/protocol/options.cpp
   src/integrate/dynamics.cpp
+  src/integrate/reduced_newton.cpp
   src/integrate/cvode_integrator.cpp
+  src/integrate/arkode_integrator.cpp
+  src/integrate/stiff_integrator.cpp
   src/integrate/velocity_verlet.cpp
   src/integrate/linear_response.cpp
   src/protocol/relax.cpp
@@ -67,7 +70,7 @@ target_include_directories(jamrheo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(jamrheo SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(jamrheo PUBLIC JAMRHEO_VERSION="${PROJECT_VERSION}")
 target_link_libraries(jamrheo
-  PUBLIC Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus SUNDIALS::cvode
+  PUBLIC Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus SUNDIALS::cvode SUNDIALS::arkode
   PRIVATE ${HDF5_C_LIBRARIES} jamrheo_warnings jamrheo_sanitize)
 target_link_libraries(jamrheo INTERFACE jamrheo_sanitize)
 

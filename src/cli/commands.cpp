@@ -242,12 +242,25 @@ protocol::RelaxOptions relax_values(const protocol::Options& opt, const std::str
     throw InputError(fmt::format("{}: t_end = {} must be larger than t_min = {}", origin, r.t_end, r.t_min));
   r.samples_per_decade = static_cast<int>(opt.get_int("samples_per_decade"));
   r.integrator = opt.get_string("integrator");
-  if (r.integrator != "cvode" && r.integrator != "verlet" && r.integrator != "modes")
-    throw InputError(fmt::format("{}: integrator = '{}' (allowed: cvode, verlet, modes)", origin, r.integrator));
+  if (r.integrator != "cvode" && r.integrator != "esdirk" && r.integrator != "verlet" && r.integrator != "modes")
+    throw InputError(
+        fmt::format("{}: integrator = '{}' (allowed: cvode, esdirk, verlet, modes)", origin, r.integrator));
+  if (r.integrator == "esdirk" && has_key(opt, "max_order") && opt.get_int("max_order") < 3)
+    throw InputError(fmt::format("{}: max_order = {} with integrator = 'esdirk' (allowed: 3, 4, 5, the order of the "
+                                 "ESDIRK table)",
+                                 origin, opt.get_int("max_order")));
   r.rtol = opt.get_real("rtol");
   r.atol_scale = opt.get_real("atol_scale");
   r.max_order = static_cast<int>(opt.get_int("max_order"));
   r.stability_limit_detection = opt.get_bool("stability_limit_detection");
+  r.event_continue_tol = opt.get_real("event_continue_tol");
+  r.event_targeting = opt.get_bool("event_targeting");
+  r.event_target_overshoot = opt.get_real("event_target_overshoot");
+  r.linear_solver = opt.get_string("linear_solver");
+  if (r.linear_solver != "ldlt" && r.linear_solver != "pcg")
+    throw InputError(fmt::format("{}: linear_solver = '{}' (allowed: ldlt, pcg)", origin, r.linear_solver));
+  r.setup_delta_gamma = opt.get_real("setup_delta_gamma");
+  r.setup_frequency = opt.get_int("setup_frequency");
   r.dt = opt.get_real("dt");
   r.scene.spins = opt.get_bool("spins");
   r.scene.kinetic_stress = opt.get_bool("kinetic_stress");
@@ -308,9 +321,9 @@ void print_relax_summary(const std::string& output, const protocol::RelaxRun& r)
     fmt::print("  Verlet            {} steps of dt = {}\n", r.verlet_steps, r.options.dt);
   else
     fmt::print(
-        "  CVODE             {} steps, {} RHS, {} setups ({} symbolic), {} Newton iterations, {} error-test "
+        "  {:<17} {} steps, {} RHS, {} setups ({} symbolic), {} Newton iterations, {} error-test "
         "and {} convergence failures, {} order reductions, {} restarts\n",
-        c.steps, c.rhs_evals, c.linear_setups, c.analyses, c.nonlinear_iterations, c.error_test_failures,
+        r.options.integrator == "esdirk" ? "ARKODE ESDIRK" : "CVODE BDF", c.steps, c.rhs_evals, c.linear_setups, c.analyses, c.nonlinear_iterations, c.error_test_failures,
         c.nonlinear_failures, c.order_reductions, c.restarts);
   fmt::print("  wall time         {:.2f} s{}\n", r.wall,
              r.events.empty() || r.wall <= 0
@@ -330,12 +343,24 @@ protocol::Options relax_options() {
           {"t_end", T::kReal, "1e5", 0, 1e12, "tau0", "last output time", true},
           {"samples_per_decade", T::kInt, "20", 1, 1000, "", "log-spaced outputs per decade of time"},
           {"integrator", T::kString, "cvode", 0, 0, "",
-           "cvode (BDF, adaptive), verlet (reference, fixed dt) or modes (exact linear response, "
-           "dense, N up to ~1000)"},
+           "cvode (BDF, adaptive order), esdirk (ARKODE one-step ESDIRK: keeps its step size at contact events), "
+           "verlet (reference, fixed dt) or modes (exact linear response, dense, N up to ~1000)"},
           {"rtol", T::kReal, "1e-8", 1e-14, 1e-2, "", "CVODE relative tolerance"},
           {"atol_scale", T::kReal, "1", 0, 1e6, "", "absolute tolerance = atol_scale * rtol * gamma0", true},
-          {"max_order", T::kInt, "5", 1, 5, "", "highest BDF order"},
+          {"max_order", T::kInt, "5", 1, 5, "", "cvode: highest BDF order; esdirk: order of the table (3, 4, 5)"},
           {"stability_limit_detection", T::kBool, "true", 0, 0, "", "CVODE's BDF stability-limit detection"},
+          {"event_continue_tol", T::kReal, "0", 0, 1e3, "",
+           "at a contact event keep the integrator's history when the error of having stepped past it with the "
+           "old contacts is below this, in units of the local error test (0: restart at every event)"},
+          {"event_targeting", T::kBool, "false", 0, 0, "",
+           "end steps just past the crossing the overlaps' rates predict, so that an event is overshot by little"},
+          {"event_target_overshoot", T::kReal, "0.01", 1e-6, 1, "", "aim past the predicted crossing by this fraction of the time to it"},
+          {"linear_solver", T::kString, "ldlt", 0, 0, "",
+           "Newton systems: ldlt (a sparse factorisation at each setup) or pcg (conjugate gradients preconditioned "
+           "by the last factorisation: a change of step size needs no new one)"},
+          {"setup_delta_gamma", T::kReal, "0", 0, 1e6, "",
+           "relative change of the Newton matrix's step coefficient that calls a new setup (0: the solver's default)"},
+          {"setup_frequency", T::kInt, "0", 0, 1e9, "", "steps between Newton-matrix setups at most (0: the solver's default, 20)"},
           {"dt", T::kReal, "0.01", 0, 1, "tau0", "Verlet time step (stable below ~0.034)", true},
           {"spins", T::kBool, "true", 0, 0, "", "disks rotate (spin terms in the contact velocity)"},
           {"kinetic_stress", T::kBool, "true", 0, 0, "", "kinetic term of the stress"},

@@ -3,6 +3,7 @@
 #include "jamrheo/physics/rattlers.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <stdexcept>
 
@@ -291,6 +292,19 @@ double Dynamics::overlap_rate(std::size_t pair, const double* y) const {
   const Vec2 vj(y[v_index(static_cast<std::size_t>(p.j))], y[v_index(static_cast<std::size_t>(p.j)) + 1]);
   // delta = 1 - r / (R_i + R_j), dr/dt = rhat . (v_j - v_i + gamma_dot d0_y x).
   return -g.rhat.dot(vj - vi + Vec2(gamma_dot_ * p.d0.y(), 0.0)) / g.rs;
+}
+
+double Dynamics::time_to_next_crossing(const double* y) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    if (sliding_[k]) continue;
+    const double d = geometry(pairs_[k], y, gamma_).delta;
+    const double rate = overlap_rate(k, y);
+    // In contact: waits for delta to fall through zero; out: for it to rise through zero.
+    const bool heading = mode_[k] ? (rate < 0.0 && d > 0.0) : (rate > 0.0 && d < 0.0);
+    if (heading) best = std::min(best, -d / rate);
+  }
+  return best;
 }
 
 void Dynamics::overlaps(const double* y, double* g) const {

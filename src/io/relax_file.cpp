@@ -123,6 +123,7 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
                                                              {"order_reductions", c.order_reductions},
                                                              {"root_evals", c.root_evals},
                                                              {"restarts", c.restarts},
+                                                             {"continuations", c.continuations},
                                                              {"factor_nonzeros", c.nonzeros},
                                                              {"verlet_steps", run.verlet_steps}})
       f.set_attr("/solver", k, static_cast<std::int64_t>(v));
@@ -233,6 +234,7 @@ RelaxFile read_relax(const std::string& path) {
   cs.order_reductions = f.attr_int("/solver", "order_reductions");
   cs.root_evals = f.attr_int("/solver", "root_evals");
   cs.restarts = f.attr_int("/solver", "restarts");
+  cs.continuations = f.has_attr("/solver", "continuations") ? f.attr_int("/solver", "continuations") : 0;
   cs.setup_seconds = f.attr_double("/solver", "setup_seconds");
   cs.solve_seconds = f.attr_double("/solver", "solve_seconds");
   r.verlet_steps = f.attr_int("/solver", "verlet_steps");

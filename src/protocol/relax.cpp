@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <unordered_map>
@@ -229,24 +230,38 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     return;
   }
 
-  integrate::CvodeOptions co;
+  integrate::StiffOptions co;
+  co.method = opt.integrator == "esdirk" ? integrate::StiffMethod::kEsdirk : integrate::StiffMethod::kBdf;
   co.rtol = opt.rtol;
   // Displacements and velocities scale with the imposed strain (start-up: its final value).
   const double strain_scale = startup ? opt.gamma_dot * opt.t_end : std::abs(opt.gamma0);
   co.atol = Eigen::VectorXd::Constant(dyn.size(), opt.atol_scale * opt.rtol * strain_scale);
   co.max_order = opt.max_order;
+  co.pcg = opt.linear_solver == "pcg";
+  co.setup_delta_gamma = opt.setup_delta_gamma;
+  co.setup_frequency = static_cast<long>(opt.setup_frequency);
   co.stability_limit_detection = opt.stability_limit_detection;
   co.roots = opt.scene.events && !opt.scene.linearised;
-  integrate::CvodeIntegrator cv(dyn, co);
+  const auto integrator = integrate::make_stiff_integrator(dyn, co);
+  integrate::StiffIntegrator& cv = *integrator;
   const double t_stop = times.back();
   cv.start(run.t, run.y, run.last_step, t_stop);
-  Eigen::VectorXd ytmp;
+  Eigen::VectorXd ytmp, yn, f_old, f_new, ewt;
   const double quarter_skin = 0.25 * opt.scene.skin;
   int failures_in_row = 0;
   while (true) {
-    integrate::CvodeIntegrator::Outcome out;
+    integrate::StiffIntegrator::Outcome out;
     try {
       try {
+        if (opt.event_targeting && co.roots) {
+          // Aim the end of the next step just past the soonest predicted crossing, so that the
+          // solver overshoots the root by little and may keep its history there.
+          const double tn = cv.internal_time();
+          cv.interpolate(tn, yn);
+          dyn.set_time(tn);
+          const double dt = dyn.time_to_next_crossing(yn.data());
+          if (dt < cv.next_step()) cv.set_target(tn + dt * (1.0 + opt.event_target_overshoot));
+        }
         out = cv.step();
         failures_in_row = 0;
       } catch (const ConvergenceError&) {
@@ -284,11 +299,23 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
       ++run.next_sample;
     }
     dyn.set_time(t);
-    if (relaxed || out == integrate::CvodeIntegrator::Outcome::kStop || run.next_sample >= times.size()) break;
+    if (relaxed || out == integrate::StiffIntegrator::Outcome::kStop || run.next_sample >= times.size()) break;
     bool restart = false;
     const Eigen::VectorXd& y = cv.y();
-    if (out == integrate::CvodeIntegrator::Outcome::kRoot) {
+    if (out == integrate::StiffIntegrator::Outcome::kRoot) {
       const auto found = cv.roots_found();
+      // The solver has already stepped past the root, to tn, with the old modes. Where the
+      // change of the right-hand side the flips make, integrated over (t, tn], is small in
+      // the norm of the local error test, the history is kept; otherwise the solver restarts at t.
+      const double tn = cv.internal_time();
+      const bool may_continue = opt.event_continue_tol > 0.0 && tn > t;
+      if (may_continue) {
+        cv.interpolate(tn, yn);
+        dyn.set_time(tn);
+        f_old.resize(dyn.size());
+        dyn.rhs(yn.data(), f_old.data());
+      }
+      const auto sliding_before = run.sliding_pairs;
       for (std::size_t k = 0; k < found.size(); ++k) {
         if (found[k] == 0) continue;
         const bool make = found[k] > 0;
@@ -296,11 +323,22 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
         log_crossing(k, make, t, y);
       }
       restart = true;
+      if (may_continue && run.sliding_pairs == sliding_before) {
+        f_new.resize(dyn.size());
+        dyn.set_time(tn);
+        dyn.rhs(yn.data(), f_new.data());
+        cv.error_weights(ewt);
+        const double jump =
+            0.5 * (tn - t) * std::sqrt((f_new - f_old).cwiseProduct(ewt).squaredNorm() / static_cast<double>(ewt.size()));
+        restart = !(jump <= opt.event_continue_tol);
+        dyn.set_time(t);
+      }
     }
     if (dyn.max_displacement_since_build(y.data()) > quarter_skin) {
       dyn.rebuild(y.data());
       restart = true;
     }
+    if (!restart && out == integrate::StiffIntegrator::Outcome::kRoot) cv.continue_after_roots();
     if (restart) {
       // Crossings the root finder could not report (an overlap exactly zero at a restart)
       // are caught here, so no mode disagrees with its overlap when the integrator restarts.

@@ -4,7 +4,7 @@
 
 #include "helpers.hpp"
 #include "jamrheo/core/error.hpp"
-#include "jamrheo/integrate/cvode_integrator.hpp"
+#include "jamrheo/integrate/stiff_integrator.hpp"
 #include "jamrheo/integrate/linear_response.hpp"
 #include "jamrheo/io/relax_file.hpp"
 #include "jamrheo/minimize/prepare.hpp"
@@ -57,10 +57,14 @@ TEST_CASE("two disks in contact relax as the closed-form damped oscillator and p
   s.radius = {R1, R2};
   s.set_at_rest();
   integrate::Dynamics d(s, {2.0, 1.0}, 0.0, {});
-  integrate::CvodeOptions co;
+  integrate::StiffOptions co;
   co.rtol = 1e-10;
   co.atol = Eigen::VectorXd::Constant(d.size(), 1e-14);
-  integrate::CvodeIntegrator cv(d, co);
+  SUBCASE("BDF") { co.method = integrate::StiffMethod::kBdf; }
+  SUBCASE("ESDIRK") { co.method = integrate::StiffMethod::kEsdirk; }
+  CAPTURE(std::string(integrate::name_of(co.method)));
+  const auto integrator = integrate::make_stiff_integrator(d, co);
+  auto& cv = *integrator;
   cv.start(0.0, Eigen::VectorXd::Zero(d.size()));
   const double mu = s.mass(0) * s.mass(1) / (s.mass(0) + s.mass(1));
   const double beta = 1.0 / (2.0 * mu), wd = std::sqrt(1.0 / (mu * S) - beta * beta);
@@ -78,7 +82,7 @@ TEST_CASE("two disks in contact relax as the closed-form damped oscillator and p
       const double x = (d.position(1, y.data()) - d.position(0, y.data())).norm() - S;
       worst = std::max(worst, std::abs(x - x_exact(t)));
     }
-    if (out == integrate::CvodeIntegrator::Outcome::kRoot) break;
+    if (out == integrate::StiffIntegrator::Outcome::kRoot) break;
     REQUIRE(cv.t() < 2.0 * t_break);
   }
   const auto found = cv.roots_found();
@@ -96,10 +100,14 @@ TEST_CASE("without damping the total energy is conserved through contact changes
     y[d.v_index(i)] = 0.1 * s.vel[i].x();
     y[d.v_index(i) + 1] = 0.1 * s.vel[i].y();
   }
-  integrate::CvodeOptions co;
+  integrate::StiffOptions co;
   co.rtol = 1e-10;
   co.atol = Eigen::VectorXd::Constant(d.size(), 1e-12);
-  integrate::CvodeIntegrator cv(d, co);
+  SUBCASE("BDF") { co.method = integrate::StiffMethod::kBdf; }
+  SUBCASE("ESDIRK") { co.method = integrate::StiffMethod::kEsdirk; }
+  CAPTURE(std::string(integrate::name_of(co.method)));
+  const auto integrator = integrate::make_stiff_integrator(d, co);
+  auto& cv = *integrator;
   cv.start(0.0, y);
   auto energy = [&](const Eigen::VectorXd& yy) {
     const auto o = d.observe(yy.data());
@@ -111,7 +119,7 @@ TEST_CASE("without damping the total energy is conserved through contact changes
   while (cv.t() < 50.0) {
     const auto out = cv.step();
     worst = std::max(worst, std::abs(energy(cv.y()) - e0));
-    if (out == integrate::CvodeIntegrator::Outcome::kRoot) {
+    if (out == integrate::StiffIntegrator::Outcome::kRoot) {
       const auto f = cv.roots_found();
       for (std::size_t k = 0; k < f.size(); ++k)
         if (f[k] != 0) {

@@ -107,6 +107,10 @@ class Dynamics {
   double overlap(std::size_t pair, const double* y) const;
   /// d delta / dt of a pair.
   double overlap_rate(std::size_t pair, const double* y) const;
+  /// The soonest crossing ahead, by linear extrapolation of each overlap with its rate at y: the
+  /// time from now until the first pair (not sliding) reaches zero in the direction its mode waits
+  /// for; infinity if none is heading there.
+  double time_to_next_crossing(const double* y) const;
   /// Root directions by mode: a pair in contact waits for delta to fall (-1), one out for it to rise (+1).
   std::vector<int> root_directions() const;
 

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "jamrheo/core/state.hpp"
-#include "jamrheo/integrate/cvode_integrator.hpp"
+#include "jamrheo/integrate/stiff_integrator.hpp"
 #include "jamrheo/integrate/dynamics.hpp"
 
 namespace jamrheo::protocol {
@@ -23,10 +23,21 @@ struct RelaxOptions {
   double t_min = 0.01;               ///< first output time after t = 0, tau0
   double t_end = 1e5;                ///< last output time, tau0
   int samples_per_decade = 20;       ///< log-spaced outputs
-  std::string integrator = "cvode";  ///< "cvode" or "verlet"
+  std::string integrator = "cvode";  ///< "cvode" (BDF), "esdirk" (ARKODE), "verlet" or "modes"
   double rtol = 1e-8;                ///< CVODE relative tolerance
   double atol_scale = 1.0;  ///< absolute tolerance = atol_scale * rtol * gamma0 (displacements, velocities, spins)
   int max_order = 5;
+  /// At a root the solver has stepped past it with the old modes. It goes on without a restart
+  /// when the change of the right-hand side the new modes make, integrated over that overshoot,
+  /// is below this in the norm of the local error test; 0 restarts at every root.
+  double event_continue_tol = 0.0;
+  /// End steps just past the soonest crossing that the overlaps' rates predict (by this fraction
+  /// of the time to it), so that a root is overshot by little and the history may be kept.
+  bool event_targeting = false;
+  double event_target_overshoot = 0.01;
+  std::string linear_solver = "ldlt";  ///< "ldlt" (a factorisation per setup) or "pcg" (see StiffOptions::pcg)
+  double setup_delta_gamma = 0.0;      ///< see StiffOptions
+  std::int64_t setup_frequency = 0;    ///< see StiffOptions
   bool stability_limit_detection = true;
   double dt = 0.01;  ///< Verlet time step, tau0
   integrate::SceneOptions scene;
