@@ -208,7 +208,8 @@ int run(int argc, char** argv) {
   bool ev_overwrite = false, ev_follow = false;
   overwrite_flag(ev, ev_overwrite);
   ev->add_flag("--follow", ev_follow,
-               "on a running run: print the contact changes as they are written (as tail -f does), until it stops");
+               "on a running run: print every matching contact crossing as it is written (as tail -f does; --limit does "
+               "not apply), until the run stops");
 
   std::string draw_in, draw_out;
   auto* drw =
