@@ -7,13 +7,14 @@
 pack writes, for every sample with a `done` marker that no digest named after the output already
 holds, what `jamrheo analyze` reads of it: the marker itself, the packing's /summary attributes,
 the relaxation's G_r(t) and status, the quasistatic shear's gamma, sigma_xy - sigma(0), n_cc,
-n_make, n_break and first_change_gamma, and each start-up's gamma, t, G_r and status (amplitude
-relaxations, oscillation and creep samples are refused: their files are not digested). The first digest named is the one written;
+n_make, n_break and first_change_gamma, each start-up's gamma, t, G_r and status, and each further
+amplitude's relaxation (relax_g0_*.h5) t, G_r and status (oscillation and creep samples are
+refused: their files are not digested). The first digest named is the one written;
 the others are earlier parts, whose samples it leaves out, so that each part holds only what was
 new when it was made.
 
 unpack writes those back as a study folder (study.toml, and per sample its marker and slim
-packing.h5, relax.h5, quasistatic.h5, startup_g*.h5) that `jamrheo analyze` reads like the original and that
+packing.h5, relax.h5, relax_g0_*.h5, quasistatic.h5, startup_g*.h5) that `jamrheo analyze` reads like the original and that
 `jamrheo ensemble` resumes: it skips every sample with a marker and runs the rest. Numbers are
 copied bit for bit (float64). The slim files hold no configurations, so that nothing that needs
 one (relaxation frames, `jamrheo info`) can be drawn from them. Needs Debian's h5py.
@@ -25,12 +26,12 @@ import h5py
 import numpy as np
 
 FORMAT = "jamrheo/study-digest"
-VERSION = 2  # 2 added the start-ups; a version-1 digest reads as one without any
+VERSION = 3  # 2 added the start-ups, 3 the further amplitudes; older digests read as ones without
 RELAX = ["t", "G_r"]
 QUASISTATIC = ["gamma", "dsigma_xy", "n_cc", "n_make", "n_break"]
 STARTUP = ["gamma", "t", "G_r"]
 SUMMARY = ["G0", "p", "z", "delta_z", "phi", "n_rattlers"]
-TEXT = ("name", "marker", "relax_status", "qs_status", "su_file", "su_status")
+TEXT = ("name", "marker", "relax_status", "qs_status", "su_file", "su_status", "am_file", "am_status")
 
 
 def fail(msg):
@@ -55,13 +56,17 @@ STR = h5py.string_dtype()
 def read_digest(path):
     """The digest's columns as a dict of numpy arrays (and its study text)."""
     with h5py.File(path, "r") as f:
-        if f.attrs.get("format") != FORMAT or int(f.attrs.get("version", -1)) not in (1, VERSION):
-            fail(f"{path}: not a {FORMAT} file of version 1 or {VERSION}")
+        if f.attrs.get("format") != FORMAT or int(f.attrs.get("version", -1)) not in (1, 2, VERSION):
+            fail(f"{path}: not a {FORMAT} file of version 1 to {VERSION}")
         cols = {k: f[k][()] for k in f.keys()}
         if "su_file" not in cols:  # version 1: no start-ups
             cols.update(su_sample=np.zeros(0, np.int64), su_file=[], su_status=[])
             cols.update({f"su_{k}": np.zeros(0) for k in STARTUP})
             cols.update({f"su_{k}_offset": np.zeros(1, np.int64) for k in STARTUP})
+        if "am_file" not in cols:  # versions 1 and 2: no further amplitudes
+            cols.update(am_sample=np.zeros(0, np.int64), am_file=[], am_status=[])
+            cols.update({f"am_{k}": np.zeros(0) for k in RELAX})
+            cols.update({f"am_{k}_offset": np.zeros(1, np.int64) for k in RELAX})
         for k in TEXT:
             cols[k] = [x.decode() if isinstance(x, bytes) else x for x in cols[k]]
         return f.attrs["study_text"], cols
@@ -89,12 +94,14 @@ def pack(folder, out, earlier):
     series = {("relax", k): [] for k in RELAX}
     series.update({("qs", k): [] for k in QUASISTATIC})
     series.update({("su", k): [] for k in STARTUP})
-    su = {"su_sample": [], "su_file": [], "su_status": []}
+    series.update({("am", k): [] for k in RELAX})
+    su = {"su_sample": [], "su_file": [], "su_status": [], "am_sample": [], "am_file": [], "am_status": []}
     for key in todo:
         d = os.path.join(folder, key)
         names = set(os.listdir(d))
         startups = sorted(n for n in names if n.startswith("startup_g") and n.endswith(".h5"))
-        extra = names - {"done", "log.txt", "packing.h5", "relax.h5", "quasistatic.h5"} - set(startups)
+        amplitudes = sorted(n for n in names if n.startswith("relax_g0_") and n.endswith(".h5"))
+        extra = names - {"done", "log.txt", "packing.h5", "relax.h5", "quasistatic.h5"} - set(startups) - set(amplitudes)
         if extra:
             fail(f"{d}: holds {sorted(extra)}, which this digest does not carry")
         c["name"].append(key)
@@ -120,6 +127,13 @@ def pack(folder, out, earlier):
                 su["su_status"].append(u["startup"].attrs["status"])
             su["su_sample"].append(len(c["name"]) - 1)
             su["su_file"].append(fn)
+        for fn in amplitudes:
+            with h5py.File(os.path.join(d, fn), "r") as u:
+                for k in RELAX:
+                    series[("am", k)].append(u["relax"][k][()])
+                su["am_status"].append(u["relax"].attrs["status"])
+            su["am_sample"].append(len(c["name"]) - 1)
+            su["am_file"].append(fn)
     tmp = out + ".part"
     with h5py.File(tmp, "w") as f:
         f.attrs["format"] = FORMAT
@@ -130,7 +144,7 @@ def pack(folder, out, earlier):
             if k in TEXT:
                 f.create_dataset(k, data=np.array(v, dtype=object), dtype=STR, **z)
             else:
-                f.create_dataset(k, data=np.array(v, dtype=np.int64 if k in ("N", "su_sample") else np.float64), **z)
+                f.create_dataset(k, data=np.array(v, dtype=np.int64 if k in ("N", "su_sample", "am_sample") else np.float64), **z)
         for (proto, k), arrs in series.items():
             name = f"{proto}_{k}"
             off = np.cumsum([0] + [len(a) for a in arrs]).astype(np.int64)
@@ -173,13 +187,16 @@ def unpack(digests, folder):
         runs = {}  # sample index -> its start-up runs' indices
         for r, k in enumerate(cols["su_sample"]):
             runs.setdefault(int(k), []).append(r)
+        amps = {}  # sample index -> its further amplitudes' indices
+        for r, k in enumerate(cols.get("am_sample", [])):
+            amps.setdefault(int(k), []).append(r)
         for k, name in enumerate(cols["name"]):
             d = os.path.join(folder, name)
             if os.path.exists(os.path.join(d, "done")):
                 continue
             os.makedirs(d, exist_ok=True)
             for fn in os.listdir(d):
-                if fn in ("packing.h5", "relax.h5", "quasistatic.h5", "failed") or fn.startswith("startup_g"):
+                if fn in ("packing.h5", "relax.h5", "quasistatic.h5", "failed") or fn.startswith(("startup_g", "relax_g0_")):
                     os.remove(os.path.join(d, fn))
             with h5py.File(os.path.join(d, "packing.h5"), "w") as o:
                 o.attrs["schema"] = "jamrheo/packing-digest"
@@ -210,6 +227,13 @@ def unpack(digests, folder):
                     for key in STARTUP:
                         g.create_dataset(key, data=ragged(cols, "su_" + key, r))
                     g.attrs["status"] = cols["su_status"][r]
+            for r in amps.get(k, []):
+                with h5py.File(os.path.join(d, cols["am_file"][r]), "w") as o:
+                    o.attrs["schema"] = "jamrheo/relax-digest"
+                    g = o.create_group("relax")
+                    for key in RELAX:
+                        g.create_dataset(key, data=ragged(cols, "am_" + key, r))
+                    g.attrs["status"] = cols["am_status"][r]
             # The marker last: a sample counts as done only once its files are whole.
             open(os.path.join(d, "done"), "w").write(cols["marker"][k])
             n += 1

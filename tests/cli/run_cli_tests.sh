@@ -561,7 +561,7 @@ expect_rc 3 "not a study folder" -- "$J" analyze "$T/empty" --no-plots
 
 # A study's digest (benchmarks/study_digest.py): packed in two parts, unpacked, it analyses to
 # the same numbers, bit for bit, and a rerun of the study on it runs nothing again. Its start-ups
-# stop at a final strain per rate.
+# stop at a final strain per rate; its relaxations come at two amplitudes.
 cat >"$T/dg.toml" <<'EOS'
 [study]
 packings = 3
@@ -570,6 +570,7 @@ pressure = [1e-2, 1e-3]
 protocols = ["relax", "startup", "quasistatic"]
 [relax]
 t_end = 100
+gamma0 = [1e-6, 1e-5]
 [startup]
 gamma_dot = [1e-3, 1e-4]
 gamma_max = [1e-2, 1e-3]
@@ -598,8 +599,8 @@ a, b = h5py.File(sys.argv[1]), h5py.File(sys.argv[2])
 names = []
 a.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
 diff = [n for n in names if not np.array_equal(a[n][()], b[n][()], equal_nan=a[n].dtype.kind == 'f')]
-print(len(names) > 50, diff)" "$T/dg_a/analysis.h5" "$T/dg_un_a/analysis.h5")
-[ "$st" = "True []" ] && ok || bad "analysis of the unpacked digest differs: '$st'"
+print(len(names) > 50, diff, 'relax_amplitudes' in a['condition/N16_p1.000e-02_a2'])" "$T/dg_a/analysis.h5" "$T/dg_un_a/analysis.h5")
+[ "$st" = "True [] True" ] && ok || bad "analysis of the unpacked digest differs: '$st'"
 mkdir -p "$T/dg_other" && sed 's/packings = 3/packings = 4/' "$T/dg/study.toml" >"$T/dg_other/study.toml"
 expect_rc 1 "dg1.h5: digests another study" -- $DG pack "$T/dg_other" "$T/dg3.h5" "$T/dg1.h5"
 
