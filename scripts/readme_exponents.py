@@ -16,8 +16,9 @@ import re
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-# Results folders, best source first: the study made for an exponent before the general ones.
-SOURCES = ["paper-lambda", "paper-medium", "paper-medium-startup"]
+# Results folders of finished studies, best source first: the study made for an exponent before the
+# general ones. A study still running (its folder holds a snapshot) joins when it has finished.
+SOURCES = ["paper-medium", "paper-medium-startup"]
 # The paper's exponents in the order the README lists them, with the words of the first column.
 ROWS = [
     ("mu", "μ"),
