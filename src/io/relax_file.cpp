@@ -79,6 +79,14 @@ void write_cycles(Hdf5File& f, const std::string& C, const std::vector<protocol:
 
 }  // namespace
 
+std::string relax_schema(const protocol::RelaxOptions& o) {
+  return protocol::is_oscillation(o) ? "jamrheo/oscillate"
+         : protocol::is_reversal(o)  ? "jamrheo/reversal"
+         : protocol::is_startup(o)   ? "jamrheo/startup"
+         : protocol::is_creep(o)     ? "jamrheo/creep"
+                                     : "jamrheo/relax";
+}
+
 void write_relax(const std::string& path, const State& packing, double alpha, const protocol::RelaxRun& run,
                  const Meta& meta) {
   write_atomically(path, [&](Hdf5File& f) {
@@ -86,8 +94,9 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     const bool osc = protocol::is_oscillation(run.options);
     const bool rev = protocol::is_reversal(run.options);
     const bool creep = protocol::is_creep(run.options);
-    const std::string G = osc ? "/oscillate" : rev ? "/reversal" : su ? "/startup" : creep ? "/creep" : "/relax";
-    f.set_attr("/", "schema", "jamrheo" + G);
+    const std::string schema = relax_schema(run.options);
+    const std::string G = schema.substr(std::string("jamrheo").size());
+    f.set_attr("/", "schema", schema);
     f.set_attr("/", "schema_version", kRelaxSchemaVersion);
     write_meta(f, meta);
     write_packing_group(f, "/packing", packing, alpha);

@@ -100,15 +100,11 @@ Prepared prepare(const protocol::Options& keys, const std::string& output, const
 
 namespace {
 
-/// The schema a protocol's runs are written under.
-std::string schema_of_protocol(const std::string& protocol) {
-  if (protocol == "reverse") return "jamrheo/reversal";
-  return "jamrheo/" + protocol;
-}
-
-/// --resume continues only a run of the protocol asked for, and of the packing given (if one is).
+/// --resume continues only a run of the loading asked for (the schema its runs are written under),
+/// and of the packing given (if one is).
 void check_resumes_kind(const RelaxRequest& rq, const io::RelaxFile& d) {
-  const std::string have = io::schema_of(rq.output), want = schema_of_protocol(rq.keys.protocol());
+  const std::string have = io::schema_of(rq.output);
+  const std::string want = io::relax_schema(protocol::relax_from(rq.keys, rq.keys.protocol() + " options"));
   if (have != want)
     throw InputError(fmt::format("{}: --resume of a {} run, but the file is a {} file (schema {}); resume it with "
                                  "its own subcommand, or give another output",
