@@ -72,7 +72,13 @@ add_library(jamrheo
   src/integrate/linear_response.cpp
   src/protocol/run_status.cpp
   src/protocol/relax.cpp
-  src/protocol/oscillation.cpp
+  src/protocol/loadings/loading.cpp
+  src/protocol/loadings/step_strain.cpp
+  src/protocol/loadings/linear_shear.cpp
+  src/protocol/loadings/oscillation.cpp
+  src/protocol/loadings/oscillation_cycles.cpp
+  src/protocol/loadings/shear_reversal.cpp
+  src/protocol/loadings/creep.cpp
   src/protocol/contact_episodes.cpp
   src/protocol/contact_events.cpp
   src/protocol/quasistatic.cpp

@@ -95,9 +95,9 @@ int run_relax(const runner::RelaxRequest& request) {
   hooks.warning = [](const std::string& w) { fmt::print(stderr, "warning: {}\n", w); };
   if (tty) {
     hooks.progress = [&](const protocol::RelaxRun& r) {
-      const double t_min = protocol::first_output_time(r.options);
+      const double t_min = r.options.loading.first_output_time();
       const double lt = std::log10(std::max(r.t, t_min) / t_min);
-      const double lt_end = std::log10(protocol::last_output_time(r.options) / t_min);
+      const double lt_end = std::log10(r.options.loading.last_output_time() / t_min);
       const double eta = lt > 0 ? r.wall * (lt_end - lt) / lt : 0.0;
       fmt::print(stderr, "\rrelax: t = {:.3e} tau0 (decade {:.1f} of {:.1f}), {} events, {:.0f} s, ETA {:.0f} s   ",
                  r.t, lt, lt_end, r.events.size(), r.wall, eta);

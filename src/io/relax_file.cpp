@@ -79,21 +79,12 @@ void write_cycles(Hdf5File& f, const std::string& C, const std::vector<protocol:
 
 }  // namespace
 
-std::string relax_schema(const protocol::RelaxOptions& o) {
-  return protocol::is_oscillation(o) ? "jamrheo/oscillate"
-         : protocol::is_reversal(o)  ? "jamrheo/reversal"
-         : protocol::is_startup(o)   ? "jamrheo/startup"
-         : protocol::is_creep(o)     ? "jamrheo/creep"
-                                     : "jamrheo/relax";
-}
+std::string relax_schema(const protocol::RelaxOptions& o) { return std::string(o.loading.schema()); }
 
 void write_relax(const std::string& path, const State& packing, double alpha, const protocol::RelaxRun& run,
                  const Meta& meta) {
   write_atomically(path, [&](Hdf5File& f) {
-    const bool su = protocol::is_startup(run.options);
-    const bool osc = protocol::is_oscillation(run.options);
-    const bool rev = protocol::is_reversal(run.options);
-    const bool creep = protocol::is_creep(run.options);
+    const protocol::Loading& loading = run.options.loading;
     const std::string schema = relax_schema(run.options);
     const std::string G = schema.substr(std::string("jamrheo").size());
     f.set_attr("/", "schema", schema);
@@ -104,34 +95,13 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     const auto ns = static_cast<std::uint64_t>(S.size());
     f.create_group(G);
     // The imposed strain, exactly as run (the other options are in /meta/protocol).
-    if (const auto* st = std::get_if<protocol::StepStrain>(&run.options.loading)) {
-      f.set_attr(G, "gamma0", st->gamma0);
-      f.set_attr(G, "t_min", st->t_min);
-      f.set_attr(G, "t_end", st->t_end);
-    } else if (const auto* rv = std::get_if<protocol::ShearReversal>(&run.options.loading)) {
-      f.set_attr(G, "gamma_min", rv->gamma_min);
-      f.set_attr(G, "gamma_reverse", rv->gamma_reverse);
-      f.set_attr(G, "gamma_end", rv->gamma_end);
-      f.set_attr(G, "legs", rv->legs);
-      const auto turns = protocol::turning_times(run.options);
+    for (const auto& a : loading.attributes())
+      std::visit([&](auto v) { f.set_attr(G, a.name, v); }, a.value);
+    if (loading.has_turns()) {
+      const auto turns = loading.turns();
       f.write(G + "/turns", turns, {static_cast<std::uint64_t>(turns.size())}, "tau0", "times the rate reverses");
-    } else if (const auto* os = std::get_if<protocol::Oscillation>(&run.options.loading)) {
-      f.set_attr(G, "gamma0", os->gamma0);
-      f.set_attr(G, "omega", os->omega);
-      f.set_attr(G, "cycles", os->cycles);
-      f.set_attr(G, "points_per_cycle", os->points_per_cycle);
-      f.set_attr(G, "period", protocol::period(*os));
-    } else if (const auto* k = std::get_if<protocol::Creep>(&run.options.loading)) {
-      f.set_attr(G, "sigma", k->sigma);
-      f.set_attr(G, "box_inertia", k->box_inertia);
-      f.set_attr(G, "t_min", k->t_min);
-      f.set_attr(G, "t_end", k->t_end);
-    } else {
-      const auto& ls = std::get<protocol::LinearShear>(run.options.loading);
-      f.set_attr(G, "gamma_min", ls.gamma_min);
-      f.set_attr(G, "gamma_max", ls.gamma_max);
     }
-    if (!creep) f.set_attr(G, "gamma_dot", protocol::strain_rate(run.options));
+    if (!loading.strain_is_unknown()) f.set_attr(G, "gamma_dot", loading.strain_rate());
     f.set_attr(G, "sigma_pre", run.sigma_pre);
     f.set_attr(G, "p_pre", run.p_pre);
     f.set_attr(G, "G0", run.G0);
@@ -150,38 +120,15 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     auto w = [&](const char* name, const std::vector<double>& v, const char* units, const char* what) {
       f.write(G + "/" + name, v, {ns}, units, what);
     };
-    w("t", column(S, [](auto& s) { return s.t; }), "tau0",
-      osc         ? "time since the start of the oscillation"
-      : su || rev ? "time since the start of the flow"
-      : creep     ? "time since the stress was imposed"
-                  : "time since the step strain");
+    w("t", column(S, [](auto& s) { return s.t; }), "tau0", std::string(loading.time_meaning()).c_str());
     w("gamma", column(S, [](auto& s) { return s.gamma; }), "",
-      creep ? "strain (an unknown of the dynamics)" : "strain");
-    if (creep) {
-      const double sigma = std::get<protocol::Creep>(run.options.loading).sigma;
-      w("gamma_dot", column(S, [](auto& s) { return s.gamma_dot; }), "1 / tau0", "strain rate");
-      w("compliance", column(S, [sigma](auto& s) { return s.gamma / sigma; }), "1 / k0",
-        "creep compliance J(t) = gamma / sigma");
-      w("compliance_times_G0", column(S, [sigma, G0 = run.G0](auto& s) { return s.gamma * G0 / sigma; }), "",
-        "J(t) G0: 1 where the strain arrests in linear response");
-      w("sigma_box", column(S, [](auto& s) { return s.box_stress; }), "k0",
-        "shear stress the box feels, (dE/dgamma + dR/dgamma_dot) / A less the packing's (equals sigma_xy - "
-        "sigma_pre at rest in force balance)");
-    }
-    if (osc || rev) {
-      const auto& o = run.options;
-      w("gamma_dot", column(S, [&o](auto& s) { return protocol::strain_path(o, s.t).rate_at(s.t); }), "1 / tau0",
-        "strain rate (at a turn: that of the leg it starts)");
-    }
-    if (rev) {
-      f.write(G + "/n_make_turn", icolumn(S, [](auto& s) { return s.n_make_turn; }), {ns}, "",
-              "contacts made against the network at the last turn (0 before the first)");
-      f.write(G + "/n_break_turn", icolumn(S, [](auto& s) { return s.n_break_turn; }), {ns}, "",
-              "contacts broken against the network at the last turn");
-      const std::size_t N = packing.size();
-      w("n_cc_turn",
-        column(S, [N](auto& s) { return protocol::contact_change_density(s.n_make_turn, s.n_break_turn, N); }), "",
-        "(N_make + N_break) / N against the network at the last turn");
+      loading.strain_is_unknown() ? "strain (an unknown of the dynamics)" : "strain");
+    // The loading's own datasets.
+    for (const auto& c : loading.columns(run.G0, packing.size())) {
+      if (c.real)
+        w(c.name.c_str(), column(S, c.real), c.units.c_str(), c.what.c_str());
+      else
+        f.write(G + "/" + c.name, icolumn(S, c.count), {ns}, c.units, c.what);
     }
     const double G0v = run.G0;
     w("sigma_over_G0_gamma", column(S, [G0v](auto& s) { return s.G_r / G0v; }), "",
@@ -191,11 +138,7 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
       "(N_make + N_break) / N against the packing before t = 0");
     f.write(G + "/n_make", icolumn(S, [](auto& s) { return s.n_make; }), {ns}, "", "contacts made against t = 0");
     f.write(G + "/n_break", icolumn(S, [](auto& s) { return s.n_break; }), {ns}, "", "contacts broken against t = 0");
-    w("G_r", column(S, [](auto& s) { return s.G_r; }), "k0",
-      osc           ? "(sigma_xy - sigma_pre) / gamma0, gamma0 the strain amplitude"
-      : rev         ? "(sigma_xy - sigma_pre) / gamma_reverse"
-      : su || creep ? "(sigma_xy - sigma_pre) / gamma"
-                    : "relaxation modulus (sigma_xy - sigma_pre) / gamma0");
+    w("G_r", column(S, [](auto& s) { return s.G_r; }), "k0", std::string(loading.modulus_meaning()).c_str());
     w("sigma_xy", column(S, [](auto& s) { return s.sigma_xy; }), "k0", "shear stress (Eq. 5), tension positive");
     w("sigma_xx", column(S, [](auto& s) { return s.sigma_xx; }), "k0", "normal stress xx");
     w("sigma_yy", column(S, [](auto& s) { return s.sigma_yy; }), "k0", "normal stress yy");
@@ -210,7 +153,7 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     f.write(G + "/events", icolumn(S, [](auto& s) { return s.events; }), {ns}, "", "contact events so far");
     f.write(G + "/steps", icolumn(S, [](auto& s) { return s.steps; }), {ns}, "", "integrator steps so far");
 
-    if (osc) write_cycles(f, G + "/cycles", protocol::cycle_results(run, packing.size()), run.G0);
+    if (loading.has_cycles()) write_cycles(f, G + "/cycles", protocol::cycle_results(run, packing.size()), run.G0);
 
     const auto& E = run.events;
     const auto ne = static_cast<std::uint64_t>(E.size());
@@ -266,7 +209,8 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
       f.set_attr("/checkpoint", "next_sample", static_cast<std::int64_t>(run.next_sample));
       f.write("/checkpoint/y", std::vector<double>(run.y.data(), run.y.data() + run.y.size()),
               {static_cast<std::uint64_t>(run.y.size())}, "",
-              creep ? "unknowns u, v, w, gamma, gamma_dot (see Dynamics)" : "unknowns u, v, w (see Dynamics)");
+              loading.strain_is_unknown() ? "unknowns u, v, w, gamma, gamma_dot (see Dynamics)"
+                                          : "unknowns u, v, w (see Dynamics)");
       const auto& P = run.pairs;
       const auto np = static_cast<std::uint64_t>(P.size());
       f.write("/checkpoint/pair_i", icolumn(P, [](auto& p) { return p.i; }), {np});
@@ -286,7 +230,7 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
         ub.push_back(u.y());
       }
       f.write("/checkpoint/u_build", ub, {static_cast<std::uint64_t>(run.u_build.size()), 2});
-      if (rev) {
+      if (loading.has_turns()) {
         const auto nt = static_cast<std::uint64_t>(run.turn_contacts.size());
         f.write("/checkpoint/turn_i", icolumn(run.turn_contacts, [](auto& q) { return q.first; }), {nt});
         f.write("/checkpoint/turn_j", icolumn(run.turn_contacts, [](auto& q) { return q.second; }), {nt});
@@ -295,18 +239,13 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
   });
 }
 
-namespace {
-constexpr const char* kRelaxSchemas[] = {"jamrheo/relax", "jamrheo/startup", "jamrheo/reversal", "jamrheo/oscillate",
-                                         "jamrheo/creep"};
-}  // namespace
-
 bool is_relax_schema(const std::string& schema) {
-  for (const char* s : kRelaxSchemas)
+  for (const auto s : protocol::Loading::schemas())
     if (schema == s) return true;
   return false;
 }
 
-std::string relax_schema_names() { return fmt::format("{}", fmt::join(kRelaxSchemas, ", ")); }
+std::string relax_schema_names() { return fmt::format("{}", fmt::join(protocol::Loading::schemas(), ", ")); }
 
 RelaxFile read_relax(const std::string& path) {
   Hdf5File f(path, Hdf5File::Mode::kRead);
@@ -316,7 +255,6 @@ RelaxFile read_relax(const std::string& path) {
         fmt::format("{}: not a jamrheo relaxation, start-up, reversal, oscillation or creep file (attribute /schema "
                     "is not one of {})",
                     path, relax_schema_names()));
-  const bool osc = schema == "jamrheo/oscillate", rev = schema == "jamrheo/reversal", creep = schema == "jamrheo/creep";
   const std::string G = schema.substr(std::string("jamrheo").size());
   if (f.attr_int("/", "schema_version") != kRelaxSchemaVersion)
     throw FileError(fmt::format("{}: relax schema version {} is not supported (this build reads version {})", path,
@@ -326,30 +264,18 @@ RelaxFile read_relax(const std::string& path) {
   d.packing = read_packing_group(f, "/packing", &d.alpha);
   auto& r = d.run;
   // Files written before the loading was stored whole hold the rest of it in /meta/protocol.
-  const bool su = schema == "jamrheo/startup";
   std::optional<protocol::Options> stored;  // parsed once, if an attribute is missing
-  auto loading = [&](const char* key) {
-    if (f.has_attr(G, key)) return f.attr_double(G, key);
+  auto stored_keys = [&]() -> const protocol::Options& {
     if (!stored) {
-      stored = su ? protocol::startup_keys() : protocol::relax_keys();
+      stored = protocol::Loading::keys_of_schema(schema);
       stored->load_text(d.meta.protocol, path + ":/meta/protocol");
     }
-    return stored->get_real(key);
+    return *stored;
   };
-  if (rev)
-    r.options.loading = protocol::ShearReversal{f.attr_double(G, "gamma_dot"), f.attr_double(G, "gamma_min"),
-                                                f.attr_double(G, "gamma_reverse"), f.attr_double(G, "gamma_end"),
-                                                f.attr_int(G, "legs")};
-  else if (osc)
-    r.options.loading = protocol::Oscillation{f.attr_double(G, "gamma0"), f.attr_double(G, "omega"),
-                                              f.attr_int(G, "cycles"), f.attr_int(G, "points_per_cycle")};
-  else if (creep)
-    r.options.loading = protocol::Creep{f.attr_double(G, "sigma"), f.attr_double(G, "box_inertia"),
-                                        f.attr_double(G, "t_min"), f.attr_double(G, "t_end")};
-  else if (su)
-    r.options.loading = protocol::LinearShear{loading("gamma_dot"), loading("gamma_min"), loading("gamma_max")};
-  else
-    r.options.loading = protocol::StepStrain{loading("gamma0"), loading("t_min"), loading("t_end")};
+  r.options.loading = protocol::Loading::from_attributes(
+      schema, {[&](const char* key) { return f.has_attr(G, key) ? f.attr_double(G, key) : stored_keys().get_real(key); },
+               [&](const char* key) { return f.has_attr(G, key) ? f.attr_int(G, key) : stored_keys().get_int(key); }});
+  const protocol::Loading& loading = r.options.loading;
   r.sigma_pre = f.attr_double(G, "sigma_pre");
   r.p_pre = f.attr_double(G, "p_pre");
   r.G0 = f.attr_double(G, "G0");
@@ -380,22 +306,27 @@ RelaxFile read_relax(const std::string& path) {
     if (v->size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
   for (const auto* v : {&nm, &nb, &c, &ev, &st})
     if (v->size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
-  const auto nmt = rev ? f.read_ints(G + "/n_make_turn") : std::vector<std::int64_t>(ns, 0);
-  const auto nbt = rev ? f.read_ints(G + "/n_break_turn") : std::vector<std::int64_t>(ns, 0);
-  if (nmt.size() != ns || nbt.size() != ns)
-    throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
-  // The strain rate: stored for an oscillation, a reversal and creep; the imposed one otherwise.
-  std::vector<double> gd(ns), sb(ns, 0.0);
-  if (osc || rev || creep) {
-    gd = f.read_doubles(G + "/gamma_dot");
-  } else {
-    for (std::size_t i = 0; i < ns; ++i) gd[i] = protocol::strain_path(r.options, t[i]).rate_at(t[i]);
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    protocol::RelaxSample x{t[i], Gr[i], sxy[i], sxx[i], syy[i], sv[i], p[i], e[i], k[i], c[i], ev[i], st[i], w[i]};
+    x.gamma = gm[i];
+    x.n_make = nm[i];
+    x.n_break = nb[i];
+    // The strain rate where the loading does not store it: the imposed one.
+    x.gamma_dot = loading.path(t[i]).rate_at(t[i]);
+    r.samples.push_back(x);
   }
-  if (creep) sb = f.read_doubles(G + "/sigma_box");
-  if (gd.size() != ns || sb.size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
-  for (std::size_t i = 0; i < t.size(); ++i)
-    r.samples.push_back({t[i],  Gr[i], sxy[i], sxx[i], syy[i], sv[i], p[i],   e[i],   k[i],  c[i],
-                         ev[i], st[i], w[i],   gm[i],  nm[i],  nb[i], nmt[i], nbt[i], gd[i], sb[i]});
+  // The loading's own stored datasets.
+  for (const auto& col : loading.columns(r.G0, d.packing.size())) {
+    if (col.real_field) {
+      const auto v = f.read_doubles(G + "/" + col.name);
+      if (v.size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
+      for (std::size_t i = 0; i < ns; ++i) r.samples[i].*col.real_field = v[i];
+    } else if (col.count_field) {
+      const auto v = f.read_ints(G + "/" + col.name);
+      if (v.size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
+      for (std::size_t i = 0; i < ns; ++i) r.samples[i].*col.count_field = v[i];
+    }
+  }
   const auto et = f.read_doubles("/events/t"), eg = f.read_doubles("/events/gamma"),
              er = f.read_doubles("/events/rate");
   const auto ei = f.read_ints("/events/i"), ej = f.read_ints("/events/j"), ek = f.read_ints("/events/kind"),
@@ -432,7 +363,7 @@ RelaxFile read_relax(const std::string& path) {
   cs.setup_seconds = f.attr_double("/solver", "setup_seconds");
   cs.solve_seconds = f.attr_double("/solver", "solve_seconds");
   r.verlet_steps = f.attr_int("/solver", "verlet_steps");
-  r.frames = read_frames(f, G, d.packing, protocol::strain_rate(r.options), r.samples.size());
+  r.frames = read_frames(f, G, d.packing, loading.strain_rate(), r.samples.size());
   if (f.exists("/checkpoint")) {
     r.t = f.attr_double("/checkpoint", "t");
     r.last_step = f.attr_double("/checkpoint", "last_step");
@@ -447,6 +378,7 @@ RelaxFile read_relax(const std::string& path) {
         d0.size() != 2 * pi.size() || ub.size() != 2 * d.packing.size())
       throw FileError(fmt::format("{}: /checkpoint is inconsistent (datasets of different lengths)", path));
     const auto n = d.packing.size();
+    const bool creep = loading.strain_is_unknown();
     const std::size_t extra = creep ? 2 : 0;
     if (y.size() != 4 * n + extra && y.size() != 5 * n + extra)
       throw FileError(fmt::format("{}: /checkpoint/y has {} entries (need 4N{} or 5N{}, N = {})", path, y.size(),
@@ -474,7 +406,7 @@ RelaxFile read_relax(const std::string& path) {
       r.sliding.push_back(static_cast<std::uint8_t>(sl[i]));
     }
     for (std::size_t i = 0; i < d.packing.size(); ++i) r.u_build.emplace_back(ub[2 * i], ub[2 * i + 1]);
-    if (rev && f.exists("/checkpoint/turn_i")) {
+    if (loading.has_turns() && f.exists("/checkpoint/turn_i")) {
       const auto ti = f.read_ints("/checkpoint/turn_i"), tj = f.read_ints("/checkpoint/turn_j");
       if (tj.size() != ti.size())
         throw FileError(fmt::format("{}: /checkpoint/turn_i and turn_j differ in length", path));

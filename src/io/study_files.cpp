@@ -126,18 +126,18 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st,
 
 std::optional<RelaxFields> relax_fields(const std::string& file, const std::string& sample) {
   const auto d = read_relax(file);
-  const auto* step = std::get_if<protocol::StepStrain>(&d.run.options.loading);
+  const protocol::Loading& loading = d.run.options.loading;
   std::vector<const protocol::Frame*> after;
   for (const auto& fr : d.run.frames)
     if (fr.state.time > 0.0) after.push_back(&fr);
-  if (!step || after.size() < 3) return std::nullopt;
+  if (!loading.strain_held() || after.size() < 3) return std::nullopt;
   const double t_mid = std::sqrt(after.front()->state.time * after.back()->state.time);
   const protocol::Frame* mid = after[1];
   for (std::size_t k = 1; k + 1 < after.size(); ++k)
     if (std::abs(std::log(after[k]->state.time / t_mid)) < std::abs(std::log(mid->state.time / t_mid))) mid = after[k];
   RelaxFields out;
   out.sample = sample;
-  out.gamma0 = step->gamma0;
+  out.gamma0 = loading.initial_strain();
   const State& p = d.packing;
   out.Lx = p.box.Lx();
   out.Ly = p.box.Ly();

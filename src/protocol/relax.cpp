@@ -22,144 +22,11 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 
 }  // namespace
 
-bool is_startup(const RelaxOptions& o) { return std::holds_alternative<LinearShear>(o.loading); }
-bool is_oscillation(const RelaxOptions& o) { return std::holds_alternative<Oscillation>(o.loading); }
-bool is_creep(const RelaxOptions& o) { return std::holds_alternative<Creep>(o.loading); }
-
-integrate::StrainPath strain_path(const RelaxOptions& o) {
-  integrate::StrainPath p;
-  if (const auto* s = std::get_if<LinearShear>(&o.loading)) {
-    p.rate = s->gamma_dot;
-  } else if (const auto* r = std::get_if<ShearReversal>(&o.loading)) {
-    p.rate = r->gamma_dot;
-  } else if (const auto* c = std::get_if<Oscillation>(&o.loading)) {
-    p.amplitude = c->gamma0;
-    p.omega = c->omega;
-  } else if (const auto* st = std::get_if<StepStrain>(&o.loading)) {
-    p.gamma = st->gamma0;
-  }
-  return p;
+double absolute_tolerance(const RelaxOptions& o, double G0) {
+  return o.atol_scale * o.rtol * o.loading.strain_scale(G0);
 }
 
-namespace {
-/// A reversal's legs (each leg's path and the time it starts; legs of zero length left out) and
-/// the time the last one ends.
-struct Legs {
-  std::vector<std::pair<double, integrate::StrainPath>> legs;
-  double t_end = 0.0;
-};
-Legs reversal_legs(const ShearReversal& r) {
-  Legs out;
-  integrate::StrainPath p;
-  p.rate = r.gamma_dot;
-  out.legs.emplace_back(0.0, p);
-  double t = r.gamma_reverse / r.gamma_dot;
-  const double ends[] = {r.gamma_end, r.gamma_reverse};
-  for (std::int64_t k = 1; k < r.legs; ++k) {
-    const double from = out.legs.back().second.gamma_at(t), to = ends[k - 1];
-    if (to == from) continue;
-    integrate::StrainPath q;
-    q.gamma = from;  // continuous across the turn to the last digit
-    q.t0 = t;
-    q.rate = to > from ? r.gamma_dot : -r.gamma_dot;
-    out.legs.emplace_back(t, q);
-    t += std::abs(to - from) / r.gamma_dot;
-  }
-  out.t_end = t;
-  return out;
-}
-}  // namespace
-
-bool is_reversal(const RelaxOptions& o) { return std::holds_alternative<ShearReversal>(o.loading); }
-
-std::vector<double> turning_times(const RelaxOptions& o) {
-  std::vector<double> t;
-  if (const auto* r = std::get_if<ShearReversal>(&o.loading))
-    for (const auto& [t0, p] : reversal_legs(*r).legs)
-      if (t0 > 0.0) t.push_back(t0);
-  return t;
-}
-
-integrate::StrainPath strain_path(const RelaxOptions& o, double t) {
-  if (const auto* r = std::get_if<ShearReversal>(&o.loading)) {
-    const auto legs = reversal_legs(*r).legs;
-    integrate::StrainPath p = legs.front().second;
-    for (const auto& [t0, q] : legs)
-      if (t >= t0) p = q;
-    return p;
-  }
-  return strain_path(o);
-}
-
-double strain_rate(const RelaxOptions& o) { return strain_path(o).rate_at(0.0); }
-
-double strain_at(const RelaxOptions& o, double t) {
-  if (is_creep(o)) throw std::logic_error("strain_at: the strain of a creep run is an unknown (see its samples)");
-  return strain_path(o, t).gamma_at(t);
-}
-
-double first_output_time(const RelaxOptions& o) {
-  if (const auto* s = std::get_if<LinearShear>(&o.loading)) return s->gamma_min / s->gamma_dot;
-  if (const auto* r = std::get_if<ShearReversal>(&o.loading)) return r->gamma_min / r->gamma_dot;
-  if (const auto* c = std::get_if<Oscillation>(&o.loading))
-    return period(*c) / static_cast<double>(c->points_per_cycle);
-  if (const auto* k = std::get_if<Creep>(&o.loading)) return k->t_min;
-  return std::get<StepStrain>(o.loading).t_min;
-}
-
-double last_output_time(const RelaxOptions& o) {
-  if (const auto* s = std::get_if<LinearShear>(&o.loading)) return s->gamma_max / s->gamma_dot;
-  if (const auto* r = std::get_if<ShearReversal>(&o.loading)) return reversal_legs(*r).t_end;
-  if (const auto* c = std::get_if<Oscillation>(&o.loading)) return period(*c) * static_cast<double>(c->cycles);
-  if (const auto* k = std::get_if<Creep>(&o.loading)) return k->t_end;
-  return std::get<StepStrain>(o.loading).t_end;
-}
-
-double strain_scale(const RelaxOptions& o, double G0) {
-  if (const auto* k = std::get_if<Creep>(&o.loading)) return std::abs(k->sigma) / (G0 > 0.0 ? G0 : 1.0);
-  if (const auto* c = std::get_if<Oscillation>(&o.loading)) return std::abs(c->gamma0);
-  if (const auto* r = std::get_if<ShearReversal>(&o.loading))
-    return std::max(std::abs(r->gamma_reverse), std::abs(r->gamma_end));
-  return std::abs(strain_at(o, last_output_time(o)));
-}
-
-double absolute_tolerance(const RelaxOptions& o, double G0) { return o.atol_scale * o.rtol * strain_scale(o, G0); }
-
-std::vector<double> output_times(const RelaxOptions& opt) {
-  std::vector<double> t;
-  if (const auto* r = std::get_if<ShearReversal>(&opt.loading)) {
-    // Each leg: log-spaced in the strain travelled since its start, and its end.
-    auto turns = turning_times(opt);
-    turns.push_back(last_output_time(opt));
-    const double t_min = r->gamma_min / r->gamma_dot;
-    double start = 0.0;
-    for (double end : turns) {
-      // As a start-up's outputs, from the leg's start; a turn is an output itself.
-      const double dec = std::log10((end - start) / t_min);
-      const auto n = static_cast<long>(std::floor(dec * opt.samples_per_decade + 1e-9));
-      for (long k = 0; k <= n; ++k) {
-        const double tk = start + t_min * std::pow(10.0, static_cast<double>(k) / opt.samples_per_decade);
-        t.push_back(tk >= end * (1.0 - 1e-12) ? end : tk);
-      }
-      if (t.back() < end) t.push_back(end);
-      start = end;
-    }
-    return t;
-  }
-  if (const auto* c = std::get_if<Oscillation>(&opt.loading)) {
-    const std::int64_t n = c->cycles * c->points_per_cycle;
-    for (std::int64_t k = 0; k <= n; ++k)
-      t.push_back(period(*c) * (static_cast<double>(k) / static_cast<double>(c->points_per_cycle)));
-    return t;
-  }
-  if (!is_startup(opt)) t.push_back(0.0);
-  const double t_min = first_output_time(opt), t_end = last_output_time(opt);
-  const double dec = std::log10(t_end / t_min);
-  const auto n = static_cast<long>(std::floor(dec * opt.samples_per_decade + 1e-9));
-  for (long k = 0; k <= n; ++k) t.push_back(t_min * std::pow(10.0, static_cast<double>(k) / opt.samples_per_decade));
-  if (t.back() < t_end * (1.0 - 1e-12)) t.push_back(t_end);
-  return t;
-}
+std::vector<double> output_times(const RelaxOptions& opt) { return opt.loading.output_times(opt.samples_per_decade); }
 
 void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbacks& cb) {
   const auto wall0 = Clock::now();
@@ -171,7 +38,8 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   integrate::SceneOptions scene = opt.scene;
   if (verlet) scene.events = false;
   const bool resuming = run.y.size() != 0;
-  const bool creep = is_creep(opt);
+  const Loading& loading = opt.loading;
+  const bool creep = loading.strain_is_unknown();
   if (!resuming) {
     try {
       const auto h = physics::shear_modulus_hessian(packing, law);
@@ -185,11 +53,8 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   // A grazing pair's dashpot is engaged across |delta| < the absolute tolerance.
   if (scene.events && opt.graze_band) scene.graze_band = atol;
   // A start-up's strain grows from 0; a step strain's is imposed at t = 0; creep starts unstrained.
-  integrate::Dynamics dyn(packing, law, creep ? 0.0 : strain_at(opt, 0.0), scene);
-  if (const auto* k = std::get_if<Creep>(&opt.loading))
-    dyn.set_stress_control({k->sigma, k->box_inertia});
-  else if (!std::holds_alternative<StepStrain>(opt.loading))
-    dyn.set_path(strain_path(opt, run.t));
+  integrate::Dynamics dyn(packing, law, loading.initial_strain(), scene);
+  loading.drive(dyn, run.t);
   if (resuming && run.y.size() != dyn.size())
     throw FileError(fmt::format("the checkpoint holds {} unknowns; this scene ({} disks, spins {}) has {}",
                                 run.y.size(), packing.size(), scene.spins ? "on" : "off", dyn.size()));
@@ -218,7 +83,9 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   for (const auto& p : dyn.pairs())
     if (p.delta0 > 0.0) initial.emplace_back(p.i, p.j);
   // The strain at t and y: imposed, or (creep) the unknown.
-  auto gamma_at = [&](double t, const Eigen::VectorXd& y) { return creep ? dyn.strain(y.data()) : strain_at(opt, t); };
+  auto gamma_at = [&](double t, const Eigen::VectorXd& y) {
+    return creep ? dyn.strain(y.data()) : loading.strain_at(t);
+  };
   // The pairs in contact at y (at the strain of the last set_time), sorted.
   auto contacts_at = [&](const Eigen::VectorXd& y) {
     PairList now;
@@ -248,14 +115,8 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     s.sigma_xx = o.sigma(0, 0);
     s.sigma_yy = o.sigma(1, 1);
     s.sigma_xy_viscous = o.sigma_viscous(0, 1);
-    // The change resolved pair by pair, not a difference of sums; start-up: sigma / gamma; an
-    // oscillation: sigma / gamma0.
-    if (const auto* c = std::get_if<Oscillation>(&opt.loading))
-      s.G_r = o.dsigma(0, 1) / c->gamma0;
-    else if (const auto* rv = std::get_if<ShearReversal>(&opt.loading))
-      s.G_r = o.dsigma(0, 1) / rv->gamma_reverse;
-    else
-      s.G_r = s.gamma != 0.0 && (creep || s.gamma > 0.0) ? o.dsigma(0, 1) / s.gamma : 0.0;
+    // The change resolved pair by pair, not a difference of sums, normalised as the loading says.
+    s.G_r = loading.modulus(o.dsigma(0, 1), s.gamma);
     s.p = physics::pressure(o.sigma);
     s.energy = o.energy;
     s.kinetic = o.kinetic;
@@ -266,7 +127,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     run.samples.push_back(s);
     const auto m = run.samples.size();
     const auto spd = static_cast<std::size_t>(opt.samples_per_decade);
-    if (opt.stop_when_relaxed && m > spd + 1 && t >= 10.0 * first_output_time(opt)) {
+    if (opt.stop_when_relaxed && m > spd + 1 && t >= 10.0 * loading.first_output_time()) {
       const double g_then = run.samples[m - 1 - spd].G_r;
       if (std::abs(s.G_r - g_then) <= opt.relaxed_tol * std::abs(s.G_r)) relaxed = true;
     }
@@ -353,7 +214,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
   }
 
   // The integrator stops at every turn of the imposed rate and restarts there on the next leg.
-  const auto turns = turning_times(opt);
+  const auto turns = loading.turns();
   auto stop_after = [&](double t) {
     for (double b : turns)
       if (b > t) return b;
@@ -426,7 +287,7 @@ void relax(const State& packing, double alpha, RelaxRun& run, const RelaxCallbac
     if (t >= t_stop && t_stop < times.back()) {
       // A turn: the next leg's path; the contacts now are those n_cc counts from until the next.
       run.turn_contacts = contacts_at(y);
-      dyn.set_path(strain_path(opt, t));
+      loading.drive(dyn, t);
       dyn.set_time(t);
       t_stop = stop_after(t);
       restart = true;

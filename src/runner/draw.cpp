@@ -209,30 +209,22 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
     throw FileError(fmt::format("{}: schema '{}' is not drawn (allowed: jamrheo/packing, {}, jamrheo/quasistatic)",
                                 file, schema, io::relax_schema_names()));
   const auto r = io::read_relax(file);
-  const bool startup = schema == "jamrheo/startup", osc = schema == "jamrheo/oscillate",
-             rev = schema == "jamrheo/reversal", creep = schema == "jamrheo/creep";
-  const char* run_name = osc       ? "oscillation"
-                         : rev     ? "shear reversal"
-                         : startup ? "start-up"
-                         : creep   ? "creep"
-                                   : "relaxation";
+  const protocol::Loading& loading = r.run.options.loading;
+  const bool creep = loading.strain_is_unknown();
   if (o.at == "start") {
     if (o.displacements || window)
       throw InputError(
           fmt::format("{}: --at start has no displacements or events (it is the start); draw them --at last", file));
     auto d = draw_state(r.packing, r.alpha);
     d.source = file;
-    d.what = startup || rev ? "start-up: the packing at rest before the flow"
-             : osc          ? "oscillation: the packing before the first cycle"
-             : creep        ? "creep: the packing before the stress"
-                            : "relaxation: the packing before the step";
+    d.what = loading.start_text();
     return d;
   }
   // The run's scene (spins, the strain) from the options it ran with.
-  protocol::Options keys = protocol::loading_keys(r.run.options.loading);
+  protocol::Options keys = loading.keys();
   keys.load_text(r.meta.protocol, file + ":/meta/protocol");
   auto opt = protocol::relax_from(keys, file);
-  opt.loading = r.run.options.loading;
+  opt.loading = loading;
   State s;
   double t = r.run.t;
   double gamma = 0.0;  // the strain at t
@@ -242,27 +234,24 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
     s = best->state;
     t = s.time;
     // Creep's strain is the unknown, which the frame's box holds.
-    gamma = creep ? s.box.gamma() - r.packing.box.gamma() : protocol::strain_at(opt, t);
+    gamma = creep ? s.box.gamma() - r.packing.box.gamma() : loading.strain_at(t);
     which = fmt::format("frame {} of {}", best - r.run.frames.data(), r.run.frames.size());
   } else {
     if (r.run.y.size() == 0)
       throw FileError(fmt::format("{}: has no /checkpoint (the run's last state) to draw", file));
     const physics::PowerLawContact law{r.alpha, 1.0};
-    integrate::Dynamics dyn(r.packing, law, creep ? 0.0 : protocol::strain_at(opt, 0.0), opt.scene);
-    if (const auto* k = std::get_if<protocol::Creep>(&opt.loading))
-      dyn.set_stress_control({k->sigma, k->box_inertia});
-    else
-      dyn.set_path(protocol::strain_path(opt, t));
+    integrate::Dynamics dyn(r.packing, law, loading.initial_strain(), opt.scene);
+    loading.drive(dyn, t);
     if (r.run.y.size() != dyn.size())
       throw FileError(
           fmt::format("{}: /checkpoint holds {} unknowns, the run's scene {}", file, r.run.y.size(), dyn.size()));
     dyn.set_time(t);
     s = dyn.state(r.run.y.data(), t);
-    gamma = creep ? dyn.strain(r.run.y.data()) : protocol::strain_at(opt, t);
+    gamma = creep ? dyn.strain(r.run.y.data()) : loading.strain_at(t);
   }
   auto d = draw_state(s, r.alpha);
   d.source = file;
-  d.what = fmt::format("{} at t = {:.4g} tau0, strain {:.4g} ({})", run_name, t, gamma, which);
+  d.what = fmt::format("{} at t = {:.4g} tau0, strain {:.4g} ({})", loading.what(), t, gamma, which);
   if (window) {
     // The pairs that crossed in the window, with the kind of their last crossing there.
     std::map<std::pair<std::int32_t, std::int32_t>, std::int32_t> last;

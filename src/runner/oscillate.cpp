@@ -110,10 +110,9 @@ void write_table(const std::string& path, const State& packing, double alpha, co
   io::write_sweep(path, packing, alpha, t, meta);
 }
 
-OscillatePoint point_of(const protocol::RelaxRun& run, std::size_t n_disks) {
+OscillatePoint point_of(const protocol::OscillationPoint& at, const protocol::RelaxRun& run, std::size_t n_disks) {
   OscillatePoint p;
-  const auto& os = std::get<protocol::Oscillation>(run.options.loading);
-  p.point = {os.omega, os.gamma0};
+  p.point = at;
   p.cycles = protocol::cycle_results(run, n_disks);
   p.status = run.status;
   p.events = static_cast<std::int64_t>(run.events.size());
@@ -171,7 +170,7 @@ Oscillated oscillate(const OscillateRequest& rq, const RelaxHooks& hooks,
     r.resume = rq.resume && fs::exists(r.output);
     if (r.resume) r.keys = protocol::oscillate_keys();
     const Relaxed done = relax(r, hooks);
-    OscillatePoint p = point_of(done.run, d.state.size());
+    OscillatePoint p = point_of(pt, done.run, d.state.size());
     p.file = r.output;
     p.linear = lin.at(pt.omega);
     p.skipped = done.already_complete;

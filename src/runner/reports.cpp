@@ -123,53 +123,7 @@ std::string relax_report(const std::string& output, const protocol::RelaxRun& r)
   std::string text;
   auto out = std::back_inserter(text);
   fmt::format_to(out, "{}: {} ({})\n", output, name(r.status), name(r.options.integrator));
-  if (protocol::is_startup(r.options) && !r.samples.empty()) {
-    const auto& first = r.samples.front();
-    const auto& last = r.samples.back();
-    fmt::format_to(out, "  gamma_dot         {:.3e} / tau0, G0 (Hessian) {:.10e}\n", protocol::strain_rate(r.options),
-                   r.G0);
-    fmt::format_to(out, "  sigma/(G0 gamma)  {:.8f} at gamma = {:.3e};  {:.8f} at gamma = {:.3e}\n", first.G_r / r.G0,
-                   first.gamma, last.G_r / r.G0, last.gamma);
-    fmt::format_to(out, "  sigma_xy          {:.6e} (viscous part {:.3e}), p = {:.6e}\n", last.sigma_xy,
-                   last.sigma_xy_viscous, last.p);
-    fmt::format_to(out, "  n_cc              {:.4f} ({} made, {} broken against t = 0)\n",
-                   protocol::contact_change_density(last.n_make, last.n_break, r.u_build.size()), last.n_make,
-                   last.n_break);
-  } else if (protocol::is_reversal(r.options) && !r.samples.empty()) {
-    const auto& last = r.samples.back();
-    const auto& rv = std::get<protocol::ShearReversal>(r.options.loading);
-    fmt::format_to(out,
-                   "  gamma_dot         {:.3e} / tau0, reversed at gamma = {:.4g} (t = {}), G0 (Hessian) {:.10e}\n",
-                   rv.gamma_dot, rv.gamma_reverse, fmt::join(protocol::turning_times(r.options), ", "), r.G0);
-    fmt::format_to(out,
-                   "  at the end        gamma = {:.6g}, sigma_xy - sigma_pre = {:.6e}, n_cc {:.4f} against t = 0, "
-                   "{:.4f} against the last turn\n",
-                   last.gamma, last.sigma_xy - r.sigma_pre,
-                   protocol::contact_change_density(last.n_make, last.n_break, r.u_build.size()),
-                   protocol::contact_change_density(last.n_make_turn, last.n_break_turn, r.u_build.size()));
-  } else if (const auto* k = std::get_if<protocol::Creep>(&r.options.loading); k && !r.samples.empty()) {
-    const auto& last = r.samples.back();
-    fmt::format_to(out, "  sigma             {:.6e} imposed, box inertia {} x the sample's; G0 (Hessian) {:.10e}\n",
-                   k->sigma, k->box_inertia, r.G0);
-    fmt::format_to(out,
-                   "  at t = {:<10.4g} gamma = {:.10e}, J G0 = gamma G0 / sigma = {:.8f}, gamma_dot = {:.3e} / tau0\n",
-                   last.t, last.gamma, last.gamma * r.G0 / k->sigma, last.gamma_dot);
-    fmt::format_to(out, "  stress            sigma_xy - sigma_pre = {:.6e}, on the box {:.6e}; p = {:.6e}\n",
-                   last.sigma_xy - r.sigma_pre, last.box_stress, last.p);
-    fmt::format_to(out, "  n_cc              {:.4f} ({} made, {} broken against t = 0)\n",
-                   protocol::contact_change_density(last.n_make, last.n_break, r.u_build.size()), last.n_make,
-                   last.n_break);
-  } else if (!r.samples.empty()) {
-    const auto& first = r.samples.size() > 1 ? r.samples[1] : r.samples[0];
-    const auto& last = r.samples.back();
-    fmt::format_to(out, "  gamma0            {:.3e}\n", protocol::strain_at(r.options, 0.0));
-    fmt::format_to(out, "  G_r(0)            {:.10e}   (affine modulus from the Hessian {:.10e})\n", r.samples[0].G_r,
-                   r.G_affine);
-    fmt::format_to(out, "  G_r({:.3g})       {:.10e}\n", first.t, first.G_r);
-    fmt::format_to(out, "  G_r({:.3g})       {:.10e}\n", last.t, last.G_r);
-    fmt::format_to(out, "  G0 (Hessian)      {:.10e}   G_r(t_end) / G0 - 1 = {:.3e}\n", r.G0, last.G_r / r.G0 - 1.0);
-    fmt::format_to(out, "  pressure          {:.10e} (before the step {:.10e})\n", last.p, r.p_pre);
-  }
+  if (!r.samples.empty()) text += r.options.loading.summary(r);
   long makes = 0, breaks = 0;
   for (const auto& e : r.events) (e.kind > 0 ? makes : breaks)++;
   fmt::format_to(

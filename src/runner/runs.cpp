@@ -104,7 +104,7 @@ namespace {
 /// and of the packing given (if one is).
 void check_resumes_kind(const RelaxRequest& rq, const io::RelaxFile& d) {
   const std::string have = io::schema_of(rq.output);
-  const std::string want = io::relax_schema(protocol::relax_from(rq.keys, rq.keys.protocol() + " options"));
+  const std::string want(protocol::relax_from(rq.keys, rq.keys.protocol() + " options").loading.schema());
   if (have != want)
     throw InputError(fmt::format("{}: --resume of a {} run, but the file is a {} file (schema {}); resume it with "
                                  "its own subcommand, or give another output",

@@ -73,7 +73,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (d.packing.size() > 256) return;
         (void)runner::relax({"",
                              path,
-                             protocol::loading_keys(d.run.options.loading),
+                             d.run.options.loading.keys(),
                              true,
                              {"max_steps=50", "checkpoint_interval=0"},
                              "fuzz"});

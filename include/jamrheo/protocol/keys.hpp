@@ -2,8 +2,8 @@
 // The key table of every protocol: each key of its protocol file (and --flag of the command line)
 // with its type, default, allowed range, units and help text, and the typed run options it
 // resolves to. The defaults are those of the library's option structs (PrepareOptions,
-// RelaxOptions with StepStrain or LinearShear, QuasistaticOptions), read from them: one owner for each default and
-// range, used by the command line, the study parser and the tests alike.
+// RelaxOptions and its loadings, QuasistaticOptions), read from them: one owner for each default
+// and range, used by the command line, the study parser and the tests alike.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -16,25 +16,15 @@
 namespace jamrheo::protocol {
 
 Options prepare_keys();
+/// The key tables of the loadings' protocols (each loading's keys(), src/protocol/loadings/): its
+/// own keys, then those of the integrator and the scene (run_keys).
 Options relax_keys();
-/// The relax keys of the integrator and the scene, with gamma_dot, gamma_min and gamma_max in
-/// place of gamma0 and the times (and without the relaxation-only keys).
 Options startup_keys();
-/// Shear reversal: gamma_dot, gamma_min, gamma_reverse, gamma_end, legs, and the keys of the
-/// integrator and the scene.
 Options reverse_keys();
-/// Oscillation: gamma0, omega, cycles and points_per_cycle, the sweep keys, and the keys of the
-/// integrator and the scene (no samples_per_decade: the outputs are points_per_cycle per period).
+/// With the sweep keys (oscillation_sweep_from).
 Options oscillate_keys();
-/// Creep: sigma, box_inertia, t_min, t_end, stop_when_relaxed, and the keys of the integrator and
-/// the scene (the stiff integrators only; subtract_residual_forces on by default).
 Options creep_keys();
 Options quasistatic_keys();
-
-/// The key table of a loading's protocol: relax_keys() for a StepStrain, startup_keys(),
-/// reverse_keys(), oscillate_keys() or creep_keys() for the others (reading a run file's
-/// /meta/protocol).
-Options loading_keys(const Loading& l);
 
 /// The points of a frequency and amplitude sweep (the grid of both; a single point when neither
 /// sweeps), frequencies running fastest.
@@ -54,9 +44,9 @@ OscillationSweep oscillation_sweep_from(const Options& o, const std::string& ori
 /// The typed options of resolved keys, with the checks across keys; `origin` names where the
 /// values came from (a file, "relax options") in the messages of InputError.
 minimize::PrepareOptions prepare_from(const Options& o);
-/// For relax_keys() a StepStrain; for startup_keys() a LinearShear; for reverse_keys() a
-/// ShearReversal; for creep_keys() a Creep; for oscillate_keys() an
-/// Oscillation (of the keys gamma0 and omega; the sweep's points are oscillation_sweep_from).
+/// The run options of a loading's key table: the loading chosen by the table's name
+/// (Loading::from_keys; an oscillation of the keys gamma0 and omega, the sweep's points are
+/// oscillation_sweep_from), the integrator and the scene.
 RelaxOptions relax_from(const Options& o, const std::string& origin);
 QuasistaticOptions quasistatic_from(const Options& o, const std::string& origin);
 

@@ -1,102 +1,23 @@
 #pragma once
-// Stress relaxation (docs/model.md, protocol 3, the Hatano protocol): at t = 0 every disk is displaced
-// affinely, x -> x + gamma0 y, the Lees–Edwards offset shifts by gamma0 Ly and stays fixed, and
-// the dynamics run from rest. G_r(t) = (sigma_xy(t) - sigma_xy(pre-step)) / gamma0 at
-// log-spaced times.
+// A run of the dynamics under any loading (protocol/loading.hpp): relaxation after a step strain
+// (docs/model.md, protocol 3), start-up (protocol 4), oscillation, shear reversal and creep. One
+// driver integrates, samples, logs the contact events, checkpoints and recovers; what differs
+// between the loadings it asks the Loading.
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
 #include <limits>
 #include <string>
-#include <variant>
 #include <vector>
 
 #include "jamrheo/core/state.hpp"
 #include "jamrheo/integrate/dynamics.hpp"
 #include "jamrheo/integrate/integrator.hpp"
 #include "jamrheo/protocol/frame.hpp"
+#include "jamrheo/protocol/loading.hpp"
 #include "jamrheo/protocol/run_status.hpp"
 
 namespace jamrheo::protocol {
-
-/// Stress relaxation's imposed strain (docs/model.md, protocol 3): a step gamma0 at t = 0, held; outputs
-/// at t = 0 and log-spaced in time from t_min to t_end.
-struct StepStrain {
-  double gamma0 = 1e-6;  ///< step strain
-  double t_min = 0.01;   ///< first output time after t = 0, tau0
-  double t_end = 1e5;    ///< last output time, tau0
-};
-
-/// Flow start-up's imposed strain (docs/model.md, protocol 4): gamma = gamma_dot t from rest, every disk
-/// starting with the affine velocity; outputs log-spaced in strain from gamma_min to gamma_max.
-struct LinearShear {
-  double gamma_dot = 1e-6;  ///< 1 / tau0
-  double gamma_min = 1e-6;  ///< first output strain
-  double gamma_max = 0.1;   ///< final strain
-};
-
-/// Oscillatory shear (SAOS to LAOS): gamma = gamma0 sin(omega t) from rest in the affine flow
-/// (every disk starting with the affine velocity gamma0 omega y), for a number of cycles; outputs
-/// at points_per_cycle equal times per cycle from t = 0, so that each cycle's harmonics are the
-/// discrete Fourier transform of its samples.
-struct Oscillation {
-  double gamma0 = 1e-6;                ///< strain amplitude
-  double omega = 1e-3;                 ///< angular frequency, 1 / tau0
-  std::int64_t cycles = 5;             ///< periods 2 pi / omega
-  std::int64_t points_per_cycle = 64;  ///< outputs per cycle
-};
-
-inline bool operator==(const StepStrain& a, const StepStrain& b) {
-  return a.gamma0 == b.gamma0 && a.t_min == b.t_min && a.t_end == b.t_end;
-}
-inline bool operator==(const LinearShear& a, const LinearShear& b) {
-  return a.gamma_dot == b.gamma_dot && a.gamma_min == b.gamma_min && a.gamma_max == b.gamma_max;
-}
-
-/// Shear reversal (the Bauschinger test): a start-up at gamma_dot to gamma_reverse, then the
-/// rate reversed until gamma_end, and with legs = 3 back again to gamma_reverse. At each turn the
-/// affine flow reverses and carries every disk's velocity with it (the velocities relative to it
-/// are continuous), as a start-up starts every disk in the affine flow. Outputs log-spaced in the
-/// strain travelled since the leg's start, from gamma_min, and at each leg's end.
-struct ShearReversal {
-  double gamma_dot = 1e-6;      ///< 1 / tau0, the rate's magnitude
-  double gamma_min = 1e-6;      ///< first output, in strain since a leg's start
-  double gamma_reverse = 0.01;  ///< where the rate reverses
-  double gamma_end = 0.0;       ///< where the reversed leg ends
-  std::int64_t legs = 2;        ///< 2, or 3: back to gamma_reverse again
-};
-
-/// The period 2 pi / omega, tau0.
-inline double period(const Oscillation& c) { return 2.0 * kPi / c.omega; }
-
-inline bool operator==(const Oscillation& a, const Oscillation& b) {
-  return a.gamma0 == b.gamma0 && a.omega == b.omega && a.cycles == b.cycles && a.points_per_cycle == b.points_per_cycle;
-}
-
-inline bool operator==(const ShearReversal& a, const ShearReversal& b) {
-  return a.gamma_dot == b.gamma_dot && a.gamma_min == b.gamma_min && a.gamma_reverse == b.gamma_reverse &&
-         a.gamma_end == b.gamma_end && a.legs == b.legs;
-}
-
-/// Creep: at t = 0 a shear stress sigma beyond the packing's own is imposed on the box and held;
-/// the strain is an unknown, driven by the box law of integrate::StressControl (a plate of moment
-/// of inertia box_inertia times the sample's). From rest; outputs at t = 0 and log-spaced in time
-/// from t_min to t_end. Below the yield stress the strain arrests, at sigma / G0 in linear
-/// response; above it the packing flows.
-struct Creep {
-  double sigma = 1e-7;       ///< imposed shear stress, k0
-  double box_inertia = 1.0;  ///< the box's moment of inertia in units of the sample's
-  double t_min = 0.01;       ///< first output time after t = 0, tau0
-  double t_end = 1e5;        ///< last output time, tau0
-};
-
-inline bool operator==(const Creep& a, const Creep& b) {
-  return a.sigma == b.sigma && a.box_inertia == b.box_inertia && a.t_min == b.t_min && a.t_end == b.t_end;
-}
-
-/// What is done to the packing: a step strain (relaxation), a constant rate (start-up), an
-/// oscillation, a shear reversal or an imposed stress (creep).
-using Loading = std::variant<StepStrain, LinearShear, Oscillation, ShearReversal, Creep>;
 
 struct RelaxOptions {
   Loading loading = StepStrain{};
@@ -193,41 +114,10 @@ struct RelaxRun {
   std::vector<std::pair<std::int32_t, std::int32_t>> turn_contacts;
 };
 
-/// True for a start-up (LinearShear), false for a step strain or an oscillation.
-bool is_startup(const RelaxOptions& o);
-bool is_oscillation(const RelaxOptions& o);
-bool is_reversal(const RelaxOptions& o);
-/// An imposed stress: the strain is an unknown of the dynamics, not a function of time.
-bool is_creep(const RelaxOptions& o);
-/// The times the imposed strain rate jumps (a reversal's turns; legs of zero length left out),
-/// in (0, last_output_time); none for the other loadings.
-std::vector<double> turning_times(const RelaxOptions& o);
-/// The strain path in effect at t: the leg that contains t (a turn belongs to the leg it starts).
-integrate::StrainPath strain_path(const RelaxOptions& o, double t);
-/// The imposed strain as a function of time (the Dynamics' StrainPath): fixed at gamma0, gamma_dot t,
-/// or gamma0 sin(omega t); a reversal's first leg; creep: none (a zero path; the strain is an unknown).
-integrate::StrainPath strain_path(const RelaxOptions& o);
-/// The imposed strain rate at t = 0: gamma_dot of a start-up, gamma0 omega of an oscillation, 0 for
-/// a step strain.
-double strain_rate(const RelaxOptions& o);
-/// The imposed strain at time t (strain_path); std::logic_error for creep, whose strain is in the
-/// samples.
-double strain_at(const RelaxOptions& o, double t);
-/// The first output time after t = 0 and the last, tau0 (a start-up's gamma_min / gamma_dot and
-/// gamma_max / gamma_dot; an oscillation's period / points_per_cycle and cycles periods).
-double first_output_time(const RelaxOptions& o);
-double last_output_time(const RelaxOptions& o);
-/// The strain the displacements and velocities of a run scale with: the imposed strain at the
-/// last output time (|gamma0| for a step strain, gamma_dot times the final time for a start-up),
-/// the amplitude gamma0 of an oscillation, and for creep the strain of linear response,
-/// |sigma| / G0 (G0 the packing's modulus; |sigma| where G0 is not a positive number).
-double strain_scale(const RelaxOptions& o, double G0);
 /// The absolute tolerance of the stiff integrators, atol_scale * rtol * strain_scale.
 double absolute_tolerance(const RelaxOptions& o, double G0);
 
-/// The output times: 0 (step strain only), then samples_per_decade per decade from the first to
-/// the last output time (included); an oscillation's k T / points_per_cycle, k = 0 ... cycles
-/// points_per_cycle, with T = 2 pi / omega.
+/// The output times of the run's loading (Loading::output_times at samples_per_decade).
 std::vector<double> output_times(const RelaxOptions& opt);
 
 struct RelaxCallbacks {

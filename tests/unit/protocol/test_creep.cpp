@@ -107,11 +107,11 @@ TEST_CASE("creep keys: defaults from the options, and errors naming the key") {
   auto k = protocol::creep_keys();
   CHECK(k.get_bool("subtract_residual_forces"));
   const auto r = protocol::relax_from(k, "test");
-  REQUIRE(protocol::is_creep(r));
-  CHECK(std::get<protocol::Creep>(r.loading) == protocol::Creep{});
-  CHECK(protocol::loading_keys(r.loading).protocol() == "creep");
-  CHECK(protocol::strain_scale(r, 0.1) == doctest::Approx(1e-6));
-  CHECK_THROWS_AS(static_cast<void>(protocol::strain_at(r, 1.0)), std::logic_error);
+  REQUIRE(r.loading.strain_is_unknown());
+  CHECK(*r.loading.as<protocol::Creep>() == protocol::Creep{});
+  CHECK(r.loading.keys().protocol() == "creep");
+  CHECK(r.loading.strain_scale(0.1) == doctest::Approx(1e-6));
+  CHECK_THROWS_AS(static_cast<void>(r.loading.strain_at(1.0)), std::logic_error);
   auto with = [](const char* key, const char* value) {
     auto o = protocol::creep_keys();
     return test::input_error_of([&] {

@@ -49,8 +49,8 @@ TEST_CASE("the cycle analysis recovers a planted waveform: harmonics, dissipatio
     x.steps = static_cast<std::int64_t>(10.0 * t);
     r.samples.push_back(x);
   }
-  r.events.push_back({1.5 * protocol::period(osc), 0.0, 0, 1, +1, 0.0, 0});
-  r.events.push_back({1.6 * protocol::period(osc), 0.0, 0, 1, -1, 0.0, 0});
+  r.events.push_back({1.5 * osc.period(), 0.0, 0, 1, +1, 0.0, 0});
+  r.events.push_back({1.6 * osc.period(), 0.0, 0, 1, -1, 0.0, 0});
   const auto c = protocol::cycle_results(r, 16);
   REQUIRE(c.size() == 3);
   for (const auto& k : c) {
@@ -58,12 +58,12 @@ TEST_CASE("the cycle analysis recovers a planted waveform: harmonics, dissipatio
     CHECK(k.G_loss == doctest::Approx(Gl).epsilon(1e-12));
     CHECK(k.I3 == doctest::Approx(a3 / (g0 * std::hypot(Gs, Gl))).epsilon(1e-10));
     CHECK(k.I5 < 1e-12);
-    CHECK(k.sigma_drift == doctest::Approx(drift * protocol::period(osc)).epsilon(1e-9));
+    CHECK(k.sigma_drift == doctest::Approx(drift * osc.period()).epsilon(1e-9));
   }
   CHECK(c[0].makes + c[0].breaks == 0);
   CHECK(c[1].makes == 1);
   CHECK(c[1].breaks == 1);
-  CHECK(c[2].steps == doctest::Approx(10.0 * protocol::period(osc)).epsilon(1e-3));
+  CHECK(c[2].steps == doctest::Approx(10.0 * osc.period()).epsilon(1e-3));
   CHECK_THROWS(protocol::cycle_results(protocol::RelaxRun{}, 16));
 }
 
@@ -162,10 +162,10 @@ TEST_CASE("oscillation keys: the sweep grid, and errors naming the key and the r
   CHECK(sw.points[4].gamma0 == doctest::Approx(1e-5));
   CHECK(sw.sweeps());
   const auto o = protocol::relax_from(k, "test");
-  REQUIRE(protocol::is_oscillation(o));
-  CHECK(protocol::strain_scale(o, 0.1) == 1e-6);
+  REQUIRE(o.loading.has_cycles());
+  CHECK(o.loading.strain_scale(0.1) == 1e-6);
   CHECK(protocol::output_times(o).size() == 5 * 64 + 1);
-  CHECK(protocol::last_output_time(o) == doctest::Approx(5.0 * 2.0 * kPi / 1e-3));
+  CHECK(o.loading.last_output_time() == doctest::Approx(5.0 * 2.0 * kPi / 1e-3));
 
   k.set("omega_max", "1e-4", "test");
   CHECK(test::input_error_of([&] { protocol::oscillation_sweep_from(k, "test"); }).find("omega_max") !=
@@ -209,7 +209,7 @@ TEST_CASE("a reversal whose reversed leg has no length is the start-up, bit for 
   const State s = test::prepared(32, 1e-3, 5);
   const auto su = run_loading(s, protocol::LinearShear{1e-5, 1e-6, 5e-4}, 1e-8);
   const auto rv = run_loading(s, protocol::ShearReversal{1e-5, 1e-6, 5e-4, 5e-4, 2}, 1e-8);
-  CHECK(protocol::turning_times(rv.options).empty());
+  CHECK(rv.options.loading.turns().empty());
   REQUIRE(rv.samples.size() == su.samples.size());
   for (std::size_t k = 0; k < su.samples.size(); ++k) {
     CHECK(rv.samples[k].t == su.samples[k].t);
@@ -225,8 +225,8 @@ TEST_CASE("in linear response a reversal is the superposition of two start-ups, 
   const double rate = 1e-7, g1 = 1e-6, t1 = g1 / rate;
   const auto su = run_loading(s, protocol::LinearShear{rate, 1e-10, 2.5 * g1}, 1e-11, true, 400);
   const auto rv = run_loading(s, protocol::ShearReversal{rate, 1e-9, g1, 0.0, 2}, 1e-11, true, 5);
-  REQUIRE(protocol::turning_times(rv.options).size() == 1);
-  CHECK(protocol::turning_times(rv.options)[0] == doctest::Approx(t1).epsilon(1e-14));
+  REQUIRE(rv.options.loading.turns().size() == 1);
+  CHECK(rv.options.loading.turns()[0] == doctest::Approx(t1).epsilon(1e-14));
   double worst = 0.0, scale = 0.0;
   std::size_t compared = 0;
   for (const auto& x : rv.samples) {
@@ -249,14 +249,14 @@ TEST_CASE("a reversal interrupted after its turn, written, read back and resumed
   const State s = test::prepared(32, 1e-3, 5);
   const protocol::ShearReversal rv{1e-4, 1e-5, 1e-2, -1e-2, 3};
   const auto whole = run_loading(s, rv, 1e-8);
-  REQUIRE(protocol::turning_times(whole.options).size() == 2);
+  REQUIRE(whole.options.loading.turns().size() == 2);
   long steps = 0;
   protocol::RelaxCallbacks cb;
   const long stop_at = whole.solver.steps / 2;  // past the first turn (a third of the way)
   cb.should_stop = [&] { return ++steps == stop_at; };
   auto part = run_loading(s, rv, 1e-8, false, 20, cb);
   REQUIRE(part.status == protocol::RunStatus::kInterrupted);
-  REQUIRE(part.t > protocol::turning_times(whole.options)[0]);
+  REQUIRE(part.t > whole.options.loading.turns()[0]);
   const std::string path = "test_resume_reversal.h5";
   io::write_relax(path, s, 2.0, part, {});
   auto back = io::read_relax(path);

@@ -31,7 +31,7 @@ double max_rel_diff(const std::vector<protocol::RelaxSample>& a, const std::vect
 }
 
 /// The step strain of a relaxation's options.
-protocol::StepStrain& step(protocol::RelaxOptions& o) { return std::get<protocol::StepStrain>(o.loading); }
+protocol::StepStrain& step(protocol::RelaxOptions& o) { return *o.loading.as<protocol::StepStrain>(); }
 
 protocol::RelaxRun run_relax(const State& s, protocol::RelaxOptions o, const protocol::RelaxCallbacks& cb = {}) {
   protocol::RelaxRun r;
@@ -249,7 +249,7 @@ TEST_CASE("start-up at small strain is the superposition of step responses (Eq. 
   auto elastic = [&](const protocol::RelaxSample& x) { return x.sigma_xy - x.sigma_xy_viscous; };
   double worst = 0.0;
   for (std::size_t k = 5; k < S.size(); k += 5) {
-    const double lhs = (elastic(S[k]) - elastic(S[0])) / protocol::strain_rate(o);
+    const double lhs = (elastic(S[k]) - elastic(S[0])) / o.loading.strain_rate();
     const double rhs = integral(S[0].t, S[k].t);
     worst = std::max(worst, std::abs(lhs - rhs) / std::abs(rhs));
   }
@@ -269,7 +269,7 @@ TEST_CASE("a run interrupted, written, read back and resumed equals the uninterr
   o.rtol = 1e-9;
   SUBCASE("relaxation") {}
   SUBCASE("start-up") { o.loading = protocol::LinearShear{1e-6, 1e-6, 1e-3}; }
-  CAPTURE(protocol::is_startup(o));
+  CAPTURE(o.loading.protocol());
   const auto whole = run_relax(s, o);
   long steps = 0;
   protocol::RelaxCallbacks cb;

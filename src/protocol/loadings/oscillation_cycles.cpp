@@ -9,10 +9,10 @@
 namespace jamrheo::protocol {
 
 std::vector<CycleResult> cycle_results(const RelaxRun& run, std::size_t n_disks) {
-  const auto* osc = std::get_if<Oscillation>(&run.options.loading);
+  const auto* osc = run.options.loading.as<Oscillation>();
   if (!osc) throw std::invalid_argument("cycle_results: the run is not an oscillation");
   const auto P = static_cast<std::size_t>(osc->points_per_cycle);
-  const double T = period(*osc), w = osc->omega, g0 = osc->gamma0;
+  const double T = osc->period(), w = osc->omega, g0 = osc->gamma0;
   const auto& S = run.samples;
   std::vector<CycleResult> out;
   std::size_t e = 0;  // the first event of the cycle
