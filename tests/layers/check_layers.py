@@ -9,16 +9,16 @@ import os
 import re
 import sys
 
-# core and geometry form the bottom: State (core/state.hpp) carries the Lees-Edwards box.
-LAYERS = [("core", "geometry"), ("neighbor",), ("physics",), ("minimize",), ("integrate",), ("protocol",),
+# core (types, errors) at the bottom; geometry: the Lees-Edwards box and the State it holds.
+LAYERS = [("core",), ("geometry",), ("neighbor",), ("physics",), ("minimize",), ("integrate",), ("protocol",),
           ("analysis",), ("io",), ("runner",), ("cli",)]
 RANK = {name: k for k, names in enumerate(LAYERS) for name in names}
 
 
 def main():
     root = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "..")
-    files = glob.glob(os.path.join(root, "src", "*", "*.[ch]pp")) + glob.glob(
-        os.path.join(root, "include", "jamrheo", "*", "*.hpp"))
+    files = glob.glob(os.path.join(root, "src", "*", "**", "*.[ch]pp"), recursive=True) + glob.glob(
+        os.path.join(root, "include", "jamrheo", "*", "**", "*.hpp"), recursive=True)
     bad, counts = [], {}
     for f in sorted(files):
         rel = os.path.relpath(f, root)

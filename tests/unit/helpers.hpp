@@ -6,7 +6,7 @@
 #include <string>
 
 #include "jamrheo/core/error.hpp"
-#include "jamrheo/core/state.hpp"
+#include "jamrheo/geometry/state.hpp"
 #include "jamrheo/minimize/prepare.hpp"
 #include "jamrheo/physics/packing.hpp"
 

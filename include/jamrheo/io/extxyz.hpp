@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "jamrheo/core/state.hpp"
+#include "jamrheo/geometry/state.hpp"
 
 namespace jamrheo::io {
 

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "jamrheo/core/state.hpp"
+#include "jamrheo/geometry/state.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
 #include "jamrheo/protocol/frame.hpp"
 

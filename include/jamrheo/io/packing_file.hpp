@@ -16,7 +16,7 @@
 #include <variant>
 #include <vector>
 
-#include "jamrheo/core/state.hpp"
+#include "jamrheo/geometry/state.hpp"
 
 namespace jamrheo::io {
 

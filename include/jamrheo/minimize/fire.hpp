@@ -4,7 +4,7 @@
 // coordinates when asked (shear-stabilised preparation, Dagois-Bohy et al. 2012).
 #include <cstddef>
 
-#include "jamrheo/core/state.hpp"
+#include "jamrheo/geometry/state.hpp"
 #include "jamrheo/neighbor/verlet_cache.hpp"
 #include "jamrheo/physics/contact_law.hpp"
 

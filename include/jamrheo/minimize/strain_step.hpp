@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "jamrheo/core/state.hpp"
+#include "jamrheo/geometry/state.hpp"
 #include "jamrheo/minimize/newton.hpp"
 #include "jamrheo/neighbor/verlet_cache.hpp"
 #include "jamrheo/physics/contact_law.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-#include "jamrheo/core/state.hpp"
+#include "jamrheo/geometry/state.hpp"
 #include "jamrheo/neighbor/neighbor_list.hpp"
 
 namespace jamrheo::neighbor {

@@ -7,7 +7,7 @@
 #include <Eigen/SparseCore>
 #include <vector>
 
-#include "jamrheo/core/state.hpp"
+#include "jamrheo/geometry/state.hpp"
 #include "jamrheo/neighbor/neighbor_list.hpp"
 #include "jamrheo/physics/contact_law.hpp"
 

@@ -4,7 +4,7 @@
 #include <utility>
 #include <vector>
 
-#include "jamrheo/core/state.hpp"
+#include "jamrheo/geometry/state.hpp"
 #include "jamrheo/neighbor/neighbor_list.hpp"
 #include "jamrheo/physics/contact_law.hpp"
 

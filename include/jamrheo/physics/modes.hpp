@@ -4,7 +4,7 @@
 // them reaching zero is a packing's approach to an instability (a plastic event under strain).
 #include <vector>
 
-#include "jamrheo/core/state.hpp"
+#include "jamrheo/geometry/state.hpp"
 #include "jamrheo/physics/contact_law.hpp"
 
 namespace jamrheo::physics {

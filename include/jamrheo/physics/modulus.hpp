@@ -2,7 +2,7 @@
 // The linear quasistatic shear modulus G0 from the Hessian (docs/model.md, protocol 2): the affine modulus
 // minus the non-affine correction. The other way, by a strain step and re-minimisation, is
 // minimize::shear_modulus_step (strain_step.hpp).
-#include "jamrheo/core/state.hpp"
+#include "jamrheo/geometry/state.hpp"
 #include "jamrheo/physics/contact_law.hpp"
 
 namespace jamrheo::physics {

@@ -4,7 +4,7 @@
 #include <cstddef>
 #include <string>
 
-#include "jamrheo/core/state.hpp"
+#include "jamrheo/geometry/state.hpp"
 #include "jamrheo/physics/rattlers.hpp"
 
 namespace jamrheo::physics {

@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <optional>
 
-#include "jamrheo/core/state.hpp"
+#include "jamrheo/geometry/state.hpp"
 
 namespace jamrheo::physics {
 

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "jamrheo/core/state.hpp"
+#include "jamrheo/geometry/state.hpp"
 #include "jamrheo/protocol/relax.hpp"
 
 namespace jamrheo::protocol {

@@ -3,7 +3,7 @@
 // written in the H5MD layout (io/h5md.hpp).
 #include <cstdint>
 
-#include "jamrheo/core/state.hpp"
+#include "jamrheo/geometry/state.hpp"
 
 namespace jamrheo::protocol {
 

@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include "jamrheo/core/state.hpp"
+#include "jamrheo/geometry/state.hpp"
 #include "jamrheo/protocol/frame.hpp"
 #include "jamrheo/protocol/run_status.hpp"
 

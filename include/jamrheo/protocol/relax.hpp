@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "jamrheo/core/state.hpp"
+#include "jamrheo/geometry/state.hpp"
 #include "jamrheo/integrate/dynamics.hpp"
 #include "jamrheo/integrate/integrator.hpp"
 #include "jamrheo/protocol/frame.hpp"
