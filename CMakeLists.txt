@@ -61,6 +61,7 @@ add_library(jamrheo
   src/protocol/keys.cpp
   src/integrate/dynamics.cpp
   src/integrate/dynamics_jacobian.cpp
+  src/integrate/dynamics_contacts.cpp
   src/integrate/linearised_scene.cpp
   src/integrate/reduced_newton.cpp
   src/integrate/sundials_common.cpp
@@ -87,8 +88,11 @@ add_library(jamrheo
   src/analysis/oscillation.cpp
   src/analysis/collapse.cpp
   src/analysis/study_analysis.cpp
+  src/analysis/exponents.cpp
+  src/analysis/master_curves.cpp
   src/io/quasistatic_file.cpp
   src/io/study_files.cpp
+  src/io/analysis_file.cpp
   src/io/folder_lock.cpp
   src/io/study_folder.cpp
   src/io/relax_file.cpp
@@ -96,6 +100,7 @@ add_library(jamrheo
   src/runner/runs.cpp
   src/runner/oscillate.cpp
   src/runner/reports.cpp
+  src/runner/study_reports.cpp
   src/runner/sample.cpp
   src/runner/cost_model.cpp
   src/runner/draw.cpp
