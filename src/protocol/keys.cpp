@@ -7,6 +7,7 @@
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/integrate/integrator.hpp"
+#include "jamrheo/protocol/binder.hpp"
 #include "jamrheo/protocol/key_specs.hpp"
 
 namespace jamrheo::protocol {
@@ -34,86 +35,161 @@ OptionSpec fixed(OptionSpec s) {
   return s;
 }
 
+/// The keys every run of the dynamics shares, bound to RelaxOptions (all of them; run_keys takes
+/// what a loading chooses).
+const Binder<RelaxOptions>& run_key_binder() {
+  using R = RelaxOptions;
+  static const auto b =
+      Binder<R>()
+          .integer("samples_per_decade", &R::samples_per_decade, 1, 1000, "log-spaced outputs per decade")
+          .fixed()
+          .choice(
+              "integrator", &R::integrator, [](integrate::IntegratorKind k) { return std::string(name(k)); },
+              [](const std::string& v) { return integrate::parse_integrator_kind(v); },
+              integrate::integrator_kind_names(),
+              "cvode (BDF, adaptive order), esdirk (ARKODE's one-step ESDIRK: keeps its step size at contact events), "
+              "verlet (reference, fixed dt) or modes (exact linear response, dense, N up to ~1000)")
+          .fixed()
+          .real("rtol", &R::rtol, 1e-14, 1e-2, "", "relative tolerance of the stiff integrators")
+          .real("atol_scale", &R::atol_scale, 0, 1e6, "",
+                "absolute tolerance = atol_scale * rtol * the strain (gamma0, or gamma_max in start-up)", true)
+          .integer("max_order", &R::max_order, 1, 5, "highest BDF order (cvode)")
+          .boolean("stability_limit_detection", &R::stability_limit_detection,
+                   "CVODE's BDF stability-limit detection")
+          .real("dt", &R::dt, 0, 1, "tau0", "Verlet time step (stable below ~0.034)", true)
+          .boolean(
+              "spins", [](R& r) -> bool& { return r.scene.spins; },
+              "disks rotate (spin terms in the contact velocity)")
+          .fixed()
+          .boolean(
+              "kinetic_stress", [](R& r) -> bool& { return r.scene.kinetic_stress; }, "kinetic term of the stress")
+          .fixed()
+          .boolean(
+              "events", [](R& r) -> bool& { return r.scene.events; },
+              "locate contact changes by root finding and log them")
+          .fixed()
+          .choice(
+              "dynamics", [](R& r) -> bool& { return r.scene.linearised; },
+              [](bool linearised) { return std::string(linearised ? "linearised" : "full"); },
+              [](const std::string& v) -> std::optional<bool> {
+                if (v == "full") return false;
+                if (v == "linearised") return true;
+                return std::nullopt;
+              },
+              "full, linearised", "full, or linearised about the strained packing")
+          .fixed()
+          .real(
+              "skin", [](R& r) -> double& { return r.scene.skin; }, 0, 1, "mean diameter", "neighbour-list skin", true)
+          .fixed()
+          .boolean(
+              "subtract_residual_forces", [](R& r) -> bool& { return r.scene.subtract_residual_forces; },
+              "treat the packing as an exact equilibrium (its residual forces drive no motion)")
+          .fixed()
+          .boolean("stop_when_relaxed", &R::stop_when_relaxed, "")
+          .real("relaxed_tol", &R::relaxed_tol, 0, 1, "", "", true)
+          .boolean("graze_band", &R::graze_band,
+                   "a pair given up as grazing engages its dashpot across |delta| < atol (else by the sign of delta)")
+          .fixed()
+          .integer("max_pair_events", &R::max_pair_events, 1, 1e9,
+                   "crossings of one pair within a decade of time before its root function is retired (grazing)")
+          .fixed()
+          .real("reinstate_band", &R::reinstate_band, 0, 1e6, "atol",
+                "a pair given up as grazing gets its root function back once |delta| > reinstate_band * atol (0: "
+                "never)")
+          .fixed()
+          .integer("frame_every", &R::frame_every, 0, 1e9,
+                   "store a configuration frame (H5MD, /particles) at every k-th output and the last (0: none)")
+          .fixed()
+          .real("checkpoint_interval", &R::checkpoint_interval, 0, 1e9, "s",
+                "wall time between rewrites of the running output (its checkpoint), and at least 99 times a write's "
+                "duration (0: only at the start and the end)")
+          .integer("max_steps", &R::max_steps, 0, 9e15, "integrator step budget (0: none); spending it is a failure");
+  return b;
+}
+
+const Binder<OscillationSweep>& sweep_key_binder() {
+  using W = OscillationSweep;
+  static const auto b =
+      Binder<W>()
+          .real("omega_max", &W::omega_max, 0, 10, "1 / tau0",
+                "frequency sweep: log-spaced frequencies from omega to omega_max (0: omega alone)")
+          .integer("omegas_per_decade", &W::omegas_per_decade, 1, 100, "frequency sweep: frequencies per decade")
+          .real("gamma0_max", &W::gamma0_max, 0, 0.5, "",
+                "amplitude sweep: log-spaced amplitudes from gamma0 to gamma0_max (0: gamma0 alone)")
+          .integer("gamma0s_per_decade", &W::gamma0s_per_decade, 1, 100, "amplitude sweep: amplitudes per decade");
+  return b;
+}
+
+const Binder<minimize::PrepareOptions>& prepare_key_binder() {
+  using P = minimize::PrepareOptions;
+  static const auto b =
+      Binder<P>()
+          .integer("N", &P::N, 2, 1e7, "number of disks (50:50 bidisperse, diameter ratio 1.4)")
+          .real("pressure", &P::pressure, 0, 1, "k0", "target pressure p", true)
+          .real("alpha", &P::alpha, 2, 10, "", "contact-law exponent: 2 harmonic, 2.5 Hertzian")
+          .integer("seed", &P::seed, 0, 9007199254740991.0, "seed of the random initial positions (below 2^53)")
+          .real("phi_init", &P::phi_init, 0.05, 0.95, "", "area fraction of the random initial state")
+          .real("fire_tol", &P::fire_tol, 1e-14, 1, "", "FIRE hands over to Newton at max|F| < fire_tol p", true)
+          .real("pressure_tol", &P::pressure_tol, 1e-15, 1e-6, "", "final |p - P| / P")
+          .real("shear_tol", &P::shear_tol, 1e-15, 1e-6, "", "final |sigma_xy| / P")
+          .integer("max_fire_iterations", &P::max_fire_iterations, 1, 1e12, "FIRE iteration budget")
+          .real("skin", &P::skin, 0, 1, "mean diameter", "neighbour-list skin", true)
+          .real("anneal_from", &P::anneal_from, 0, 1, "k0",
+                "below this pressure, start jammed at anneal_from and lower the target a decade at a time (0: quench "
+                "directly)");
+  return b;
+}
+
+const Binder<QuasistaticOptions>& quasistatic_key_binder() {
+  using Q = QuasistaticOptions;
+  static const auto b =
+      Binder<Q>()
+          .choice(
+              "schedule", &Q::schedule, [](StrainSchedule s) { return std::string(name(s)); },
+              [](const std::string& v) { return parse_strain_schedule(v); }, strain_schedule_names(),
+              "fixed (equal steps) or log (log-spaced strains)")
+          .real("gamma_step", &Q::gamma_step, 0, 1, "", "fixed schedule: strain step", true)
+          .real("gamma_min", &Q::gamma_min, 0, 1, "", "log schedule: first strain", true)
+          .real("gamma_max", &Q::gamma_max, 0, 10, "", "final strain", true)
+          .integer("steps", &Q::steps, 2, 1e8, "log schedule: number of strains")
+          .real("fire_tol", &Q::fire_tol, 0, 1, "", "FIRE hands over to Newton at max|F| < fire_tol x mean force", true)
+          .integer("max_fire_iterations", &Q::max_fire_iterations, 1, 1e12, "FIRE budget per step")
+          .real("plastic_tol", &Q::plastic_tol, 0, 1, "", "relative energy drop that counts as a plastic event")
+          .integer("frame_every", &Q::frame_every, 0, 1e9,
+                   "store a configuration frame (H5MD, /particles) at every k-th strain and the last (0: none)")
+          .boolean("soft_modes", &Q::soft_modes,
+                   "at every strain the lowest non-trivial Hessian eigenvalue (how near the packing is to an "
+                   "instability)");
+  return b;
+}
+
 std::vector<OptionSpec> run_keys(const RunKeyChoices& c) {
-  const RelaxOptions d;
-  const integrate::SceneOptions& sc = d.scene;
   std::vector<OptionSpec> k;
-  if (c.samples_per_decade)
-    k.push_back(fixed(int_key("samples_per_decade", d.samples_per_decade, 1, 1000, "log-spaced outputs per decade")));
-  k.push_back(fixed(text_key(
-      "integrator", name(d.integrator),
-      "cvode (BDF, adaptive order), esdirk (ARKODE's one-step ESDIRK: keeps its step size at contact events), "
-      "verlet (reference, fixed dt) or modes (exact linear response, dense, N up to ~1000)")));
-  k.push_back(real_key("rtol", d.rtol, 1e-14, 1e-2, "", "relative tolerance of the stiff integrators"));
-  k.push_back(real_key("atol_scale", d.atol_scale, 0, 1e6, "",
-                       c.atol_help.empty()
-                           ? "absolute tolerance = atol_scale * rtol * the strain (gamma0, or gamma_max in start-up)"
-                           : c.atol_help,
-                       true));
-  k.push_back(int_key("max_order", d.max_order, 1, 5, "highest BDF order (cvode)"));
-  k.push_back(
-      bool_key("stability_limit_detection", d.stability_limit_detection, "CVODE's BDF stability-limit detection"));
-  k.push_back(real_key("dt", d.dt, 0, 1, "tau0", "Verlet time step (stable below ~0.034)", true));
-  k.push_back(fixed(bool_key("spins", sc.spins, "disks rotate (spin terms in the contact velocity)")));
-  k.push_back(fixed(bool_key("kinetic_stress", sc.kinetic_stress, "kinetic term of the stress")));
-  k.push_back(fixed(bool_key("events", sc.events, "locate contact changes by root finding and log them")));
-  if (c.dynamics)
-    k.push_back(fixed(text_key("dynamics", sc.linearised ? "linearised" : "full",
-                               "full, or linearised about the strained packing")));
-  k.push_back(fixed(real_key("skin", sc.skin, 0, 1, "mean diameter", "neighbour-list skin", true)));
-  k.push_back(fixed(bool_key("subtract_residual_forces", c.subtract_residual_forces,
-                             "treat the packing as an exact equilibrium (its residual forces drive no motion)" +
-                                 c.residual_forces_why)));
-  if (!c.stop_help.empty()) {
-    k.push_back(bool_key("stop_when_relaxed", d.stop_when_relaxed, c.stop_help));
-    k.push_back(real_key("relaxed_tol", d.relaxed_tol, 0, 1, "", c.relaxed_help, true));
+  for (auto s : run_key_binder().specs()) {
+    if (s.key == "samples_per_decade" && !c.samples_per_decade) continue;
+    if (s.key == "dynamics" && !c.dynamics) continue;
+    if (s.key == "stop_when_relaxed" || s.key == "relaxed_tol") {
+      if (c.stop_help.empty()) continue;
+      s.help = s.key == "stop_when_relaxed" ? c.stop_help : c.relaxed_help;
+    }
+    if (s.key == "atol_scale" && !c.atol_help.empty()) s.help = c.atol_help;
+    if (s.key == "subtract_residual_forces") {
+      s.default_value = c.subtract_residual_forces ? "true" : "false";
+      s.help += c.residual_forces_why;
+    }
+    k.push_back(std::move(s));
   }
-  k.push_back(fixed(
-      bool_key("graze_band", d.graze_band,
-               "a pair given up as grazing engages its dashpot across |delta| < atol (else by the sign of delta)")));
-  k.push_back(fixed(int_key("max_pair_events", d.max_pair_events, 1, 1e9,
-                            "crossings of one pair within a decade of time before its root function is retired "
-                            "(grazing)")));
-  k.push_back(fixed(real_key("reinstate_band", d.reinstate_band, 0, 1e6, "atol",
-                             "a pair given up as grazing gets its root function back once |delta| > reinstate_band * "
-                             "atol (0: never)")));
-  k.push_back(fixed(int_key("frame_every", d.frame_every, 0, 1e9,
-                            "store a configuration frame (H5MD, /particles) at every k-th output and the last (0: "
-                            "none)")));
-  k.push_back(real_key("checkpoint_interval", d.checkpoint_interval, 0, 1e9, "s",
-                       "wall time between rewrites of the running output (its checkpoint), and at least 99 times a "
-                       "write's duration (0: only at the start and the end)"));
-  k.push_back(int_key("max_steps", d.max_steps, 0, 9e15, "integrator step budget (0: none); spending it is a failure"));
   return k;
 }
+
+std::vector<OptionSpec> oscillation_sweep_keys() { return sweep_key_binder().specs(); }
 
 Options loading_table(std::string_view protocol, std::vector<OptionSpec> own, const RunKeyChoices& c) {
   for (auto& s : run_keys(c)) own.push_back(std::move(s));
   return Options(std::string(protocol), std::move(own));
 }
 
-Options prepare_keys() {
-  const minimize::PrepareOptions d;
-  return Options(
-      "prepare",
-      {
-          int_key("N", static_cast<std::int64_t>(d.N), 2, 1e7, "number of disks (50:50 bidisperse, diameter ratio 1.4)"),
-          real_key("pressure", d.pressure, 0, 1, "k0", "target pressure p", true),
-          real_key("alpha", d.alpha, 2, 10, "", "contact-law exponent: 2 harmonic, 2.5 Hertzian"),
-          int_key("seed", static_cast<std::int64_t>(d.seed), 0, 9007199254740991.0,
-                  "seed of the random initial positions (below 2^53)"),
-          real_key("phi_init", d.phi_init, 0.05, 0.95, "", "area fraction of the random initial state"),
-          real_key("fire_tol", d.fire_tol, 1e-14, 1, "", "FIRE hands over to Newton at max|F| < fire_tol p", true),
-          real_key("pressure_tol", d.pressure_tol, 1e-15, 1e-6, "", "final |p - P| / P"),
-          real_key("shear_tol", d.shear_tol, 1e-15, 1e-6, "", "final |sigma_xy| / P"),
-          int_key("max_fire_iterations", static_cast<std::int64_t>(d.max_fire_iterations), 1, 1e12,
-                  "FIRE iteration budget"),
-          real_key("skin", d.skin, 0, 1, "mean diameter", "neighbour-list skin", true),
-          real_key("anneal_from", d.anneal_from, 0, 1, "k0",
-                   "below this pressure, start jammed at anneal_from and lower the target a decade at a time (0: "
-                   "quench directly)"),
-      });
-}
+Options prepare_keys() { return Options("prepare", prepare_key_binder().specs()); }
 
 Options relax_keys() { return StepStrain::keys(); }
 Options startup_keys() { return LinearShear::keys(); }
@@ -137,10 +213,7 @@ std::vector<double> log_sweep(double lo, double hi, std::int64_t per_decade) {
 
 OscillationSweep oscillation_sweep_from(const Options& opt, const std::string& origin) {
   OscillationSweep sw;
-  sw.omega_max = opt.get_real("omega_max");
-  sw.omegas_per_decade = opt.get_int("omegas_per_decade");
-  sw.gamma0_max = opt.get_real("gamma0_max");
-  sw.gamma0s_per_decade = opt.get_int("gamma0s_per_decade");
+  sweep_key_binder().resolve(opt, sw, origin);
   const double omega = opt.get_real("omega"), gamma0 = opt.get_real("gamma0");
   if (sw.omega_max != 0.0 && sw.omega_max <= omega)
     throw InputError(fmt::format("{}: omega_max = {} must be above omega = {} (or 0: no frequency sweep)", origin,
@@ -153,78 +226,19 @@ OscillationSweep oscillation_sweep_from(const Options& opt, const std::string& o
   return sw;
 }
 
-Options quasistatic_keys() {
-  const QuasistaticOptions d;
-  return Options(
-      "quasistatic",
-      {
-          text_key("schedule", name(d.schedule), "fixed (equal steps) or log (log-spaced strains)"),
-          real_key("gamma_step", d.gamma_step, 0, 1, "", "fixed schedule: strain step", true),
-          real_key("gamma_min", d.gamma_min, 0, 1, "", "log schedule: first strain", true),
-          real_key("gamma_max", d.gamma_max, 0, 10, "", "final strain", true),
-          int_key("steps", d.steps, 2, 1e8, "log schedule: number of strains"),
-          real_key("fire_tol", d.fire_tol, 0, 1, "", "FIRE hands over to Newton at max|F| < fire_tol x mean force", true),
-          int_key("max_fire_iterations", d.max_fire_iterations, 1, 1e12, "FIRE budget per step"),
-          real_key("plastic_tol", d.plastic_tol, 0, 1, "", "relative energy drop that counts as a plastic event"),
-          int_key("frame_every", d.frame_every, 0, 1e9,
-                  "store a configuration frame (H5MD, /particles) at every k-th strain and the last (0: none)"),
-          bool_key("soft_modes", d.soft_modes,
-                  "at every strain the lowest non-trivial Hessian eigenvalue (how near the packing is to an "
-                  "instability)"),
-      });
-}
+Options quasistatic_keys() { return Options("quasistatic", quasistatic_key_binder().specs()); }
 
 minimize::PrepareOptions prepare_from(const Options& o) {
   minimize::PrepareOptions p;
-  p.N = static_cast<std::size_t>(o.get_int("N"));
-  p.pressure = o.get_real("pressure");
-  p.alpha = o.get_real("alpha");
-  p.seed = static_cast<std::uint64_t>(o.get_int("seed"));
-  p.phi_init = o.get_real("phi_init");
-  p.fire_tol = o.get_real("fire_tol");
-  p.pressure_tol = o.get_real("pressure_tol");
-  p.shear_tol = o.get_real("shear_tol");
-  p.max_fire_iterations = static_cast<std::size_t>(o.get_int("max_fire_iterations"));
-  p.skin = o.get_real("skin");
-  p.anneal_from = o.get_real("anneal_from");
+  prepare_key_binder().resolve(o, p, "prepare options");
   return p;
 }
 
 RelaxOptions relax_from(const Options& opt, const std::string& origin) {
   RelaxOptions r;
   r.loading = Loading::from_keys(opt, origin);
-  if (opt.has("samples_per_decade")) r.samples_per_decade = static_cast<int>(opt.get_int("samples_per_decade"));
-  const std::string integrator = opt.get_string("integrator");
-  const auto kind = integrate::parse_integrator_kind(integrator);
-  if (!kind)
-    throw InputError(
-        fmt::format("{}: integrator = '{}' (allowed: {})", origin, integrator, integrate::integrator_kind_names()));
-  r.integrator = *kind;
+  run_key_binder().resolve(opt, r, origin);
   r.loading.check(r.integrator, origin);
-  r.rtol = opt.get_real("rtol");
-  r.atol_scale = opt.get_real("atol_scale");
-  r.max_order = static_cast<int>(opt.get_int("max_order"));
-  r.stability_limit_detection = opt.get_bool("stability_limit_detection");
-  r.dt = opt.get_real("dt");
-  r.scene.spins = opt.get_bool("spins");
-  r.scene.kinetic_stress = opt.get_bool("kinetic_stress");
-  r.scene.events = opt.get_bool("events");
-  const auto dyn = opt.has("dynamics") ? opt.get_string("dynamics") : std::string("full");
-  if (dyn != "full" && dyn != "linearised")
-    throw InputError(fmt::format("{}: dynamics = '{}' (allowed: full, linearised)", origin, dyn));
-  r.scene.linearised = dyn == "linearised";
-  r.scene.skin = opt.get_real("skin");
-  r.scene.subtract_residual_forces = opt.get_bool("subtract_residual_forces");
-  if (opt.has("stop_when_relaxed")) {
-    r.stop_when_relaxed = opt.get_bool("stop_when_relaxed");
-    r.relaxed_tol = opt.get_real("relaxed_tol");
-  }
-  r.max_pair_events = opt.get_int("max_pair_events");
-  r.graze_band = opt.get_bool("graze_band");
-  r.reinstate_band = opt.get_real("reinstate_band");
-  r.frame_every = opt.get_int("frame_every");
-  r.checkpoint_interval = opt.get_real("checkpoint_interval");
-  r.max_steps = opt.get_int("max_steps");
   return r;
 }
 
@@ -242,20 +256,7 @@ void check_resume(const Options& stored, const Options& resumed, const std::stri
 
 QuasistaticOptions quasistatic_from(const Options& opt, const std::string& origin) {
   QuasistaticOptions o;
-  const std::string schedule = opt.get_string("schedule");
-  const auto parsed = parse_strain_schedule(schedule);
-  if (!parsed)
-    throw InputError(fmt::format("{}: schedule = '{}' (allowed: {})", origin, schedule, strain_schedule_names()));
-  o.schedule = *parsed;
-  o.gamma_step = opt.get_real("gamma_step");
-  o.gamma_min = opt.get_real("gamma_min");
-  o.gamma_max = opt.get_real("gamma_max");
-  o.steps = opt.get_int("steps");
-  o.fire_tol = opt.get_real("fire_tol");
-  o.max_fire_iterations = opt.get_int("max_fire_iterations");
-  o.plastic_tol = opt.get_real("plastic_tol");
-  o.frame_every = opt.get_int("frame_every");
-  o.soft_modes = opt.get_bool("soft_modes");
+  quasistatic_key_binder().resolve(opt, o, origin);
   if (o.schedule == StrainSchedule::kLog && o.gamma_min >= o.gamma_max)
     throw InputError(fmt::format("{}: gamma_min = {} must be below gamma_max = {}", origin, o.gamma_min, o.gamma_max));
   return o;

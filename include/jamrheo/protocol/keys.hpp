@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "jamrheo/minimize/prepare.hpp"
+#include "jamrheo/protocol/binder.hpp"
 #include "jamrheo/protocol/options.hpp"
 #include "jamrheo/protocol/quasistatic.hpp"
 #include "jamrheo/protocol/relax.hpp"
@@ -40,6 +41,8 @@ struct OscillationSweep {
   bool sweeps() const { return points.size() > 1 || omega_max != 0.0 || gamma0_max != 0.0; }
 };
 OscillationSweep oscillation_sweep_from(const Options& o, const std::string& origin);
+/// The sweep's keys (omega_max, omegas_per_decade, gamma0_max, gamma0s_per_decade).
+std::vector<OptionSpec> oscillation_sweep_keys();
 
 /// The typed options of resolved keys, with the checks across keys; `origin` names where the
 /// values came from (a file, "relax options") in the messages of InputError.
@@ -56,5 +59,13 @@ QuasistaticOptions quasistatic_from(const Options& o, const std::string& origin)
 /// overrides of the resuming command applied; InputError naming the first key they change. The
 /// others (t_end or gamma_max, tolerances, budgets, checkpoints, stop_when_relaxed) may change.
 void check_resume(const Options& stored, const Options& resumed, const std::string& origin);
+
+/// Each table's keys bound to the members of its struct (binder.hpp): the one declaration of
+/// each option, from which the tables, their resolvers and the defaults tests come. The run keys
+/// are all of them; run_keys takes those a loading chooses.
+const Binder<RelaxOptions>& run_key_binder();
+const Binder<OscillationSweep>& sweep_key_binder();
+const Binder<minimize::PrepareOptions>& prepare_key_binder();
+const Binder<QuasistaticOptions>& quasistatic_key_binder();
 
 }  // namespace jamrheo::protocol

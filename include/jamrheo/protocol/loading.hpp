@@ -23,6 +23,8 @@ namespace jamrheo::protocol {
 
 struct RelaxSample;
 struct RelaxRun;
+template <class S>
+class Binder;
 
 /// One attribute of a run file's loading group (the loading exactly as it ran).
 struct LoadingAttribute {
@@ -65,6 +67,8 @@ struct StepStrain {
   double t_min = 0.01;   ///< first output time after t = 0, tau0
   double t_end = 1e5;    ///< last output time, tau0
 
+  /// Its own keys, each bound to its member (binder.hpp).
+  static const Binder<StepStrain>& key_binder();
   static Options keys();
   static StepStrain from_keys(const Options& o, const std::string& origin);
   static StepStrain from_attributes(const AttributeSource& a);
@@ -97,6 +101,8 @@ struct LinearShear {
   double gamma_min = 1e-6;  ///< first output strain
   double gamma_max = 0.1;   ///< final strain
 
+  /// Its own keys, each bound to its member (binder.hpp).
+  static const Binder<LinearShear>& key_binder();
   static Options keys();
   static LinearShear from_keys(const Options& o, const std::string& origin);
   static LinearShear from_attributes(const AttributeSource& a);
@@ -134,6 +140,8 @@ struct Oscillation {
 
   /// The period 2 pi / omega, tau0.
   double period() const { return 2.0 * kPi / omega; }
+  /// Its own keys, each bound to its member (binder.hpp).
+  static const Binder<Oscillation>& key_binder();
   static Options keys();
   static Oscillation from_keys(const Options& o, const std::string& origin);
   static Oscillation from_attributes(const AttributeSource& a);
@@ -172,6 +180,8 @@ struct ShearReversal {
   double gamma_end = 0.0;       ///< where the reversed leg ends
   std::int64_t legs = 2;        ///< 2, or 3: back to gamma_reverse again
 
+  /// Its own keys, each bound to its member (binder.hpp).
+  static const Binder<ShearReversal>& key_binder();
   static Options keys();
   static ShearReversal from_keys(const Options& o, const std::string& origin);
   static ShearReversal from_attributes(const AttributeSource& a);
@@ -211,6 +221,8 @@ struct Creep {
   double t_min = 0.01;       ///< first output time after t = 0, tau0
   double t_end = 1e5;        ///< last output time, tau0
 
+  /// Its own keys, each bound to its member (binder.hpp).
+  static const Binder<Creep>& key_binder();
   static Options keys();
   static Creep from_keys(const Options& o, const std::string& origin);
   static Creep from_attributes(const AttributeSource& a);

@@ -3,6 +3,8 @@
 #include <cmath>
 
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/protocol/binder.hpp"
+#include "jamrheo/protocol/binder.hpp"
 #include "jamrheo/protocol/key_specs.hpp"
 #include "jamrheo/protocol/loading.hpp"
 #include "jamrheo/protocol/quasistatic.hpp"
@@ -10,8 +12,24 @@
 
 namespace jamrheo::protocol {
 
+const Binder<Creep>& Creep::key_binder() {
+  static const auto b =
+      Binder<Creep>()
+          .real("sigma", &Creep::sigma, -1, 1, "k0",
+                "imposed shear stress beyond the packing's own (measured yield stresses: a few per cent of p)")
+          .fixed()
+          .real("box_inertia", &Creep::box_inertia, 0, 1e9, "",
+                "the box's moment of inertia in units of the sample's, sum m_i (y_i - <y>)^2 (the plate of a "
+                "stress-controlled rheometer)",
+                true)
+          .fixed()
+          .real("t_min", &Creep::t_min, 0, 1e6, "tau0", "first output time after t = 0", true)
+          .fixed()
+          .real("t_end", &Creep::t_end, 0, 1e12, "tau0", "last output time", true);
+  return b;
+}
+
 Options Creep::keys() {
-  const Creep k;
   RunKeyChoices c;
   // As an oscillation's, a creep's long times would let the packing's residual forces move its
   // rattlers as much as the stress does.
@@ -21,27 +39,12 @@ Options Creep::keys() {
   c.stop_help =
       "stop once the strain has arrested: (sigma_xy - sigma_pre) / gamma changes by < relaxed_tol per decade";
   c.relaxed_help = "relative change over a decade that counts as arrested";
-  return loading_table(
-      kProtocol,
-      {
-          fixed(real_key("sigma", k.sigma, -1, 1, "k0",
-                         "imposed shear stress beyond the packing's own (measured yield stresses: a few per cent of p)")),
-          fixed(real_key("box_inertia", k.box_inertia, 0, 1e9, "",
-                         "the box's moment of inertia in units of the sample's, sum m_i (y_i - <y>)^2 (the plate of "
-                         "a stress-controlled rheometer)",
-                         true)),
-          fixed(real_key("t_min", k.t_min, 0, 1e6, "tau0", "first output time after t = 0", true)),
-          real_key("t_end", k.t_end, 0, 1e12, "tau0", "last output time", true),
-      },
-      c);
+  return loading_table(kProtocol, key_binder().specs(), c);
 }
 
 Creep Creep::from_keys(const Options& o, const std::string& origin) {
   Creep k;
-  k.sigma = o.get_real("sigma");
-  k.box_inertia = o.get_real("box_inertia");
-  k.t_min = o.get_real("t_min");
-  k.t_end = o.get_real("t_end");
+  key_binder().resolve(o, k, origin);
   if (k.t_end <= k.t_min)
     throw InputError(fmt::format("{}: t_end = {} must be larger than t_min = {}", origin, k.t_end, k.t_min));
   if (k.sigma == 0.0) throw InputError(fmt::format("{}: sigma = 0 imposes nothing; give a nonzero stress", origin));

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/protocol/binder.hpp"
 #include "jamrheo/protocol/key_specs.hpp"
 #include "jamrheo/protocol/loading.hpp"
 #include "jamrheo/protocol/quasistatic.hpp"
@@ -10,22 +11,21 @@
 
 namespace jamrheo::protocol {
 
-Options LinearShear::keys() {
-  const LinearShear d;
-  return loading_table(kProtocol,
-                       {
-                           fixed(real_key("gamma_dot", d.gamma_dot, 1e-14, 1, "1 / tau0", "imposed strain rate")),
-                           fixed(real_key("gamma_min", d.gamma_min, 0, 10, "", "first output strain", true)),
-                           real_key("gamma_max", d.gamma_max, 0, 10, "", "final strain", true),
-                       },
-                       {});
+const Binder<LinearShear>& LinearShear::key_binder() {
+  static const auto b = Binder<LinearShear>()
+                            .real("gamma_dot", &LinearShear::gamma_dot, 1e-14, 1, "1 / tau0", "imposed strain rate")
+                            .fixed()
+                            .real("gamma_min", &LinearShear::gamma_min, 0, 10, "", "first output strain", true)
+                            .fixed()
+                            .real("gamma_max", &LinearShear::gamma_max, 0, 10, "", "final strain", true);
+  return b;
 }
+
+Options LinearShear::keys() { return loading_table(kProtocol, key_binder().specs(), {}); }
 
 LinearShear LinearShear::from_keys(const Options& o, const std::string& origin) {
   LinearShear su;
-  su.gamma_dot = o.get_real("gamma_dot");
-  su.gamma_min = o.get_real("gamma_min");
-  su.gamma_max = o.get_real("gamma_max");
+  key_binder().resolve(o, su, origin);
   if (su.gamma_max <= su.gamma_min)
     throw InputError(
         fmt::format("{}: gamma_max = {} must be larger than gamma_min = {}", origin, su.gamma_max, su.gamma_min));

@@ -3,6 +3,9 @@
 #include <cmath>
 
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/protocol/binder.hpp"
+#include "jamrheo/protocol/binder.hpp"
+#include "jamrheo/protocol/binder.hpp"
 #include "jamrheo/protocol/key_specs.hpp"
 #include "jamrheo/protocol/keys.hpp"
 #include "jamrheo/protocol/loading.hpp"
@@ -11,9 +14,23 @@
 
 namespace jamrheo::protocol {
 
+const Binder<Oscillation>& Oscillation::key_binder() {
+  static const auto b =
+      Binder<Oscillation>()
+          .real("gamma0", &Oscillation::gamma0, 1e-12, 0.5, "", "strain amplitude (the first of an amplitude sweep)")
+          .fixed()
+          .real("omega", &Oscillation::omega, 1e-12, 10, "1 / tau0",
+                "angular frequency (the first of a frequency sweep)")
+          .fixed()
+          .integer("cycles", &Oscillation::cycles, 1, 1e6, "periods 2 pi / omega")
+          .fixed()
+          .integer("points_per_cycle", &Oscillation::points_per_cycle, 64, 1e6,
+                   "outputs per period (the stress waveform and the Lissajous curves)")
+          .fixed();
+  return b;
+}
+
 Options Oscillation::keys() {
-  const Oscillation d;
-  const OscillationSweep sw;
   RunKeyChoices c;
   c.samples_per_decade = false;  // points_per_cycle per period
   // A cycle at omega = 1e-8 lasts 6e8 tau0, over which the packing's residual forces (~1e-15)
@@ -21,30 +38,14 @@ Options Oscillation::keys() {
   // and a G'' of the wrong sign. An oscillation treats the packing as an exact equilibrium.
   c.subtract_residual_forces = true;
   c.residual_forces_why = " (default true for an oscillation: over cycles of 1e8 tau0 and more they drive rattlers)";
-  return loading_table(
-      kProtocol,
-      {
-          fixed(real_key("gamma0", d.gamma0, 1e-12, 0.5, "", "strain amplitude (the first of an amplitude sweep)")),
-          fixed(real_key("omega", d.omega, 1e-12, 10, "1 / tau0", "angular frequency (the first of a frequency sweep)")),
-          fixed(int_key("cycles", d.cycles, 1, 1e6, "periods 2 pi / omega")),
-          fixed(int_key("points_per_cycle", d.points_per_cycle, 64, 1e6,
-                        "outputs per period (the stress waveform and the Lissajous curves)")),
-          real_key("omega_max", sw.omega_max, 0, 10, "1 / tau0",
-                   "frequency sweep: log-spaced frequencies from omega to omega_max (0: omega alone)"),
-          int_key("omegas_per_decade", sw.omegas_per_decade, 1, 100, "frequency sweep: frequencies per decade"),
-          real_key("gamma0_max", sw.gamma0_max, 0, 0.5, "",
-                   "amplitude sweep: log-spaced amplitudes from gamma0 to gamma0_max (0: gamma0 alone)"),
-          int_key("gamma0s_per_decade", sw.gamma0s_per_decade, 1, 100, "amplitude sweep: amplitudes per decade"),
-      },
-      c);
+  auto own = key_binder().specs();
+  for (auto& s : oscillation_sweep_keys()) own.push_back(std::move(s));
+  return loading_table(kProtocol, std::move(own), c);
 }
 
-Oscillation Oscillation::from_keys(const Options& o, const std::string& /*origin*/) {
+Oscillation Oscillation::from_keys(const Options& o, const std::string& origin) {
   Oscillation os;
-  os.gamma0 = o.get_real("gamma0");
-  os.omega = o.get_real("omega");
-  os.cycles = o.get_int("cycles");
-  os.points_per_cycle = o.get_int("points_per_cycle");
+  key_binder().resolve(o, os, origin);
   return os;
 }
 

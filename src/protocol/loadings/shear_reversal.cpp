@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/protocol/binder.hpp"
 #include "jamrheo/protocol/key_specs.hpp"
 #include "jamrheo/protocol/loading.hpp"
 #include "jamrheo/protocol/quasistatic.hpp"
@@ -43,28 +44,28 @@ Legs legs_of(const ShearReversal& r) {
 
 }  // namespace
 
-Options ShearReversal::keys() {
-  const ShearReversal d;
-  return loading_table(
-      kProtocol,
-      {
-          fixed(real_key("gamma_dot", d.gamma_dot, 1e-14, 1, "1 / tau0", "magnitude of the imposed strain rate")),
-          fixed(real_key("gamma_min", d.gamma_min, 0, 10, "", "first output, in strain travelled since a leg's start",
-                         true)),
-          fixed(real_key("gamma_reverse", d.gamma_reverse, 0, 10, "", "the strain where the rate reverses", true)),
-          fixed(real_key("gamma_end", d.gamma_end, -10, 10, "", "the strain where the reversed leg ends")),
-          fixed(int_key("legs", d.legs, 2, 3, "2: forward and back; 3: and forward again to gamma_reverse")),
-      },
-      {});
+const Binder<ShearReversal>& ShearReversal::key_binder() {
+  using R = ShearReversal;
+  static const auto b =
+      Binder<R>()
+          .real("gamma_dot", &R::gamma_dot, 1e-14, 1, "1 / tau0", "magnitude of the imposed strain rate")
+          .fixed()
+          .real("gamma_min", &R::gamma_min, 0, 10, "", "first output, in strain travelled since a leg's start", true)
+          .fixed()
+          .real("gamma_reverse", &R::gamma_reverse, 0, 10, "", "the strain where the rate reverses", true)
+          .fixed()
+          .real("gamma_end", &R::gamma_end, -10, 10, "", "the strain where the reversed leg ends")
+          .fixed()
+          .integer("legs", &R::legs, 2, 3, "2: forward and back; 3: and forward again to gamma_reverse")
+          .fixed();
+  return b;
 }
+
+Options ShearReversal::keys() { return loading_table(kProtocol, key_binder().specs(), {}); }
 
 ShearReversal ShearReversal::from_keys(const Options& o, const std::string& origin) {
   ShearReversal rv;
-  rv.gamma_dot = o.get_real("gamma_dot");
-  rv.gamma_min = o.get_real("gamma_min");
-  rv.gamma_reverse = o.get_real("gamma_reverse");
-  rv.gamma_end = o.get_real("gamma_end");
-  rv.legs = o.get_int("legs");
+  key_binder().resolve(o, rv, origin);
   if (rv.gamma_reverse <= rv.gamma_min)
     throw InputError(fmt::format("{}: gamma_reverse = {} must be larger than gamma_min = {}", origin, rv.gamma_reverse,
                                  rv.gamma_min));

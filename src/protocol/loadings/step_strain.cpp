@@ -3,32 +3,34 @@
 #include <cmath>
 
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/protocol/binder.hpp"
 #include "jamrheo/protocol/key_specs.hpp"
 #include "jamrheo/protocol/loading.hpp"
 #include "jamrheo/protocol/relax.hpp"
 
 namespace jamrheo::protocol {
 
+const Binder<StepStrain>& StepStrain::key_binder() {
+  static const auto b = Binder<StepStrain>()
+                            .real("gamma0", &StepStrain::gamma0, 1e-12, 0.5, "", "step strain")
+                            .fixed()
+                            .real("t_min", &StepStrain::t_min, 0, 1e6, "tau0", "first output time after t = 0", true)
+                            .fixed()
+                            .real("t_end", &StepStrain::t_end, 0, 1e12, "tau0", "last output time", true);
+  return b;
+}
+
 Options StepStrain::keys() {
-  const StepStrain d;
   RunKeyChoices c;
   c.dynamics = true;
   c.stop_help = "stop once G_r changes by < relaxed_tol per decade";
   c.relaxed_help = "relative change of G_r over a decade that counts as relaxed";
-  return loading_table(kProtocol,
-                       {
-                           fixed(real_key("gamma0", d.gamma0, 1e-12, 0.5, "", "step strain")),
-                           fixed(real_key("t_min", d.t_min, 0, 1e6, "tau0", "first output time after t = 0", true)),
-                           real_key("t_end", d.t_end, 0, 1e12, "tau0", "last output time", true),
-                       },
-                       c);
+  return loading_table(kProtocol, key_binder().specs(), c);
 }
 
 StepStrain StepStrain::from_keys(const Options& o, const std::string& origin) {
   StepStrain st;
-  st.gamma0 = o.get_real("gamma0");
-  st.t_min = o.get_real("t_min");
-  st.t_end = o.get_real("t_end");
+  key_binder().resolve(o, st, origin);
   if (st.t_end <= st.t_min)
     throw InputError(fmt::format("{}: t_end = {} must be larger than t_min = {}", origin, st.t_end, st.t_min));
   return st;

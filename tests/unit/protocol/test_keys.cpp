@@ -41,64 +41,68 @@ TEST_CASE("every key's default lies in its range, and its help names its type") 
   }
 }
 
+namespace {
+
+/// The keys of `table` that none of the binders declares.
+template <class... B>
+std::vector<std::string> unbound(const protocol::Options& table, const B&... binders) {
+  std::vector<std::string> out;
+  for (const auto& s : table.specs()) {
+    bool found = false;
+    ((found = found || [&] {
+       for (const auto& b : binders.bindings())
+         if (b.spec.key == s.key) return true;
+       return false;
+     }()),
+     ...);
+    if (!found) out.push_back(s.key);
+  }
+  return out;
+}
+
+template <class L>
+void check_loading_table(const protocol::RelaxOptions& expected) {
+  const auto keys = L::keys();
+  CAPTURE(keys.protocol());
+  if (keys.protocol() == "oscillate")
+    CHECK(unbound(keys, L::key_binder(), protocol::run_key_binder(), protocol::sweep_key_binder()).empty());
+  else
+    CHECK(unbound(keys, L::key_binder(), protocol::run_key_binder()).empty());
+  const auto r = protocol::relax_from(keys, "test");
+  // Every bound member of the loading and of the run, walked: the table's defaults are the structs'.
+  CHECK(L::key_binder().differing(*r.loading.template as<L>(), L{}).empty());
+  CHECK(protocol::run_key_binder().differing(r, expected).empty());
+}
+
+}  // namespace
+
 TEST_CASE("the key tables resolve, at their defaults, to the library's default options") {
-  const auto p = protocol::prepare_from(protocol::prepare_keys());
-  const minimize::PrepareOptions pd;
-  CHECK(p.N == pd.N);
-  CHECK(p.pressure == pd.pressure);
-  CHECK(p.alpha == pd.alpha);
-  CHECK(p.seed == pd.seed);
-  CHECK(p.phi_init == pd.phi_init);
-  CHECK(p.fire_tol == pd.fire_tol);
-  CHECK(p.pressure_tol == pd.pressure_tol);
-  CHECK(p.shear_tol == pd.shear_tol);
-  CHECK(p.max_fire_iterations == pd.max_fire_iterations);
-  CHECK(p.skin == pd.skin);
-  CHECK(p.anneal_from == pd.anneal_from);
-
+  // Every binding is walked: a key added to a struct's binder is checked with no test to edit.
   const protocol::RelaxOptions rd;
-  auto same_integrator_and_scene = [&](const protocol::RelaxOptions& r) {
-    CHECK(r.samples_per_decade == rd.samples_per_decade);
-    CHECK(r.integrator == rd.integrator);
-    CHECK(r.rtol == rd.rtol);
-    CHECK(r.atol_scale == rd.atol_scale);
-    CHECK(r.max_order == rd.max_order);
-    CHECK(r.stability_limit_detection == rd.stability_limit_detection);
-    CHECK(r.dt == rd.dt);
-    CHECK(r.scene.spins == rd.scene.spins);
-    CHECK(r.scene.kinetic_stress == rd.scene.kinetic_stress);
-    CHECK(r.scene.events == rd.scene.events);
-    CHECK(r.scene.linearised == rd.scene.linearised);
-    CHECK(r.scene.skin == rd.scene.skin);
-    CHECK(r.scene.subtract_residual_forces == rd.scene.subtract_residual_forces);
-    CHECK(r.graze_band == rd.graze_band);
-    CHECK(r.max_pair_events == rd.max_pair_events);
-    CHECK(r.reinstate_band == rd.reinstate_band);
-    CHECK(r.frame_every == rd.frame_every);
-    CHECK(r.checkpoint_interval == rd.checkpoint_interval);
-    CHECK(r.max_steps == rd.max_steps);
-  };
-  const auto r = protocol::relax_from(protocol::relax_keys(), "test");
-  same_integrator_and_scene(r);
-  CHECK(r.loading == protocol::Loading{protocol::StepStrain{}});
-  CHECK(r.stop_when_relaxed == rd.stop_when_relaxed);
-  CHECK(r.relaxed_tol == rd.relaxed_tol);
+  check_loading_table<protocol::StepStrain>(rd);
+  check_loading_table<protocol::LinearShear>(rd);
+  check_loading_table<protocol::ShearReversal>(rd);
+  // Oscillation and creep treat the packing as an exact equilibrium by default (their long times).
+  auto equilibrium = rd;
+  equilibrium.scene.subtract_residual_forces = true;
+  check_loading_table<protocol::Oscillation>(equilibrium);
+  check_loading_table<protocol::Creep>(equilibrium);
+  CHECK(protocol::run_key_binder().differing(rd, equilibrium) == std::vector<std::string>{"subtract_residual_forces"});
 
-  const auto su = protocol::relax_from(protocol::startup_keys(), "test");
-  same_integrator_and_scene(su);
-  CHECK(su.loading == protocol::Loading{protocol::LinearShear{}});
-
+  const auto p = protocol::prepare_from(protocol::prepare_keys());
+  CHECK(unbound(protocol::prepare_keys(), protocol::prepare_key_binder()).empty());
+  CHECK(protocol::prepare_key_binder().differing(p, minimize::PrepareOptions{}).empty());
   const auto q = protocol::quasistatic_from(protocol::quasistatic_keys(), "test");
-  const protocol::QuasistaticOptions qd;
-  CHECK(q.schedule == qd.schedule);
-  CHECK(q.gamma_step == qd.gamma_step);
-  CHECK(q.gamma_min == qd.gamma_min);
-  CHECK(q.gamma_max == qd.gamma_max);
-  CHECK(q.steps == qd.steps);
-  CHECK(q.fire_tol == qd.fire_tol);
-  CHECK(q.max_fire_iterations == qd.max_fire_iterations);
-  CHECK(q.plastic_tol == qd.plastic_tol);
-  CHECK(q.frame_every == qd.frame_every);
+  CHECK(unbound(protocol::quasistatic_keys(), protocol::quasistatic_key_binder()).empty());
+  CHECK(protocol::quasistatic_key_binder().differing(q, protocol::QuasistaticOptions{}).empty());
+  const auto sw = protocol::oscillation_sweep_from(protocol::oscillate_keys(), "test");
+  const protocol::OscillationSweep swd;
+  CHECK(protocol::sweep_key_binder().differing(sw, swd).empty());
+  // The walk sees a member that differs.
+  auto moved = rd;
+  moved.max_steps = 7;
+  moved.scene.skin = 0.5;
+  CHECK(protocol::run_key_binder().differing(moved, rd) == std::vector<std::string>{"skin", "max_steps"});
 }
 
 TEST_CASE("the protocol files of the defaults hold exactly the defaults") {
