@@ -169,6 +169,9 @@ if(JAMRHEO_BUILD_TESTS)
   # docs/keys.md is the one the key tables give (regenerate: scripts/gen_keys_doc.py build/jamrheo).
   add_test(NAME docs_keys COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/gen_keys_doc.py
                                   $<TARGET_FILE:jamrheo_cli> --check)
+  # docs/file-formats.md's run-file layout against files the writer makes.
+  add_test(NAME docs_formats COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/gen_formats_doc.py
+                                     $<TARGET_FILE:jamrheo_cli> --check)
   add_test(NAME faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/faults.sh $<TARGET_FILE:jamrheo_cli> 20)
   set_tests_properties(faults PROPERTIES LABELS "faults" TIMEOUT 1800)
 

@@ -79,6 +79,66 @@ void write_cycles(Hdf5File& f, const std::string& C, const std::vector<protocol:
 
 }  // namespace
 
+std::vector<protocol::SampleColumn> sample_columns(const protocol::Loading& loading, double G0, std::size_t n_disks) {
+  using S = protocol::RelaxSample;
+  using C = protocol::SampleColumn;
+  auto real = [](const char* name, const char* units, std::string what, double S::*m) {
+    return C{name, units, std::move(what), [m](const S& s) { return s.*m; }, {}, m, nullptr};
+  };
+  auto count = [](const char* name, std::string what, std::int64_t S::*m) {
+    return C{name, "", std::move(what), {}, [m](const S& s) { return s.*m; }, nullptr, m};
+  };
+  std::vector<C> c{
+      real("t", "tau0", std::string(loading.time_meaning()), &S::t),
+      real("gamma", "", loading.strain_is_unknown() ? "strain (an unknown of the dynamics)" : "strain", &S::gamma)};
+  for (auto& x : loading.columns(G0, n_disks)) c.push_back(std::move(x));
+  c.push_back({"sigma_over_G0_gamma", "", "effective modulus (sigma_xy - sigma_pre) / (G0 gamma)",
+               [G0](const S& s) { return s.G_r / G0; }, {}, nullptr, nullptr});
+  c.push_back({"n_cc", "", "(N_make + N_break) / N against the packing before t = 0",
+               [n_disks](const S& s) { return protocol::contact_change_density(s.n_make, s.n_break, n_disks); }, {},
+               nullptr, nullptr});
+  c.push_back(count("n_make", "contacts made against t = 0", &S::n_make));
+  c.push_back(count("n_break", "contacts broken against t = 0", &S::n_break));
+  c.push_back(real("G_r", "k0", std::string(loading.modulus_meaning()), &S::G_r));
+  c.push_back(real("sigma_xy", "k0", "shear stress (Eq. 5), tension positive", &S::sigma_xy));
+  c.push_back(real("sigma_xx", "k0", "normal stress xx", &S::sigma_xx));
+  c.push_back(real("sigma_yy", "k0", "normal stress yy", &S::sigma_yy));
+  c.push_back(real("sigma_xy_viscous", "k0", "viscous part of the shear stress", &S::sigma_xy_viscous));
+  c.push_back(real("p", "k0", "pressure -(sigma_xx + sigma_yy) / 2", &S::p));
+  c.push_back(real("energy", "k0 (mean diameter)^2", "elastic energy", &S::energy));
+  c.push_back(real("kinetic", "k0 (mean diameter)^2", "kinetic energy, translational and rotational", &S::kinetic));
+  c.push_back(real("wall", "s", "wall time when the sample was taken", &S::wall));
+  c.push_back(count("contacts", "pairs with positive overlap", &S::contacts));
+  c.push_back(count("events", "contact events so far", &S::events));
+  c.push_back(count("steps", "integrator steps so far", &S::steps));
+  return c;
+}
+
+std::vector<EventColumn> event_columns() {
+  using E = protocol::ContactEvent;
+  return {
+      {"t", "tau0", "time of the crossing", [](const E& e) { return e.t; }, {}, [](E& e, double v) { e.t = v; }, {}},
+      {"gamma", "", "strain at the crossing", [](const E& e) { return e.gamma; }, {},
+       [](E& e, double v) { e.gamma = v; }, {}},
+      {"i", "", "first disk (index)", {}, [](const E& e) { return std::int64_t{e.i}; }, {},
+       [](E& e, std::int64_t v) { e.i = static_cast<std::int32_t>(v); }},
+      {"j", "", "second disk (index)", {}, [](const E& e) { return std::int64_t{e.j}; }, {},
+       [](E& e, std::int64_t v) { e.j = static_cast<std::int32_t>(v); }},
+      {"kind", "", "+1 make, -1 break", {}, [](const E& e) { return std::int64_t{e.kind}; }, {},
+       [](E& e, std::int64_t v) { e.kind = static_cast<std::int32_t>(v); }},
+      {"rate", "1 / tau0", "d delta / dt at the crossing", [](const E& e) { return e.rate; }, {},
+       [](E& e, double v) { e.rate = v; }, {}},
+      {"graze", "", "1 if the pair had crossed earlier within a decade of time", {},
+       [](const E& e) { return std::int64_t{e.graze}; }, {},
+       [](E& e, std::int64_t v) { e.graze = static_cast<std::int32_t>(v); }},
+      // Files written before the excursions and steps were logged hold neither: NaN and -1.
+      {"excursion", "", "largest |delta| of the pair since its previous crossing (NaN: its first in the run)",
+       [](const E& e) { return e.excursion; }, {}, [](E& e, double v) { e.excursion = v; }, {}, true},
+      {"steps", "", "integrator steps taken before the crossing (-1: not recorded)", {},
+       [](const E& e) { return e.steps; }, {}, [](E& e, std::int64_t v) { e.steps = v; }, true},
+  };
+}
+
 std::string relax_schema(const protocol::RelaxOptions& o) { return std::string(o.loading.schema()); }
 
 void write_relax(const std::string& path, const State& packing, double alpha, const protocol::RelaxRun& run,
@@ -117,60 +177,24 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     f.set_attr(G, "missed_crossings", run.missed_crossings);
     f.set_attr(G, "rebuilds", run.rebuilds);
     f.set_attr(G, "recoveries", run.recoveries);
-    auto w = [&](const char* name, const std::vector<double>& v, const char* units, const char* what) {
-      f.write(G + "/" + name, v, {ns}, units, what);
-    };
-    w("t", column(S, [](auto& s) { return s.t; }), "tau0", std::string(loading.time_meaning()).c_str());
-    w("gamma", column(S, [](auto& s) { return s.gamma; }), "",
-      loading.strain_is_unknown() ? "strain (an unknown of the dynamics)" : "strain");
-    // The loading's own datasets.
-    for (const auto& c : loading.columns(run.G0, packing.size())) {
+    for (const auto& c : sample_columns(loading, run.G0, packing.size())) {
       if (c.real)
-        w(c.name.c_str(), column(S, c.real), c.units.c_str(), c.what.c_str());
+        f.write(G + "/" + c.name, column(S, c.real), {ns}, c.units, c.what);
       else
         f.write(G + "/" + c.name, icolumn(S, c.count), {ns}, c.units, c.what);
     }
-    const double G0v = run.G0;
-    w("sigma_over_G0_gamma", column(S, [G0v](auto& s) { return s.G_r / G0v; }), "",
-      "effective modulus (sigma_xy - sigma_pre) / (G0 gamma)");
-    const std::size_t N = packing.size();
-    w("n_cc", column(S, [N](auto& s) { return protocol::contact_change_density(s.n_make, s.n_break, N); }), "",
-      "(N_make + N_break) / N against the packing before t = 0");
-    f.write(G + "/n_make", icolumn(S, [](auto& s) { return s.n_make; }), {ns}, "", "contacts made against t = 0");
-    f.write(G + "/n_break", icolumn(S, [](auto& s) { return s.n_break; }), {ns}, "", "contacts broken against t = 0");
-    w("G_r", column(S, [](auto& s) { return s.G_r; }), "k0", std::string(loading.modulus_meaning()).c_str());
-    w("sigma_xy", column(S, [](auto& s) { return s.sigma_xy; }), "k0", "shear stress (Eq. 5), tension positive");
-    w("sigma_xx", column(S, [](auto& s) { return s.sigma_xx; }), "k0", "normal stress xx");
-    w("sigma_yy", column(S, [](auto& s) { return s.sigma_yy; }), "k0", "normal stress yy");
-    w("sigma_xy_viscous", column(S, [](auto& s) { return s.sigma_xy_viscous; }), "k0",
-      "viscous part of the shear stress");
-    w("p", column(S, [](auto& s) { return s.p; }), "k0", "pressure -(sigma_xx + sigma_yy) / 2");
-    w("energy", column(S, [](auto& s) { return s.energy; }), "k0 (mean diameter)^2", "elastic energy");
-    w("kinetic", column(S, [](auto& s) { return s.kinetic; }), "k0 (mean diameter)^2",
-      "kinetic energy, translational and rotational");
-    w("wall", column(S, [](auto& s) { return s.wall; }), "s", "wall time when the sample was taken");
-    f.write(G + "/contacts", icolumn(S, [](auto& s) { return s.contacts; }), {ns}, "", "pairs with positive overlap");
-    f.write(G + "/events", icolumn(S, [](auto& s) { return s.events; }), {ns}, "", "contact events so far");
-    f.write(G + "/steps", icolumn(S, [](auto& s) { return s.steps; }), {ns}, "", "integrator steps so far");
 
     if (loading.has_cycles()) write_cycles(f, G + "/cycles", protocol::cycle_results(run, packing.size()), run.G0);
 
     const auto& E = run.events;
     const auto ne = static_cast<std::uint64_t>(E.size());
     f.create_group("/events");
-    f.write("/events/t", column(E, [](auto& e) { return e.t; }), {ne}, "tau0", "time of the crossing");
-    f.write("/events/gamma", column(E, [](auto& e) { return e.gamma; }), {ne}, "", "strain at the crossing");
-    f.write("/events/i", icolumn(E, [](auto& e) { return e.i; }), {ne}, "", "first disk (index)");
-    f.write("/events/j", icolumn(E, [](auto& e) { return e.j; }), {ne}, "", "second disk (index)");
-    f.write("/events/kind", icolumn(E, [](auto& e) { return e.kind; }), {ne}, "", "+1 make, -1 break");
-    f.write("/events/rate", column(E, [](auto& e) { return e.rate; }), {ne}, "1 / tau0",
-            "d delta / dt at the crossing");
-    f.write("/events/graze", icolumn(E, [](auto& e) { return e.graze; }), {ne}, "",
-            "1 if the pair had crossed earlier within a decade of time");
-    f.write("/events/excursion", column(E, [](auto& e) { return e.excursion; }), {ne}, "",
-            "largest |delta| of the pair since its previous crossing (NaN: its first in the run)");
-    f.write("/events/steps", icolumn(E, [](auto& e) { return e.steps; }), {ne}, "",
-            "integrator steps taken before the crossing (-1: not recorded)");
+    for (const auto& c : event_columns()) {
+      if (c.real)
+        f.write("/events/" + c.name, column(E, c.real), {ne}, c.units, c.what);
+      else
+        f.write("/events/" + c.name, icolumn(E, c.count), {ne}, c.units, c.what);
+    }
 
     std::vector<std::int64_t> frame_steps;
     for (const auto& fr : run.frames) {
@@ -293,61 +317,47 @@ RelaxFile read_relax(const std::string& path) {
   r.missed_crossings = f.attr_int(G, "missed_crossings");
   r.rebuilds = f.attr_int(G, "rebuilds");
   if (f.has_attr(G, "recoveries")) r.recoveries = f.attr_int(G, "recoveries");
-  const auto t = f.read_doubles(G + "/t");
-  const auto Gr = f.read_doubles(G + "/G_r"), sxy = f.read_doubles(G + "/sigma_xy"),
-             sxx = f.read_doubles(G + "/sigma_xx"), syy = f.read_doubles(G + "/sigma_yy"),
-             sv = f.read_doubles(G + "/sigma_xy_viscous"), p = f.read_doubles(G + "/p"),
-             e = f.read_doubles(G + "/energy"), k = f.read_doubles(G + "/kinetic"), w = f.read_doubles(G + "/wall"),
-             gm = f.read_doubles(G + "/gamma");
-  const auto nm = f.read_ints(G + "/n_make"), nb = f.read_ints(G + "/n_break");
-  const auto c = f.read_ints(G + "/contacts"), ev = f.read_ints(G + "/events"), st = f.read_ints(G + "/steps");
-  const std::size_t ns = t.size();
-  for (const auto* v : {&Gr, &sxy, &sxx, &syy, &sv, &p, &e, &k, &w, &gm})
-    if (v->size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
-  for (const auto* v : {&nm, &nb, &c, &ev, &st})
-    if (v->size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    protocol::RelaxSample x{t[i], Gr[i], sxy[i], sxx[i], syy[i], sv[i], p[i], e[i], k[i], c[i], ev[i], st[i], w[i]};
-    x.gamma = gm[i];
-    x.n_make = nm[i];
-    x.n_break = nb[i];
-    // The strain rate where the loading does not store it: the imposed one.
-    x.gamma_dot = loading.path(t[i]).rate_at(t[i]);
-    r.samples.push_back(x);
-  }
-  // The loading's own stored datasets.
-  for (const auto& col : loading.columns(r.G0, d.packing.size())) {
+  // Every stored per-sample dataset, by the table the writer uses.
+  const auto columns = sample_columns(loading, r.G0, d.packing.size());
+  const std::size_t ns = f.read_doubles(G + "/t").size();
+  r.samples.assign(ns, protocol::RelaxSample{});
+  bool rate_stored = false;
+  for (const auto& col : columns) {
     if (col.real_field) {
       const auto v = f.read_doubles(G + "/" + col.name);
       if (v.size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
       for (std::size_t i = 0; i < ns; ++i) r.samples[i].*col.real_field = v[i];
+      rate_stored = rate_stored || col.real_field == &protocol::RelaxSample::gamma_dot;
     } else if (col.count_field) {
       const auto v = f.read_ints(G + "/" + col.name);
       if (v.size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
       for (std::size_t i = 0; i < ns; ++i) r.samples[i].*col.count_field = v[i];
     }
   }
-  const auto et = f.read_doubles("/events/t"), eg = f.read_doubles("/events/gamma"),
-             er = f.read_doubles("/events/rate");
-  const auto ei = f.read_ints("/events/i"), ej = f.read_ints("/events/j"), ek = f.read_ints("/events/kind"),
-             ez = f.read_ints("/events/graze");
-  const std::size_t ne = et.size();
-  // Files written before the excursions were logged: unknown (each crossing its own episode).
-  const auto ex = f.exists("/events/excursion") ? f.read_doubles("/events/excursion")
-                                                : std::vector<double>(ne, std::numeric_limits<double>::quiet_NaN());
-  const auto es = f.exists("/events/steps") ? f.read_ints("/events/steps") : std::vector<std::int64_t>(ne, -1);
-  if (ex.size() != ne || es.size() != ne)
-    throw FileError(fmt::format("{}: /events datasets of different lengths", path));
-  if (eg.size() != ne || er.size() != ne || ei.size() != ne || ej.size() != ne || ek.size() != ne || ez.size() != ne)
-    throw FileError(fmt::format("{}: /events datasets of different lengths", path));
-  const auto n_disks = static_cast<std::int64_t>(d.packing.size());
-  for (std::size_t i = 0; i < ne; ++i)
-    if (ei[i] < 0 || ei[i] >= n_disks || ej[i] < 0 || ej[i] >= n_disks)
-      throw FileError(
-          fmt::format("{}: /events entry {} names disks {} and {} (N = {})", path, i, ei[i], ej[i], n_disks));
-  for (std::size_t i = 0; i < et.size(); ++i)
-    r.events.push_back({et[i], eg[i], static_cast<std::int32_t>(ei[i]), static_cast<std::int32_t>(ej[i]),
-                        static_cast<std::int32_t>(ek[i]), er[i], static_cast<std::int32_t>(ez[i]), ex[i], es[i]});
+  // The strain rate where the loading does not store it: the imposed one.
+  if (!rate_stored)
+    for (auto& x : r.samples) x.gamma_dot = loading.path(x.t).rate_at(x.t);
+  // The events, by the writer's table; files written before a column was logged read its default.
+  const std::size_t ne = f.read_doubles("/events/t").size();
+  r.events.assign(ne, protocol::ContactEvent{});
+  for (const auto& col : event_columns()) {
+    const std::string at = "/events/" + col.name;
+    if (col.optional && !f.exists(at)) continue;
+    if (col.real) {
+      const auto v = f.read_doubles(at);
+      if (v.size() != ne) throw FileError(fmt::format("{}: /events datasets of different lengths", path));
+      for (std::size_t i = 0; i < ne; ++i) col.set_real(r.events[i], v[i]);
+    } else {
+      const auto v = f.read_ints(at);
+      if (v.size() != ne) throw FileError(fmt::format("{}: /events datasets of different lengths", path));
+      const bool disk = col.name == "i" || col.name == "j";
+      for (std::size_t i = 0; i < ne; ++i) {
+        if (disk && (v[i] < 0 || v[i] >= static_cast<std::int64_t>(d.packing.size())))
+          throw FileError(fmt::format("{}: /events entry {} names disk {} (N = {})", path, i, v[i], d.packing.size()));
+        col.set_count(r.events[i], v[i]);
+      }
+    }
+  }
   auto& cs = r.solver;
   cs.steps = f.attr_int("/solver", "steps");
   cs.rhs_evals = f.attr_int("/solver", "rhs_evals");

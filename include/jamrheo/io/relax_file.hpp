@@ -1,17 +1,12 @@
 #pragma once
-// The HDF5 relaxation schema "jamrheo/relax" (version 1), and its kin for the other loadings of
-// the same loop ("jamrheo/startup", "jamrheo/reversal", "jamrheo/oscillate", "jamrheo/creep",
-// with the group named alike):
-//   /meta        as in packing files (argv, resolved protocol, versions, units, created)
-//   /packing     the reference packing (before the step)
-//   /relax       attrs gamma0, sigma_pre, p_pre, G0, G_affine, G_r_final, status, message,
-//                integrator, scene; datasets t, G_r, sigma_xy, sigma_xx, sigma_yy,
-//                sigma_xy_viscous, p, energy, kinetic, contacts, events, steps, wall
-//   /events      datasets t, gamma, i, j, kind (+1 make, -1 break), rate (d delta/dt), graze
-//   /solver      attrs: CVODE or Verlet statistics
-//   /checkpoint  what --resume needs: t, y, pair_i, pair_j, pair_n, pair_d0, mode, sliding,
-//                u_build, attrs next_sample, last_step
+// The run files of every loading (schemas jamrheo/relax, jamrheo/startup, jamrheo/reversal,
+// jamrheo/oscillate, jamrheo/creep, version 1; the loading's group is named after its schema):
+// their per-sample and event datasets are the tables below, which the writer, the reader and the
+// generated layout in docs/file-formats.md (scripts/gen_formats_doc.py) all follow.
+#include <cstdint>
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/protocol/relax.hpp"
@@ -19,6 +14,21 @@
 namespace jamrheo::io {
 
 inline constexpr std::int64_t kRelaxSchemaVersion = 1;
+
+/// The per-sample datasets of a run under `loading`, in their file order (the loading's own after
+/// the strain); those with a field are read back into it, the others are derived.
+std::vector<protocol::SampleColumn> sample_columns(const protocol::Loading& loading, double G0, std::size_t n_disks);
+
+/// One dataset of /events: its value of a crossing and how a reader sets it back.
+struct EventColumn {
+  std::string name, units, what;
+  std::function<double(const protocol::ContactEvent&)> real;         ///< a real column, or
+  std::function<std::int64_t(const protocol::ContactEvent&)> count;  ///< an integer column
+  std::function<void(protocol::ContactEvent&, double)> set_real;
+  std::function<void(protocol::ContactEvent&, std::int64_t)> set_count;
+  bool optional = false;  ///< absent in older files (the event keeps its default)
+};
+std::vector<EventColumn> event_columns();
 
 /// The schema a run of these options is written under ("jamrheo/relax", "jamrheo/startup", ...):
 /// its loading's.

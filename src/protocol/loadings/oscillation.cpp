@@ -84,7 +84,7 @@ void Oscillation::drive(integrate::Dynamics& dyn, double t) const { dyn.set_path
 
 std::vector<SampleColumn> Oscillation::columns(double /*G0*/, std::size_t /*n_disks*/) const {
   const Oscillation self = *this;
-  return {{"gamma_dot", "1 / tau0", "strain rate (at a turn: that of the leg it starts)",
+  return {{"gamma_dot", "1 / tau0", "strain rate gamma0 omega cos(omega t)",
            [self](const RelaxSample& x) { return self.path(x.t).rate_at(x.t); }, {}, &RelaxSample::gamma_dot,
            nullptr}};
 }
