@@ -26,7 +26,7 @@ Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, do
   if (opt_.linearised) opt_.events = false;
   size_ = static_cast<Index>(opt_.spins ? 5 * n_ : 4 * n_);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(size_);
-  rebuild(zero.data());
+  rebuild(0.0, zero.data());  // the path is the fixed strain gamma
   for (const auto& p : pairs_)
     if (p.delta0 > 0.0) reference_contacts_.push_back({p.i, p.j, p.f0 * p.d0.transpose()});
   if (opt_.linearised) linear_ = std::make_shared<const LinearisedScene>(*this);
@@ -115,7 +115,8 @@ void Dynamics::expand(const double* b, double c, const Eigen::VectorXd& xr, doub
   }
 }
 
-Vec2 Dynamics::position(std::size_t i, const double* y) const {
+Vec2 Dynamics::position(std::size_t i, double t, const double* y) const {
+  at(t, y);
   sync(y);
   const double* u = y + u_index(i);
   return {r0_[i].x() + gamma_ * r0_[i].y() + u[0], r0_[i].y() + u[1]};
@@ -193,7 +194,8 @@ double Dynamics::dashpot(std::size_t k, double delta, bool in) const {
   return std::clamp(0.5 + 0.5 * delta / opt_.graze_band, 0.0, 1.0);
 }
 
-void Dynamics::rhs(const double* y, double* ydot) const {
+void Dynamics::rhs(double t, const double* y, double* ydot) const {
+  at(t, y);
   if (linear_) {
     linear_->rhs(*this, y, ydot);
     return;
@@ -285,7 +287,8 @@ Mat2 Dynamics::kinetic_part(const double* v, const double* w, Observation& o) co
   return kin;
 }
 
-Observation Dynamics::observe(const double* y) const {
+Observation Dynamics::observe(double t, const double* y) const {
+  at(t, y);
   if (linear_) return linear_->observe(*this, y);
   const auto n2 = static_cast<Index>(2 * n_);
   const double* v = y + n2;
@@ -332,7 +335,8 @@ Mat2 Dynamics::reference_stress() const {
   return vir / box0_.area();
 }
 
-State Dynamics::state(const double* y, double time) const {
+State Dynamics::state(double time, const double* y) const {
+  at(time, y);
   sync(y);
   State s;
   s.box = box_;
@@ -345,7 +349,7 @@ State Dynamics::state(const double* y, double time) const {
   s.box.set_gamma(box0_.gamma() + gamma_);
   s.box.set_gamma_dot(gamma_dot_);
   for (std::size_t i = 0; i < n_; ++i) {
-    s.pos[i] = position(i, y);
+    s.pos[i] = position(i, time, y);
     s.vel[i] = Vec2(y[n2 + static_cast<Index>(2 * i)] + gamma_dot_ * r0_[i].y(), y[n2 + static_cast<Index>(2 * i) + 1]);
     if (opt_.spins) s.omega[i] = y[2 * n2 + static_cast<Index>(i)];
     s.box.wrap(s.pos[i], &s.vel[i]);

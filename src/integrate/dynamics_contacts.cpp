@@ -10,12 +10,13 @@
 
 namespace jamrheo::integrate {
 
-std::size_t Dynamics::rebuild(const double* y) {
+std::size_t Dynamics::rebuild(double t, const double* y) {
+  at(t, y);
   sync(y);
   box_.set_gamma(box0_.gamma() + gamma_);
   gamma_build_ = gamma_;
   Vec2Array p(n_);
-  for (std::size_t i = 0; i < n_; ++i) p[i] = position(i, y);
+  for (std::size_t i = 0; i < n_; ++i) p[i] = position(i, t, y);
   neighbor::NeighborList nl;
   nl.build(box_, p, radius_, opt_.skin);
 
@@ -70,7 +71,8 @@ void Dynamics::count_dropped() {
     if (!std::binary_search(now.begin(), now.end(), std::pair{c.i, c.j})) dropped_virial_ += c.virial;
 }
 
-double Dynamics::max_displacement_since_build(const double* y) const {
+double Dynamics::max_displacement_since_build(double t, const double* y) const {
+  at(t, y);
   sync(y);
   double m = 0.0;
   for (std::size_t i = 0; i < n_; ++i) m = std::max(m, (Vec2(y[u_index(i)], y[u_index(i) + 1]) - u_build_[i]).norm());
@@ -80,8 +82,9 @@ double Dynamics::max_displacement_since_build(const double* y) const {
   return m + 0.5 * std::abs(gamma_ - gamma_build_) * rc;
 }
 
-bool Dynamics::pairs_stale(const double* y) const {
-  return !opt_.linearised && max_displacement_since_build(y) > 0.25 * opt_.skin;
+bool Dynamics::pairs_stale(double t, const double* y) const {
+  at(t, y);
+  return !opt_.linearised && max_displacement_since_build(t, y) > 0.25 * opt_.skin;
 }
 
 void Dynamics::restore_pairs(std::vector<ReferencePair> pairs, std::vector<std::uint8_t> modes,
@@ -107,13 +110,15 @@ void Dynamics::set_sliding(std::size_t pair) {
   ++pattern_version_;
 }
 
-void Dynamics::reinstate(std::size_t pair, const double* y) {
+void Dynamics::reinstate(std::size_t pair, double t, const double* y) {
+  at(t, y);
   sliding_[pair] = 0;
-  mode_[pair] = overlap(pair, y) > 0.0 ? 1 : 0;
+  mode_[pair] = overlap(pair, t, y) > 0.0 ? 1 : 0;
   ++pattern_version_;
 }
 
-std::size_t Dynamics::sync_modes(const double* y) {
+std::size_t Dynamics::sync_modes(double t, const double* y) {
+  at(t, y);
   sync(y);
   std::size_t changed = 0;
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
@@ -127,12 +132,14 @@ std::size_t Dynamics::sync_modes(const double* y) {
   return changed;
 }
 
-double Dynamics::overlap(std::size_t pair, const double* y) const {
+double Dynamics::overlap(std::size_t pair, double t, const double* y) const {
+  at(t, y);
   sync(y);
   return geometry(pairs_[pair], y, gamma_).delta;
 }
 
-double Dynamics::overlap_rate(std::size_t pair, const double* y) const {
+double Dynamics::overlap_rate(std::size_t pair, double t, const double* y) const {
+  at(t, y);
   sync(y);
   const auto& p = pairs_[pair];
   const auto g = geometry(p, y, gamma_);
@@ -142,7 +149,8 @@ double Dynamics::overlap_rate(std::size_t pair, const double* y) const {
   return -g.rhat.dot(vj - vi + Vec2(gamma_dot_ * p.d0.y(), 0.0)) / g.rs;
 }
 
-void Dynamics::overlaps(const double* y, double* g) const {
+void Dynamics::overlaps(double t, const double* y, double* g) const {
+  at(t, y);
   sync(y);
   for (std::size_t k = 0; k < pairs_.size(); ++k) g[k] = sliding_[k] ? 1.0 : geometry(pairs_[k], y, gamma_).delta;
 }

@@ -10,7 +10,8 @@ using kernel::add_col;
 using kernel::add_row;
 using kernel::ExtendedLaw;
 
-Eigen::SparseMatrix<double> Dynamics::jacobian(const double* y) const {
+Eigen::SparseMatrix<double> Dynamics::jacobian(double t, const double* y) const {
+  at(t, y);
   if (linear_) return linear_->jacobian();
   return nonlinear_jacobian(y);
 }
@@ -189,8 +190,9 @@ void Dynamics::newton_finish(const Triplets& tk, const Triplets& th, Eigen::Spar
   H.setFromTriplets(th.begin(), th.end());
 }
 
-void Dynamics::newton_blocks(const double* y, double c, Eigen::SparseMatrix<double>& K,
+void Dynamics::newton_blocks(double t, const double* y, double c, Eigen::SparseMatrix<double>& K,
                              Eigen::SparseMatrix<double>& H) const {
+  at(t, y);
   if (linear_) {
     linear_->newton_blocks(*this, c, K, H);
     return;

@@ -16,8 +16,8 @@ LinearResponse::LinearResponse(const Dynamics& d) {
   const std::size_t np = d.particles();
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
   Eigen::VectorXd f0(n);
-  d.rhs(zero.data(), f0.data());
-  Eigen::MatrixXd J = Eigen::MatrixXd(d.jacobian(zero.data()));
+  d.rhs(0.0, zero.data(), f0.data());  // a fixed strain: the same at every t
+  Eigen::MatrixXd J = Eigen::MatrixXd(d.jacobian(0.0, zero.data()));
 
   // Disks outside the frozen network (rattlers) have du/dt = v, dv/dt = 0: a Jordan block the
   // step cannot excite (no force on them). Damp them: du/dt -= b u, dv/dt -= a v.
@@ -73,15 +73,14 @@ std::vector<std::complex<double>> complex_modulus(const Dynamics& dyn, const std
   using SpC = Eigen::SparseMatrix<Cplx>;
   const Index n = dyn.size();
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
-  const Eigen::SparseMatrix<double> J = dyn.jacobian(zero.data());
+  const Eigen::SparseMatrix<double> J = dyn.jacobian(0.0, zero.data());
   const Eigen::VectorXd b = dyn.strain_forcing(), c = dyn.rate_forcing();
   // The stress change is linear in (y, gamma, gamma_dot) less a constant (the stress of contacts
   // the linearised scene leaves out): evaluate it on a copy at a chosen strain and rate.
   Dynamics e = dyn;
   auto dsigma = [&](const Eigen::VectorXd& y, double gamma, double rate) {
     e.set_path(StrainPath{gamma, 0.0, rate});
-    e.set_time(0.0);
-    return e.observe(y.data()).dsigma(0, 1);
+    return e.observe(0.0, y.data()).dsigma(0, 1);
   };
   const double s00 = dsigma(zero, 0.0, 0.0);
   SpC I(n, n);

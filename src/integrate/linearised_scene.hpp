@@ -19,7 +19,7 @@ class LinearisedScene {
  public:
   /// Freezes the modes of `d` (built, not yet linearised) and builds f0 and J0 at its strain.
   explicit LinearisedScene(Dynamics& d);
-  /// f at y, at the strain and rate of d's last set_time.
+  /// f at y, at the strain and rate d holds (Dynamics::rhs sets them for its t first).
   void rhs(const Dynamics& d, const double* y, double* ydot) const;
   const Eigen::SparseMatrix<double>& jacobian() const { return J0_; }
   /// The forcing per unit strain (b) and per unit strain rate (c): f = J0 y + gamma b + gamma_dot c.

@@ -88,8 +88,7 @@ int ReducedNewton::setup(SUNMatrix Am) {
   }
   const double c = -J.s;
   try {
-    dyn_->set_time(J.t);
-    dyn_->newton_blocks(J.y.data(), c, K_, H_);
+    dyn_->newton_blocks(J.t, J.y.data(), c, K_, H_);
     if (dyn_->pattern_version() != pattern_) {
       ldlt_.analyzePattern(K_);
       pattern_ = dyn_->pattern_version();

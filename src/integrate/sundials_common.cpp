@@ -60,8 +60,7 @@ ConvergenceError SundialsCommon::failure(const char* method, double t, double h,
 int rhs_callback(double t, N_Vector y, N_Vector ydot, void* user) {
   auto* c = static_cast<SundialsCommon*>(user);
   try {
-    c->dyn->set_time(t);
-    c->dyn->rhs(N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    c->dyn->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
   } catch (const std::exception& e) {
     c->callback_error = e.what();
     return -1;
@@ -71,8 +70,7 @@ int rhs_callback(double t, N_Vector y, N_Vector ydot, void* user) {
 
 int root_callback(double t, N_Vector y, double* g, void* user) {
   auto* c = static_cast<SundialsCommon*>(user);
-  c->dyn->set_time(t);
-  c->dyn->overlaps(N_VGetArrayPointer(y), g);
+  c->dyn->overlaps(t, N_VGetArrayPointer(y), g);
   return 0;
 }
 

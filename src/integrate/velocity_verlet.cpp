@@ -14,8 +14,7 @@ void VelocityVerlet::start(double t0, const Eigen::VectorXd& y0, double /*h0*/, 
   t_ = t0;
   y_ = y0;
   f_.resize(y_.size());
-  dyn_->set_time(t0);
-  dyn_->rhs(y_.data(), f_.data());
+  dyn_->rhs(t0, y_.data(), f_.data());
   ++rhs_evals_;
 }
 
@@ -25,15 +24,14 @@ void VelocityVerlet::step(double h) {
   const Index nv = y_.size() - n2;  // velocities and spins
   y_.head(n2) += h * y_.segment(n2, n2) + (0.5 * h * h) * f_.segment(n2, n2);
   y_.tail(nv) += (0.5 * h) * f_.tail(nv);
-  dyn_->set_time(t_ + h);
-  dyn_->rhs(y_.data(), f_.data());
+  dyn_->rhs(t_ + h, y_.data(), f_.data());
   ++rhs_evals_;
   y_.tail(nv) += (0.5 * h) * f_.tail(nv);
   t_ += h;
   ++steps_;
-  if (dyn_->pairs_stale(y_.data())) {
-    dyn_->rebuild(y_.data());
-    dyn_->rhs(y_.data(), f_.data());
+  if (dyn_->pairs_stale(t_, y_.data())) {
+    dyn_->rebuild(t_, y_.data());
+    dyn_->rhs(t_, y_.data(), f_.data());
     ++rhs_evals_;
   }
 }

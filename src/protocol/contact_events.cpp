@@ -23,7 +23,7 @@ bool ContactEventBook::cross(std::size_t k, bool make, double t, double gamma, c
     h.count = 0;
   }
   ++h.count;
-  log.push_back({t, gamma, p.i, p.j, make ? 1 : -1, dyn_->overlap_rate(k, y), h.count > 1 ? 1 : 0, excursion, steps});
+  log.push_back({t, gamma, p.i, p.j, make ? 1 : -1, dyn_->overlap_rate(k, t, y), h.count > 1 ? 1 : 0, excursion, steps});
   dyn_->set_mode(k, make);
   if (h.count > max_pair_events_ && !dyn_->sliding(k)) {
     dyn_->set_sliding(k);
@@ -32,7 +32,7 @@ bool ContactEventBook::cross(std::size_t k, bool make, double t, double gamma, c
   return false;
 }
 
-std::size_t ContactEventBook::track(const double* y, double band) {
+std::size_t ContactEventBook::track(double t, const double* y, double band) {
   std::size_t back = 0;
   if (tracked_build_ != dyn_->rebuilds()) {
     // The pairs were rebuilt: their indices changed.
@@ -45,10 +45,10 @@ std::size_t ContactEventBook::track(const double* y, double band) {
   }
   for (const auto& [k, kk] : tracked_) {
     double& e = excursion_[kk];
-    const double d = std::abs(dyn_->overlap(k, y));
+    const double d = std::abs(dyn_->overlap(k, t, y));
     e = std::max(e, d);
     if (band > 0.0 && dyn_->sliding(k) && d > band) {
-      dyn_->reinstate(k, y);
+      dyn_->reinstate(k, t, y);
       history_[kk].count = 0;
       ++back;
     }
@@ -61,7 +61,7 @@ std::size_t ContactEventBook::sweep(double t, double gamma, const double* y, std
   std::size_t n = 0;
   for (std::size_t k = 0; k < dyn_->pairs().size(); ++k) {
     if (dyn_->sliding(k)) continue;
-    const double d = dyn_->overlap(k, y);
+    const double d = dyn_->overlap(k, t, y);
     const bool in = dyn_->modes()[k] != 0;
     if ((in && d < 0.0) || (!in && d > 0.0)) {
       if (cross(k, !in, t, gamma, y, steps, log)) ++retired;

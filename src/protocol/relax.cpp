@@ -67,7 +67,7 @@ class Driver {
 
  private:
   double gamma_at(double t, const Eigen::VectorXd& y) const;
-  PairList contacts_at(const Eigen::VectorXd& y) const;
+  PairList contacts_at(double t, const Eigen::VectorXd& y) const;
   void record(double t, const Eigen::VectorXd& y);
   void snapshot(double t, const Eigen::VectorXd& y, double h);
   void write_checkpoint();
@@ -164,27 +164,26 @@ Driver::Driver(const State& packing, const physics::PowerLawContact& law, RelaxR
 
 // The strain at t and y: imposed, or (creep) the unknown.
 double Driver::gamma_at(double t, const Eigen::VectorXd& y) const {
-  return creep_ ? dyn_.strain(y.data()) : loading_.strain_at(t);
+  return creep_ ? dyn_.strain(t, y.data()) : loading_.strain_at(t);
 }
 
-// The pairs in contact at y (at the strain of the last set_time), sorted.
-PairList Driver::contacts_at(const Eigen::VectorXd& y) const {
+// The pairs in contact at (t, y), sorted.
+PairList Driver::contacts_at(double t, const Eigen::VectorXd& y) const {
   PairList now;
   for (std::size_t k = 0; k < dyn_.pairs().size(); ++k)
-    if (dyn_.overlap(k, y.data()) > 0.0) now.emplace_back(dyn_.pairs()[k].i, dyn_.pairs()[k].j);
+    if (dyn_.overlap(k, t, y.data()) > 0.0) now.emplace_back(dyn_.pairs()[k].i, dyn_.pairs()[k].j);
   std::sort(now.begin(), now.end());
   return now;
 }
 
 void Driver::record(double t, const Eigen::VectorXd& y) {
-  dyn_.set_time(t);
-  const auto o = dyn_.observe(y.data());
+  const auto o = dyn_.observe(t, y.data());
   RelaxSample s{};
   s.t = t;
   s.gamma = gamma_at(t, y);
-  s.gamma_dot = dyn_.strain_rate(y.data());
+  s.gamma_dot = dyn_.strain_rate(t, y.data());
   s.box_stress = o.box_stress;
-  const PairList now = contacts_at(y);
+  const PairList now = contacts_at(t, y);
   const auto d = diff_contacts(initial_, now);
   s.n_make = static_cast<std::int64_t>(d.made.size());
   s.n_break = static_cast<std::int64_t>(d.broken.size());
@@ -216,7 +215,7 @@ void Driver::record(double t, const Eigen::VectorXd& y) {
   // Frames: every frame_every-th output from the first, and the last (also when relaxed early).
   const auto every = static_cast<std::size_t>(std::max<std::int64_t>(opt_.frame_every, 0));
   if (every > 0 && ((m - 1) % every == 0 || m == times_.size() || relaxed_))
-    run_.frames.push_back({static_cast<std::int64_t>(m - 1), dyn_.state(y.data(), t)});
+    run_.frames.push_back({static_cast<std::int64_t>(m - 1), dyn_.state(t, y.data())});
 }
 
 void Driver::snapshot(double t, const Eigen::VectorXd& y, double h) {
@@ -300,7 +299,6 @@ bool Driver::advance(integrate::Integrator::Outcome& out) {
       // make it give up there; restart once the modes agree with the overlaps, a few times in a row.
       if (++failures_in_row_ > 4) throw;
       ++run_.recoveries;
-      dyn_.set_time(in.t());
       sweep(in.t(), in.y());
       in.start(in.t(), in.y(), 0.0, t_stop_);
       return false;
@@ -329,9 +327,8 @@ bool Driver::after_step(integrate::Integrator::Outcome out) {
     record(times_[run_.next_sample], ytmp_);
     ++run_.next_sample;
   }
-  dyn_.set_time(t);
   // Pairs given back their root function change the root count: a restart.
-  const std::size_t given_back = book_->track(in.y().data(), reinstate_band_);
+  const std::size_t given_back = book_->track(t, in.y().data(), reinstate_band_);
   run_.reinstated_pairs += static_cast<std::int64_t>(given_back);
   if (relaxed_ || run_.next_sample >= times_.size()) return true;
   bool restart = given_back > 0;
@@ -348,14 +345,13 @@ bool Driver::after_step(integrate::Integrator::Outcome out) {
   }
   if (t >= t_stop_ && t_stop_ < times_.back()) {
     // A turn: the next leg's path; the contacts now are those n_cc counts from until the next.
-    run_.turn_contacts = contacts_at(y);
+    run_.turn_contacts = contacts_at(t, y);
     loading_.drive(dyn_, t);
-    dyn_.set_time(t);
     t_stop_ = stop_after(t);
     restart = true;
   }
-  if (dyn_.pairs_stale(y.data())) {
-    dyn_.rebuild(y.data());
+  if (dyn_.pairs_stale(t, y.data())) {
+    dyn_.rebuild(t, y.data());
     restart = true;
   }
   if (restart) {

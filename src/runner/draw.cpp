@@ -245,9 +245,8 @@ io::Drawing drawing(const std::string& file, const DrawOptions& o) {
     if (r.run.y.size() != dyn.size())
       throw FileError(
           fmt::format("{}: /checkpoint holds {} unknowns, the run's scene {}", file, r.run.y.size(), dyn.size()));
-    dyn.set_time(t);
-    s = dyn.state(r.run.y.data(), t);
-    gamma = creep ? dyn.strain(r.run.y.data()) : loading.strain_at(t);
+    s = dyn.state(t, r.run.y.data());
+    gamma = creep ? dyn.strain(t, r.run.y.data()) : loading.strain_at(t);
   }
   auto d = draw_state(s, r.alpha);
   d.source = file;

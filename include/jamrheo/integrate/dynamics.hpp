@@ -113,7 +113,6 @@ class Dynamics {
   bool spins() const { return opt_.spins; }
   const SceneOptions& options() const { return opt_; }
   const physics::PowerLawContact& law() const { return law_; }
-  double gamma() const { return gamma_; }
   /// Flow start-up: the reference strain grows as gamma(t) = gamma + gamma_dot t, images move
   /// with gamma_dot Ly, and velocities are taken relative to the affine flow of the reference,
   /// v_lab = gamma_dot y0 x + w. Zero (the default) is a fixed strain.
@@ -123,16 +122,6 @@ class Dynamics {
   /// the contact forces (the homogeneous driving of start-up, for a rate that varies in time).
   void set_path(const StrainPath& path);
   const StrainPath& path() const { return path_; }
-  /// The strain rate at the time of the last set_time.
-  double gamma_dot() const { return gamma_dot_; }
-  /// Move the reference to time t; every evaluation uses the reference of the last call. Under
-  /// stress control the strain and its rate are unknowns instead, and every evaluation at y reads
-  /// them from y.
-  void set_time(double t) const {
-    if (control_) return;
-    gamma_ = path_.gamma_at(t);
-    gamma_dot_ = path_.rate_at(t);
-  }
   /// Impose a shear stress instead of a strain (StressControl): two unknowns, the strain and its
   /// rate, join y after the spins (g_index, r_index). Before an integrator is made; not for the
   /// linearised scene (std::logic_error).
@@ -143,13 +132,13 @@ class Dynamics {
   double box_inertia() const { return box_inertia_; }
   Index g_index() const { return static_cast<Index>(opt_.spins ? 5 * n_ : 4 * n_); }
   Index r_index() const { return g_index() + 1; }
-  /// The strain and its rate at y: read from y under stress control, else those of the last set_time.
-  double strain(const double* y) const {
-    sync(y);
+  /// The strain and its rate at (t, y): the path's at t, or under stress control read from y.
+  double strain(double t, const double* y) const {
+    at(t, y);
     return gamma_;
   }
-  double strain_rate(const double* y) const {
-    sync(y);
+  double strain_rate(double t, const double* y) const {
+    at(t, y);
     return gamma_dot_;
   }
   double area() const { return box0_.area(); }
@@ -157,17 +146,21 @@ class Dynamics {
   Index v_index(std::size_t i) const { return static_cast<Index>(2 * n_ + 2 * i); }
   Index w_index(std::size_t i) const { return static_cast<Index>(4 * n_ + i); }
 
-  /// dy/dt = f(y): du/dt = v, m dv/dt = sum of contact forces, I dw/dt = sum of torques.
-  void rhs(const double* y, double* ydot) const;
+  // Every evaluation is at a time t and a state y, as SUNDIALS' f(t, y): the reference is strained
+  // by the path at t (under stress control, by the strain that y holds).
+
+  /// dy/dt = f(t, y): du/dt = v, m dv/dt = sum of contact forces, I dw/dt = sum of torques.
+  void rhs(double t, const double* y, double* ydot) const;
   /// The exact Jacobian df/dy (sparse, pattern of the pairs in contact).
-  Eigen::SparseMatrix<double> jacobian(const double* y) const;
+  Eigen::SparseMatrix<double> jacobian(double t, const double* y) const;
 
   /// The Newton matrix of an implicit step, I - c J, reduced to the velocities and spins by
   /// eliminating du = b_u + c dv: K(c) = diag(M, I) + c B + c^2 diag(H, 0), with B the damping
   /// matrix (from the dissipation function) and H the elastic Hessian. K is symmetric and
   /// positive definite; it drops the velocity-dependent parts of the position derivatives
   /// (exact at rest and for the linearised scene). Also returns H (2N x 2N).
-  void newton_blocks(const double* y, double c, Eigen::SparseMatrix<double>& K, Eigen::SparseMatrix<double>& H) const;
+  void newton_blocks(double t, const double* y, double c, Eigen::SparseMatrix<double>& K,
+                     Eigen::SparseMatrix<double>& H) const;
   /// Unknowns of the reduced system: 2N velocities, N spins (with spins), the strain rate (under
   /// stress control). H is over the positions: 2N displacements and the strain.
   Index reduced_size() const { return static_cast<Index>((opt_.spins ? 3 * n_ : 2 * n_) + (control_ ? 1 : 0)); }
@@ -186,14 +179,14 @@ class Dynamics {
   Eigen::VectorXd strain_forcing() const;
   Eigen::VectorXd rate_forcing() const;
 
-  /// Stress, energies and contacts at y.
-  Observation observe(const double* y) const;
+  /// Stress, energies and contacts at (t, y).
+  Observation observe(double t, const double* y) const;
 
   /// Root functions: the overlap delta of every candidate pair (a pair that is sliding returns 1).
-  void overlaps(const double* y, double* g) const;
-  double overlap(std::size_t pair, const double* y) const;
+  void overlaps(double t, const double* y, double* g) const;
+  double overlap(std::size_t pair, double t, const double* y) const;
   /// d delta / dt of a pair.
-  double overlap_rate(std::size_t pair, const double* y) const;
+  double overlap_rate(std::size_t pair, double t, const double* y) const;
   /// Root directions by mode: a pair in contact waits for delta to fall (-1), one out for it to rise (+1).
   std::vector<int> root_directions() const;
 
@@ -204,23 +197,23 @@ class Dynamics {
   /// Give up root finding on a pair (grazing): its mode then follows the sign of delta.
   void set_sliding(std::size_t pair);
   /// Give a grazing pair its root function back at y, in the mode of the sign of its overlap.
-  void reinstate(std::size_t pair, const double* y);
+  void reinstate(std::size_t pair, double t, const double* y);
   bool sliding(std::size_t pair) const { return sliding_[pair] != 0; }
   /// Set every mode from the sign of the overlap at y; returns how many changed.
-  std::size_t sync_modes(const double* y);
+  std::size_t sync_modes(double t, const double* y);
   /// Incremented whenever the set of pairs in the Jacobian pattern may have changed.
   std::uint64_t pattern_version() const { return pattern_version_; }
 
   /// Rebuild the candidate pairs at y. Modes of persisting pairs are kept, new pairs start in
   /// the mode of their sign; returns the number of candidate pairs.
-  std::size_t rebuild(const double* y);
+  std::size_t rebuild(double t, const double* y);
   /// max_i |u_i - u_i(at the last rebuild)| plus the affine displacement of the reference across
   /// a pair since then; the list is invalid once this reaches skin / 2.
-  double max_displacement_since_build(const double* y) const;
+  double max_displacement_since_build(double t, const double* y) const;
   /// The rebuild rule: the pairs are rebuilt once max_displacement_since_build reaches a quarter
   /// of the skin (half the bound, for safety). Never for the linearised scene, whose contacts and
   /// Jacobian are frozen at the packing.
-  bool pairs_stale(const double* y) const;
+  bool pairs_stale(double t, const double* y) const;
   std::size_t rebuilds() const { return rebuilds_; }
   /// Displacements at the last rebuild (for checkpoints).
   const Vec2Array& u_at_build() const { return u_build_; }
@@ -229,9 +222,9 @@ class Dynamics {
                      std::vector<std::uint8_t> sliding, Vec2Array u_build);
 
   /// Absolute position of disk i (not wrapped).
-  Vec2 position(std::size_t i, const double* y) const;
+  Vec2 position(std::size_t i, double t, const double* y) const;
   /// The current configuration as a State (positions wrapped into the box).
-  State state(const double* y, double time) const;
+  State state(double t, const double* y) const;
   /// Stress of the unstrained, unmoved reference (the pre-step stress of the packing).
   Mat2 reference_stress() const;
 
@@ -279,6 +272,16 @@ class Dynamics {
   /// Kinetic energy into o; returns sum_i m_i v~_i v~_i^T (v, w point into y).
   Mat2 kinetic_part(const double* v, const double* w, Observation& o) const;
   bool in_contact(std::size_t k, double delta) const;
+  /// The reference at (t, y): the strain and its rate of the path at t, or under stress control
+  /// those y holds. Every public evaluation starts here.
+  void at(double t, const double* y) const {
+    if (control_) {
+      sync(y);
+      return;
+    }
+    gamma_ = path_.gamma_at(t);
+    gamma_dot_ = path_.rate_at(t);
+  }
   /// Under stress control, the strain and its rate from y into the reference.
   void sync(const double* y) const {
     if (control_) {

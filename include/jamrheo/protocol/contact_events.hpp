@@ -27,11 +27,11 @@ class ContactEventBook {
   /// Returns true if the pair was given up as grazing by this crossing.
   bool cross(std::size_t k, bool make, double t, double gamma, const double* y, std::int64_t steps,
              std::vector<ContactEvent>& log);
-  /// After each accepted step: the excursions of the pairs that have crossed, at state y. A pair
+  /// After each accepted step: the excursions of the pairs that have crossed, at (t, y). A pair
   /// given up as grazing whose |delta| exceeds `band` (> 0) has left the switching surface: it
   /// gets its root function back, its mode from the sign of delta, and a fresh crossing budget.
   /// Returns how many pairs were given back (the integrator must then restart).
-  std::size_t track(const double* y, double band = 0.0);
+  std::size_t track(double t, const double* y, double band = 0.0);
   /// Pairs (not grazing) whose mode disagrees with the sign of their overlap at y: each is logged
   /// as a crossing at t and its mode set. Returns how many; `retired` counts those given up.
   std::size_t sweep(double t, double gamma, const double* y, std::int64_t steps, std::vector<ContactEvent>& log,

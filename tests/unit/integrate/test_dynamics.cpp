@@ -32,8 +32,8 @@ Eigen::MatrixXd fd_jacobian(const Dynamics& d, const Eigen::VectorXd& y, double 
     Eigen::VectorXd yp = y, ym = y;
     yp[k] += h;
     ym[k] -= h;
-    d.rhs(yp.data(), fp.data());
-    d.rhs(ym.data(), fm.data());
+    d.rhs(0.0, yp.data(), fp.data());
+    d.rhs(0.0, ym.data(), fm.data());
     J.col(k) = (fp - fm) / (2 * h);
   }
   return J;
@@ -54,7 +54,7 @@ TEST_CASE("the right-hand side equals the tested force code (images, viscous for
     y[d.w_index(i)] = s.omega[i];
   }
   Eigen::VectorXd f(d.size());
-  d.rhs(y.data(), f.data());
+  d.rhs(0.0, y.data(), f.data());
   // The same state with the strain applied by hand.
   State t = s;
   t.box.set_gamma(s.box.gamma() + gamma);
@@ -71,7 +71,7 @@ TEST_CASE("the right-hand side equals the tested force code (images, viscous for
   }
   CHECK(scale > 0.1);
   CHECK(worst < 1e-12 * scale);
-  const auto o = d.observe(y.data());
+  const auto o = d.observe(0.0, y.data());
   const Mat2 sigma = ref.stress(t.box.area());
   CHECK((o.sigma - sigma).norm() < 1e-12 * sigma.norm());
 }
@@ -87,7 +87,7 @@ TEST_CASE("the analytic Jacobian matches finite differences of the right-hand si
       opt.spins = spins;
       Dynamics d(s, {alpha, 1.0}, 0.02, opt);
       const Eigen::VectorXd y = random_unknowns(d, 3, 1e-3, 0.5);
-      const Eigen::MatrixXd J = Eigen::MatrixXd(d.jacobian(y.data()));
+      const Eigen::MatrixXd J = Eigen::MatrixXd(d.jacobian(0.0, y.data()));
       const Eigen::MatrixXd Jfd = fd_jacobian(d, y, 1e-7);
       const double err = (J - Jfd).cwiseAbs().maxCoeff();
       CHECK(J.cwiseAbs().maxCoeff() > 0.5);
@@ -111,14 +111,14 @@ TEST_CASE("the reduced Newton matrix reproduces the full implicit system at rest
       Eigen::VectorXd y = random_unknowns(d, 4, 1e-4, 0.0);
       if (control) y[d.g_index()] = 2e-3;
       const double c = 0.37;
-      const Eigen::MatrixXd J = Eigen::MatrixXd(d.jacobian(y.data()));
+      const Eigen::MatrixXd J = Eigen::MatrixXd(d.jacobian(0.0, y.data()));
       const Eigen::MatrixXd A = Eigen::MatrixXd::Identity(d.size(), d.size()) - c * J;
       physics::Rng rng(9);
       Eigen::VectorXd b(d.size());
       for (Index k = 0; k < b.size(); ++k) b[k] = rng.uniform() - 0.5;
       const Eigen::VectorXd x = A.partialPivLu().solve(b);
       Eigen::SparseMatrix<double> K, H;
-      d.newton_blocks(y.data(), c, K, H);
+      d.newton_blocks(0.0, y.data(), c, K, H);
       REQUIRE(K.rows() == d.reduced_size());
       REQUIRE(H.rows() == d.position_size());
       Eigen::VectorXd r;
@@ -149,7 +149,7 @@ TEST_CASE("stress control: the Jacobian of the strain and its rate matches finit
         Eigen::VectorXd y = random_unknowns(d, 3, 1e-3, 0.5);
         y[d.g_index()] = 0.011;
         y[d.r_index()] = 0.2;
-        const Eigen::MatrixXd J = Eigen::MatrixXd(d.jacobian(y.data()));
+        const Eigen::MatrixXd J = Eigen::MatrixXd(d.jacobian(0.0, y.data()));
         const Eigen::MatrixXd Jfd = fd_jacobian(d, y, 1e-7);
         const double err = (J - Jfd).cwiseAbs().maxCoeff();
         CHECK(J.cwiseAbs().maxCoeff() > 0.5);
@@ -177,14 +177,14 @@ TEST_CASE("stress control: the box's stress is the strain derivative of the ener
   for (std::size_t i = 0; i < s.size(); ++i) I += s.mass(i) * std::pow(s.pos[i].y() - my / m, 2);
   CHECK(d.box_inertia() == doctest::Approx(I).epsilon(1e-14));
   Eigen::VectorXd y = random_unknowns(d, 6, 2e-3, 0.0);
-  d.sync_modes(y.data());
+  d.sync_modes(0.0, y.data());
   // dE/dgamma at fixed u, less its value in the packing: central differences of the energy.
   auto dEdg = [&](Eigen::VectorXd z, double g) {
     const double h = 1e-6;
     z[d.g_index()] = g + h;
-    const double ep = d.observe(z.data()).energy;
+    const double ep = d.observe(0.0, z.data()).energy;
     z[d.g_index()] = g - h;
-    const double em = d.observe(z.data()).energy;
+    const double em = d.observe(0.0, z.data()).energy;
     return (ep - em) / (2 * h);
   };
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(d.size());
@@ -192,20 +192,19 @@ TEST_CASE("stress control: the box's stress is the strain derivative of the ener
     CAPTURE(g);
     y[d.g_index()] = g;
     const double want = (dEdg(y, g) - dEdg(zero, 0.0)) / d.area();
-    const auto o = d.observe(y.data());
+    const auto o = d.observe(0.0, y.data());
     CHECK(std::abs(want) > 1e-5);
     CHECK(o.box_stress == doctest::Approx(want).epsilon(1e-6));
     Eigen::VectorXd f(d.size());
-    d.rhs(y.data(), f.data());
+    d.rhs(0.0, y.data(), f.data());
     CHECK(f[d.g_index()] == 0.0);
     CHECK(f[d.r_index()] == doctest::Approx(d.area() * (sigma - o.box_stress) / d.box_inertia()).epsilon(1e-12));
   }
-  // The strain and its rate come from y: set_time does not move them.
+  // The strain and its rate come from y: the time does not move them.
   y[d.g_index()] = 0.25;
   y[d.r_index()] = -0.5;
-  d.set_time(7.0);
-  CHECK(d.strain(y.data()) == 0.25);
-  CHECK(d.strain_rate(y.data()) == -0.5);
+  CHECK(d.strain(7.0, y.data()) == 0.25);
+  CHECK(d.strain_rate(7.0, y.data()) == -0.5);
   CHECK_THROWS_AS(Dynamics(s, {2.0, 1.0}, 0.0,
                            [] {
                              SceneOptions o;
@@ -234,9 +233,9 @@ TEST_CASE("a contact of the packing that leaves the pair list still counts as br
   for (const auto& p : d.pairs())
     if (p.delta0 > 0.0 && (static_cast<std::size_t>(p.i) == k || static_cast<std::size_t>(p.j) == k))
       mine.emplace_back(p.i, p.j);
-  d.sync_modes(y.data());
-  d.rebuild(y.data());
-  const auto after = d.observe(y.data());
+  d.sync_modes(0.0, y.data());
+  d.rebuild(0.0, y.data());
+  const auto after = d.observe(0.0, y.data());
   std::size_t gone = 0;
   for (const auto& q : mine)
     gone += std::none_of(d.pairs().begin(), d.pairs().end(),
@@ -250,12 +249,12 @@ TEST_CASE("rebuilding the pair list keeps the forces and the modes") {
   Dynamics d(s, {2.0, 1.0}, 0.05, {});
   const Eigen::VectorXd y = random_unknowns(d, 5, 0.02, 0.1);
   Eigen::VectorXd f1(d.size()), f2(d.size());
-  d.sync_modes(y.data());
-  d.rhs(y.data(), f1.data());
-  d.rebuild(y.data());
-  d.rhs(y.data(), f2.data());
+  d.sync_modes(0.0, y.data());
+  d.rhs(0.0, y.data(), f1.data());
+  d.rebuild(0.0, y.data());
+  d.rhs(0.0, y.data(), f2.data());
   CHECK((f1 - f2).cwiseAbs().maxCoeff() < 1e-13);
-  CHECK(d.max_displacement_since_build(y.data()) == 0.0);
+  CHECK(d.max_displacement_since_build(0.0, y.data()) == 0.0);
 }
 
 TEST_CASE("start-up: forces in the moving reference equal the tested lab-frame forces with moving images") {
@@ -265,14 +264,13 @@ TEST_CASE("start-up: forces in the moving reference equal the tested lab-frame f
   Dynamics d(s, {2.0, 1.0}, 0.0, {});
   d.set_gamma_dot(0.3);
   const double t = 0.25;
-  d.set_time(t);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(d.size());
-  d.rebuild(zero.data());
+  d.rebuild(t, zero.data());
   const Eigen::VectorXd y = random_unknowns(d, 8, 1e-3, 0.2);
-  d.sync_modes(y.data());
+  d.sync_modes(t, y.data());
   Eigen::VectorXd f(d.size());
-  d.rhs(y.data(), f.data());
-  const State lab = d.state(y.data(), t);
+  d.rhs(t, y.data(), f.data());
+  const State lab = d.state(t, y.data());
   CHECK(lab.box.gamma() == doctest::Approx(0.17 + 0.3 * t));
   CHECK(lab.box.gamma_dot() == 0.3);
   neighbor::NeighborList nl;
@@ -287,7 +285,7 @@ TEST_CASE("start-up: forces in the moving reference equal the tested lab-frame f
   CHECK(scale > 0.1);
   CHECK(worst < 1e-11 * scale);
   // The stress, with the kinetic term relative to the affine flow at each disk's position.
-  const auto o = d.observe(y.data());
+  const auto o = d.observe(t, y.data());
   CHECK((o.sigma - ref.stress(lab.box.area())).norm() < 1e-11 * o.sigma.norm());
 }
 
@@ -306,11 +304,10 @@ TEST_CASE("start-up: a contact-free gas follows the affine flow with zero force 
   d.set_gamma_dot(1e-2);
   const Eigen::VectorXd y = Eigen::VectorXd::Zero(d.size());
   for (double t : {0.0, 3.0, 10.0}) {
-    d.set_time(t);
     Eigen::VectorXd f(d.size());
-    d.rhs(y.data(), f.data());
+    d.rhs(t, y.data(), f.data());
     CHECK(f.cwiseAbs().maxCoeff() == 0.0);
-    const auto o = d.observe(y.data());
+    const auto o = d.observe(t, y.data());
     CHECK(o.contacts == 0);
     CHECK(o.sigma.norm() == 0.0);
     CHECK(o.kinetic == 0.0);
@@ -343,11 +340,11 @@ TEST_CASE("a grazing pair's dashpot is engaged across the graze band, its elasti
     y[slide.v_index(1) + 1] = -0.03;
     y[slide.w_index(0)] = 0.01;
     Eigen::VectorXd fs(slide.size()), fi(slide.size()), fe(slide.size());
-    slide.rhs(y.data(), fs.data());
-    in.rhs(y.data(), fi.data());
-    elastic.rhs(y.data(), fe.data());
+    slide.rhs(0.0, y.data(), fs.data());
+    in.rhs(0.0, y.data(), fi.data());
+    elastic.rhs(0.0, y.data(), fe.data());
     // Viscous part of the pair in contact, engaged by w; elastic part only where delta > 0.
-    const double w = std::clamp(0.5 + 0.5 * slide.overlap(0, y.data()) / band, 0.0, 1.0);
+    const double w = std::clamp(0.5 + 0.5 * slide.overlap(0, 0.0, y.data()) / band, 0.0, 1.0);
     const auto n2 = static_cast<Index>(2 * s.size());
     Eigen::VectorXd want = w * (fi - fe);
     if (delta > 0.0)
@@ -359,7 +356,7 @@ TEST_CASE("a grazing pair's dashpot is engaged across the graze band, its elasti
     // At rest the band's own slope multiplies a zero relative velocity: the Jacobian is exact.
     if (std::abs(delta) < band) {
       const Eigen::VectorXd rest = Eigen::VectorXd::Zero(slide.size());
-      const Eigen::MatrixXd J = Eigen::MatrixXd(slide.jacobian(rest.data()));
+      const Eigen::MatrixXd J = Eigen::MatrixXd(slide.jacobian(0.0, rest.data()));
       const Eigen::MatrixXd Jfd = fd_jacobian(slide, rest, 1e-8 * band);
       CHECK((J - Jfd).cwiseAbs().maxCoeff() < 1e-6 * J.cwiseAbs().maxCoeff());
       CHECK(J.cwiseAbs().maxCoeff() > 0.1);

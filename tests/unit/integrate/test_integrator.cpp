@@ -109,7 +109,7 @@ TEST_CASE("through the one interface, BDF, ESDIRK and Verlet follow the eigenmod
   integrate::Dynamics d(packing16(), {2.0, 1.0}, gamma0, so);
   const std::vector<double> times{0.05, 0.3, 1.0, 2.0, 7.5, 30.0, 100.0};
   const Eigen::VectorXd y0 = Eigen::VectorXd::Zero(d.size());
-  auto G = [&](const Eigen::VectorXd& y) { return d.observe(y.data()).dsigma(0, 1) / gamma0; };
+  auto G = [&](const Eigen::VectorXd& y) { return d.observe(0.0, y.data()).dsigma(0, 1) / gamma0; };
   integrate::IntegratorOptions io;
   io.kind = integrate::IntegratorKind::kModes;
   const auto modes = integrate::make_integrator(d, io);
@@ -143,8 +143,8 @@ TEST_CASE("the rebuild rule: a quarter of the skin in the full scene, never in t
   integrate::Dynamics lin(packing16(), {2.0, 1.0}, 0.0, so);
   Eigen::VectorXd y = Eigen::VectorXd::Zero(full.size());
   y[full.u_index(3)] = 0.24 * so.skin;
-  CHECK_FALSE(full.pairs_stale(y.data()));
+  CHECK_FALSE(full.pairs_stale(0.0, y.data()));
   y[full.u_index(3)] = 0.26 * so.skin;
-  CHECK(full.pairs_stale(y.data()));
-  CHECK_FALSE(lin.pairs_stale(y.data()));
+  CHECK(full.pairs_stale(0.0, y.data()));
+  CHECK_FALSE(lin.pairs_stale(0.0, y.data()));
 }

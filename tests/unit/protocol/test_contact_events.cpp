@@ -35,9 +35,9 @@ TEST_CASE("a crossing flips the mode and is logged with its excursion; a pair cr
   CHECK(log[0].graze == 0);
   CHECK(std::isnan(log[0].excursion));  // the pair's first crossing
   // Its largest |delta| until the next crossing: the tracked states, here |delta| and then less.
-  book.track(y.data());
+  book.track(0.0, y.data());
   y[d.u_index(1)] = 0.3 * delta * 1.2;  // disk 1 moves away: delta falls to 0.7e-3
-  book.track(y.data());
+  book.track(0.0, y.data());
   CHECK_FALSE(book.cross(0, true, 2.0, 2e-3, y.data(), 9, log));
   CHECK(d.modes()[0] == 1);
   CHECK(log[1].excursion == doctest::Approx(delta).epsilon(1e-9));
@@ -82,18 +82,18 @@ TEST_CASE("a grazing pair gets its root function back once its overlap leaves th
   CHECK(book.cross(0, true, 2.0, 0.0, y.data(), 0, log));  // the second crossing: given up
   REQUIRE(d.sliding(0));
   std::vector<double> g(1);
-  d.overlaps(y.data(), g.data());
+  d.overlaps(0.0, y.data(), g.data());
   CHECK(g[0] == 1.0);  // a grazing pair has no root function
   // Inside the band (|delta| = 1e-3 < 2e-3) it stays given up; the band 0 never gives it back.
-  CHECK(book.track(y.data(), 2e-3) == 0);
-  CHECK(book.track(y.data(), 0.0) == 0);
+  CHECK(book.track(0.0, y.data(), 2e-3) == 0);
+  CHECK(book.track(0.0, y.data(), 0.0) == 0);
   CHECK(d.sliding(0));
   // Disk 1 moves apart: delta = 1e-3 - 3e-3 = -2e-3, outside a band of 1.5e-3.
   y[d.u_index(1)] = 3e-3 * 1.2;
-  CHECK(book.track(y.data(), 1.5e-3) == 1);
+  CHECK(book.track(0.0, y.data(), 1.5e-3) == 1);
   CHECK_FALSE(d.sliding(0));
   CHECK(d.modes()[0] == 0);  // the mode of the sign of delta: out
-  d.overlaps(y.data(), g.data());
+  d.overlaps(0.0, y.data(), g.data());
   CHECK(g[0] == doctest::Approx(-2e-3).epsilon(1e-9));
   CHECK(d.root_directions()[0] == 1);  // waits for the overlap to rise
   // A fresh budget: the next crossing is not given up at once, the one after is.
@@ -101,7 +101,7 @@ TEST_CASE("a grazing pair gets its root function back once its overlap leaves th
   CHECK(book.cross(0, false, 4.0, 0.0, y.data(), 0, log));
   // Pressed in: given back in contact.
   y[d.u_index(1)] = -3e-3 * 1.2;
-  CHECK(book.track(y.data(), 1.5e-3) == 1);
+  CHECK(book.track(0.0, y.data(), 1.5e-3) == 1);
   CHECK(d.modes()[0] == 1);
   CHECK(d.root_directions()[0] == -1);
 }

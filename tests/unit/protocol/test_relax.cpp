@@ -74,7 +74,7 @@ TEST_CASE("two disks in contact relax as the closed-form damped oscillator and p
     for (double t = 0.1; t < std::min(cv.t(), t_break); t += 0.1) {
       if (t <= cv.t() - cv.last_step()) continue;
       cv.interpolate(t, y);
-      const double x = (d.position(1, y.data()) - d.position(0, y.data())).norm() - S;
+      const double x = (d.position(1, 0.0, y.data()) - d.position(0, 0.0, y.data())).norm() - S;
       worst = std::max(worst, std::abs(x - x_exact(t)));
     }
     if (out == integrate::StiffIntegrator::StepOutcome::kRoot) break;
@@ -105,7 +105,7 @@ TEST_CASE("without damping the total energy is conserved through contact changes
   auto& cv = *integrator;
   cv.start(0.0, y);
   auto energy = [&](const Eigen::VectorXd& yy) {
-    const auto o = d.observe(yy.data());
+    const auto o = d.observe(0.0, yy.data());
     return o.energy + o.kinetic;
   };
   const double e0 = energy(y);
@@ -123,8 +123,8 @@ TEST_CASE("without damping the total energy is conserved through contact changes
         }
       cv.start(cv.t(), cv.y(), cv.last_step());
     }
-    if (d.max_displacement_since_build(cv.y().data()) > 0.05) {
-      d.rebuild(cv.y().data());
+    if (d.max_displacement_since_build(0.0, cv.y().data()) > 0.05) {
+      d.rebuild(0.0, cv.y().data());
       cv.start(cv.t(), cv.y(), cv.last_step());
     }
   }
@@ -171,7 +171,7 @@ TEST_CASE("CVODE and ESDIRK reproduce the exact linear response from the normal 
   for (std::size_t k = 1; k < cvode_lin.samples.size(); ++k) {
     const auto& s = cvode_lin.samples[k];
     const Eigen::VectorXd y = exact.state(s.t);
-    const double G = lin.observe(y.data()).dsigma(0, 1) / step(o).gamma0;
+    const double G = lin.observe(0.0, y.data()).dsigma(0, 1) / step(o).gamma0;
     worst_lin = std::max(worst_lin, std::abs(s.G_r - G) / std::abs(G));
     worst_full = std::max(worst_full, std::abs(cvode_full.samples[k].G_r - G) / std::abs(G));
   }
