@@ -24,8 +24,8 @@ Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, do
     inertia_[i] = packing.inertia(i);
   }
   if (opt_.linearised) opt_.events = false;
-  size_ = static_cast<Index>(opt_.spins ? 5 * n_ : 4 * n_);
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(size_);
+  layout_ = {n_, opt_.spins, false};
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(layout_.size());
   rebuild(0.0, zero.data());  // the path is the fixed strain gamma
   for (const auto& p : pairs_)
     if (p.delta0 > 0.0) reference_contacts_.push_back({p.i, p.j, p.f0 * p.d0.transpose()});
@@ -35,7 +35,7 @@ Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, do
 void Dynamics::set_stress_control(const StressControl& c) {
   if (linear_) throw std::logic_error("set_stress_control: the linearised scene's strain is imposed");
   if (!(c.inertia > 0.0)) throw std::invalid_argument("set_stress_control: the box's inertia must be positive");
-  if (!control_) size_ += 2;
+  layout_.control = true;
   control_ = true;
   control_opt_ = c;
   // The sample's own moment of inertia about its mid-plane, sum m_i (y_i - <y>)^2.

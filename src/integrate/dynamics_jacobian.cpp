@@ -106,7 +106,7 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
       }
     }
   });
-  Eigen::SparseMatrix<double> J(size_, size_);
+  Eigen::SparseMatrix<double> J(size(), size());
   J.setFromTriplets(t.begin(), t.end());
   return J;
 }

@@ -23,8 +23,8 @@ LinearisedScene::LinearisedScene(Dynamics& d) {
   const double strain = d.gamma_;
   f0_strain_ = strain != 0.0 ? strain : 1.0;
   d.gamma_ = 0.0;
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(d.size_);
-  f0_ = Eigen::VectorXd::Zero(d.size_);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(d.size());
+  f0_ = Eigen::VectorXd::Zero(d.size());
   J0_ = d.nonlinear_jacobian(zero.data());
   // c: the right-hand side at the packing at unit rate. Without the packing's own forces, which
   // the linearised scene leaves out, nothing else acts there, so this is the dashpot term exactly.
@@ -32,7 +32,7 @@ LinearisedScene::LinearisedScene(Dynamics& d) {
   const double rate = d.gamma_dot_;
   d.opt_.subtract_residual_forces = true;
   d.gamma_dot_ = 1.0;
-  c_ = Eigen::VectorXd::Zero(d.size_);
+  c_ = Eigen::VectorXd::Zero(d.size());
   d.nonlinear_rhs(zero.data(), c_.data());
   d.opt_.subtract_residual_forces = subtract;
   d.gamma_dot_ = rate;
@@ -63,7 +63,7 @@ void LinearisedScene::rhs(const Dynamics& d, const double* y, double* ydot) cons
 // Every frozen contact is in the pattern, at the packing's geometry.
 void LinearisedScene::newton_blocks(const Dynamics& d, double c, Eigen::SparseMatrix<double>& K,
                                     Eigen::SparseMatrix<double>& H) const {
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(d.size_);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(d.size());
   Dynamics::Triplets tk, th;
   d.newton_start(tk, th);
   for (std::size_t k = 0; k < d.pairs_.size(); ++k) {

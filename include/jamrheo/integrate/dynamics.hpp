@@ -100,6 +100,24 @@ struct StrainPath {
   double rate_at(double t) const { return amplitude == 0.0 ? rate : rate + amplitude * omega * std::cos(omega * t); }
 };
 
+/// Where each unknown sits in the state vector y of a Dynamics: 2N displacements u from the
+/// strained reference, 2N velocities v relative to the affine flow, N spins w (with spins), then
+/// the strain and its rate (under stress control). The reduced unknowns of the Newton solve are
+/// the velocities, the spins and the strain rate; the positions, the displacements and the strain.
+struct StateLayout {
+  std::size_t n = 0;     ///< disks
+  bool spins = false;    ///< spins are unknowns
+  bool control = false;  ///< the strain and its rate are unknowns (stress control)
+  Index size() const { return static_cast<Index>((spins ? 5 * n : 4 * n) + (control ? 2 : 0)); }
+  Index u(std::size_t i) const { return static_cast<Index>(2 * i); }
+  Index v(std::size_t i) const { return static_cast<Index>(2 * n + 2 * i); }
+  Index w(std::size_t i) const { return static_cast<Index>(4 * n + i); }
+  Index g() const { return static_cast<Index>(spins ? 5 * n : 4 * n); }
+  Index r() const { return g() + 1; }
+  Index reduced_size() const { return static_cast<Index>((spins ? 3 * n : 2 * n) + (control ? 1 : 0)); }
+  Index position_size() const { return static_cast<Index>(2 * n + (control ? 1 : 0)); }
+};
+
 class LinearisedScene;
 
 class Dynamics {
@@ -109,7 +127,8 @@ class Dynamics {
 
   std::size_t particles() const { return n_; }
   /// Number of unknowns: 4N, plus N with spins, plus 2 under stress control.
-  Index size() const { return size_; }
+  Index size() const { return layout_.size(); }
+  const StateLayout& layout() const { return layout_; }
   bool spins() const { return opt_.spins; }
   const SceneOptions& options() const { return opt_; }
   const physics::PowerLawContact& law() const { return law_; }
@@ -130,8 +149,8 @@ class Dynamics {
   const StressControl& stress_control() const { return control_opt_; }
   /// I_b of the box law.
   double box_inertia() const { return box_inertia_; }
-  Index g_index() const { return static_cast<Index>(opt_.spins ? 5 * n_ : 4 * n_); }
-  Index r_index() const { return g_index() + 1; }
+  Index g_index() const { return layout_.g(); }
+  Index r_index() const { return layout_.r(); }
   /// The strain and its rate at (t, y): the path's at t, or under stress control read from y.
   double strain(double t, const double* y) const {
     at(t, y);
@@ -142,9 +161,9 @@ class Dynamics {
     return gamma_dot_;
   }
   double area() const { return box0_.area(); }
-  Index u_index(std::size_t i) const { return static_cast<Index>(2 * i); }
-  Index v_index(std::size_t i) const { return static_cast<Index>(2 * n_ + 2 * i); }
-  Index w_index(std::size_t i) const { return static_cast<Index>(4 * n_ + i); }
+  Index u_index(std::size_t i) const { return layout_.u(i); }
+  Index v_index(std::size_t i) const { return layout_.v(i); }
+  Index w_index(std::size_t i) const { return layout_.w(i); }
 
   // Every evaluation is at a time t and a state y, as SUNDIALS' f(t, y): the reference is strained
   // by the path at t (under stress control, by the strain that y holds).
@@ -163,8 +182,8 @@ class Dynamics {
                      Eigen::SparseMatrix<double>& H) const;
   /// Unknowns of the reduced system: 2N velocities, N spins (with spins), the strain rate (under
   /// stress control). H is over the positions: 2N displacements and the strain.
-  Index reduced_size() const { return static_cast<Index>((opt_.spins ? 3 * n_ : 2 * n_) + (control_ ? 1 : 0)); }
-  Index position_size() const { return static_cast<Index>(2 * n_ + (control_ ? 1 : 0)); }
+  Index reduced_size() const { return layout_.reduced_size(); }
+  Index position_size() const { return layout_.position_size(); }
   /// Mass of reduced unknown k (m_i for velocities, I_i for spins, I_b for the strain rate).
   double reduced_mass(Index k) const;
   /// The reduced form of (I - c J) x = b: r = diag(M, I, I_b) b_vel - c H b_pos, H from
@@ -300,7 +319,7 @@ class Dynamics {
   Eigen::SparseMatrix<double> nonlinear_jacobian(const double* y) const;
 
   std::size_t n_ = 0;
-  Index size_ = 0;
+  StateLayout layout_;
   physics::PowerLawContact law_;
   mutable double gamma_ = 0.0;      ///< current strain of the reference
   mutable double gamma_dot_ = 0.0;  ///< current strain rate

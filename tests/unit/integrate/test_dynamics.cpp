@@ -363,3 +363,37 @@ TEST_CASE("a grazing pair's dashpot is engaged across the graze band, its elasti
     }
   }
 }
+
+TEST_CASE("the state layout puts every unknown at its own index, and the Dynamics uses it") {
+  for (bool spins : {false, true})
+    for (bool control : {false, true}) {
+      CAPTURE(spins);
+      CAPTURE(control);
+      const integrate::StateLayout l{7, spins, control};
+      std::vector<int> seen(static_cast<std::size_t>(l.size()), 0);
+      for (std::size_t i = 0; i < l.n; ++i) {
+        ++seen[static_cast<std::size_t>(l.u(i))];
+        ++seen[static_cast<std::size_t>(l.u(i) + 1)];
+        ++seen[static_cast<std::size_t>(l.v(i))];
+        ++seen[static_cast<std::size_t>(l.v(i) + 1)];
+        if (spins) ++seen[static_cast<std::size_t>(l.w(i))];
+      }
+      if (control) {
+        ++seen[static_cast<std::size_t>(l.g())];
+        ++seen[static_cast<std::size_t>(l.r())];
+      }
+      CHECK(std::count(seen.begin(), seen.end(), 1) == l.size());
+      // The Newton solve's reduced unknowns and the positions it eliminates are all of them.
+      CHECK(l.reduced_size() + l.position_size() == l.size());
+    }
+  State s = test::random_sheared_state(12, 0.9, 3, 0.0);
+  SceneOptions o;
+  o.spins = true;
+  Dynamics d(s, {2.0, 1.0}, 0.0, o);
+  CHECK(d.layout().size() == d.size());
+  CHECK(d.size() == 5 * 12);
+  d.set_stress_control({1e-6, 1.0});
+  CHECK(d.layout().control);
+  CHECK(d.size() == 5 * 12 + 2);
+  CHECK(d.g_index() == 5 * 12);
+}
