@@ -12,5 +12,5 @@ if ! command -v clang-tidy >/dev/null; then
 fi
 [ -f "$build/compile_commands.json" ] || cmake -S "$root" -B "$build" -DCMAKE_EXPORT_COMPILE_COMMANDS=ON >/dev/null
 cd "$root"
-ls src/*/*.cpp | xargs -P "$(nproc)" -n 4 clang-tidy -p "$build" --quiet 2>/dev/null
-echo "clang-tidy: no findings in $(ls src/*/*.cpp | wc -l) files"
+find src -name "*.cpp" | sort | xargs -P "$(nproc)" -n 4 clang-tidy -p "$build" --quiet 2>/dev/null
+echo "clang-tidy: no findings in $(find src -name "*.cpp" | wc -l) files"

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "dynamics_kernel.hpp"
+#include "jamrheo/neighbor/verlet_cache.hpp"
 #include "linearised_scene.hpp"
 
 namespace jamrheo::integrate {
@@ -76,10 +77,10 @@ double Dynamics::max_displacement_since_build(double t, const double* y) const {
   sync(y);
   double m = 0.0;
   for (std::size_t i = 0; i < n_; ++i) m = std::max(m, (Vec2(y[u_index(i)], y[u_index(i) + 1]) - u_build_[i]).norm());
-  // The reference shears too: across the largest candidate pair it moves by |dgamma| rc, which
-  // counts like the relative displacement of two disks (twice one disk's).
+  // The reference shears too: across the largest candidate pair it moves by |dgamma| rc. Half the
+  // bound of the rule every pair list follows (neighbor::separation_change_bound).
   const double rc = 2.0 * *std::max_element(radius_.begin(), radius_.end()) + opt_.skin;
-  return m + 0.5 * std::abs(gamma_ - gamma_build_) * rc;
+  return 0.5 * neighbor::separation_change_bound(m, gamma_ - gamma_build_, rc);
 }
 
 bool Dynamics::pairs_stale(double t, const double* y) const {

@@ -40,7 +40,7 @@ bool VerletCache::update(const State& s) {
   }
   // Spectral norm bounded by the Frobenius norm.
   const double box_strain = (h * h0_.inverse() - Mat2::Identity()).norm();
-  if (2.0 * std::sqrt(max_disp2) + box_strain * rc_ < skin_) return false;
+  if (separation_change_bound(std::sqrt(max_disp2), box_strain, rc_) < skin_) return false;
   force_rebuild(s);
   return true;
 }

@@ -58,7 +58,7 @@ class Binder {
   /// A key of named values (an enum, or a flag spelt as words): `name` gives a value's word,
   /// `parse` the value of a word (none: InputError naming the allowed words, `allowed`).
   template <class Get, class Name, class Parse>
-  Binder& choice(const char* key, Get get, Name name, Parse parse, std::string allowed, std::string help) {
+  Binder& choice(const char* key, Get get, Name name, Parse parse, const std::string& allowed, std::string help) {
     S d{};
     return add(text_key(key, name(ref(get, d)), std::move(help)), get,
                [parse, allowed](const Options& o, const std::string& k, const std::string& origin) {
