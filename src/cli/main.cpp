@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <map>
 
 #include "commands.hpp"
@@ -73,14 +74,15 @@ struct ProtocolCommand {
   bool resumable = false;
   KeyFlags flags;
 
-  ProtocolCommand(CLI::App& app, const char* name, const char* what, protocol::Options table, bool takes_packing,
-                  bool can_resume, const char* default_output)
-      : sub(app.add_subcommand(name, what)),
-        output(default_output),
+  /// Its output is <name>.h5 unless `default_output` says otherwise.
+  ProtocolCommand(CLI::App& app, const std::string& name, std::string_view what, protocol::Options table,
+                  bool takes_packing, bool can_resume, const std::string& default_output = "")
+      : sub(app.add_subcommand(name, std::string(what))),
+        output(default_output.empty() ? name + ".h5" : default_output),
         resumable(can_resume),
         flags(common_options(name, takes_packing, can_resume), std::move(table)) {}
   /// The options before the key flags (the members they bind are initialised by then).
-  CLI::App* common_options(const char* name, bool takes_packing, bool can_resume) {
+  CLI::App* common_options(const std::string& name, bool takes_packing, bool can_resume) {
     if (takes_packing) {
       auto* o = sub->add_option("packing", packing, "packing HDF5 file (from prepare or import)");
       if (!can_resume) o->required();
@@ -170,24 +172,16 @@ int run(int argc, char** argv) {
   imp->add_option("--format", imp_format, formats);
   overwrite_flag(imp, imp_overwrite);
 
-  ProtocolCommand rel(app, "relax",
-                      "stress relaxation after a step strain (Hatano protocol): G_r(t) over many decades of time",
-                      protocol::relax_keys(), true, true, "relax.h5");
-  ProtocolCommand su(app, "startup",
-                     "flow start-up: constant strain rate from rest in the affine flow; sigma(gamma), n_cc",
-                     protocol::startup_keys(), true, true, "startup.h5");
-  ProtocolCommand rev(app, "reverse",
-                      "shear reversal: start-up to gamma_reverse, the rate reversed to gamma_end (and back); sigma, "
-                      "n_cc against the network at the turn",
-                      protocol::reverse_keys(), true, true, "reverse.h5");
-  ProtocolCommand crp(app, "creep",
-                      "creep: a shear stress imposed on the box from rest, the strain an unknown of the dynamics; "
-                      "gamma(t), the compliance, arrest or flow",
-                      protocol::creep_keys(), true, true, "creep.h5");
-  ProtocolCommand osc(app, "oscillate",
-                      "oscillatory shear gamma0 sin(omega t) from rest in the affine flow: G', G'', harmonics, "
-                      "Lissajous curves; frequency and amplitude sweeps",
-                      protocol::oscillate_keys(), true, true, "oscillate.h5");
+  // One subcommand per loading, each the loading's own table; an oscillation runs a sweep of them.
+  const auto loadings = protocol::Loading::kinds();
+  std::vector<std::unique_ptr<ProtocolCommand>> runs;
+  ProtocolCommand* osc_cmd = nullptr;
+  for (const auto& l : loadings) {
+    runs.push_back(std::make_unique<ProtocolCommand>(app, std::string(l.protocol()), l.command_help(), l.keys(),
+                                                     true, true));
+    if (l.has_cycles()) osc_cmd = runs.back().get();
+  }
+  ProtocolCommand& osc = *osc_cmd;
   bool osc_linear = false;
   std::string osc_plot;
   osc.sub->add_flag("--linear", osc_linear,
@@ -196,7 +190,7 @@ int run(int argc, char** argv) {
                       "also draw G', G'' against omega (a sweep) or the Lissajous curves (one run) into this picture");
   ProtocolCommand qs(app, "quasistatic",
                      "quasistatic shear: strain steps, each followed by re-minimisation; sigma, n_cc",
-                     protocol::quasistatic_keys(), true, false, "quasistatic.h5");
+                     protocol::quasistatic_keys(), true, false);
 
   std::string ev_in, ev_plot;
   auto* ev = app.add_subcommand("events", "print the contact-change log of a relaxation file, with a summary");
@@ -258,12 +252,12 @@ int run(int argc, char** argv) {
 
   auto* keys_cmd = app.add_subcommand(
       "keys", "the key table of every subcommand (name, type, default, range, units, help) as JSON, one object a key");
-  const std::vector<std::pair<std::string, protocol::Options>> key_tables{
-      {"prepare", protocol::prepare_keys()},        {"relax", protocol::relax_keys()},
-      {"startup", protocol::startup_keys()},        {"reverse", protocol::reverse_keys()},
-      {"creep", protocol::creep_keys()},            {"oscillate", protocol::oscillate_keys()},
-      {"quasistatic", protocol::quasistatic_keys()}, {"events", runner::event_filter_keys()},
-      {"draw", runner::draw_keys()},                {"analyze", runner::analysis_keys()}};
+  std::vector<std::pair<std::string, protocol::Options>> key_tables{{"prepare", protocol::prepare_keys()}};
+  for (const auto& l : loadings) key_tables.emplace_back(l.protocol(), l.keys());
+  key_tables.insert(key_tables.end(), {{"quasistatic", protocol::quasistatic_keys()},
+                                       {"events", runner::event_filter_keys()},
+                                       {"draw", runner::draw_keys()},
+                                       {"analyze", runner::analysis_keys()}});
 
   try {
     app.parse(argc, argv);
@@ -278,10 +272,9 @@ int run(int argc, char** argv) {
       prep.claim();
       return cli::run_prepare(prep.keys(), prep.output, argline);
     }
-    if (rel.sub->parsed()) return cli::run_relax(rel.relax_request(argline, protocol::relax_keys()));
-    if (su.sub->parsed()) return cli::run_relax(su.relax_request(argline, protocol::startup_keys()));
-    if (rev.sub->parsed()) return cli::run_relax(rev.relax_request(argline, protocol::reverse_keys()));
-    if (crp.sub->parsed()) return cli::run_relax(crp.relax_request(argline, protocol::creep_keys()));
+    for (std::size_t k = 0; k < loadings.size(); ++k)
+      if (runs[k].get() != osc_cmd && runs[k]->sub->parsed())
+        return cli::run_relax(runs[k]->relax_request(argline, loadings[k].keys()));
     if (osc.sub->parsed()) {
       osc.resolve();
       if (!osc_plot.empty()) cli::check_picture_format(osc_plot);

@@ -62,6 +62,9 @@ struct SampleColumn {
 /// from t_min to t_end; G_r(t) = (sigma_xy(t) - sigma_xy(pre-step)) / gamma0.
 struct StepStrain {
   static constexpr std::string_view kProtocol = "relax", kSchema = "jamrheo/relax", kWhat = "relaxation";
+  /// The help line of its subcommand.
+  static constexpr std::string_view kCommandHelp =
+      "stress relaxation after a step strain (Hatano protocol): G_r(t) over many decades of time";
   static constexpr bool kStrainIsUnknown = false, kStrainHeld = true, kHasTurns = false, kHasCycles = false;
   double gamma0 = 1e-6;  ///< step strain
   double t_min = 0.01;   ///< first output time after t = 0, tau0
@@ -96,6 +99,9 @@ struct StepStrain {
 /// disk starting with the affine velocity; outputs log-spaced in strain from gamma_min to gamma_max.
 struct LinearShear {
   static constexpr std::string_view kProtocol = "startup", kSchema = "jamrheo/startup", kWhat = "start-up";
+  /// The help line of its subcommand.
+  static constexpr std::string_view kCommandHelp =
+      "flow start-up: constant strain rate from rest in the affine flow; sigma(gamma), n_cc";
   static constexpr bool kStrainIsUnknown = false, kStrainHeld = false, kHasTurns = false, kHasCycles = false;
   double gamma_dot = 1e-6;  ///< 1 / tau0
   double gamma_min = 1e-6;  ///< first output strain
@@ -132,6 +138,10 @@ struct LinearShear {
 /// discrete Fourier transform of its samples (protocol::cycle_results).
 struct Oscillation {
   static constexpr std::string_view kProtocol = "oscillate", kSchema = "jamrheo/oscillate", kWhat = "oscillation";
+  /// The help line of its subcommand.
+  static constexpr std::string_view kCommandHelp =
+      "oscillatory shear gamma0 sin(omega t) from rest in the affine flow: G', G'', harmonics, "
+      "Lissajous curves; frequency and amplitude sweeps";
   static constexpr bool kStrainIsUnknown = false, kStrainHeld = false, kHasTurns = false, kHasCycles = true;
   double gamma0 = 1e-6;                ///< strain amplitude
   double omega = 1e-3;                 ///< angular frequency, 1 / tau0
@@ -173,6 +183,10 @@ struct Oscillation {
 /// strain travelled since the leg's start, from gamma_min, and at each leg's end.
 struct ShearReversal {
   static constexpr std::string_view kProtocol = "reverse", kSchema = "jamrheo/reversal", kWhat = "shear reversal";
+  /// The help line of its subcommand.
+  static constexpr std::string_view kCommandHelp =
+      "shear reversal: start-up to gamma_reverse, the rate reversed to gamma_end (and back); sigma, "
+      "n_cc against the network at the turn";
   static constexpr bool kStrainIsUnknown = false, kStrainHeld = false, kHasTurns = true, kHasCycles = false;
   double gamma_dot = 1e-6;      ///< 1 / tau0, the rate's magnitude
   double gamma_min = 1e-6;      ///< first output, in strain since a leg's start
@@ -215,6 +229,10 @@ struct ShearReversal {
 /// response; above it the packing flows.
 struct Creep {
   static constexpr std::string_view kProtocol = "creep", kSchema = "jamrheo/creep", kWhat = "creep";
+  /// The help line of its subcommand.
+  static constexpr std::string_view kCommandHelp =
+      "creep: a shear stress imposed on the box from rest, the strain an unknown of the dynamics; "
+      "gamma(t), the compliance, arrest or flow";
   static constexpr bool kStrainIsUnknown = true, kStrainHeld = false, kHasTurns = false, kHasCycles = false;
   double sigma = 1e-7;       ///< imposed shear stress, k0
   double box_inertia = 1.0;  ///< the box's moment of inertia in units of the sample's
@@ -275,6 +293,10 @@ class Loading {
   std::string_view schema() const;
   /// In words: relaxation, start-up, oscillation, shear reversal, creep.
   std::string_view what() const;
+  /// The help line of its subcommand.
+  std::string_view command_help() const;
+  /// Each kind of loading at its defaults, in the order of Variant (the subcommands, `jamrheo keys`).
+  static std::vector<Loading> kinds();
   bool strain_is_unknown() const;
   bool strain_held() const;
   bool has_turns() const;

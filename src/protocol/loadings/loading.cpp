@@ -40,6 +40,17 @@ std::string_view Loading::protocol() const {
 std::string_view Loading::schema() const {
   return std::visit([](const auto& l) { return std::decay_t<decltype(l)>::kSchema; }, v_);
 }
+std::string_view Loading::command_help() const {
+  return std::visit([](const auto& l) { return std::decay_t<decltype(l)>::kCommandHelp; }, v_);
+}
+std::vector<Loading> Loading::kinds() {
+  std::vector<Loading> k;
+  for_each_kind([&](auto kind) {
+    k.emplace_back(kind);
+    return false;
+  });
+  return k;
+}
 std::string_view Loading::what() const {
   return std::visit([](const auto& l) { return std::decay_t<decltype(l)>::kWhat; }, v_);
 }
