@@ -3,7 +3,8 @@
 
 gen_formats_doc.py JAMRHEO [--check]
 
-Runs every loading briefly on a small packing (relax, startup, reverse, oscillate, creep), walks
+Runs every loading briefly on a small packing (relax, startup, reverse, oscillate, creep) and a
+few quasistatic steps, walks
 each file and writes, between the markers `<!-- run-files:begin -->` and `<!-- run-files:end -->`
 of docs/file-formats.md, every group's attributes and every dataset with its type, length, units
 and description as the file itself carries them. With --check it writes nothing and exits 1 when
@@ -28,6 +29,7 @@ RUNS = [
     ("reverse", ["--gamma-dot", "1e-4", "--gamma-reverse", "1e-2", "--gamma-end", "0"]),
     ("oscillate", ["--gamma0", "1e-3", "--omega", "1e-1", "--cycles", "2"]),
     ("creep", ["--sigma", "1e-5", "--t-end", "1e2"]),
+    ("quasistatic", ["--gamma-min", "1e-6", "--gamma-max", "1e-3", "--steps", "5", "--frame-every", "2"]),
 ]
 
 
@@ -87,14 +89,14 @@ def render(files):
            "part is stale). Every run file holds `/meta` and `/packing` as a packing file does (the",
            "packing before the loading), its loading's group, named after its schema, and `/events`,",
            "`/solver` and, while it can be continued, `/checkpoint`; frames (`frame_every`) add `/h5md`",
-           "and `/particles` (below).", ""]
+           "and `/particles` (below). A quasistatic file holds `/meta`, `/packing` and its own group.", ""]
     first = None
     for sub, path in files:
         with h5py.File(path) as f:
             schema = f.attrs["schema"]
             group = schema[len("jamrheo"):]
-            n_samples = len(f[group + "/t"])
-            n_events = len(f["/events/t"])
+            n_samples = len(f[group + "/t"] if group + "/t" in f else f[group + "/gamma"])
+            n_events = len(f["/events/t"]) if "/events/t" in f else 0
             out += [f"### `{schema}` (`jamrheo {sub}`), group `{group}`", ""]
             out += group_table(f, group, n_samples, n_events)
             out.append("")
@@ -122,7 +124,8 @@ def main():
         files = []
         for sub, args in RUNS:
             # A run whose output is kept as it was interrupted would lack nothing: stop none.
-            run(sub, "p.h5", *args, "--checkpoint-interval", "0", "-o", f"{sub}.h5")
+            extra = [] if sub == "quasistatic" else ["--checkpoint-interval", "0"]
+            run(sub, "p.h5", *args, *extra, "-o", f"{sub}.h5")
             files.append((sub, os.path.join(tmp, f"{sub}.h5")))
         part = render(files)
     text = open(DOC).read()
