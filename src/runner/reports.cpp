@@ -13,6 +13,7 @@
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/core/json.hpp"
+#include "jamrheo/protocol/binder.hpp"
 #include "jamrheo/physics/modes.hpp"
 #include "jamrheo/protocol/contact_episodes.hpp"
 
@@ -140,38 +141,29 @@ std::string relax_report(const std::string& output, const protocol::RelaxRun& r)
   return text;
 }
 
-protocol::Options event_filter_keys() {
-  using T = protocol::OptionSpec::Type;
-  const EventFilter d;
-  auto spec = [](const char* key, T type, std::string def, double lo, double hi, const char* units, std::string help) {
-    return protocol::OptionSpec{key, type, std::move(def), lo, hi, units, std::move(help), false};
-  };
-  return protocol::Options(
-      "events",
-      {
-          spec("kind", T::kString, d.kind, -1e308, 1e308, "", "all, make or break"),
-          spec("t_min", T::kReal, fmt::format("{}", d.t_min), 0, 1e308, "tau0", "earliest time shown"),
-          spec("t_max", T::kReal, fmt::format("{}", d.t_max), 0, 1e308, "tau0", "latest time shown"),
-          spec("particle", T::kInt, fmt::format("{}", d.particle), -1, 1e15, "", "only events of this disk (-1: all)"),
-          spec("limit", T::kInt, fmt::format("{}", d.limit), -1, 1e15, "", "at most this many lines (-1: all)"),
-          spec("view", T::kString, d.view, -1e308, 1e308, "",
-               "crossings (every crossing the root finder located) or episodes (crossings of one pair whose |delta| "
-               "stays within the band in between merged: the physical changes and the grazing episodes)"),
-          spec("band", T::kReal, fmt::format("{}", d.band), -1, 1, "",
-               fmt::format("episodes: |delta| band (-1: {:g} x the mean overlap of the packing's contacts)",
-                           protocol::kGrazingBandFraction)),
-      });
+const protocol::Binder<EventFilter>& event_filter_key_binder() {
+  using F = EventFilter;
+  static const auto b =
+      protocol::Binder<F>()
+          .text("kind", &F::kind, "all, make or break")
+          .real("t_min", &F::t_min, 0, 1e308, "tau0", "earliest time shown")
+          .real("t_max", &F::t_max, 0, 1e308, "tau0", "latest time shown")
+          .integer("particle", &F::particle, -1, 1e15, "only events of this disk (-1: all)")
+          .integer("limit", &F::limit, -1, 1e15, "at most this many lines (-1: all)")
+          .text("view", &F::view,
+                "crossings (every crossing the root finder located) or episodes (crossings of one pair whose |delta| "
+                "stays within the band in between merged: the physical changes and the grazing episodes)")
+          .real("band", &F::band, -1, 1, "",
+                fmt::format("episodes: |delta| band (-1: {:g} x the mean overlap of the packing's contacts)",
+                            protocol::kGrazingBandFraction));
+  return b;
 }
+
+protocol::Options event_filter_keys() { return protocol::Options("events", event_filter_key_binder().specs()); }
 
 EventFilter event_filter_from(const protocol::Options& k) {
   EventFilter f;
-  f.kind = k.get_string("kind");
-  f.t_min = k.get_real("t_min");
-  f.t_max = k.get_real("t_max");
-  f.particle = static_cast<long>(k.get_int("particle"));
-  f.limit = static_cast<long>(k.get_int("limit"));
-  f.view = k.get_string("view");
-  f.band = k.get_real("band");
+  event_filter_key_binder().resolve(k, f, "events options");
   return f;
 }
 

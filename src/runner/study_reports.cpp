@@ -13,6 +13,7 @@
 
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/core/json.hpp"
+#include "jamrheo/protocol/binder.hpp"
 #include "jamrheo/physics/modes.hpp"
 #include "jamrheo/protocol/contact_episodes.hpp"
 
@@ -206,66 +207,54 @@ std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& 
   return r;
 }
 
-protocol::Options analysis_keys() {
-  using T = protocol::OptionSpec::Type;
-  const analysis::AnalysisOptions d;
-  auto real = [](const char* key, double def, double lo, double hi, const char* units, const char* help) {
-    return protocol::OptionSpec{key, T::kReal, fmt::format("{}", def), lo, hi, units, help, false};
-  };
-  auto integer = [](const char* key, std::int64_t def, double lo, double hi, const char* help) {
-    return protocol::OptionSpec{key, T::kInt, fmt::format("{}", def), lo, hi, "", help, false};
-  };
-  return protocol::Options(
-      "analyze",
-      {
-          integer("bootstrap", d.bootstrap, 0, 1e5, "bootstrap replicates for the error bars (0: none)"),
-          integer("max_packings", d.max_packings, 0, 1e9,
-                  "only the first max_packings packings of each condition (0: all): the exponents as the ensemble grows"),
-          real("delta_tau", d.delta_tau, 1e-6, 100, "",
-               "tau*: <G_r>(tau*) = (1 + delta_tau) times its final value (paper: 1/e)"),
-          real("rearranged_tol", d.rearranged_tol, 0, 10, "",
-               "a relaxed packing whose final G_r differs from its G0 by more than this fraction has rearranged"),
-          real("collapse_x_min", d.collapse_x_min, 0, 1e300, "", "finite-size collapses (mu, lambda): p N^2 from ..."),
-          real("collapse_x_max", std::numeric_limits<double>::max(), 0, std::numeric_limits<double>::max(), "",
-               "... to this (the largest: every condition)"),
-          real("delta_star", d.delta_star, 1e-6, 100, "", "gamma*: start-up sigma/(G0 gamma) down to 1 + delta_star"),
-          integer("bins_per_decade", d.bins_per_decade, 1, 1000, "log bins of the averages"),
-          real("theta_t_min", d.theta_t_min, 0, 1e12, "tau0", "fit of theta: from this time on"),
-          real("theta_R_min", d.theta_R_min, 1.0, 1e6, "",
-               "the paper's theta: R = G_r / G0 fitted where R >= theta_R_min (the power law above the plateau)"),
-          real("theta_s_max", d.theta_s_max, 1e-12, 1e12, "", "fit of (G_r - G0) / G0: up to this t / tau*"),
-          real("nu_drop_min", d.nu_drop_min, 1e-6, 1.0, "",
-               "nu's onset collapse: from where sigma / (G0 gamma) has fallen by this fraction of its start ..."),
-          real("nu_drop_max", d.nu_drop_max, 1e-6, 1.0, "", "... to where it has fallen by this fraction"),
-          real("ncc_min_changes", d.ncc_min_changes, 0, 1e6, "",
-               "n_cc collapse: strains where the mean counts at least this many contact changes per packing"),
-          integer("seed", static_cast<std::int64_t>(d.seed), 0, 9007199254740991.0, "seed of the bootstrap"),
-      });
+const protocol::Binder<analysis::AnalysisOptions>& analysis_key_binder() {
+  using A = analysis::AnalysisOptions;
+  constexpr double kMax = std::numeric_limits<double>::max();
+  static const auto b =
+      protocol::Binder<A>()
+          .integer("bootstrap", &A::bootstrap, 0, 1e5, "bootstrap replicates for the error bars (0: none)")
+          .integer("max_packings", &A::max_packings, 0, 1e9,
+                   "only the first max_packings packings of each condition (0: all): the exponents as the ensemble "
+                   "grows")
+          .real("delta_tau", &A::delta_tau, 1e-6, 100, "",
+                "tau*: <G_r>(tau*) = (1 + delta_tau) times its final value (paper: 1/e)")
+          .real("rearranged_tol", &A::rearranged_tol, 0, 10, "",
+                "a relaxed packing whose final G_r differs from its G0 by more than this fraction has rearranged")
+          .real("collapse_x_min", &A::collapse_x_min, 0, 1e300, "",
+                "finite-size collapses (mu, lambda): p N^2 from ...")
+          // The largest double in the table stands for no upper end.
+          .custom(protocol::real_key("collapse_x_max", kMax, 0, kMax, "", "... to this (the largest: every condition)"),
+                  &A::collapse_x_max,
+                  [](const protocol::Options& o, const std::string& k, const std::string&) {
+                    const double v = o.get_real(k);
+                    return v >= kMax ? std::numeric_limits<double>::infinity() : v;
+                  })
+          .real("delta_star", &A::delta_star, 1e-6, 100, "",
+                "gamma*: start-up sigma/(G0 gamma) down to 1 + delta_star")
+          .integer("bins_per_decade", &A::bins_per_decade, 1, 1000, "log bins of the averages")
+          .real("theta_t_min", &A::theta_t_min, 0, 1e12, "tau0", "fit of theta: from this time on")
+          .real("theta_R_min", &A::theta_R_min, 1.0, 1e6, "",
+                "the paper's theta: R = G_r / G0 fitted where R >= theta_R_min (the power law above the plateau)")
+          .real("theta_s_max", &A::theta_s_max, 1e-12, 1e12, "", "fit of (G_r - G0) / G0: up to this t / tau*")
+          .real("nu_drop_min", &A::nu_drop_min, 1e-6, 1.0, "",
+                "nu's onset collapse: from where sigma / (G0 gamma) has fallen by this fraction of its start ...")
+          .real("nu_drop_max", &A::nu_drop_max, 1e-6, 1.0, "", "... to where it has fallen by this fraction")
+          .real("ncc_min_changes", &A::ncc_min_changes, 0, 1e6, "",
+                "n_cc collapse: strains where the mean counts at least this many contact changes per packing")
+          .integer("seed", &A::seed, 0, 9007199254740991.0, "seed of the bootstrap");
+  return b;
 }
+
+protocol::Options analysis_keys() { return protocol::Options("analyze", analysis_key_binder().specs()); }
 
 analysis::AnalysisOptions analysis_from(const protocol::Options& k) {
   analysis::AnalysisOptions a;
-  a.bootstrap = static_cast<int>(k.get_int("bootstrap"));
-  a.max_packings = k.get_int("max_packings");
-  a.delta_tau = k.get_real("delta_tau");
-  a.delta_star = k.get_real("delta_star");
-  a.rearranged_tol = k.get_real("rearranged_tol");
-  a.collapse_x_min = k.get_real("collapse_x_min");
-  a.collapse_x_max = k.get_real("collapse_x_max");
-  if (a.collapse_x_max >= std::numeric_limits<double>::max()) a.collapse_x_max = std::numeric_limits<double>::infinity();
+  analysis_key_binder().resolve(k, a, "analyze options");
   if (!(a.collapse_x_max > a.collapse_x_min))
     throw InputError(fmt::format("--collapse-x-max = {} must exceed --collapse-x-min = {}", a.collapse_x_max,
                                  a.collapse_x_min));
-  a.bins_per_decade = static_cast<int>(k.get_int("bins_per_decade"));
-  a.theta_t_min = k.get_real("theta_t_min");
-  a.theta_s_max = k.get_real("theta_s_max");
-  a.theta_R_min = k.get_real("theta_R_min");
-  a.nu_drop_min = k.get_real("nu_drop_min");
-  a.nu_drop_max = k.get_real("nu_drop_max");
-  a.ncc_min_changes = k.get_real("ncc_min_changes");
   if (!(a.nu_drop_max > a.nu_drop_min))
     throw InputError(fmt::format("--nu-drop-max = {} must exceed --nu-drop-min = {}", a.nu_drop_max, a.nu_drop_min));
-  a.seed = static_cast<std::uint64_t>(k.get_int("seed"));
   return a;
 }
 

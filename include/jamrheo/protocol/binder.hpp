@@ -68,6 +68,19 @@ class Binder {
                  return *parsed;
                });
   }
+  /// A text key (free words; its reader checks them).
+  template <class Get>
+  Binder& text(const char* key, Get get, std::string help) {
+    S d{};
+    return add(text_key(key, ref(get, d), std::move(help)), get,
+               [](const Options& o, const std::string& k, const std::string&) { return o.get_string(k); });
+  }
+  /// A key whose table entry is not the member's default as it reads (a sentinel such as the
+  /// largest double standing for infinity): its spec as given, and `read(options, key, origin)`.
+  template <class Get, class Read>
+  Binder& custom(OptionSpec spec, Get get, Read read) {
+    return add(std::move(spec), get, std::move(read));
+  }
   /// The last key defines the run: --resume keeps its stored value.
   Binder& fixed() {
     b_.back().spec.fixed_on_resume = true;

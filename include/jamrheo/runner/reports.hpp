@@ -7,6 +7,7 @@
 #include "jamrheo/io/relax_file.hpp"
 #include "jamrheo/io/study_files.hpp"
 #include "jamrheo/io/study_folder.hpp"
+#include "jamrheo/protocol/binder.hpp"
 #include "jamrheo/protocol/options.hpp"
 #include "jamrheo/runner/runs.hpp"
 
@@ -41,6 +42,8 @@ struct EventFilter {
 };
 /// The flags of `jamrheo events`, with EventFilter's defaults, ranges and help.
 protocol::Options event_filter_keys();
+/// The filter's keys bound to EventFilter's members (protocol/binder.hpp).
+const protocol::Binder<EventFilter>& event_filter_key_binder();
 EventFilter event_filter_from(const protocol::Options& keys);
 /// The contact-change log of a relaxation file as a table, and a summary; InputError for a
 /// filter outside its allowed values.
@@ -62,6 +65,8 @@ std::string study_report(const io::StudyData& d, const analysis::StudyAnalysis& 
 /// The keys of the analysis (AnalysisOptions but for the list of Deltas), with the struct's
 /// defaults, their ranges and help: the flags of `jamrheo analyze`.
 protocol::Options analysis_keys();
+/// The analysis keys bound to AnalysisOptions' members (protocol/binder.hpp).
+const protocol::Binder<analysis::AnalysisOptions>& analysis_key_binder();
 analysis::AnalysisOptions analysis_from(const protocol::Options& keys);
 
 /// What `jamrheo analyze` wrote.
