@@ -15,6 +15,7 @@
 #include "jamrheo/neighbor/verlet_cache.hpp"
 #include "jamrheo/physics/interactions.hpp"
 #include "jamrheo/physics/rattlers.hpp"
+#include "jamrheo/protocol/binder.hpp"
 #include "jamrheo/protocol/keys.hpp"
 #include "jamrheo/protocol/quasistatic.hpp"
 
@@ -146,27 +147,31 @@ io::Drawing draw_quasistatic(const std::string& file, const DrawOptions& o) {
 
 }  // namespace
 
-protocol::Options draw_keys() {
-  using T = protocol::OptionSpec::Type;
-  const DrawOptions d;
-  return protocol::Options(
-      "draw", {
-                  {"at", T::kString, d.at, -1e308, 1e308, "", "a run's last state (its checkpoint) or its start"},
-                  {"time", T::kReal, fmt::format("{}", d.time), -1, 1e308, "tau0",
-                   "a run's stored frame nearest this time (the strain for quasistatic runs; runs with frame_every); "
-                   "-1: none"},
-                  {"events", T::kString, "", -1e308, 1e308, "",
-                   "T1:T2: the pairs whose contact made or broke at times in [T1, T2] (tau0) instead of the net "
-                   "changes since the start"},
-              });
+const protocol::Binder<DrawOptions>& draw_key_binder() {
+  using D = DrawOptions;
+  static const auto b =
+      protocol::Binder<D>()
+          .text("at", &D::at, "a run's last state (its checkpoint) or its start")
+          .real("time", &D::time, -1, 1e308, "tau0",
+                "a run's stored frame nearest this time (the strain for quasistatic runs; runs with frame_every); -1: "
+                "none")
+          // One key, T1:T2, for the window's two ends.
+          .custom(protocol::text_key("events", "",
+                                     "T1:T2: the pairs whose contact made or broke at times in [T1, T2] (tau0) instead "
+                                     "of the net changes since the start"),
+                  [](D& d) { return std::tie(d.events_t_min, d.events_t_max); },
+                  [](const protocol::Options& o, const std::string& k, const std::string&) {
+                    const std::string w = o.get_string(k);
+                    return w.empty() ? std::pair<double, double>{0.0, 0.0} : parse_time_window(w, "--events");
+                  });
+  return b;
 }
+
+protocol::Options draw_keys() { return protocol::Options("draw", draw_key_binder().specs()); }
 
 DrawOptions draw_from(const protocol::Options& k) {
   DrawOptions o;
-  o.at = k.get_string("at");
-  o.time = k.get_real("time");
-  if (const auto w = k.get_string("events"); !w.empty())
-    std::tie(o.events_t_min, o.events_t_max) = parse_time_window(w, "--events");
+  draw_key_binder().resolve(k, o, "draw options");
   return o;
 }
 

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "jamrheo/io/drawing_file.hpp"
+#include "jamrheo/protocol/binder.hpp"
 #include "jamrheo/protocol/options.hpp"
 
 namespace jamrheo::runner {
@@ -27,6 +28,8 @@ struct DrawOptions {
 /// their defaults, ranges and help ("events" as text, T1:T2), and the options they give.
 protocol::Options draw_keys();
 DrawOptions draw_from(const protocol::Options& keys);
+/// The draw keys bound to DrawOptions' members (protocol/binder.hpp).
+const protocol::Binder<DrawOptions>& draw_key_binder();
 
 /// "T1:T2" as the window of DrawOptions (InputError unless 0 <= T1 < T2, naming `what`).
 std::pair<double, double> parse_time_window(const std::string& text, const std::string& what);
