@@ -117,7 +117,6 @@ void Dynamics::expand(const double* b, double c, const Eigen::VectorXd& xr, doub
 
 Vec2 Dynamics::position(std::size_t i, double t, const double* y) const {
   at(t, y);
-  sync(y);
   const double* u = y + u_index(i);
   return {r0_[i].x() + gamma_ * r0_[i].y() + u[0], r0_[i].y() + u[1]};
 }
@@ -337,7 +336,6 @@ Mat2 Dynamics::reference_stress() const {
 
 State Dynamics::state(double time, const double* y) const {
   at(time, y);
-  sync(y);
   State s;
   s.box = box_;
   s.radius = radius_;

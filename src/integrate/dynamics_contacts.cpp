@@ -13,7 +13,6 @@ namespace jamrheo::integrate {
 
 std::size_t Dynamics::rebuild(double t, const double* y) {
   at(t, y);
-  sync(y);
   box_.set_gamma(box0_.gamma() + gamma_);
   gamma_build_ = gamma_;
   Vec2Array p(n_);
@@ -74,7 +73,6 @@ void Dynamics::count_dropped() {
 
 double Dynamics::max_displacement_since_build(double t, const double* y) const {
   at(t, y);
-  sync(y);
   double m = 0.0;
   for (std::size_t i = 0; i < n_; ++i) m = std::max(m, (Vec2(y[u_index(i)], y[u_index(i) + 1]) - u_build_[i]).norm());
   // The reference shears too: across the largest candidate pair it moves by |dgamma| rc. Half the
@@ -84,7 +82,6 @@ double Dynamics::max_displacement_since_build(double t, const double* y) const {
 }
 
 bool Dynamics::pairs_stale(double t, const double* y) const {
-  at(t, y);
   return !opt_.linearised && max_displacement_since_build(t, y) > 0.25 * opt_.skin;
 }
 
@@ -120,7 +117,6 @@ void Dynamics::reinstate(std::size_t pair, double t, const double* y) {
 
 std::size_t Dynamics::sync_modes(double t, const double* y) {
   at(t, y);
-  sync(y);
   std::size_t changed = 0;
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const std::uint8_t m = geometry(pairs_[k], y, gamma_).delta > 0.0 ? 1 : 0;
@@ -135,13 +131,11 @@ std::size_t Dynamics::sync_modes(double t, const double* y) {
 
 double Dynamics::overlap(std::size_t pair, double t, const double* y) const {
   at(t, y);
-  sync(y);
   return geometry(pairs_[pair], y, gamma_).delta;
 }
 
 double Dynamics::overlap_rate(std::size_t pair, double t, const double* y) const {
   at(t, y);
-  sync(y);
   const auto& p = pairs_[pair];
   const auto g = geometry(p, y, gamma_);
   const Vec2 vi(y[v_index(static_cast<std::size_t>(p.i))], y[v_index(static_cast<std::size_t>(p.i)) + 1]);
@@ -152,7 +146,6 @@ double Dynamics::overlap_rate(std::size_t pair, double t, const double* y) const
 
 void Dynamics::overlaps(double t, const double* y, double* g) const {
   at(t, y);
-  sync(y);
   for (std::size_t k = 0; k < pairs_.size(); ++k) g[k] = sliding_[k] ? 1.0 : geometry(pairs_[k], y, gamma_).delta;
 }
 

@@ -56,7 +56,6 @@ namespace jamrheo::integrate {
 // mode or sign, and the engagement of its dashpot.
 template <class F>
 void Dynamics::for_each_pair(const double* y, F&& visit) const {
-  sync(y);
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const auto& p = pairs_[k];
     const PairGeometry g = geometry(p, y, gamma_);

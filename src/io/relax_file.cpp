@@ -139,13 +139,11 @@ std::vector<EventColumn> event_columns() {
   };
 }
 
-std::string relax_schema(const protocol::RelaxOptions& o) { return std::string(o.loading.schema()); }
-
 void write_relax(const std::string& path, const State& packing, double alpha, const protocol::RelaxRun& run,
                  const Meta& meta) {
   write_atomically(path, [&](Hdf5File& f) {
     const protocol::Loading& loading = run.options.loading;
-    const std::string schema = relax_schema(run.options);
+    const std::string schema(loading.schema());
     const std::string G = schema.substr(std::string("jamrheo").size());
     f.set_attr("/", "schema", schema);
     f.set_attr("/", "schema_version", kRelaxSchemaVersion);
@@ -319,12 +317,17 @@ RelaxFile read_relax(const std::string& path) {
   if (f.has_attr(G, "recoveries")) r.recoveries = f.attr_int(G, "recoveries");
   // Every stored per-sample dataset, by the table the writer uses.
   const auto columns = sample_columns(loading, r.G0, d.packing.size());
-  const std::size_t ns = f.read_doubles(G + "/t").size();
-  r.samples.assign(ns, protocol::RelaxSample{});
+  // The first column (t) sets the number of samples; every other has as many.
+  std::size_t ns = 0;
+
   bool rate_stored = false;
   for (const auto& col : columns) {
     if (col.real_field) {
       const auto v = f.read_doubles(G + "/" + col.name);
+      if (&col == &columns.front()) {
+        ns = v.size();
+        r.samples.assign(ns, protocol::RelaxSample{});
+      }
       if (v.size() != ns) throw FileError(fmt::format("{}: {} datasets of different lengths", path, G));
       for (std::size_t i = 0; i < ns; ++i) r.samples[i].*col.real_field = v[i];
       rate_stored = rate_stored || col.real_field == &protocol::RelaxSample::gamma_dot;
@@ -338,13 +341,18 @@ RelaxFile read_relax(const std::string& path) {
   if (!rate_stored)
     for (auto& x : r.samples) x.gamma_dot = loading.path(x.t).rate_at(x.t);
   // The events, by the writer's table; files written before a column was logged read its default.
-  const std::size_t ne = f.read_doubles("/events/t").size();
-  r.events.assign(ne, protocol::ContactEvent{});
-  for (const auto& col : event_columns()) {
+  // The first column (t) sets the number of events.
+  const auto ecolumns = event_columns();
+  std::size_t ne = 0;
+  for (const auto& col : ecolumns) {
     const std::string at = "/events/" + col.name;
     if (col.optional && !f.exists(at)) continue;
     if (col.real) {
       const auto v = f.read_doubles(at);
+      if (&col == &ecolumns.front()) {
+        ne = v.size();
+        r.events.assign(ne, protocol::ContactEvent{});
+      }
       if (v.size() != ne) throw FileError(fmt::format("{}: /events datasets of different lengths", path));
       for (std::size_t i = 0; i < ne; ++i) col.set_real(r.events[i], v[i]);
     } else {

@@ -269,7 +269,7 @@ class Dynamics {
     /// Exerts a force: in contact, or its dashpot engaged.
     bool acts() const { return in || dp != 0.0; }
   };
-  /// The pair kernel: visit(PairState) for every candidate pair at state y.
+  /// The pair kernel: visit(PairState) for every candidate pair at state y (after at(t, y)).
   template <class F>
   void for_each_pair(const double* y, F&& visit) const;
   /// One pair's terms of the Newton blocks K and H (triplets), and the blocks' start and end.
@@ -295,18 +295,12 @@ class Dynamics {
   /// those y holds. Every public evaluation starts here.
   void at(double t, const double* y) const {
     if (control_) {
-      sync(y);
+      gamma_ = y[g_index()];
+      gamma_dot_ = y[r_index()];
       return;
     }
     gamma_ = path_.gamma_at(t);
     gamma_dot_ = path_.rate_at(t);
-  }
-  /// Under stress control, the strain and its rate from y into the reference.
-  void sync(const double* y) const {
-    if (control_) {
-      gamma_ = y[g_index()];
-      gamma_dot_ = y[r_index()];
-    }
   }
   /// A pair's term of the force on the box, (f_i change) . x d0_y: f_change the pair's force on i
   /// less f0 (elastic change and viscous force), plus f0 where the packing's force of the pair is

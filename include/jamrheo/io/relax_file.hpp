@@ -30,9 +30,6 @@ struct EventColumn {
 };
 std::vector<EventColumn> event_columns();
 
-/// The schema a run of these options is written under ("jamrheo/relax", "jamrheo/startup", ...):
-/// its loading's.
-std::string relax_schema(const protocol::RelaxOptions& options);
 /// Whether `schema` is one that read_relax reads (a run of protocol::relax under any loading).
 bool is_relax_schema(const std::string& schema);
 /// Those schemas, comma separated, for messages.

@@ -311,9 +311,8 @@ class Loading {
   static Options keys_of_schema(std::string_view schema);
   /// The loading stored in a run file of `schema`.
   static Loading from_attributes(std::string_view schema, const AttributeSource& a);
-  /// Every loading's run-file schema, and its protocol's name, in one order.
+  /// Every loading's run-file schema, in the order of Variant.
   static std::vector<std::string_view> schemas();
-  static std::vector<std::string_view> protocols();
 
   /// The loading's parameters as attributes of its run file's group.
   std::vector<LoadingAttribute> attributes() const;

@@ -116,15 +116,6 @@ std::vector<std::string_view> Loading::schemas() {
   return s;
 }
 
-std::vector<std::string_view> Loading::protocols() {
-  std::vector<std::string_view> s;
-  for_each_kind([&](auto kind) {
-    s.push_back(decltype(kind)::kProtocol);
-    return false;
-  });
-  return s;
-}
-
 std::vector<LoadingAttribute> Loading::attributes() const {
   return std::visit([](const auto& l) { return l.attributes(); }, v_);
 }
