@@ -24,7 +24,6 @@ class ArkodeEsdirk final : public StiffIntegrator {
   StepOutcome step() override;
   void interpolate(double t, Eigen::VectorXd& out) const override;
   std::vector<int> roots_found() const override;
-  void update_roots() override;
   double last_step() const override;
   SolverStats stats() const override;
 
@@ -106,12 +105,6 @@ std::vector<int> ArkodeEsdirk::roots_found() const {
   std::vector<int> r(static_cast<std::size_t>(nroots_), 0);
   if (nroots_ > 0) ARKStepGetRootInfo(mem_, r.data());
   return r;
-}
-
-void ArkodeEsdirk::update_roots() {
-  if (nroots_ == 0) return;
-  auto dirs = c_.dyn->root_directions();
-  check(ARKStepSetRootDirection(mem_, dirs.data()), "ARKStepSetRootDirection");
 }
 
 double ArkodeEsdirk::last_step() const {

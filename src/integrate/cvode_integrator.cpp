@@ -21,7 +21,6 @@ class CvodeBdf final : public StiffIntegrator {
   StepOutcome step() override;
   void interpolate(double t, Eigen::VectorXd& out) const override;
   std::vector<int> roots_found() const override;
-  void update_roots() override;
   double last_step() const override;
   SolverStats stats() const override;
 
@@ -116,12 +115,6 @@ std::vector<int> CvodeBdf::roots_found() const {
   std::vector<int> r(static_cast<std::size_t>(nroots_), 0);
   if (nroots_ > 0) CVodeGetRootInfo(mem_, r.data());
   return r;
-}
-
-void CvodeBdf::update_roots() {
-  if (nroots_ == 0) return;
-  auto dirs = c_.dyn->root_directions();
-  check(CVodeSetRootDirection(mem_, dirs.data()), "CVodeSetRootDirection");
 }
 
 double CvodeBdf::last_step() const {

@@ -10,7 +10,6 @@
 namespace jamrheo::integrate {
 
 using kernel::ExtendedLaw;
-using kernel::PairLaw;
 
 Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, double gamma, const SceneOptions& opt)
     : n_(packing.size()), law_(law), gamma_(gamma), path_{gamma}, opt_(opt), box0_(packing.box), box_(packing.box) {
@@ -25,9 +24,6 @@ Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, do
     inertia_[i] = packing.inertia(i);
   }
   if (opt_.linearised) opt_.events = false;
-  if (opt_.smooth_band < 0.0 || !std::isfinite(opt_.smooth_band))
-    throw std::invalid_argument("SceneOptions::smooth_band must be finite and >= 0");
-  if (banded()) band_ = physics::BandedContact(law_, opt_.smooth_band);
   layout_ = {n_, opt_.spins, false};
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(layout_.size());
   rebuild(0.0, zero.data());  // the path is the fixed strain gamma
@@ -155,23 +151,21 @@ Dynamics::PairGeometry Dynamics::geometry(const ReferencePair& p, const double* 
 /// Elastic force on i minus its value before the strain, f - f0, to relative precision:
 /// f - f0 = -(phi(delta) - phi(delta0)) rhat - phi(delta0) (rhat - rhat0),
 /// rhat - rhat0 = D / r - d0 (r - r0) / (r r0).
-Vec2 Dynamics::force_change(const ReferencePair& p, const PairGeometry& g, const PairLaw& lw) const {
-  const ExtendedLaw ext{law_};  // f0 is the continued law's (complete)
+Vec2 Dynamics::force_change(const ReferencePair& p, const PairGeometry& g) const {
+  const ExtendedLaw lw{law_};
   const double dd = g.ddelta;
   double dphi;
-  const bool exact = lw.exact(g.delta);
-  if (law_.alpha == 2.0 && exact) {
+  if (law_.alpha == 2.0) {
     dphi = dd;
-  } else if (exact && p.delta0 != 0.0 && (g.delta > 0) == (p.delta0 > 0) &&
-             std::abs(dd) < 0.5 * std::abs(p.delta0)) {
+  } else if (p.delta0 != 0.0 && (g.delta > 0) == (p.delta0 > 0) && std::abs(dd) < 0.5 * std::abs(p.delta0)) {
     const double e = law_.alpha - 1.0;
-    dphi = ext.force(p.delta0) * std::expm1(e * std::log1p(dd / p.delta0));
+    dphi = lw.force(p.delta0) * std::expm1(e * std::log1p(dd / p.delta0));
   } else {
-    dphi = lw.force(g.delta) - ext.force(p.delta0);
+    dphi = lw.force(g.delta) - lw.force(p.delta0);
   }
   const double dr = -g.ddelta;  // (r - r0) / S
   const Vec2 drhat = g.delta_pos / g.r - p.d0 * (dr * g.rs / (g.r * p.r0));
-  return -dphi * g.rhat - ext.force(p.delta0) * drhat;
+  return -dphi * g.rhat - lw.force(p.delta0) * drhat;
 }
 
 // The surface velocity of i relative to j at the contact (Eq. 4): v_i - v_j of the image, which
@@ -183,24 +177,19 @@ Vec2 Dynamics::contact_velocity(const ReferencePair& p, const Vec2& t, const dou
   return dv;
 }
 
-Vec2 Dynamics::viscous_force(const ReferencePair& p, const Vec2& nhat, double delta, const double* v, const double* w,
-                             const PairLaw& lw) const {
+Vec2 Dynamics::viscous_force(const ReferencePair& p, const Vec2& nhat, double delta, const double* v,
+                             const double* w) const {
   const Vec2 t(-nhat.y(), nhat.x());
-  return -law_.tau0 * lw.stiffness(delta) * contact_velocity(p, t, v, w);
-}
-
-PairLaw Dynamics::pair_law(std::size_t k) const {
-  return PairLaw{ExtendedLaw{law_}, banded() && k < sliding_.size() && sliding_[k] ? &band_ : nullptr};
+  return -law_.tau0 * ExtendedLaw{law_}.stiffness(delta) * contact_velocity(p, t, v, w);
 }
 
 bool Dynamics::in_contact(std::size_t k, double delta) const {
-  if (banded() && sliding_[k]) return delta > -band_.eps;
   if (!opt_.events || sliding_[k]) return delta > 0.0;
   return mode_[k] != 0;
 }
 
 double Dynamics::dashpot(std::size_t k, double delta, bool in) const {
-  if (!(opt_.events && sliding_[k] && opt_.graze_band > 0.0) || banded()) return in ? 1.0 : 0.0;
+  if (!(opt_.events && sliding_[k] && opt_.graze_band > 0.0)) return in ? 1.0 : 0.0;
   return std::clamp(0.5 + 0.5 * delta / opt_.graze_band, 0.0, 1.0);
 }
 
@@ -241,11 +230,10 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
       base_[2 * j] -= p.f0.x();
       base_[2 * j + 1] -= p.f0.y();
     }
-    const PairLaw lw = pair_law(k);
-    Vec2 f = in ? force_change(p, g, lw) : Vec2::Zero();
+    Vec2 f = in ? force_change(p, g) : Vec2::Zero();
     if (law_.tau0 != 0.0) {
       const Vec2 t(-g.rhat.y(), g.rhat.x());
-      const Vec2 fv = dp * viscous_force(p, g.rhat, g.delta, v, w, lw);
+      const Vec2 fv = dp * viscous_force(p, g.rhat, g.delta, v, w);
       f += fv;
       if (alpha) {
         const double tq = t.dot(fv);
@@ -315,12 +303,10 @@ Observation Dynamics::observe(double t, const double* y) const {
     const auto& [k, p, g, in, dp, i, j] = ps;
     if (g.delta > 0.0) ++o.contacts;
     const bool before = p.delta0 > 0.0;
-    const PairLaw lw = pair_law(k);
-    const Vec2 fv =
-        dp > 0.0 && law_.tau0 != 0.0 ? Vec2(dp * viscous_force(p, g.rhat, g.delta, v, w, lw)) : Vec2::Zero();
+    const Vec2 fv = dp > 0.0 && law_.tau0 != 0.0 ? Vec2(dp * viscous_force(p, g.rhat, g.delta, v, w)) : Vec2::Zero();
     virv += fv * g.dr.transpose();
     // A pair that exerts no force has fv = 0 and is out: its box term is that of f_change = 0.
-    const Vec2 df = in ? force_change(p, g, lw) : Vec2::Zero();
+    const Vec2 df = in ? force_change(p, g) : Vec2::Zero();
     if (control_) box += box_term(ps, df + fv);
     if (!in) {
       if (before) dvir -= p.f0 * p.d0.transpose();
@@ -329,7 +315,7 @@ Observation Dynamics::observe(double t, const double* y) const {
     if (!before) dvir += p.f0 * p.d0.transpose();
     vir += (p.f0 + df) * g.dr.transpose();
     dvir += p.f0 * g.delta_pos.transpose() + df * g.dr.transpose();
-    o.energy += lw.energy(g.delta, g.rs);
+    o.energy += g.rs * std::pow(std::abs(g.delta), law_.alpha) / law_.alpha;
   });
   const Mat2 kin = kinetic_part(v, w, o);
   const double V = box0_.area();

@@ -8,7 +8,7 @@ namespace jamrheo::integrate {
 using kernel::add_block;
 using kernel::add_col;
 using kernel::add_row;
-using kernel::PairLaw;
+using kernel::ExtendedLaw;
 
 Eigen::SparseMatrix<double> Dynamics::jacobian(double t, const double* y) const {
   at(t, y);
@@ -20,6 +20,7 @@ Eigen::SparseMatrix<double> Dynamics::jacobian(double t, const double* y) const 
 // t = Q rhat: d rhat/d dr = (1 - rhat rhat^T) / r, d t/d dr = -rhat t^T / r,
 // d delta/d dr = -rhat^T / (R_i + R_j).
 Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const {
+  const ExtendedLaw lw{law_};
   const auto n2 = static_cast<Index>(2 * n_);
   const double* v = y + n2;
   const double* w = opt_.spins ? y + 2 * n2 : nullptr;
@@ -35,7 +36,6 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
   for_each_pair(y, [&](const PairState& ps) {
     if (!ps.acts()) return;
     const auto& [k, p, g, in, dp, i, j] = ps;
-    const PairLaw lw = pair_law(k);
     const Vec2& nh = g.rhat;
     const Vec2 th(-nh.y(), nh.x());
     // A sliding pair's dashpot weight dp enters as a factor of its stiffness (its own derivative,
@@ -112,7 +112,8 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
 }
 
 void Dynamics::newton_pair(Triplets& tk, Triplets& th, const ReferencePair& p, const PairGeometry& g, bool in,
-                           double dp, double c, const PairLaw& lw) const {
+                           double dp, double c) const {
+  const ExtendedLaw lw{law_};
   const auto n2 = static_cast<Index>(2 * n_);
   const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
   const Vec2& nh = g.rhat;
@@ -201,7 +202,7 @@ void Dynamics::newton_blocks(double t, const double* y, double c, Eigen::SparseM
   for_each_pair(y, [&](const PairState& ps) {
     // The pattern: pairs in contact by mode (events), or every candidate (sign-driven scenes).
     if (!(!opt_.events || sliding_[ps.k] || mode_[ps.k])) return;
-    newton_pair(tk, th, ps.p, ps.g, ps.in, ps.dp, c, pair_law(ps.k));
+    newton_pair(tk, th, ps.p, ps.g, ps.in, ps.dp, c);
   });
   newton_finish(tk, th, K, H);
 }

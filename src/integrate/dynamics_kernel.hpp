@@ -34,26 +34,6 @@ struct ExtendedLaw {
   }
 };
 
-/// The law every evaluation of a pair uses: the continued law of a hybrid scene, or with a smooth
-/// band (SceneOptions::smooth_band) the banded law, which needs no modes.
-struct PairLaw {
-  ExtendedLaw ext;
-  const physics::BandedContact* band = nullptr;  ///< null: no band
-  double force(double d) const { return band ? band->force(d) : ext.force(d); }
-  double dforce(double d) const { return band ? band->dforce(d) : ext.dforce(d); }
-  double stiffness(double d) const { return band ? band->stiffness(d) : ext.stiffness(d); }
-  double dstiffness(double d) const { return band ? band->dstiffness(d) : ext.dstiffness(d); }
-  Mat2 pair_stiffness(double d, double r, double rs, const Vec2& nh) const {
-    const Mat2 nn = nh * nh.transpose();
-    return (dforce(d) / rs) * nn - (force(d) / r) * (Mat2::Identity() - nn);
-  }
-  double energy(double d, double rs) const {
-    return band ? band->energy(d, rs) : rs * std::pow(std::abs(d), ext.law.alpha) / ext.law.alpha;
-  }
-  /// Whether d is where the law is the power law itself (the closed forms of force_change hold).
-  bool exact(double d) const { return !band || d >= band->eps; }
-};
-
 inline void add_block(Triplets& t, Index r, Index c, const Mat2& a, double scale = 1.0) {
   for (int p = 0; p < 2; ++p)
     for (int q = 0; q < 2; ++q) t.emplace_back(r + p, c + q, scale * a(p, q));

@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "dynamics_kernel.hpp"
 #include "jamrheo/physics/rattlers.hpp"
 
 namespace jamrheo::integrate {
@@ -70,7 +69,7 @@ void LinearisedScene::newton_blocks(const Dynamics& d, double c, Eigen::SparseMa
   for (std::size_t k = 0; k < d.pairs_.size(); ++k) {
     if (!d.mode_[k]) continue;
     const auto& p = d.pairs_[k];
-    d.newton_pair(tk, th, p, d.geometry(p, zero.data(), 0.0), true, 1.0, c, d.pair_law(d.pairs_.size()));
+    d.newton_pair(tk, th, p, d.geometry(p, zero.data(), 0.0), true, 1.0, c);
   }
   d.newton_finish(tk, th, K, H);
 }
@@ -96,7 +95,7 @@ Observation LinearisedScene::observe(const Dynamics& d, const double* y) const {
     const Vec2 df = d.linear_stiffness(p) * g.delta_pos;
     dvir += p.f0 * g.delta_pos.transpose() + df * p.d0.transpose();
     o.energy += g.rs * std::pow(std::abs(g.delta), law.alpha) / law.alpha;
-    if (law.tau0 != 0.0) virv += d.viscous_force(p, p.d0 / p.r0, p.delta0, v, w, d.pair_law(d.pairs_.size())) * p.d0.transpose();
+    if (law.tau0 != 0.0) virv += d.viscous_force(p, p.d0 / p.r0, p.delta0, v, w) * p.d0.transpose();
   }
   d.kinetic_part(v, w, o);  // second order in the response: not in the linear stress
   const double V = d.box0_.area();

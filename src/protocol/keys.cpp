@@ -97,10 +97,6 @@ const Binder<RelaxOptions>& run_key_binder() {
                 "a pair given up as grazing gets its root function back once |delta| > reinstate_band * atol (0: "
                 "never)")
           .fixed()
-          .real("smooth_band", &R::smooth_band, 0, 1e6, "atol",
-                "half-width of a band |delta| < smooth_band * atol inside which the contact law is C^2 in delta, so "
-                "that a contact change restarts nothing (0: every crossing restarts the integrator)")
-          .fixed()
           .integer("frame_every", &R::frame_every, 0, 1e9,
                    "store a configuration frame (H5MD, /particles) at every k-th output and the last (0: none)")
           .fixed()

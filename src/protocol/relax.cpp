@@ -51,7 +51,6 @@ integrate::SceneOptions scene_of(const RelaxOptions& opt, double atol) {
   integrate::SceneOptions scene = opt.scene;
   if (opt.integrator == integrate::IntegratorKind::kVerlet) scene.events = false;
   if (scene.events && opt.graze_band) scene.graze_band = atol;
-  if (scene.events) scene.smooth_band = opt.smooth_band * atol;
   return scene;
 }
 
@@ -328,15 +327,11 @@ bool Driver::after_step(integrate::Integrator::Outcome out) {
     record(times_[run_.next_sample], ytmp_);
     ++run_.next_sample;
   }
-  // Pairs given back their root function change the root functions. Without a smooth band their
-  // law changes too (from the sign of delta to a mode): a restart. With one, a pair is given back
-  // outside the band, where its banded law is the law of its mode: new root directions suffice.
+  // Pairs given back their root function change the root count: a restart.
   const std::size_t given_back = book_->track(t, in.y().data(), reinstate_band_);
   run_.reinstated_pairs += static_cast<std::int64_t>(given_back);
   if (relaxed_ || run_.next_sample >= times_.size()) return true;
-  const bool smooth_return = dyn_.banded() && opt_.reinstate_band >= opt_.smooth_band;
-  bool restart = given_back > 0 && !smooth_return;
-  const bool roots_changed = given_back > 0;
+  bool restart = given_back > 0;
   const Eigen::VectorXd& y = in.y();
   if (out == integrate::Integrator::Outcome::kEvent) {
     const auto found = in.roots_found();
@@ -362,8 +357,6 @@ bool Driver::after_step(integrate::Integrator::Outcome out) {
   if (restart) {
     sweep(t, y);
     in.start(t, y, in.last_step(), t_stop_);
-  } else if (roots_changed) {
-    in.update_roots();
   }
   return housekeeping(t, y, in.last_step());
 }

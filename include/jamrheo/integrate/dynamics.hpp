@@ -43,12 +43,6 @@ struct SceneOptions {
   /// |delta| < graze_band, the Filippov sliding motion in the limit of a vanishing band; the
   /// elastic force still follows the sign of delta. 0: the dashpot too follows the sign.
   double graze_band = 0.0;
-  /// With contact events: the half-width eps (in overlap) of a smooth band about delta = 0, inside
-  /// which the contact law is physics::BandedContact, C^2 in delta for the elastic and the viscous
-  /// force. The right-hand side then follows the overlaps, not the modes: a crossing changes no
-  /// equation, the root finder locates it for the event log only, and nothing restarts. 0: the
-  /// hybrid system of modes.
-  double smooth_band = 0.0;
 };
 
 /// One candidate pair: disks i < j, the image n of j, pair vector d0 in the packing before the
@@ -125,9 +119,6 @@ struct StateLayout {
 };
 
 class LinearisedScene;
-namespace kernel {
-struct PairLaw;
-}
 
 class Dynamics {
  public:
@@ -140,8 +131,6 @@ class Dynamics {
   const StateLayout& layout() const { return layout_; }
   bool spins() const { return opt_.spins; }
   const SceneOptions& options() const { return opt_; }
-  /// A smooth band is on (SceneOptions::smooth_band with events).
-  bool banded() const { return opt_.events && opt_.smooth_band > 0.0; }
   const physics::PowerLawContact& law() const { return law_; }
   /// Flow start-up: the reference strain grows as gamma(t) = gamma + gamma_dot t, images move
   /// with gamma_dot Ly, and velocities are taken relative to the affine flow of the reference,
@@ -285,27 +274,23 @@ class Dynamics {
   void for_each_pair(const double* y, F&& visit) const;
   /// One pair's terms of the Newton blocks K and H (triplets), and the blocks' start and end.
   void newton_pair(Triplets& tk, Triplets& th, const ReferencePair& p, const PairGeometry& g, bool in, double dp,
-                   double c, const kernel::PairLaw& lw) const;
+                   double c) const;
   void newton_start(Triplets& tk, Triplets& th) const;
   void newton_finish(const Triplets& tk, const Triplets& th, Eigen::SparseMatrix<double>& K,
                      Eigen::SparseMatrix<double>& H) const;
   PairGeometry geometry(const ReferencePair& p, const double* y, double gamma) const;
   void complete(ReferencePair& p) const;
-  Vec2 force_change(const ReferencePair& p, const PairGeometry& g, const kernel::PairLaw& lw) const;
+  Vec2 force_change(const ReferencePair& p, const PairGeometry& g) const;
   /// d f_i / d dr of a pair's elastic force at the packing before the strain.
   Mat2 linear_stiffness(const ReferencePair& p) const;
   /// Relative surface velocity at the contact of pair p with tangent t (v, w point into y).
   Vec2 contact_velocity(const ReferencePair& p, const Vec2& t, const double* v, const double* w) const;
   /// Viscous force on disk i of pair p, f^v = -tau0 k(delta) dv^c (Eq. 4), for contact normal
   /// nhat (tangent its left perpendicular) and overlap delta.
-  Vec2 viscous_force(const ReferencePair& p, const Vec2& nhat, double delta, const double* v, const double* w,
-                     const kernel::PairLaw& lw) const;
+  Vec2 viscous_force(const ReferencePair& p, const Vec2& nhat, double delta, const double* v, const double* w) const;
   /// Kinetic energy into o; returns sum_i m_i v~_i v~_i^T (v, w point into y).
   Mat2 kinetic_part(const double* v, const double* w, Observation& o) const;
   bool in_contact(std::size_t k, double delta) const;
-  /// The law of pair k (internal type of dynamics_kernel.hpp): the banded law for a pair given
-  /// up as grazing in a scene with a smooth band, else the continued law (also for k out of range).
-  kernel::PairLaw pair_law(std::size_t k) const;
   /// The reference at (t, y): the strain and its rate of the path at t, or under stress control
   /// those y holds. Every public evaluation starts here.
   void at(double t, const double* y) const {
@@ -344,7 +329,6 @@ class Dynamics {
   mutable std::vector<double> base_;  ///< scratch of rhs: forces before the strain
   Vec2Array u_build_;
   std::uint64_t pattern_version_ = 0;
-  physics::BandedContact band_;
   std::size_t rebuilds_ = 0;
   /// The packing's contacts before the strain (delta0 > 0), sorted by (i, j), with f0 d0^T; and the
   /// sum of f0 d0^T over those no longer among the candidate pairs (separated by more than the

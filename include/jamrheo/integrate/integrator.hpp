@@ -85,9 +85,6 @@ class Integrator {
   virtual void interpolate(double t, Eigen::VectorXd& out) const = 0;
   /// Which root functions crossed at the last kEvent: +1 rising, -1 falling, 0 none.
   virtual std::vector<int> roots_found() const { return {}; }
-  /// Go on without a restart after modes changed that the right-hand side does not read (a
-  /// smooth band): the root directions are taken anew from the dynamics.
-  virtual void update_roots() {}
   /// Size of the last step taken (0 where there are no steps).
   virtual double last_step() const = 0;
   virtual SolverStats stats() const = 0;

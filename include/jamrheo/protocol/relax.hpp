@@ -40,10 +40,6 @@ struct RelaxOptions {
   /// reinstate_band * atol at a step: it has left the switching surface (a rattler that leaves
   /// the neighbour it chattered against, or is pressed into it). 0: never.
   double reinstate_band = 10.0;
-  /// Half-width of the smooth band about delta = 0 in units of atol (SceneOptions::smooth_band):
-  /// inside it the contact law is C^2, so that crossings need no restart; 0: the hybrid system,
-  /// every crossing a restart.
-  double smooth_band = 0.0;
   /// A configuration frame (positions, velocities, spins, box) at every frame_every-th output,
   /// counting from the first, and at the last (0: none).
   std::int64_t frame_every = 0;
