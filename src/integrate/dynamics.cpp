@@ -24,6 +24,8 @@ Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, do
     inertia_[i] = packing.inertia(i);
   }
   if (opt_.linearised) opt_.events = false;
+  if (!(opt_.hysteresis >= 0.0) || !std::isfinite(opt_.hysteresis))
+    throw std::invalid_argument("SceneOptions::hysteresis must be finite and >= 0");
   layout_ = {n_, opt_.spins, false};
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(layout_.size());
   rebuild(0.0, zero.data());  // the path is the fixed strain gamma

@@ -51,6 +51,7 @@ integrate::SceneOptions scene_of(const RelaxOptions& opt, double atol) {
   integrate::SceneOptions scene = opt.scene;
   if (opt.integrator == integrate::IntegratorKind::kVerlet) scene.events = false;
   if (scene.events && opt.graze_band) scene.graze_band = atol;
+  if (scene.events) scene.hysteresis = opt.hysteresis * atol;
   return scene;
 }
 

@@ -43,6 +43,13 @@ struct SceneOptions {
   /// |delta| < graze_band, the Filippov sliding motion in the limit of a vanishing band; the
   /// elastic force still follows the sign of delta. 0: the dashpot too follows the sign.
   double graze_band = 0.0;
+  /// With contact events: the half-width eta (in overlap) of the hysteresis of the contact modes
+  /// (docs/model.md "Contact events"). A pair in contact leaves it when delta falls to -eta, one
+  /// out of contact enters when delta rises to +eta; in between its law is that of its mode (the
+  /// continued law in contact, nothing out of it), an error of at most k(eta) eta in its force.
+  /// A pair that grazes delta = 0 by less than eta (a rattler carried by a neighbour) then
+  /// changes no mode and costs no restart. 0: modes switch at delta = 0.
+  double hysteresis = 0.0;
 };
 
 /// One candidate pair: disks i < j, the image n of j, pair vector d0 in the packing before the
@@ -201,7 +208,9 @@ class Dynamics {
   /// Stress, energies and contacts at (t, y).
   Observation observe(double t, const double* y) const;
 
-  /// Root functions: the overlap delta of every candidate pair (a pair that is sliding returns 1).
+  /// Root functions: the overlap of every candidate pair less the threshold of its mode,
+  /// delta + eta in contact and delta - eta out of it (SceneOptions::hysteresis; a pair that is
+  /// sliding returns 1).
   void overlaps(double t, const double* y, double* g) const;
   double overlap(std::size_t pair, double t, const double* y) const;
   /// d delta / dt of a pair.

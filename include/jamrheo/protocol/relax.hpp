@@ -40,6 +40,10 @@ struct RelaxOptions {
   /// reinstate_band * atol at a step: it has left the switching surface (a rattler that leaves
   /// the neighbour it chattered against, or is pressed into it). 0: never.
   double reinstate_band = 10.0;
+  /// Half-width of the hysteresis of the contact modes in units of atol
+  /// (SceneOptions::hysteresis): modes switch at delta = -hysteresis * atol (breaking) and
+  /// +hysteresis * atol (making). 0: at delta = 0.
+  double hysteresis = 0.0;
   /// A configuration frame (positions, velocities, spins, box) at every frame_every-th output,
   /// counting from the first, and at the last (0: none).
   std::int64_t frame_every = 0;

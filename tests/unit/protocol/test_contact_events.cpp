@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "jamrheo/integrate/dynamics.hpp"
+#include "jamrheo/integrate/stiff_integrator.hpp"
 #include "jamrheo/protocol/contact_events.hpp"
 
 using namespace jamrheo;
@@ -104,4 +105,61 @@ TEST_CASE("a grazing pair gets its root function back once its overlap leaves th
   CHECK(book.track(0.0, y.data(), 1.5e-3) == 1);
   CHECK(d.modes()[0] == 1);
   CHECK(d.root_directions()[0] == -1);
+}
+
+TEST_CASE("with a hysteresis eta a pair's root function is its overlap less its mode's threshold") {
+  const double delta = 1e-3, eta = 2e-3;
+  integrate::SceneOptions so;
+  so.hysteresis = eta;
+  integrate::Dynamics d(two_disks(delta), {2.0, 1.0}, 0.0, so);
+  REQUIRE(d.modes()[0] == 1);
+  const Eigen::VectorXd y = Eigen::VectorXd::Zero(d.size());
+  std::vector<double> g(1);
+  d.overlaps(0.0, y.data(), g.data());
+  CHECK(g[0] == doctest::Approx(delta + eta).epsilon(1e-9));  // in contact: breaks at delta = -eta
+  Eigen::VectorXd f(d.size());
+  d.rhs(0.0, y.data(), f.data());
+  CHECK(f.norm() > 0.0);
+  d.set_mode(0, false);
+  d.overlaps(0.0, y.data(), g.data());
+  CHECK(g[0] == doctest::Approx(delta - eta).epsilon(1e-9));  // out: makes at delta = +eta
+  // Overlapping by less than eta and out of contact: no force, nothing to correct; the
+  // observables still count the overlap as a contact (they count by the sign of delta).
+  d.rhs(0.0, y.data(), f.data());
+  CHECK(f.norm() == 0.0);
+  CHECK(d.observe(0.0, y.data()).contacts == 1);
+  protocol::ContactEventBook book(d, 20);
+  std::vector<protocol::ContactEvent> log;
+  std::int64_t retired = 0;
+  CHECK(book.sweep(1.0, 0.0, y.data(), 0, log, retired) == 0);
+  // Beyond the threshold the sweep corrects the mode.
+  integrate::SceneOptions narrow = so;
+  narrow.hysteresis = 0.5 * delta;
+  integrate::Dynamics d2(two_disks(delta), {2.0, 1.0}, 0.0, narrow);
+  d2.set_mode(0, false);
+  protocol::ContactEventBook book2(d2, 20);
+  CHECK(book2.sweep(1.0, 0.0, y.data(), 0, log, retired) == 1);
+  CHECK(d2.modes()[0] == 1);
+}
+
+TEST_CASE("with a hysteresis eta two disks that approach make contact where delta reaches +eta, not 0") {
+  // Apart by a gap, disk 1 moving towards disk 0: the root finder stops at delta = eta.
+  const double eta = 1e-4;
+  integrate::SceneOptions so;
+  so.hysteresis = eta;
+  so.spins = false;
+  integrate::Dynamics d(two_disks(-1e-3), {2.0, 1.0}, 0.0, so);
+  REQUIRE(d.modes()[0] == 0);
+  integrate::StiffOptions co;
+  co.rtol = 1e-10;
+  co.atol = Eigen::VectorXd::Constant(d.size(), 1e-14);
+  const auto in = integrate::make_stiff_integrator(d, co);
+  Eigen::VectorXd y0 = Eigen::VectorXd::Zero(d.size());
+  y0[d.v_index(1)] = -1e-3;  // closes the gap of 1.2e-3 in about 1.2 tau0
+  in->start(0.0, y0);
+  integrate::StiffIntegrator::StepOutcome out{};
+  while ((out = in->step()) != integrate::StiffIntegrator::StepOutcome::kRoot) REQUIRE(in->t() < 10.0);
+  REQUIRE(in->roots_found()[0] == 1);
+  CHECK(d.overlap(0, in->t(), in->y().data()) == doctest::Approx(eta).epsilon(1e-6));
+  CHECK(d.modes()[0] == 0);  // the caller flips the mode
 }

@@ -178,6 +178,7 @@ TEST_CASE("--resume keeps the keys that define a run, and only those") {
                                        "graze_band",
                                        "max_pair_events",
                                        "reinstate_band",
+                                       "hysteresis",
                                        "frame_every"};
   CHECK(fixed == defining);
   const auto stored = protocol::relax_keys();
