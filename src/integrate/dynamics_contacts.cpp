@@ -148,7 +148,7 @@ void Dynamics::overlaps(double t, const double* y, double* g) const {
   at(t, y);
   const double eta = opt_.hysteresis;
   for (std::size_t k = 0; k < pairs_.size(); ++k)
-    g[k] = sliding_[k] ? 1.0 : geometry(pairs_[k], y, gamma_).delta - (mode_[k] ? 0.0 : eta);
+    g[k] = sliding_[k] ? 1.0 : geometry(pairs_[k], y, gamma_).delta + (mode_[k] ? eta : -eta);
 }
 
 std::vector<int> Dynamics::root_directions() const {

@@ -64,7 +64,7 @@ std::size_t ContactEventBook::sweep(double t, double gamma, const double* y, std
     const double d = dyn_->overlap(k, t, y);
     const bool in = dyn_->modes()[k] != 0;
     const double eta = dyn_->options().hysteresis;
-    if ((in && d < 0.0) || (!in && d > eta)) {
+    if ((in && d < -eta) || (!in && d > eta)) {
       if (cross(k, !in, t, gamma, y, steps, log)) ++retired;
       ++n;
     }
