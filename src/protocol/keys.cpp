@@ -99,7 +99,8 @@ const Binder<RelaxOptions>& run_key_binder() {
           .fixed()
           .real("hysteresis", &R::hysteresis, 0, 1e6, "atol",
                 "a contact breaks when delta falls to -hysteresis * atol and makes when it rises to +hysteresis * atol "
-                "(0: both at delta = 0); a pair grazing delta = 0 by less costs no restart")
+                "(0: both at delta = 0); a pair grazing delta = 0 by less costs no restart, but a rattler touching a "
+                "neighbour is carried by it, which biases n_cc upwards (docs/model.md)")
           .fixed()
           .integer("frame_every", &R::frame_every, 0, 1e9,
                    "store a configuration frame (H5MD, /particles) at every k-th output and the last (0: none)")
