@@ -4,12 +4,19 @@
 # per solve, and the rank-2 update of a factor (cholmod_updown) by one contact against a
 # refactorisation. SIZES="256 1024" limits the sizes.
 # Installs Debian's libsuitesparse-dev if it is missing (CHOLMOD is not a dependency of jamrheo).
+# BLAS=openblas installs Debian's OpenBLAS (libopenblas0-pthread), which then becomes the system's
+# BLAS through Debian's alternatives, and runs it on one thread; otherwise the BLAS installed.
 # Usage: benchmarks/factorisation.sh [build] [out/factorisation]   (a few seconds after the build)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 B=$(realpath "${1:-build}")
 out=${2:-out/factorisation}
 [ -f /usr/include/suitesparse/cholmod.h ] || apt-get install -y libsuitesparse-dev >/dev/null
+if [ "${BLAS:-}" = openblas ]; then
+  dpkg -s libopenblas0-pthread >/dev/null 2>&1 || apt-get install -y libopenblas0-pthread >/dev/null
+  export OPENBLAS_NUM_THREADS=1
+fi
+echo "BLAS: $(readlink -f /usr/lib/x86_64-linux-gnu/libblas.so.3)"
 mkdir -p "$out"
 c++ -std=c++17 -O3 -DNDEBUG -I"$here/include" -isystem /usr/include/eigen3 -isystem /usr/include/suitesparse \
   -isystem /usr/include/hdf5/serial "$here/benchmarks/factorisation.cpp" -o "$out/factorisation" "$B/libjamrheo.a" \
