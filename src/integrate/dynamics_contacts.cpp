@@ -146,9 +146,13 @@ double Dynamics::overlap_rate(std::size_t pair, double t, const double* y) const
 
 void Dynamics::overlaps(double t, const double* y, double* g) const {
   at(t, y);
-  const double eta = opt_.hysteresis;
+  // A sliding pair's value needs no geometry.
   for (std::size_t k = 0; k < pairs_.size(); ++k)
-    g[k] = sliding_[k] ? 1.0 : geometry(pairs_[k], y, gamma_).delta + (mode_[k] ? eta : -eta);
+    g[k] = sliding_[k] ? 1.0 : switching_at(k, geometry(pairs_[k], y, gamma_).delta);
+}
+
+double Dynamics::switching(std::size_t pair, double t, const double* y) const {
+  return switching_at(pair, overlap(pair, t, y));
 }
 
 std::vector<int> Dynamics::root_directions() const {

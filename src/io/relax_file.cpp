@@ -319,7 +319,6 @@ RelaxFile read_relax(const std::string& path) {
   const auto columns = sample_columns(loading, r.G0, d.packing.size());
   // The first column (t) sets the number of samples; every other has as many.
   std::size_t ns = 0;
-
   bool rate_stored = false;
   for (const auto& col : columns) {
     if (col.real_field) {

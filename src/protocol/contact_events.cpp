@@ -61,10 +61,9 @@ std::size_t ContactEventBook::sweep(double t, double gamma, const double* y, std
   std::size_t n = 0;
   for (std::size_t k = 0; k < dyn_->pairs().size(); ++k) {
     if (dyn_->sliding(k)) continue;
-    const double d = dyn_->overlap(k, t, y);
+    const double g = dyn_->switching(k, t, y);
     const bool in = dyn_->modes()[k] != 0;
-    const double eta = dyn_->options().hysteresis;
-    if ((in && d < -eta) || (!in && d > eta)) {
+    if ((in && g < 0.0) || (!in && g > 0.0)) {
       if (cross(k, !in, t, gamma, y, steps, log)) ++retired;
       ++n;
     }

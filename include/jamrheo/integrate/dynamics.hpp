@@ -212,6 +212,9 @@ class Dynamics {
   /// delta + eta in contact and delta - eta out of it (SceneOptions::hysteresis; a pair that is
   /// sliding returns 1).
   void overlaps(double t, const double* y, double* g) const;
+  /// Root function of one pair, as overlaps() gives it: its mode is out of step with its
+  /// overlap where it is negative in contact or positive out of contact.
+  double switching(std::size_t pair, double t, const double* y) const;
   double overlap(std::size_t pair, double t, const double* y) const;
   /// d delta / dt of a pair.
   double overlap_rate(std::size_t pair, double t, const double* y) const;
@@ -300,6 +303,11 @@ class Dynamics {
   /// Kinetic energy into o; returns sum_i m_i v~_i v~_i^T (v, w point into y).
   Mat2 kinetic_part(const double* v, const double* w, Observation& o) const;
   bool in_contact(std::size_t k, double delta) const;
+  /// The root function of pair k at overlap delta (after at(t, y)).
+  double switching_at(std::size_t k, double delta) const {
+    if (sliding_[k]) return 1.0;
+    return mode_[k] ? delta + opt_.hysteresis : delta - opt_.hysteresis;
+  }
   /// The reference at (t, y): the strain and its rate of the path at t, or under stress control
   /// those y holds. Every public evaluation starts here.
   void at(double t, const double* y) const {
