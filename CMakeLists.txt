@@ -13,6 +13,11 @@ option(JAMRHEO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(JAMRHEO_BUILD_TESTS "Build the doctest suites" ON)
 option(JAMRHEO_MPI "Build `jamrheo ensemble` with MPI (OpenMPI) when it is found" ON)
 option(JAMRHEO_FUZZ "Build libFuzzer targets (clang, with JAMRHEO_SANITIZE; scripts/fuzz.sh)" OFF)
+option(JAMRHEO_PYTHON "Build the Python module (pybind11) into <build>/python, for /usr/bin/python3" ON)
+# Not under the sanitizers: an instrumented module cannot be loaded into an uninstrumented python.
+if(JAMRHEO_SANITIZE)
+  set(JAMRHEO_PYTHON OFF)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
@@ -137,6 +142,34 @@ set_target_properties(jamrheo_cli PROPERTIES OUTPUT_NAME jamrheo)
 target_link_libraries(jamrheo_cli PRIVATE jamrheo_commands CLI11::CLI11 jamrheo_warnings jamrheo_sanitize)
 message(STATUS "jamrheo ensemble over MPI: ${MPI_C_FOUND}")
 
+# The Python module: python/module.cpp over the runner layer and the subcommands' library, with
+# the package python/jamrheo beside it in <build>/python (PYTHONPATH=<build>/python).
+if(JAMRHEO_PYTHON)
+  if(EXISTS /usr/bin/python3 AND NOT DEFINED Python_EXECUTABLE)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python COMPONENTS Interpreter Development)
+  find_package(pybind11 CONFIG)
+  if(pybind11_FOUND AND Python_FOUND)
+    # The static libraries go into a shared module; -fno-semantic-interposition keeps their
+    # calls as the executable's (inlined, not through the PLT).
+    set_target_properties(jamrheo jamrheo_commands PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    target_compile_options(jamrheo PRIVATE -fno-semantic-interposition)
+    target_compile_options(jamrheo_commands PRIVATE -fno-semantic-interposition)
+    pybind11_add_module(jamrheo_python MODULE python/module.cpp)
+    set_target_properties(jamrheo_python PROPERTIES OUTPUT_NAME _jamrheo
+                                                    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/jamrheo)
+    target_link_libraries(jamrheo_python PRIVATE jamrheo_commands fmt::fmt jamrheo_warnings)
+    add_custom_command(TARGET jamrheo_python POST_BUILD
+                       COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/python/jamrheo/__init__.py
+                               ${CMAKE_BINARY_DIR}/python/jamrheo/__init__.py)
+    message(STATUS "jamrheo Python module: ${CMAKE_BINARY_DIR}/python (${Python_EXECUTABLE})")
+  else()
+    message(STATUS "jamrheo Python module: not built (install pybind11-dev and python3-dev)")
+  endif()
+endif()
+
 if(JAMRHEO_BUILD_TESTS)
   find_package(doctest REQUIRED)
   enable_testing()
@@ -172,6 +205,12 @@ if(JAMRHEO_BUILD_TESTS)
   # docs/file-formats.md's run-file layout against files the writer makes.
   add_test(NAME docs_formats COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/gen_formats_doc.py
                                      $<TARGET_FILE:jamrheo_cli> --check)
+  if(TARGET jamrheo_python)
+    # The Python module under pytest (tests/python/).
+    add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/python)
+    set_tests_properties(python PROPERTIES LABELS "python" ENVIRONMENT
+                         "PYTHONPATH=${CMAKE_BINARY_DIR}/python;JAMRHEO_CLI=$<TARGET_FILE:jamrheo_cli>" TIMEOUT 900)
+  endif()
   add_test(NAME faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/faults.sh $<TARGET_FILE:jamrheo_cli> 20)
   set_tests_properties(faults PROPERTIES LABELS "faults" TIMEOUT 1800)
 

@@ -149,11 +149,11 @@ int run(int argc, char** argv) {
   info->add_option("file", info_in, "packing HDF5 file")->required();
 
   std::string mod_in;
-  double dgamma = 1e-7;
+  double dgamma = runner::kModulusStrain;
   auto* mod = app.add_subcommand("modulus", "G0 by strain step and re-minimisation, and from the Hessian");
   mod->add_option("file", mod_in, "packing HDF5 file")->required();
-  mod->add_option("--dgamma", dgamma, "strain step of the re-minimisation (default 1e-7)")
-      ->check(CLI::Range(1e-15, 1e-2));
+  mod->add_option("--dgamma", dgamma,
+                  fmt::format("strain step of the re-minimisation (default {:g})", runner::kModulusStrain));
 
   std::string exp_in, exp_out, exp_format, imp_in, imp_out, imp_format;
   const std::string formats = fmt::format(
@@ -323,9 +323,7 @@ int run(int argc, char** argv) {
     }
     if (info->parsed()) return cli::run_info(info_in);
     if (mod->parsed()) {
-      // CLI11's range check lets NaN through (every comparison with it is false).
-      if (!std::isfinite(dgamma))
-        throw InputError(fmt::format("--dgamma = {} is not a number in 1e-15 ... 0.01", dgamma));
+      runner::check_modulus_strain(dgamma, "--dgamma");
       return cli::run_modulus(mod_in, dgamma);
     }
     if (exp->parsed()) {

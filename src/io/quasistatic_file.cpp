@@ -8,6 +8,51 @@
 
 namespace jamrheo::io {
 
+std::vector<StepColumn> step_columns() {
+  using S = protocol::QuasistaticStep;
+  auto real = [](const char* name, double S::*field, const char* units, const char* what) {
+    StepColumn c;
+    c.name = name;
+    c.units = units;
+    c.what = what;
+    c.real = field;
+    return c;
+  };
+  auto count = [](const char* name, std::int64_t S::*field, const char* what) {
+    StepColumn c;
+    c.name = name;
+    c.what = what;
+    c.count = field;
+    return c;
+  };
+  StepColumn ratio;
+  ratio.name = "sigma_over_G0_gamma";
+  ratio.what = "effective modulus (sigma - sigma(0)) / (G0 gamma)";
+  ratio.derived = [](const S& s, double G0) { return s.gamma > 0 ? s.dsigma_xy / (G0 * s.gamma) : 1.0; };
+  return {
+      real("gamma", &S::gamma, "", "accumulated shear strain"),
+      real("sigma_xy", &S::sigma_xy, "k0", "shear stress (Eq. 5)"),
+      real("dsigma_xy", &S::dsigma_xy, "k0", "shear stress minus its value at gamma = 0"),
+      ratio,
+      real("p", &S::p, "k0", "pressure"),
+      real("energy", &S::energy, "k0 (mean diameter)^2", "elastic energy"),
+      real("soft_mode", &S::soft_mode, "k0",
+           "lowest non-trivial eigenvalue of the backbone Hessian (rattlers, translations removed; NaN: not computed)"),
+      real("energy_affine", &S::energy_affine, "k0 (mean diameter)^2",
+           "elastic energy right after the affine step, before re-minimisation"),
+      real("z", &S::z, "", "contact number without rattlers"),
+      real("n_cc", &S::n_cc, "", "(N_make + N_break) / N against gamma = 0"),
+      real("max_force", &S::max_force, "k0", "residual max|F| after re-minimisation"),
+      count("contacts", &S::contacts, "overlapping pairs"),
+      count("n_make", &S::n_make, "contacts present now and not at gamma = 0"),
+      count("n_break", &S::n_break, "contacts present at gamma = 0 and not now"),
+      count("changed", &S::changed, "contacts made or broken since the previous step"),
+      count("fire_iterations", &S::fire_iterations, "FIRE iterations of the step"),
+      count("newton_iterations", &S::newton_iterations, "Newton iterations of the step"),
+      count("plastic", &S::plastic, "1 if the elastic energy dropped in the step"),
+  };
+}
+
 void write_quasistatic(const std::string& path, const State& packing, double alpha, const protocol::QuasistaticRun& run,
                        const Meta& meta) {
   write_atomically(path, [&](Hdf5File& f) {
@@ -28,58 +73,19 @@ void write_quasistatic(const std::string& path, const State& packing, double alp
     f.set_attr(g, "message", run.message);
     f.set_attr(g, "wall_seconds", run.wall);
     f.set_attr(g, "schedule", std::string(name(run.options.schedule)));
-    auto real = [&](const char* name, auto get, const char* units, const char* what) {
-      std::vector<double> v;
-      v.reserve(S.size());
-      for (const auto& s : S) v.push_back(get(s));
-      f.write(g + "/" + name, v, {n}, units, what);
-    };
-    auto integer = [&](const char* name, auto get, const char* what) {
-      std::vector<std::int64_t> v;
-      v.reserve(S.size());
-      for (const auto& s : S) v.push_back(get(s));
-      f.write(g + "/" + name, v, {n}, "", what);
-    };
-    real(
-        "gamma", [](auto& s) { return s.gamma; }, "", "accumulated shear strain");
-    real(
-        "sigma_xy", [](auto& s) { return s.sigma_xy; }, "k0", "shear stress (Eq. 5)");
-    real(
-        "dsigma_xy", [](auto& s) { return s.dsigma_xy; }, "k0", "shear stress minus its value at gamma = 0");
-    const double G0 = run.G0;
-    real(
-        "sigma_over_G0_gamma", [G0](auto& s) { return s.gamma > 0 ? s.dsigma_xy / (G0 * s.gamma) : 1.0; }, "",
-        "effective modulus (sigma - sigma(0)) / (G0 gamma)");
-    real(
-        "p", [](auto& s) { return s.p; }, "k0", "pressure");
-    real(
-        "energy", [](auto& s) { return s.energy; }, "k0 (mean diameter)^2", "elastic energy");
-    real(
-        "soft_mode", [](auto& s) { return s.soft_mode; }, "k0",
-        "lowest non-trivial eigenvalue of the backbone Hessian (rattlers, translations removed; NaN: not computed)");
-    real(
-        "energy_affine", [](auto& s) { return s.energy_affine; }, "k0 (mean diameter)^2",
-        "elastic energy right after the affine step, before re-minimisation");
-    real(
-        "z", [](auto& s) { return s.z; }, "", "contact number without rattlers");
-    real(
-        "n_cc", [](auto& s) { return s.n_cc; }, "", "(N_make + N_break) / N against gamma = 0");
-    real(
-        "max_force", [](auto& s) { return s.max_force; }, "k0", "residual max|F| after re-minimisation");
-    integer(
-        "contacts", [](auto& s) { return s.contacts; }, "overlapping pairs");
-    integer(
-        "n_make", [](auto& s) { return s.n_make; }, "contacts present now and not at gamma = 0");
-    integer(
-        "n_break", [](auto& s) { return s.n_break; }, "contacts present at gamma = 0 and not now");
-    integer(
-        "changed", [](auto& s) { return s.changed; }, "contacts made or broken since the previous step");
-    integer(
-        "fire_iterations", [](auto& s) { return s.fire_iterations; }, "FIRE iterations of the step");
-    integer(
-        "newton_iterations", [](auto& s) { return s.newton_iterations; }, "Newton iterations of the step");
-    integer(
-        "plastic", [](auto& s) { return s.plastic; }, "1 if the elastic energy dropped in the step");
+    for (const auto& c : step_columns()) {
+      if (c.count) {
+        std::vector<std::int64_t> v;
+        v.reserve(S.size());
+        for (const auto& st : S) v.push_back(st.*c.count);
+        f.write(g + "/" + c.name, v, {n}, c.units, c.what);
+      } else {
+        std::vector<double> v;
+        v.reserve(S.size());
+        for (const auto& st : S) v.push_back(c.real ? st.*c.real : c.derived(st, run.G0));
+        f.write(g + "/" + c.name, v, {n}, c.units, c.what);
+      }
+    }
     const auto& E = run.changes;
     const auto ne = static_cast<std::uint64_t>(E.size());
     f.create_group("/events");
@@ -104,10 +110,67 @@ void write_quasistatic(const std::string& path, const State& packing, double alp
   });
 }
 
-QuasistaticFrames read_quasistatic_frames(const std::string& path) {
+namespace {
+
+void require_quasistatic(const std::string& path) {
   if (schema_of(path) != "jamrheo/quasistatic")
     throw FileError(
         fmt::format("{}: not a jamrheo quasistatic file (attribute /schema is not 'jamrheo/quasistatic')", path));
+}
+
+}  // namespace
+
+QuasistaticFile read_quasistatic(const std::string& path) {
+  require_quasistatic(path);
+  const Hdf5File f(path, Hdf5File::Mode::kRead);
+  QuasistaticFile q;
+  q.meta = read_meta(f);
+  q.packing = read_packing_group(f, "/packing", &q.alpha);
+  auto& r = q.run;
+  const std::string g = "/quasistatic";
+  r.G0 = f.attr_double(g, "G0");
+  r.first_change_gamma = f.attr_double(g, "first_change_gamma");
+  r.plastic_events = f.attr_int(g, "plastic_events");
+  r.unjammed_steps = f.attr_int(g, "unjammed_steps");
+  r.first_unjammed_gamma = f.attr_double(g, "first_unjammed_gamma");
+  const auto status = protocol::parse_run_status(f.attr_string(g, "status"));
+  if (!status) throw FileError(fmt::format("{}:{}: unknown status '{}'", path, g, f.attr_string(g, "status")));
+  r.status = *status;
+  r.message = f.attr_string(g, "message");
+  r.wall = f.attr_double(g, "wall_seconds");
+  const auto schedule = protocol::parse_strain_schedule(f.attr_string(g, "schedule"));
+  if (!schedule) throw FileError(fmt::format("{}:{}: unknown schedule '{}'", path, g, f.attr_string(g, "schedule")));
+  r.options.schedule = *schedule;
+  const std::size_t n = f.read_doubles(g + "/gamma").size();
+  r.steps.assign(n, protocol::QuasistaticStep{});
+  for (const auto& c : step_columns()) {
+    if (!c.real && !c.count) continue;  // derived
+    const std::string name = g + "/" + c.name;
+    if (c.count) {
+      const auto v = f.read_ints(name);
+      if (v.size() != n) throw FileError(fmt::format("{}:{}: {} values for {} steps", path, name, v.size(), n));
+      for (std::size_t k = 0; k < n; ++k) r.steps[k].*c.count = v[k];
+    } else {
+      const auto v = f.read_doubles(name);
+      if (v.size() != n) throw FileError(fmt::format("{}:{}: {} values for {} steps", path, name, v.size(), n));
+      for (std::size_t k = 0; k < n; ++k) r.steps[k].*c.real = v[k];
+    }
+  }
+  const auto step = f.read_ints("/events/step"), i = f.read_ints("/events/i"), j = f.read_ints("/events/j"),
+             kind = f.read_ints("/events/kind");
+  const auto gam = f.read_doubles("/events/gamma");
+  const std::size_t ne = step.size();
+  if (i.size() != ne || j.size() != ne || kind.size() != ne || gam.size() != ne)
+    throw FileError(fmt::format("{}:/events: its datasets differ in length", path));
+  for (std::size_t k = 0; k < ne; ++k)
+    r.changes.push_back({step[k], gam[k], static_cast<std::int32_t>(i[k]), static_cast<std::int32_t>(j[k]),
+                         static_cast<std::int32_t>(kind[k])});
+  r.frames = read_frames(f, g, q.packing, 0.0, n);
+  return q;
+}
+
+QuasistaticFrames read_quasistatic_frames(const std::string& path) {
+  require_quasistatic(path);
   const Hdf5File f(path, Hdf5File::Mode::kRead);
   QuasistaticFrames q;
   q.packing = read_packing_group(f, "/packing", &q.alpha);

@@ -129,17 +129,29 @@ std::string sweep_point_file(const std::string& sweep_output, std::size_t k, con
   return (dir / fmt::format("{:03d}_omega{:.3e}_gamma0{:.3e}.h5", k, p.omega, p.gamma0)).string();
 }
 
+namespace {
+
+/// A sweep and the linear response alone write their table, and a sweep its points' files: they
+/// need an output; InputError without one.
+bool out_required(const OscillateRequest& rq, const protocol::OscillationSweep& sweep) {
+  if (rq.output.empty() && (rq.linear || sweep.sweeps()))
+    throw InputError("oscillate: a sweep writes a file for each of its points and a table; give it an output");
+  return !rq.output.empty();
+}
+
+}  // namespace
+
 Oscillated oscillate(const OscillateRequest& rq, const RelaxHooks& hooks,
                      const std::function<void(const OscillatePoint&, double G0)>& on_point) {
   const auto sweep = protocol::oscillation_sweep_from(rq.keys, "oscillate options");
   const auto ro = protocol::relax_from(rq.keys, "oscillate options");
-  check_writable(rq.output);
-  const auto d = io::read_packing(rq.packing);
+  if (out_required(rq, sweep)) check_writable(rq.output);
+  const io::PackingData d = rq.packing_data ? *rq.packing_data : io::read_packing(rq.packing);
   physics::require_jammed(d.state, rq.packing, "oscillate");
   Oscillated out;
   out.sweep = rq.linear || sweep.sweeps();
   const auto lin = linear_moduli(d.state, d.alpha, ro, sweep.points);
-  const io::Meta meta{rq.argv, rq.keys.to_toml(), rq.keys.file_text(), d.meta.seed, io::utc_now(), ""};
+  const io::Meta meta = new_meta(rq.keys, rq.argv, d.meta.seed);
   if (rq.linear) {
     out.G0 = physics::shear_modulus_hessian(d.state, physics::PowerLawContact{d.alpha, 1.0}).G0;
     for (const auto& pt : sweep.points) {
@@ -162,14 +174,16 @@ Oscillated oscillate(const OscillateRequest& rq, const RelaxHooks& hooks,
   }
   for (std::size_t k = 0; k < sweep.points.size(); ++k) {
     const auto& pt = sweep.points[k];
-    RelaxRequest r{rq.packing, out.sweep ? sweep_point_file(rq.output, k, pt) : rq.output, rq.keys, false, {}, rq.argv};
+    RelaxRequest r{rq.packing, out.sweep ? sweep_point_file(rq.output, k, pt) : rq.output, rq.keys, false, {}, rq.argv,
+                   rq.packing_data};
     r.keys.set("omega", fmt::format("{}", pt.omega), "the sweep");
     r.keys.set("gamma0", fmt::format("{}", pt.gamma0), "the sweep");
     r.keys.set("omega_max", "0", "the sweep");
     r.keys.set("gamma0_max", "0", "the sweep");
     r.resume = rq.resume && fs::exists(r.output);
     if (r.resume) r.keys = protocol::oscillate_keys();
-    const Relaxed done = relax(r, hooks);
+    out.last = relax(r, hooks);
+    const Relaxed& done = out.last;
     OscillatePoint p = point_of(pt, done.run, d.state.size());
     p.file = r.output;
     p.linear = lin.at(pt.omega);

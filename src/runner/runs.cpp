@@ -69,15 +69,23 @@ void claim_outputs(const std::vector<std::string>& outputs, const std::vector<st
   }
 }
 
-Prepared prepare(const protocol::Options& keys, const std::string& output, const std::string& argv) {
-  check_writable(output);
+io::Meta new_meta(const protocol::Options& keys, const std::string& argv, std::int64_t seed) {
+  return io::Meta{argv, keys.to_toml(), keys.file_text(), seed, io::utc_now(), ""};
+}
+
+Prepared prepare_packing(const protocol::Options& keys) {
   Prepared out;
   out.options = protocol::prepare_from(keys);
   out.result = minimize::prepare_packing(out.options);
-  const auto& r = out.result;
-  const auto& o = out.observables = physics::observe_packing(r.state, out.options.alpha);
+  out.observables = physics::observe_packing(out.result.state, out.options.alpha);
+  return out;
+}
+
+void write_prepared(const std::string& output, const Prepared& p, const io::Meta& meta) {
+  const auto& r = p.result;
+  const auto& o = p.observables;
   io::Summary sum;
-  sum.add("pressure_target", out.options.pressure);
+  sum.add("pressure_target", p.options.pressure);
   sum.add("p", o.p);
   sum.add("phi", o.phi);
   sum.add("z", o.net.z);
@@ -93,8 +101,13 @@ Prepared prepare(const protocol::Options& keys, const std::string& output, const
   sum.add("newton_iterations", static_cast<std::int64_t>(r.newton_iterations));
   sum.add("seconds", r.seconds);
   for (bool b : o.net.rattler) sum.rattler.push_back(b ? 1 : 0);
-  const io::Meta meta{argv, keys.to_toml(), keys.file_text(), keys.get_int("seed"), io::utc_now(), ""};
-  io::write_packing(output, r.state, out.options.alpha, &sum, meta);
+  io::write_packing(output, r.state, p.options.alpha, &sum, meta);
+}
+
+Prepared prepare(const protocol::Options& keys, const std::string& output, const std::string& argv) {
+  check_writable(output);
+  Prepared out = prepare_packing(keys);
+  write_prepared(output, out, new_meta(keys, argv, keys.get_int("seed")));
   return out;
 }
 
@@ -126,13 +139,14 @@ void check_resumes_kind(const RelaxRequest& rq, const io::RelaxFile& d) {
 }  // namespace
 
 Relaxed relax(const RelaxRequest& rq, const RelaxHooks& hooks) {
-  State packing;
-  double alpha = 2.0;
   Relaxed out;
+  State& packing = out.packing;
+  double& alpha = out.alpha;
   protocol::RelaxRun& run = out.run;
   protocol::Options keys = rq.keys;
-  io::Meta meta;
+  io::Meta& meta = out.meta;
   if (rq.resume) {
+    if (rq.output.empty()) throw InputError("--resume needs the output file of an earlier run");
     if (!std::filesystem::exists(rq.output))
       throw FileError(
           fmt::format("{}: --resume needs the output file of an earlier run, and there is none", rq.output));
@@ -160,8 +174,8 @@ Relaxed relax(const RelaxRequest& rq, const RelaxHooks& hooks) {
     meta = d.meta;
     meta.argv += " ; resumed: " + rq.argv;
   } else {
-    check_writable(rq.output);
-    auto d = io::read_packing(rq.packing);
+    if (!rq.output.empty()) check_writable(rq.output);
+    const io::PackingData d = rq.packing_data ? *rq.packing_data : io::read_packing(rq.packing);
     physics::require_jammed(d.state, rq.packing,
                             keys.has("gamma_reverse") ? "reverse"
                             : keys.has("box_inertia") ? "creep"
@@ -188,9 +202,11 @@ Relaxed relax(const RelaxRequest& rq, const RelaxHooks& hooks) {
   protocol::RelaxCallbacks cb;
   cb.should_stop = hooks.should_stop;
   cb.progress = hooks.progress;
-  cb.checkpoint = [&](const protocol::RelaxRun& r) { io::write_relax(rq.output, packing, alpha, r, meta); };
+  if (!rq.output.empty())
+    cb.checkpoint = [&](const protocol::RelaxRun& r) { io::write_relax(rq.output, packing, alpha, r, meta); };
   protocol::relax(packing, alpha, run, cb);
-  if (run.status == protocol::RunStatus::kInterrupted) io::write_relax(rq.output, packing, alpha, run, meta);
+  if (run.status == protocol::RunStatus::kInterrupted && !rq.output.empty())
+    io::write_relax(rq.output, packing, alpha, run, meta);
   return out;
 }
 
@@ -199,19 +215,29 @@ protocol::QuasistaticRun quasistatic(const std::string& packing, const protocol:
                                      const std::function<bool()>& should_stop) {
   check_writable(output);
   const auto d = io::read_packing(packing);
-  physics::require_jammed(d.state, packing, "quasistatic");
+  return quasistatic(d, packing, keys, output, new_meta(keys, argv, d.meta.seed), should_stop);
+}
+
+protocol::QuasistaticRun quasistatic(const io::PackingData& d, const std::string& name, const protocol::Options& keys,
+                                     const std::string& output, const io::Meta& meta,
+                                     const std::function<bool()>& should_stop,
+                                     const std::function<void(const protocol::QuasistaticRun&)>& after_step) {
+  if (!output.empty()) check_writable(output);
+  physics::require_jammed(d.state, name, "quasistatic");
   protocol::QuasistaticRun run;
   run.options = protocol::quasistatic_from(keys, "quasistatic options");
-  io::Meta meta{argv, keys.to_toml(), keys.file_text(), d.meta.seed, io::utc_now(), ""};
-  auto save = [&](const protocol::QuasistaticRun& r) { io::write_quasistatic(output, d.state, d.alpha, r, meta); };
+  auto save = [&](const protocol::QuasistaticRun& r) {
+    if (!output.empty()) io::write_quasistatic(output, d.state, d.alpha, r, meta);
+  };
   // Written before the first strain (status running), then as often as the refresh clock allows.
   protocol::RefreshClock refresh(protocol::RefreshClock::kDefaultInterval);
   refresh.write([&] { save(run); });
-  auto after_step = [&](const protocol::QuasistaticRun& r) {
+  auto step = [&](const protocol::QuasistaticRun& r) {
+    if (after_step) after_step(r);
     if (refresh.due()) refresh.write([&] { save(r); });
   };
   try {
-    protocol::quasistatic(d.state, d.alpha, run, after_step, should_stop);
+    protocol::quasistatic(d.state, d.alpha, run, step, should_stop);
   } catch (const ConvergenceError&) {
     save(run);  // status failed, every strain done so far
     throw;
@@ -220,8 +246,17 @@ protocol::QuasistaticRun quasistatic(const std::string& packing, const protocol:
   return run;
 }
 
-Moduli modulus(const std::string& packing, double dgamma) {
-  const auto d = io::read_packing(packing);
+void check_modulus_strain(double dgamma, const std::string& what) {
+  // NaN fails every comparison: it is refused too.
+  if (!(dgamma >= kModulusStrainMin && dgamma <= kModulusStrainMax))
+    throw InputError(fmt::format("{} = {} is not a number in {:g} ... {:g}", what, dgamma, kModulusStrainMin,
+                                 kModulusStrainMax));
+}
+
+Moduli modulus(const std::string& packing, double dgamma) { return modulus(io::read_packing(packing), packing, dgamma); }
+
+Moduli modulus(const io::PackingData& d, const std::string& packing, double dgamma) {
+  check_modulus_strain(dgamma, "dgamma");
   const physics::PowerLawContact law{d.alpha, 1.0};
   const auto o = physics::observe_packing(d.state, d.alpha);
   Moduli m;

@@ -8,7 +8,10 @@
 //   /events           step, gamma, i, j, kind (+1 made, -1 broken since the previous step)
 //   /h5md, /particles frames with frame_every (h5md.hpp; time = the strain), and
 //                     /quasistatic/frame_sample, frame_gamma
+#include <cstdint>
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/protocol/quasistatic.hpp"
@@ -16,6 +19,16 @@
 namespace jamrheo::io {
 
 inline constexpr std::int64_t kQuasistaticSchemaVersion = 1;
+
+/// One dataset of /quasistatic, a value per strain: a field of the step (real or count), or one
+/// derived from it and G0. The writer, the reader and the Python module follow this table.
+struct StepColumn {
+  std::string name, units, what;
+  double protocol::QuasistaticStep::*real = nullptr;
+  std::int64_t protocol::QuasistaticStep::*count = nullptr;
+  std::function<double(const protocol::QuasistaticStep&, double G0)> derived;
+};
+std::vector<StepColumn> step_columns();
 
 void write_quasistatic(const std::string& path, const State& packing, double alpha, const protocol::QuasistaticRun& run,
                        const Meta& meta);
@@ -28,5 +41,14 @@ struct QuasistaticFrames {
   std::vector<protocol::Frame> frames;
 };
 QuasistaticFrames read_quasistatic_frames(const std::string& path);
+
+/// The whole file: the run (of its options only the schedule; the rest is in meta.protocol).
+struct QuasistaticFile {
+  State packing;
+  double alpha = 2.0;
+  protocol::QuasistaticRun run;
+  Meta meta;
+};
+QuasistaticFile read_quasistatic(const std::string& path);
 
 }  // namespace jamrheo::io

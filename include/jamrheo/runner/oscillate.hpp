@@ -18,13 +18,15 @@ namespace jamrheo::runner {
 
 struct OscillateRequest {
   std::string packing;
-  /// A single point: its run file. A sweep: the sweep file, with the points' run files in the
+  /// A single point: its run file ("" : none, the run is held in memory only). A sweep: the sweep file, with the points' run files in the
   /// folder of its name less .h5 (osc.h5: osc/000_omega1.000e-03_gamma01.000e-06.h5, ...).
   std::string output;
   protocol::Options keys = protocol::oscillate_keys();  ///< resolved oscillate_keys()
   bool resume = false;  ///< finished points are kept, an interrupted one continues from its checkpoint
   bool linear = false;  ///< G*(omega) of the linearised dynamics alone, no time domain
   std::string argv;
+  /// The packing itself (one a program holds in memory) instead of reading the file `packing`.
+  const io::PackingData* packing_data = nullptr;
 };
 
 struct OscillatePoint {
@@ -40,6 +42,8 @@ struct OscillatePoint {
 
 struct Oscillated {
   std::vector<OscillatePoint> points;
+  /// A single point's run (the last point's of a sweep), to be written with io::write_relax.
+  Relaxed last;
   double G0 = 0.0;
   bool sweep = false;  ///< output is a sweep file
   bool interrupted = false;
