@@ -69,7 +69,9 @@ std::vector<std::string> set_keys(protocol::Options& table, const std::string& f
     const std::string key = py::str(k).cast<std::string>();
     const std::string text = key_text(key, v);
     table.set(key, text, "keyword " + key);
-    given.push_back(key + "=" + text);
+    given.push_back(key);
+    given.back() += "=";
+    given.back() += text;
   }
   return given;
 }
@@ -112,6 +114,11 @@ std::string call_text(const std::string& fn, const std::string& packing, const s
   if (!packing.empty()) t += packing;
   for (const auto& g : given) t += (t.back() == '(' ? "" : ", ") + g;
   return t + ")";
+}
+
+/// A path argument: str or os.PathLike.
+std::string fspath(const py::object& path) {
+  return py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>();
 }
 
 // ---------------------------------------------------------------- numpy
@@ -220,7 +227,7 @@ struct Packing {
     }
     return a;
   }
-  void save(const std::string& path, bool overwrite) {
+  void save(const std::string& path, bool overwrite) const {
     runner::claim_outputs({path}, {source}, overwrite ? runner::ExistingOutput::kOverwrite : runner::ExistingOutput::kKeep);
     io::Meta meta = data.meta;
     if (meta.created.empty()) meta.created = io::utc_now();
@@ -338,6 +345,7 @@ struct Run {
     const auto C = protocol::cycle_results(r.run, r.packing.size());
     auto col = [&](const char* name, auto get) {
       std::vector<double> v;
+      v.reserve(C.size());
       for (const auto& c : C) v.push_back(static_cast<double>(get(c)));
       d[name] = vec(v);
     };
@@ -689,7 +697,7 @@ PYBIND11_MODULE(_jamrheo, m) {
   m.attr("__version__") = software_version();
 
   static py::exception<ConvergenceError> convergence(m, "ConvergenceError", PyExc_RuntimeError);
-  py::register_exception_translator([](std::exception_ptr p) {
+  py::register_exception_translator([](std::exception_ptr p) {  // NOLINT(performance-unnecessary-value-param): pybind11's signature
     try {
       if (p) std::rethrow_exception(p);
     } catch (const InputError& e) {
@@ -758,7 +766,9 @@ PYBIND11_MODULE(_jamrheo, m) {
                                if (!p.data.summary) return py::none();
                                return py::cast(*p.data.summary);
                              })
-      .def("save", &Packing::save, py::arg("path"), py::arg("overwrite") = false);
+      .def(
+          "save", [](const Packing& x, const py::object& path, bool overwrite) { x.save(fspath(path), overwrite); },
+          py::arg("path"), py::arg("overwrite") = false);
 
   py::class_<Run>(m, "Run")
       .def_property_readonly("schema", &Run::schema)
@@ -778,7 +788,9 @@ PYBIND11_MODULE(_jamrheo, m) {
       .def("_events", &Run::events)
       .def("_cycles", &Run::cycles)
       .def_property_readonly("solver", &Run::solver)
-      .def("save", &Run::save, py::arg("path"), py::arg("overwrite") = false);
+      .def(
+          "save", [](const Run& x, const py::object& path, bool overwrite) { x.save(fspath(path), overwrite); },
+          py::arg("path"), py::arg("overwrite") = false);
 
   py::class_<Quasistatic>(m, "QuasistaticRun")
       .def_property_readonly("status", [](const Quasistatic& q) { return std::string(name(q.q.run.status)); })
@@ -791,7 +803,9 @@ PYBIND11_MODULE(_jamrheo, m) {
       .def_property_readonly("protocol", [](const Quasistatic& q) { return q.q.meta.protocol; })
       .def("_steps", &Quasistatic::steps)
       .def("_changes", &Quasistatic::changes)
-      .def("save", &Quasistatic::save, py::arg("path"), py::arg("overwrite") = false);
+      .def(
+          "save", [](const Quasistatic& x, const py::object& path, bool overwrite) { x.save(fspath(path), overwrite); },
+          py::arg("path"), py::arg("overwrite") = false);
 
   m.def("prepare", &prepare, py::arg("file"), py::arg("keys"));
   m.def("dynamics", &dynamics, py::arg("protocol"), py::arg("packing"), py::arg("output"), py::arg("file"),
