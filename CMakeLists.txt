@@ -166,7 +166,8 @@ if(JAMRHEO_PYTHON)
                                ${CMAKE_BINARY_DIR}/python/jamrheo/__init__.py)
     message(STATUS "jamrheo Python module: ${CMAKE_BINARY_DIR}/python (${Python_EXECUTABLE})")
   else()
-    message(STATUS "jamrheo Python module: not built (install pybind11-dev and python3-dev)")
+    message(FATAL_ERROR "the Python module needs pybind11 and the Python headers: install pybind11-dev and "
+                        "python3-dev (scripts/setup.sh does), or configure with -DJAMRHEO_PYTHON=OFF")
   endif()
 endif()
 
