@@ -109,6 +109,8 @@ add_library(jamrheo
   src/runner/sample.cpp
   src/runner/cost_model.cpp
   src/runner/draw.cpp
+  src/runner/stop_signals.cpp
+  src/runner/ensemble.cpp
 )
 target_include_directories(jamrheo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(jamrheo SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
@@ -119,24 +121,25 @@ target_link_libraries(jamrheo
   PRIVATE fmt::fmt tomlplusplus::tomlplusplus SUNDIALS::cvode SUNDIALS::arkode ${HDF5_C_LIBRARIES} jamrheo_warnings
           jamrheo_sanitize)
 target_link_libraries(jamrheo INTERFACE jamrheo_sanitize)
-
-# The subcommands, as a library of their own: the executable's main wires them to the command
-# line, and the fuzz targets call their readers.
-add_library(jamrheo_commands STATIC src/cli/commands.cpp src/cli/ensemble.cpp src/cli/plots.cpp
-                                    src/cli/stop_signals.cpp)
-target_include_directories(jamrheo_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
-target_link_libraries(jamrheo_commands PUBLIC jamrheo fmt::fmt PRIVATE tomlplusplus::tomlplusplus jamrheo_warnings
-                                                                jamrheo_sanitize)
+# A study over MPI ranks (runner/ensemble.cpp) when OpenMPI is found; local worker processes always.
 find_package(Threads REQUIRED)
-target_compile_definitions(jamrheo_commands PRIVATE JAMRHEO_PYTHON_DIR="${CMAKE_CURRENT_SOURCE_DIR}/src/analysis")
-target_link_libraries(jamrheo_commands PUBLIC Threads::Threads)
+target_link_libraries(jamrheo PUBLIC Threads::Threads)
 if(JAMRHEO_MPI)
   find_package(MPI COMPONENTS C)
   if(MPI_C_FOUND)
-    target_link_libraries(jamrheo_commands PUBLIC MPI::MPI_C)
-    target_compile_definitions(jamrheo_commands PRIVATE JAMRHEO_HAVE_MPI OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+    target_link_libraries(jamrheo PRIVATE MPI::MPI_C)
+    set_source_files_properties(src/runner/ensemble.cpp PROPERTIES COMPILE_DEFINITIONS
+                                "JAMRHEO_HAVE_MPI;OMPI_SKIP_MPICXX;MPICH_SKIP_MPICXX")
   endif()
 endif()
+
+# The subcommands, as a library of their own: the executable's main wires them to the command
+# line, and the fuzz targets call their readers.
+add_library(jamrheo_commands STATIC src/cli/commands.cpp src/cli/plots.cpp)
+target_include_directories(jamrheo_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
+target_link_libraries(jamrheo_commands PUBLIC jamrheo fmt::fmt PRIVATE tomlplusplus::tomlplusplus jamrheo_warnings
+                                                                jamrheo_sanitize)
+target_compile_definitions(jamrheo_commands PRIVATE JAMRHEO_PYTHON_DIR="${CMAKE_CURRENT_SOURCE_DIR}/src/analysis")
 add_executable(jamrheo_cli src/cli/main.cpp)
 set_target_properties(jamrheo_cli PROPERTIES OUTPUT_NAME jamrheo)
 target_link_libraries(jamrheo_cli PRIVATE jamrheo_commands CLI11::CLI11 jamrheo_warnings jamrheo_sanitize)

@@ -1,5 +1,5 @@
-// The Python module's native part, `jamrheo._jamrheo`: the runner layer (runner/runs.hpp and
-// oscillate.hpp, the study's ensemble and analysis) bound for Python, with packings and results as
+// The Python module's native part, `jamrheo._jamrheo`: the runner layer (runner/runs.hpp,
+// oscillate.hpp, ensemble.hpp, the study's analysis) bound for Python, with packings and results as
 // objects holding numpy copies of their data. Keys are those of the protocol key tables
 // (protocol/keys.hpp): a keyword argument is set on the table exactly as a --flag is, so names,
 // defaults, ranges and messages are the command line's. The datasets of a result are those of its
@@ -34,6 +34,7 @@
 #include "jamrheo/physics/packing.hpp"
 #include "jamrheo/protocol/keys.hpp"
 #include "jamrheo/protocol/oscillation.hpp"
+#include "jamrheo/runner/ensemble.hpp"
 #include "jamrheo/runner/oscillate.hpp"
 #include "jamrheo/runner/reports.hpp"
 #include "jamrheo/runner/runs.hpp"
@@ -642,18 +643,22 @@ py::object read_any(const std::string& path) {
   return py::none();  // another kind: the Python package reads it whole
 }
 
-int ensemble(const std::string& study, const std::string& output, int workers, bool retry_failed, bool dry_run) {
-  cli::EnsembleOptions o;
+int ensemble(const std::string& study, const std::string& output, int workers, bool retry_failed, bool dry_run,
+             const py::object& progress) {
+  runner::EnsembleOptions o;
   o.study = study;
   o.output = output;
   o.workers = workers;
   o.retry_failed = retry_failed;
   o.dry_run = dry_run;
+  PythonStop stop(progress);
+  if (!progress.is_none()) o.progress = o.plan = [&](const std::string& text) { stop.progress([&] { return text; }); };
   int rc = 0;
   {
     py::gil_scoped_release release;
-    rc = cli::run_ensemble(o);
+    rc = runner::run_ensemble(o);
   }
+  stop.raise_if_stopped(py::none());
   if (rc == kExitInterrupted) {
     PyErr_SetString(PyExc_KeyboardInterrupt,
                     fmt::format("the study in {} was interrupted; its finished samples are kept, and ensemble() again "
@@ -817,7 +822,7 @@ PYBIND11_MODULE(_jamrheo, m) {
   m.def("read", &read_any, py::arg("path"));
   m.def("schema_of", &io::schema_of, py::arg("path"));
   m.def("ensemble", &ensemble, py::arg("study"), py::arg("output"), py::arg("workers"), py::arg("retry_failed"),
-        py::arg("dry_run"));
+        py::arg("dry_run"), py::arg("progress"));
   m.def("analyze", &analyze, py::arg("study_dir"), py::arg("output"), py::arg("overwrite"), py::arg("plots"),
         py::arg("keys"));
   m.def("keys", &key_table, py::arg("protocol"));

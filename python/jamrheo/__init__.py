@@ -134,12 +134,15 @@ def quasistatic(packing, *, output=None, file=None, overwrite=False, progress=No
     return _jamrheo.quasistatic(_packing(packing), _path(output), _path(file), bool(overwrite), progress, keys)
 
 
-def ensemble(study, output, *, workers=0, retry_failed=True, dry_run=False):
+def ensemble(study, output, *, workers=0, retry_failed=True, dry_run=False, progress=None):
     """Every sample of a study file (TOML) in the study folder ``output``, over ``workers`` local
     processes (0: all cores), as ``jamrheo ensemble``; a rerun skips finished samples. Returns the
     command's exit code: 0 when every sample finished, 6 when some failed (their markers say why).
-    Ctrl-C stops it with KeyboardInterrupt, the finished samples kept."""
-    return _jamrheo.ensemble(_os.fspath(study), _os.fspath(output), int(workers), bool(retry_failed), bool(dry_run))
+    progress: called with each progress line and the closing summary (and a dry run's plan);
+    without it they go to stderr (a dry run's plan to stdout). Ctrl-C stops it with
+    KeyboardInterrupt, the finished samples kept."""
+    return _jamrheo.ensemble(_os.fspath(study), _os.fspath(output), int(workers), bool(retry_failed), bool(dry_run),
+                             progress)
 
 
 class Analysis(dict):

@@ -13,10 +13,11 @@
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/io/quasistatic_file.hpp"
 #include "jamrheo/io/relax_file.hpp"
-#include "stop_signals.hpp"
+#include "jamrheo/runner/stop_signals.hpp"
 
 namespace jamrheo::cli {
 
+using runner::StopSignalGuard;
 
 std::string key_table_json(const std::string& command, const protocol::Options& table) {
   std::string out;

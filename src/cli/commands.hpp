@@ -34,19 +34,6 @@ int run_events(const std::string& path, const runner::EventFilter& filter, const
 /// a run rewrites atomically), until its status is no longer running or a signal stops it.
 int follow_events(const std::string& path, const runner::EventFilter& filter);
 
-/// `jamrheo ensemble`: every sample of a study, in parallel over local worker processes or
-/// over MPI ranks, each sample's files in its own folder, written as soon as the sample is done.
-struct EnsembleOptions {
-  std::string study;   ///< study file (TOML)
-  std::string output;  ///< study folder
-  int workers = 0;     ///< local worker processes (0: all cores); ignored under MPI
-  bool retry_failed = true;
-  bool dry_run = false;                     ///< check the study, list its samples and estimate its cost; run nothing
-  std::vector<std::string> calibrate_from;  ///< dry run: further study folders to calibrate the cost model on
-};
-
-int run_ensemble(const EnsembleOptions& opt);
-
 /// `jamrheo analyze`: the study folder's analysis (runner::analyze) and, with `plots`, the
 /// paper's figures drawn by plot_study.py.
 struct AnalyzeOptions {

@@ -17,6 +17,7 @@
 #include "jamrheo/io/exchange.hpp"
 #include "jamrheo/protocol/contact_episodes.hpp"
 #include "jamrheo/protocol/keys.hpp"
+#include "jamrheo/runner/ensemble.hpp"
 
 using namespace jamrheo;
 namespace fs = std::filesystem;
@@ -219,7 +220,7 @@ int run(int argc, char** argv) {
   bool draw_overwrite = false;
   overwrite_flag(drw, draw_overwrite);
 
-  cli::EnsembleOptions ens_opt;
+  runner::EnsembleOptions ens_opt;
   bool ens_skip_failed = false;
   auto* ens = app.add_subcommand(
       "ensemble", "run a study (conditions x packings x protocols) over local worker processes or MPI ranks");
@@ -306,7 +307,7 @@ int run(int argc, char** argv) {
     }
     if (ens->parsed()) {
       ens_opt.retry_failed = !ens_skip_failed;
-      return cli::run_ensemble(ens_opt);
+      return runner::run_ensemble(ens_opt);
     }
     if (drw->parsed()) {
       draw_flags.apply();

@@ -291,7 +291,12 @@ steps = 20
 
 def test_ensemble_and_analyze(work):
     (work / "study.toml").write_text(STUDY)
-    assert jamrheo.ensemble(work / "study.toml", work / "st_py", workers=2) == 0
+    lines = []
+    assert jamrheo.ensemble(work / "study.toml", work / "st_py", workers=2, progress=lines.append) == 0
+    assert any("4 samples" in x for x in lines) and any("done now" in x for x in lines), lines
+    plan = []
+    assert jamrheo.ensemble(work / "study.toml", work / "st_dry", dry_run=True, progress=plan.append) == 0
+    assert "samples" in "".join(plan) and not (work / "st_dry").exists()
     cli("ensemble", "study.toml", "-o", "st_cli", "--workers", 1, cwd=work)
     here = os.path.dirname(os.path.abspath(__file__))
     cmp = subprocess.run(["/usr/bin/python3", os.path.join(here, "..", "cli", "compare_study.py"),

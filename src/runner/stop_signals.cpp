@@ -1,6 +1,6 @@
-#include "stop_signals.hpp"
+#include "jamrheo/runner/stop_signals.hpp"
 
-namespace jamrheo::cli {
+namespace jamrheo::runner {
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -36,4 +36,4 @@ void StopSignalGuard::reset_in_worker() {
   g_depth = 0;
 }
 
-}  // namespace jamrheo::cli
+}  // namespace jamrheo::runner

@@ -1,4 +1,4 @@
-#include "commands.hpp"
+#include "jamrheo/runner/ensemble.hpp"
 
 #include <fmt/format.h>
 #include <sched.h>
@@ -24,7 +24,7 @@
 #include "jamrheo/runner/cost_model.hpp"
 #include "jamrheo/runner/reports.hpp"
 #include "jamrheo/runner/sample.hpp"
-#include "stop_signals.hpp"
+#include "jamrheo/runner/stop_signals.hpp"
 
 #ifdef JAMRHEO_HAVE_MPI
 #include <mpi.h>
@@ -32,15 +32,31 @@
 
 namespace fs = std::filesystem;
 
-namespace jamrheo::cli {
+namespace jamrheo::runner {
 namespace {
 
-/// Progress and the final report, on stderr.
+/// Progress and the final report: to the caller's sink (EnsembleOptions::progress), else stderr.
+std::function<void(const std::string&)> g_sink;
+
 template <typename... Args>
 void report(fmt::format_string<Args...> f, Args&&... args) {
-  fmt::print(stderr, f, std::forward<Args>(args)...);
+  const std::string text = fmt::format(f, std::forward<Args>(args)...);
+  if (g_sink) {
+    g_sink(text);
+    return;
+  }
+  fmt::print(stderr, "{}", text);
   std::fflush(stderr);
 }
+
+/// The sink of one run_ensemble call, for its duration.
+class SinkScope {
+ public:
+  explicit SinkScope(std::function<void(const std::string&)> sink) { g_sink = std::move(sink); }
+  ~SinkScope() { g_sink = nullptr; }
+  SinkScope(const SinkScope&) = delete;
+  SinkScope& operator=(const SinkScope&) = delete;
+};
 
 using SampleResult = io::SampleMarker;
 using Tally = runner::StudyTally;
@@ -201,15 +217,20 @@ void run_mpi(const protocol::Study& st, const std::vector<protocol::Sample>& tod
 }  // namespace
 
 int run_ensemble(const EnsembleOptions& opt) {
+  const SinkScope sink(opt.progress);
   const auto st = protocol::load_study(opt.study);
   (void)protocol::sample_options(st, nullptr);  // every protocol key checked before any work starts
   const fs::path out(opt.output);
   const io::StudyFolder folder(out.string());
   if (opt.dry_run) {
     const auto plan = folder.plan(st, opt.retry_failed);
-    fmt::print("{}", runner::study_plan_report(st, plan, out.string()));
-    fmt::print("{}", runner::cost_report(st, plan, out.string(), opt.calibrate_from,
-                                         opt.workers > 0 ? opt.workers : usable_cores()));
+    const std::string text = runner::study_plan_report(st, plan, out.string()) +
+                             runner::cost_report(st, plan, out.string(), opt.calibrate_from,
+                                                 opt.workers > 0 ? opt.workers : usable_cores());
+    if (opt.plan)
+      opt.plan(text);
+    else
+      fmt::print("{}", text);
     return kExitOk;
   }
 
@@ -287,4 +308,4 @@ int run_ensemble(const EnsembleOptions& opt) {
   return rc;
 }
 
-}  // namespace jamrheo::cli
+}  // namespace jamrheo::runner

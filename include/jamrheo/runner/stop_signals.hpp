@@ -5,7 +5,7 @@
 // a request made before an inner run starts is not lost.
 #include <csignal>
 
-namespace jamrheo::cli {
+namespace jamrheo::runner {
 
 class StopSignalGuard {
  public:
@@ -27,4 +27,4 @@ class StopSignalGuard {
   struct sigaction old_term_ {};
 };
 
-}  // namespace jamrheo::cli
+}  // namespace jamrheo::runner
