@@ -160,7 +160,8 @@ if(JAMRHEO_PYTHON)
     set_target_properties(jamrheo jamrheo_commands PROPERTIES POSITION_INDEPENDENT_CODE ON)
     target_compile_options(jamrheo PRIVATE -fno-semantic-interposition)
     target_compile_options(jamrheo_commands PRIVATE -fno-semantic-interposition)
-    pybind11_add_module(jamrheo_python MODULE NO_EXTRAS python/module.cpp)
+    pybind11_add_module(jamrheo_python MODULE NO_EXTRAS python/module.cpp python/keys.cpp python/objects.cpp
+                        python/runs.cpp)
     set_target_properties(jamrheo_python PROPERTIES OUTPUT_NAME _jamrheo
                                                     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/jamrheo)
     target_link_libraries(jamrheo_python PRIVATE jamrheo_commands fmt::fmt jamrheo_warnings)
