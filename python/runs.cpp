@@ -1,6 +1,9 @@
 // The protocols, read(), and the studies (ensemble, analyze).
 #include "binding.hpp"
+#include <fstream>
+
 #include "commands.hpp"
+#include "jamrheo/io/exchange.hpp"
 
 namespace jamrheo::python {
 namespace {
@@ -191,7 +194,28 @@ py::object quasistatic(const py::object& packing, const std::string& output, con
   return obj;
 }
 
+/// Whether `path` is an HDF5 file: its signature at 0 or after a user block (512, 1024, 2048, ...
+/// bytes; jamrheo's files have one). Else it is read as an exchange format.
+bool is_hdf5(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw FileError(fmt::format("{}: cannot open the file", path));
+  const std::string signature("\x89HDF\r\n\x1a\n", 8);
+  for (std::streamoff at = 0;; at = at == 0 ? 512 : 2 * at) {
+    char sig[8] = {};
+    f.clear();
+    f.seekg(at);
+    if (!f.read(sig, sizeof sig)) return false;
+    if (std::string(sig, 8) == signature) return true;
+  }
+}
+
 py::object read_any(const std::string& path) {
+  if (!is_hdf5(path)) {  // jamrheo's text, LAMMPS data or extended XYZ, by the file's name
+    Packing p;
+    p.data = io::import_packing(path, io::exchange_format(path, ""));
+    p.source = path;
+    return py::cast(std::move(p));
+  }
   const std::string schema = io::schema_of(path);
   if (io::is_relax_schema(schema)) {
     auto d = io::read_relax(path);

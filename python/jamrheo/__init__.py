@@ -63,8 +63,9 @@ def prepare(*, file=None, **keys):
 
 
 def read(path):
-    """Any file jamrheo writes: a packing (Packing), a run of the dynamics (Run), a quasistatic
-    run (QuasistaticRun); other kinds (an oscillation sweep's table, an analysis, a drawing's
+    """Any file jamrheo writes: a packing (Packing; also jamrheo's text and LAMMPS data, by the
+    file's name, checked as `jamrheo import` checks them), a run of the dynamics (Run), a
+    quasistatic run (QuasistaticRun); other kinds (an oscillation sweep's table, an analysis, a drawing's
     data) as a dict of their attributes and datasets, read with h5py."""
     path = _os.fspath(path)
     obj = _jamrheo.read(path)

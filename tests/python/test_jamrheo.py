@@ -108,6 +108,35 @@ def test_read_every_kind(work, packing):
     assert sweep["@/"]["schema"] == "jamrheo/oscillate-sweep"
     with pytest.raises(OSError, match="no-such.h5"):
         jamrheo.read(work / "no-such.h5")
+    # The exchange formats, as `jamrheo import` reads them.
+    for ext in ("txt", "data"):
+        cli("export", "p.h5", "-o", f"p.{ext}", cwd=work)
+        cli("import", f"p.{ext}", "-o", f"imported_{ext}.h5", cwd=work)
+        mine, theirs = jamrheo.read(work / f"p.{ext}"), jamrheo.read(work / f"imported_{ext}.h5")
+        assert np.array_equal(mine.positions, theirs.positions) and np.array_equal(mine.radii, theirs.radii), ext
+    cli("export", "p.h5", "-o", "p.xyz", cwd=work)
+    with pytest.raises(ValueError, match="extended XYZ is written for viewers and not read back"):
+        jamrheo.read(work / "p.xyz")
+    (work / "broken.txt").write_text("# box 1 1 0\n0 0\n")
+    with pytest.raises(OSError, match="broken.txt:2: expected three numbers"):
+        jamrheo.read(work / "broken.txt")
+
+
+def test_oscillation_sweep(work, packing):
+    keys = dict(omega=0.1, omega_max=1.0, omegas_per_decade=1, gamma0=1e-6, cycles=2)
+    with pytest.raises(ValueError, match="give it an output"):
+        jamrheo.oscillate(packing, **keys)
+    s = jamrheo.oscillate(packing, output=work / "py_sweep.h5", **keys)
+    cli("oscillate", "p.h5", "--omega", 0.1, "--omega-max", 1, "--omegas-per-decade", 1, "--gamma0", "1e-6",
+        "--cycles", 2, "-o", "cli_sweep.h5", cwd=work)
+    assert list(s["omega"]) == [0.1, 1.0] and len(s["files"]) == 2
+    assert np.all(s["G_storage"] > 0) and np.all(np.isfinite(s["G_loss_linear"]))
+    for mine, theirs in zip(s["files"], sorted((work / "cli_sweep").glob("*.h5"))):
+        assert_same_file(theirs, mine)
+    with h5py.File(work / "py_sweep.h5") as a, h5py.File(work / "cli_sweep.h5") as b:
+        assert a.attrs["schema"] == b.attrs["schema"]
+    lin = jamrheo.oscillate(packing, output=work / "py_linear.h5", linear=True, omega=0.1, omega_max=1.0)
+    assert np.all(np.isnan(lin["G_storage"])) and np.all(lin["G_storage_linear"] > 0)
 
 
 @pytest.mark.parametrize("protocol, keys, flags", [
@@ -192,9 +221,9 @@ def test_from_arrays(work, packing):
     q = jamrheo.Packing.from_arrays(packing.positions, packing.radii, Lx, Ly, packing.strain, packing.alpha)
     assert q.N == packing.N and q.p == packing.p and q.G0 == packing.G0
     # A text export imported by the command line gives the same packing.
-    cli("export", "p.h5", "-o", "p.txt", cwd=work)
+    cli("export", "p.h5", "-o", "arrays.txt", cwd=work)
     q.save(work / "arrays.h5")
-    cli("import", "p.txt", "-o", "imported.h5", cwd=work)
+    cli("import", "arrays.txt", "-o", "imported.h5", cwd=work)
     a, b = jamrheo.read(work / "arrays.h5"), jamrheo.read(work / "imported.h5")
     assert np.array_equal(a.positions, b.positions) and np.array_equal(a.radii, b.radii)
     # Coincident disks (one on top of another) have no contact direction: refused.
