@@ -25,6 +25,9 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(SUNDIALS REQUIRED)
+# CHOLMOD (SuiteSparse), the supernodal factorisation of large Newton systems.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 
 # Warnings are errors on the project's own targets; dependencies come in as system includes.
 add_library(jamrheo_warnings INTERFACE)
@@ -69,6 +72,7 @@ add_library(jamrheo
   src/integrate/dynamics_contacts.cpp
   src/integrate/linearised_scene.cpp
   src/integrate/reduced_newton.cpp
+  src/integrate/supernodal_llt.cpp
   src/integrate/sundials_common.cpp
   src/integrate/cvode_integrator.cpp
   src/integrate/arkode_integrator.cpp
@@ -114,11 +118,13 @@ add_library(jamrheo
 )
 target_include_directories(jamrheo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(jamrheo SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS})
+target_include_directories(jamrheo SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
 target_compile_definitions(jamrheo PUBLIC JAMRHEO_VERSION="${PROJECT_VERSION}")
 # Only Eigen appears in the public headers; SUNDIALS, HDF5, toml++ and fmt are the library's own.
 target_link_libraries(jamrheo
   PUBLIC Eigen3::Eigen
-  PRIVATE fmt::fmt tomlplusplus::tomlplusplus SUNDIALS::cvode SUNDIALS::arkode ${HDF5_C_LIBRARIES} jamrheo_warnings
+  PRIVATE fmt::fmt tomlplusplus::tomlplusplus SUNDIALS::cvode SUNDIALS::arkode ${HDF5_C_LIBRARIES} ${CHOLMOD_LIBRARY}
+          jamrheo_warnings
           jamrheo_sanitize)
 target_link_libraries(jamrheo INTERFACE jamrheo_sanitize)
 # A study over MPI ranks (runner/ensemble.cpp) when OpenMPI is found; local worker processes always.

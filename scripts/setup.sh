@@ -8,7 +8,7 @@ shift || true
 
 packages=(build-essential cmake ninja-build pkg-config libsundials-dev libeigen3-dev libhdf5-dev libfmt-dev
   doctest-dev libcli11-dev libtomlplusplus-dev openmpi-bin libopenmpi-dev python3-numpy python3-h5py python3-matplotlib
-  pybind11-dev python3-dev python3-pytest)
+  pybind11-dev python3-dev python3-pytest libsuitesparse-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

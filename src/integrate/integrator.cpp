@@ -18,7 +18,17 @@ constexpr NameTable<IntegratorKind, 4> kNames{{{
     {IntegratorKind::kModes, "modes"},
 }}};
 
+constexpr NameTable<LinearSolverKind, 3> kSolverNames{{{
+    {LinearSolverKind::kAuto, "auto"},
+    {LinearSolverKind::kSimplicial, "simplicial"},
+    {LinearSolverKind::kSupernodal, "supernodal"},
+}}};
+
 }  // namespace
+
+std::string_view name(LinearSolverKind kind) { return kSolverNames.name(kind); }
+std::optional<LinearSolverKind> parse_linear_solver_kind(std::string_view s) { return kSolverNames.parse(s); }
+std::string linear_solver_kind_names() { return kSolverNames.list(); }
 
 std::string_view name(IntegratorKind kind) { return kNames.name(kind); }
 std::optional<IntegratorKind> parse_integrator_kind(std::string_view s) { return kNames.parse(s); }

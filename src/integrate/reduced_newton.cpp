@@ -90,11 +90,22 @@ int ReducedNewton::setup(SUNMatrix Am) {
   try {
     dyn_->newton_blocks(J.t, J.y.data(), c, K_, H_);
     if (dyn_->pattern_version() != pattern_) {
-      ldlt_.analyzePattern(K_);
+      if (supernodal_) {
+        K_.makeCompressed();
+        llt_.analyze(K_);
+      } else {
+        ldlt_.analyzePattern(K_);
+      }
       pattern_ = dyn_->pattern_version();
       ++analyses_;
     }
-    ldlt_.factorize(K_);
+    if (supernodal_) {
+      K_.makeCompressed();
+      factored_ = llt_.factorize(K_);
+    } else {
+      ldlt_.factorize(K_);
+      factored_ = ldlt_.info() == Eigen::Success;
+    }
     ++factorisations_;
   } catch (const std::exception& e) {
     error = e.what();
@@ -103,7 +114,7 @@ int ReducedNewton::setup(SUNMatrix Am) {
   gamma_setup_ = c;
   setup_seconds_ += seconds_since(t0);
   // A failed factorisation is recoverable: the integrator retries with a smaller step.
-  return ldlt_.info() == Eigen::Success ? 0 : 1;
+  return factored_ ? 0 : 1;
 }
 
 int ReducedNewton::solve(N_Vector x, N_Vector b) {
@@ -111,14 +122,25 @@ int ReducedNewton::solve(N_Vector x, N_Vector b) {
   // c is the gamma of the last setup (the integrators correct for a change of gamma since).
   const double c = gamma_setup_;
   dyn_->reduce(N_VGetArrayPointer(b), c, H_, rhs_);
-  x_ = ldlt_.solve(rhs_);
-  if (ldlt_.info() != Eigen::Success) return 1;
+  if (!factored_) return 1;
+  try {
+    if (supernodal_) {
+      llt_.solve(rhs_, x_);
+    } else {
+      x_ = ldlt_.solve(rhs_);
+      if (ldlt_.info() != Eigen::Success) return 1;
+    }
+  } catch (const std::exception& e) {
+    error = e.what();
+    return -1;
+  }
   dyn_->expand(N_VGetArrayPointer(b), c, x_, N_VGetArrayPointer(x));
   solve_seconds_ += seconds_since(t0);
   return 0;
 }
 
 long ReducedNewton::nonzeros() const {
+  if (supernodal_) return llt_.nonzeros();
   return ldlt_.rows() > 0 ? static_cast<long>(ldlt_.matrixL().nestedExpression().nonZeros()) : 0;
 }
 

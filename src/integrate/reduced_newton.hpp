@@ -1,7 +1,8 @@
 #pragma once
 // The Newton systems of the implicit integrators (CVODE's BDF, ARKODE's ESDIRK), solved through
 // the reduced matrix K(c) = diag(M, I) + c B + c^2 diag(H, 0) of Dynamics::newton_blocks by a sparse
-// LDL^T factorisation. Internal to src/integrate: the only code besides the two integrators that
+// factorisation: Eigen's simplicial LDL^T, or CHOLMOD's supernodal LL^T for large systems
+// (LinearSolverKind). Internal to src/integrate: the only code besides the two integrators that
 // sees SUNDIALS types.
 //
 // Both packages' matrix-based linear-solver interfaces store "J", copy it, and form
@@ -20,6 +21,8 @@
 #include <string>
 
 #include "jamrheo/integrate/dynamics.hpp"
+#include "jamrheo/integrate/integrator.hpp"
+#include "supernodal_llt.hpp"
 
 namespace jamrheo::integrate::detail {
 
@@ -30,7 +33,8 @@ int record_jacobian(double t, N_Vector y, N_Vector fy, SUNMatrix J, void* user, 
 
 class ReducedNewton {
  public:
-  explicit ReducedNewton(Dynamics& dyn) : dyn_(&dyn) {}
+  ReducedNewton(Dynamics& dyn, LinearSolverKind kind)
+      : dyn_(&dyn), supernodal_(supernodal(kind, static_cast<long>(dyn.reduced_size()))) {}
   /// A SUNLinearSolver (direct, custom) over this object; the caller frees it with SUNLinSolFreeEmpty.
   SUNLinearSolver make_linear_solver(SUNContext ctx);
   /// Set up A = I - c J: assemble K(c) at the recorded state and factorise it (0 ok, 1 recoverable).
@@ -44,13 +48,18 @@ class ReducedNewton {
   double setup_seconds() const { return setup_seconds_; }
   double solve_seconds() const { return solve_seconds_; }
   long nonzeros() const;
+  /// Whether the factorisation is CHOLMOD's supernodal one.
+  bool is_supernodal() const { return supernodal_; }
   /// The message of an exception caught in a callback (empty if none since the last clear).
   std::string error;
 
  private:
   Dynamics* dyn_;
   Eigen::SparseMatrix<double> K_, H_;
+  bool supernodal_ = false;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;
+  SupernodalLLT llt_;
+  bool factored_ = false;
   std::uint64_t pattern_ = ~std::uint64_t{0};
   double gamma_setup_ = 0.0;
   Eigen::VectorXd rhs_, x_;

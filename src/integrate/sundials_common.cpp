@@ -4,7 +4,7 @@
 
 namespace jamrheo::integrate::detail {
 
-SundialsCommon::SundialsCommon(Dynamics& d, const StiffOptions& o) : dyn(&d), opt(o), newton(d) {
+SundialsCommon::SundialsCommon(Dynamics& d, const StiffOptions& o) : dyn(&d), opt(o), newton(d, o.linear_solver) {
   if (opt.atol.size() != d.size()) throw std::logic_error("StiffOptions::atol has the wrong size");
   if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
   const auto n = static_cast<sunindextype>(d.size());

@@ -56,6 +56,15 @@ const Binder<RelaxOptions>& run_key_binder() {
           .integer("max_order", &R::max_order, 1, 5, "highest BDF order (cvode)")
           .boolean("stability_limit_detection", &R::stability_limit_detection,
                    "CVODE's BDF stability-limit detection")
+          .choice(
+              "linear_solver", &R::linear_solver, [](integrate::LinearSolverKind k) { return std::string(name(k)); },
+              [](const std::string& v) { return integrate::parse_linear_solver_kind(v); },
+              integrate::linear_solver_kind_names(),
+              fmt::format("factorisation of the stiff integrators' Newton systems: simplicial (Eigen's LDL^T), "
+                          "supernodal (CHOLMOD's LL^T on the BLAS, faster for large N) or auto (supernodal from "
+                          "N = {} disks); the same results to round-off",
+                          integrate::kSupernodalUnknowns / 3))
+          .fixed()
           .real("dt", &R::dt, 0, 1, "tau0", "Verlet time step (stable below ~0.034)", true)
           .boolean(
               "spins", [](R& r) -> bool& { return r.scene.spins; },

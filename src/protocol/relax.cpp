@@ -158,6 +158,7 @@ Driver::Driver(const State& packing, const physics::PowerLawContact& law, RelaxR
   io.stiff.atol = Eigen::VectorXd::Constant(dyn_.size(), atol_);
   io.stiff.max_order = opt_.max_order;
   io.stiff.stability_limit_detection = opt_.stability_limit_detection;
+  io.stiff.linear_solver = opt_.linear_solver;
   io.dt = opt_.dt;
   in_ = integrate::make_integrator(dyn_, io);
   turns_ = loading_.turns();

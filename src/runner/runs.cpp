@@ -162,6 +162,9 @@ Relaxed relax(const RelaxRequest& rq, const RelaxHooks& hooks) {
     if (keys.has("reinstate_band")) keys.set("reinstate_band", "0", rq.output + ":/meta/protocol (no such key)");
     // And one stored before the hysteresis of the contact modes, without it.
     if (keys.has("hysteresis")) keys.set("hysteresis", "0", rq.output + ":/meta/protocol (no such key)");
+    // And one stored before the choice of factorisation, with the simplicial one.
+    if (keys.has("linear_solver"))
+      keys.set("linear_solver", "simplicial", rq.output + ":/meta/protocol (no such key)");
     keys.load_text(d.meta.protocol, rq.output + ":/meta/protocol");
     const protocol::Options stored = keys;
     for (const auto& a : rq.overrides) keys.set_assignment(a, "command line");

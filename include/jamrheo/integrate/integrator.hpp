@@ -100,8 +100,26 @@ enum class StiffMethod {
   kEsdirk,  ///< ARKODE, ESDIRK of order 3 (ARK324L2SA): a restart keeps the step size, there is no history to lose
 };
 
+/// The factorisation of the stiff integrators' Newton matrix (the reduced system K, 3N unknowns).
+enum class LinearSolverKind {
+  kAuto,        ///< simplicial below kSupernodalUnknowns unknowns, supernodal from there
+  kSimplicial,  ///< Eigen's simplicial LDL^T with AMD ordering: fastest up to a few thousand disks
+  kSupernodal,  ///< CHOLMOD's supernodal LL^T with METIS ordering on the BLAS: faster for large N
+};
+/// From this many unknowns (N = 8192 disks) kAuto factorises supernodally
+/// (benchmarks/results/factorisation.md: the crossover lies between N = 4096 and 16384).
+inline constexpr long kSupernodalUnknowns = 3 * 8192;
+std::string_view name(LinearSolverKind kind);
+std::optional<LinearSolverKind> parse_linear_solver_kind(std::string_view s);
+std::string linear_solver_kind_names();
+/// Whether `kind` factorises a system of `unknowns` supernodally.
+inline bool supernodal(LinearSolverKind kind, long unknowns) {
+  return kind == LinearSolverKind::kSupernodal || (kind == LinearSolverKind::kAuto && unknowns >= kSupernodalUnknowns);
+}
+
 struct StiffOptions {
   StiffMethod method = StiffMethod::kBdf;
+  LinearSolverKind linear_solver = LinearSolverKind::kAuto;
   double rtol = 1e-8;
   Eigen::VectorXd atol;                   ///< absolute tolerance per unknown
   int max_order = 5;                      ///< BDF: order limit (1..5)

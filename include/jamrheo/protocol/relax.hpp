@@ -28,6 +28,8 @@ struct RelaxOptions {
       1.0;            ///< absolute tolerance = atol_scale * rtol * strain_scale (displacements, velocities, spins)
   int max_order = 5;  ///< highest BDF order
   bool stability_limit_detection = true;
+  /// The factorisation of the stiff integrators' Newton systems (same results to round-off).
+  integrate::LinearSolverKind linear_solver = integrate::LinearSolverKind::kAuto;
   double dt = 0.01;  ///< Verlet time step, tau0
   integrate::SceneOptions scene;
   bool stop_when_relaxed = false;  ///< stop once G_r changed by less than relaxed_tol over a decade

@@ -40,6 +40,24 @@ std::vector<Eigen::VectorXd> drive(integrate::Integrator& in, const Eigen::Vecto
   return out;
 }
 
+/// The same for the full scene without contact events.
+std::vector<Eigen::VectorXd> drive_full(integrate::Integrator& in, const Eigen::VectorXd& y0,
+                                        const std::vector<double>& times) {
+  std::vector<Eigen::VectorXd> out;
+  in.start(0.0, y0, 0.0, times.back());
+  std::size_t next = 0;
+  Eigen::VectorXd y;
+  while (next < times.size()) {
+    in.advance_to(times[next]);
+    while (next < times.size() && times[next] <= in.t()) {
+      in.interpolate(times[next], y);
+      out.push_back(y);
+      ++next;
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 TEST_CASE("the name tables map every value to one name and back, and refuse others") {
@@ -61,6 +79,52 @@ TEST_CASE("the name tables map every value to one name and back, and refuse othe
   CHECK(protocol::parse_strain_schedule("log") == protocol::StrainSchedule::kLog);
   CHECK(protocol::parse_strain_schedule("fixed") == protocol::StrainSchedule::kFixed);
   CHECK(protocol::strain_schedule_names() == "fixed, log");
+  using integrate::LinearSolverKind;
+  for (const auto k : {LinearSolverKind::kAuto, LinearSolverKind::kSimplicial, LinearSolverKind::kSupernodal})
+    CHECK(integrate::parse_linear_solver_kind(name(k)) == k);
+  CHECK(integrate::linear_solver_kind_names() == "auto, simplicial, supernodal");
+}
+
+TEST_CASE("auto factorises supernodally from kSupernodalUnknowns unknowns on, the others as named") {
+  using integrate::LinearSolverKind;
+  const long n = integrate::kSupernodalUnknowns;
+  CHECK_FALSE(integrate::supernodal(LinearSolverKind::kAuto, n - 1));
+  CHECK(integrate::supernodal(LinearSolverKind::kAuto, n));
+  CHECK(integrate::supernodal(LinearSolverKind::kSupernodal, 3));
+  CHECK_FALSE(integrate::supernodal(LinearSolverKind::kSimplicial, 10 * n));
+}
+
+TEST_CASE("CHOLMOD's supernodal factorisation follows Eigen's simplicial one to round-off") {
+  // The full scene (contacts by the sign of the overlap) after a large step.
+  const double gamma0 = 1e-3;
+  integrate::SceneOptions so;
+  so.events = false;
+  integrate::Dynamics d(packing16(), {2.0, 1.0}, gamma0, so);
+  const std::vector<double> times{0.1, 1.0, 10.0, 100.0, 1000.0};
+  const Eigen::VectorXd y0 = Eigen::VectorXd::Zero(d.size());
+  auto G = [&](const Eigen::VectorXd& y) { return d.observe(0.0, y.data()).dsigma(0, 1) / gamma0; };
+  integrate::IntegratorOptions io;
+  io.stiff.rtol = 1e-10;
+  io.stiff.atol = Eigen::VectorXd::Constant(d.size(), 1e-10 * gamma0);
+  std::vector<std::vector<Eigen::VectorXd>> got;
+  std::vector<integrate::SolverStats> stats;
+  for (const auto kind : {integrate::LinearSolverKind::kSimplicial, integrate::LinearSolverKind::kSupernodal}) {
+    io.stiff.linear_solver = kind;
+    const auto in = integrate::make_integrator(d, io);
+    got.push_back(drive_full(*in, y0, times));
+    stats.push_back(in->stats());
+  }
+  REQUIRE(got[0].size() == times.size());
+  REQUIRE(got[1].size() == times.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < times.size(); ++k)
+    worst = std::max(worst, std::abs(G(got[0][k]) - G(got[1][k])) / std::abs(G(got[0][k])));
+  MESSAGE("largest relative difference of G_r: " << worst);
+  CHECK(worst < 1e-8);
+  for (const auto& s : stats) {
+    CHECK(s.factorisations > 0);
+    CHECK(s.nonzeros > 0);
+  }
 }
 
 TEST_CASE("make_integrator refuses an integrator its scene cannot carry") {

@@ -179,6 +179,7 @@ TEST_CASE("--resume keeps the keys that define a run, and only those") {
                                        "max_pair_events",
                                        "reinstate_band",
                                        "hysteresis",
+                                       "linear_solver",
                                        "frame_every"};
   CHECK(fixed == defining);
   const auto stored = protocol::relax_keys();
