@@ -108,7 +108,7 @@ enum class LinearSolverKind {
 };
 /// From this many unknowns (N = 8192 disks) kAuto factorises supernodally
 /// (benchmarks/results/factorisation.md: the crossover lies between N = 4096 and 16384).
-inline constexpr long kSupernodalUnknowns = 3 * 8192;
+inline constexpr long kSupernodalUnknowns = 3L * 8192L;
 std::string_view name(LinearSolverKind kind);
 std::optional<LinearSolverKind> parse_linear_solver_kind(std::string_view s);
 std::string linear_solver_kind_names();
