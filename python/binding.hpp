@@ -168,40 +168,35 @@ struct Packing {
 };
 // ---------------------------------------------------------------- results
 
+/// The datasets of a column table (io::sample_columns, io::event_columns: each a real or a count
+/// of a row) over `rows`, by name.
+template <class Columns, class Rows>
+py::dict column_dict(const Columns& columns, const Rows& rows) {
+  py::dict d;
+  for (const auto& c : columns) {
+    if (c.real) {
+      std::vector<double> v;
+      v.reserve(rows.size());
+      for (const auto& x : rows) v.push_back(c.real(x));
+      d[py::str(c.name)] = vec(v);
+    } else {
+      std::vector<std::int64_t> v;
+      v.reserve(rows.size());
+      for (const auto& x : rows) v.push_back(c.count(x));
+      d[py::str(c.name)] = vec(v);
+    }
+  }
+  return d;
+}
+
 /// A run of the dynamics (relax, startup, reverse, oscillate, creep) and its file's contents.
 struct Run {
   runner::Relaxed r;
   std::string schema() const { return std::string(r.run.options.loading.schema()); }
   py::dict samples() const {
-    py::dict d;
-    for (const auto& c : io::sample_columns(r.run.options.loading, r.run.G0, r.packing.size())) {
-      if (c.real) {
-        std::vector<double> v;
-        for (const auto& s : r.run.samples) v.push_back(c.real(s));
-        d[py::str(c.name)] = vec(v);
-      } else {
-        std::vector<std::int64_t> v;
-        for (const auto& s : r.run.samples) v.push_back(c.count(s));
-        d[py::str(c.name)] = vec(v);
-      }
-    }
-    return d;
+    return column_dict(io::sample_columns(r.run.options.loading, r.run.G0, r.packing.size()), r.run.samples);
   }
-  py::dict events() const {
-    py::dict d;
-    for (const auto& c : io::event_columns()) {
-      if (c.real) {
-        std::vector<double> v;
-        for (const auto& e : r.run.events) v.push_back(c.real(e));
-        d[py::str(c.name)] = vec(v);
-      } else {
-        std::vector<std::int64_t> v;
-        for (const auto& e : r.run.events) v.push_back(c.count(e));
-        d[py::str(c.name)] = vec(v);
-      }
-    }
-    return d;
-  }
+  py::dict events() const { return column_dict(io::event_columns(), r.run.events); }
   py::dict cycles() const {
     py::dict d;
     if (!r.run.options.loading.has_cycles()) return d;

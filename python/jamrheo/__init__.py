@@ -173,31 +173,26 @@ def _table(columns):
     return _np.rec.fromarrays([columns[n] for n in names], names=names)
 
 
+def _datasets_as_attributes(cls, table, what):
+    """r.<name> for each dataset of table(r) (the datasets of the object's file, by name)."""
+    def getattr_(self, name):
+        s = table(self)
+        if name in s:
+            return s[name]
+        raise AttributeError(f"{what(self)} has no '{name}' (its datasets: {', '.join(s)})")
+    cls.__getattr__ = getattr_
+
+
 # The datasets of a run as attributes (r.t, r.G_r, ...), its events as a structured array (the
 # count of events at each output is r.samples["events"]).
-def _run_getattr(self, name):
-    s = self._samples()
-    if name in s:
-        return s[name]
-    raise AttributeError(f"a {self.schema} run has no '{name}' (its datasets: {', '.join(s)})")
-
-
-Run.__getattr__ = _run_getattr
+_datasets_as_attributes(Run, lambda r: r._samples(), lambda r: f"a {r.schema} run")
 Run.samples = property(lambda self: self._samples(), doc="the per-output datasets of the run's file, by name")
 Run.events = property(lambda self: _table(self._events()), doc="the contact events (structured array)")
 Run.cycles = property(lambda self: self._cycles(), doc="an oscillation's cycles: G', G'', I3, ... per cycle")
 Run.__repr__ = lambda self: (f"<jamrheo.Run {self.schema}: N = {self.N}, {len(self.samples['t'])} outputs, "
                              f"{len(self.events)} events, status {self.status}>")
 
-
-def _qs_getattr(self, name):
-    s = self._steps()
-    if name in s:
-        return s[name]
-    raise AttributeError(f"a quasistatic run has no '{name}' (its datasets: {', '.join(s)})")
-
-
-QuasistaticRun.__getattr__ = _qs_getattr
+_datasets_as_attributes(QuasistaticRun, lambda q: q._steps(), lambda q: "a quasistatic run")
 QuasistaticRun.steps = property(lambda self: self._steps(), doc="the per-strain datasets of the run's file, by name")
 QuasistaticRun.changes = property(lambda self: _table(self._changes()),
                                   doc="the contact changes step by step (structured array: step, gamma, i, j, kind)")

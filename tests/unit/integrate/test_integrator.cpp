@@ -18,7 +18,7 @@ namespace {
 using test::packing16;
 
 /// Drive any integrator through `times` the way a protocol does: advance_to the next output,
-/// interpolate every output it passed.
+/// interpolate every output it passed. The scene has no contact events.
 std::vector<Eigen::VectorXd> drive(integrate::Integrator& in, const Eigen::VectorXd& y0,
                                    const std::vector<double>& times) {
   std::vector<Eigen::VectorXd> out;
@@ -29,26 +29,8 @@ std::vector<Eigen::VectorXd> drive(integrate::Integrator& in, const Eigen::Vecto
     const double t_before = in.t();
     const auto o = in.advance_to(times[next]);
     REQUIRE(in.t() > t_before);
-    CHECK(o != integrate::Integrator::Outcome::kEvent);  // no roots in a linearised scene
+    CHECK(o != integrate::Integrator::Outcome::kEvent);  // no roots without contact events
     if (o == integrate::Integrator::Outcome::kReached) CHECK(in.t() >= times[next]);
-    while (next < times.size() && times[next] <= in.t()) {
-      in.interpolate(times[next], y);
-      out.push_back(y);
-      ++next;
-    }
-  }
-  return out;
-}
-
-/// The same for the full scene without contact events.
-std::vector<Eigen::VectorXd> drive_full(integrate::Integrator& in, const Eigen::VectorXd& y0,
-                                        const std::vector<double>& times) {
-  std::vector<Eigen::VectorXd> out;
-  in.start(0.0, y0, 0.0, times.back());
-  std::size_t next = 0;
-  Eigen::VectorXd y;
-  while (next < times.size()) {
-    in.advance_to(times[next]);
     while (next < times.size() && times[next] <= in.t()) {
       in.interpolate(times[next], y);
       out.push_back(y);
@@ -111,7 +93,7 @@ TEST_CASE("CHOLMOD's supernodal factorisation follows Eigen's simplicial one to 
   for (const auto kind : {integrate::LinearSolverKind::kSimplicial, integrate::LinearSolverKind::kSupernodal}) {
     io.stiff.linear_solver = kind;
     const auto in = integrate::make_integrator(d, io);
-    got.push_back(drive_full(*in, y0, times));
+    got.push_back(drive(*in, y0, times));
     stats.push_back(in->stats());
   }
   REQUIRE(got[0].size() == times.size());
