@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The run files' layout in docs/file-formats.md, generated from files the writer makes.
+"""The files' layout in docs/file-formats.md, generated from files the writers make.
 
 gen_formats_doc.py JAMRHEO [--check]
 
@@ -7,10 +7,13 @@ Runs every loading briefly on a small packing (relax, startup, reverse, oscillat
 few quasistatic steps, walks
 each file and writes, between the markers `<!-- run-files:begin -->` and `<!-- run-files:end -->`
 of docs/file-formats.md, every group's attributes and every dataset with its type, length, units
-and description as the file itself carries them. With --check it writes nothing and exits 1 when
-the committed page differs (a test runs this, so the page cannot go stale).
+and description as the file itself carries them. The same for a packing file, an oscillation
+sweep's table, a drawing's data and a study's analysis (from a small study it runs and analyses),
+each between its own markers. With --check it writes nothing and exits 1 when the committed page
+differs (a test runs this, so the page cannot go stale).
 """
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -22,6 +25,27 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DOC = os.path.join(ROOT, "docs", "file-formats.md")
 BEGIN, END = "<!-- run-files:begin -->", "<!-- run-files:end -->"
 PBEGIN, PEND = "<!-- packing-file:begin -->", "<!-- packing-file:end -->"
+# The other files: (marker name, what makes it), each between <!-- NAME:begin --> and <!-- NAME:end -->.
+OTHER = [("sweep-file", "`oscillate` with a sweep (`--omega-max`, here with `--linear`)"),
+         ("drawing-file", "`draw` (`--displacements`)"),
+         ("analysis-file", "`analyze` of a study of two conditions with relaxation, start-up and quasistatic shear")]
+
+STUDY = """[study]
+name = "formats"
+seed = 3
+packings = 2
+N = 16
+pressure = [1e-2, 3e-3]
+protocols = ["relax", "startup", "quasistatic"]
+[relax]
+t_end = 1e3
+[startup]
+gamma_dot = [1e-3]
+gamma_min = 1e-4
+gamma_max = 1e-2
+[quasistatic]
+steps = 20
+"""
 
 # (subcommand, arguments after the packing): short runs with a contact event or two, frames on.
 RUNS = [
@@ -127,6 +151,62 @@ def render_packing(path):
     return "\n".join(out)
 
 
+def generic(name, path, made_by, conditions=()):
+    """Every attribute and dataset of a file, a row each; the names of a study's conditions and of
+    start-up rates stand for all of them (<condition>, g<rate>)."""
+    def norm(p):
+        for c in conditions:
+            p = p.replace(f"/{c}/", "/<condition>/")
+        return re.sub(r"/g[0-9.e+-]+(?=/|$)", "/g<rate>", p)
+
+    def attrs(obj):
+        # Numbered attributes (e0_name, e1_name, ...: one per exponent) as one, e<k>_name.
+        names = []
+        for k in obj.attrs:
+            v = obj.attrs[k]
+            t = "text" if isinstance(v, (str, bytes)) else "int" if np.asarray(v).dtype.kind in "iu" else "real"
+            k = re.sub(r"^e\d+_", "e<k>_", k)
+            if f"`{k}` ({t})" not in names:
+                names.append(f"`{k}` ({t})")
+        return ", ".join(names)
+
+    rows, seen = [], set()
+    with h5py.File(path) as f:
+        rows.append(f"| `/` attrs | | | | {attrs(f)} |")
+        n = f["/packing"].attrs["N"] if "/packing" in f else len(f["/disks/x"]) if "/disks/x" in f else -1
+        n_exp = len(f["/exponents/value"]) if "/exponents/value" in f else -1
+
+        def visit(p, obj):
+            path_ = norm("/" + p)
+            if path_ in seen:
+                return
+            seen.add(path_)
+            if isinstance(obj, h5py.Dataset):
+                dtype = "int" if obj.dtype.kind in "iu" else "real" if obj.dtype.kind == "f" else "text"
+                first = obj.shape[0] if obj.shape else None
+                length = ("scalar" if first is None
+                          else "per condition" if path_.startswith("/conditions/") and first == len(conditions)
+                          else "per exponent" if path_.startswith("/exponents/") and first == n_exp
+                          else "per point" if path_ == "/sweep/table"
+                          else "per Δ" if path_ == "/conditions/deltas"
+                          else "per disk" if first == n and path_.startswith(("/packing/", "/disks/", "/displacement/"))
+                          else "per bin" if path_.startswith("/condition/")
+                          else {"contacts": "per contact", "changes": "per change", "images": "per image"}.get(
+                              path_.split("/")[1], "varies"))
+                if len(obj.shape) > 1:
+                    length += " × " + " × ".join(str(x) for x in obj.shape[1:])
+                units = obj.attrs.get("units", "")
+                what = str(obj.attrs.get("description", "")).replace("|", "\\|")
+                rows.append(f"| `{path_}` | {dtype} | {length} | {units} | {what} |")
+            elif len(obj.attrs):
+                rows.append(f"| `{path_}` attrs | | | | {attrs(obj)} |")
+
+        f.visititems(visit)
+    return "\n".join([f"<!-- {name}:begin -->", "", f"Generated by `scripts/gen_formats_doc.py` from a file made by {made_by}.",
+                      "", "| path | type | length | units | what it holds |", "| --- | --- | --- | --- | --- |", *rows, "",
+                      f"<!-- {name}:end -->"])
+
+
 def splice(text, begin, end, part):
     if begin not in text or end not in text:
         sys.exit(f"{DOC}: the markers {begin} and {end} are missing")
@@ -149,8 +229,22 @@ def main():
             files.append((sub, os.path.join(tmp, f"{sub}.h5")))
         part = render(files)
         packing = render_packing(os.path.join(tmp, "p.h5"))
+        run("oscillate", "p.h5", "--omega", "0.1", "--omega-max", "1", "--omegas-per-decade", "1", "--linear", "-o",
+            "sweep.h5")
+        run("draw", "relax.h5", "--displacements", "-o", "d.png")
+        with open(os.path.join(tmp, "study.toml"), "w") as f:
+            f.write(STUDY)
+        run("ensemble", "study.toml", "-o", "st", "--workers", "2")
+        run("analyze", "st", "--no-plots", "--bootstrap", "10")
+        with h5py.File(os.path.join(tmp, "st", "analysis", "analysis.h5")) as f:
+            conditions = sorted(f["/condition"].keys()) if "/condition" in f else []
+        made = {"sweep-file": os.path.join(tmp, "sweep.h5"), "drawing-file": os.path.join(tmp, "d.drawing.h5"),
+                "analysis-file": os.path.join(tmp, "st", "analysis", "analysis.h5")}
+        others = [(n, generic(n, made[n], by, conditions if n == "analysis-file" else ())) for n, by in OTHER]
     text = open(DOC).read()
     new = splice(splice(text, BEGIN, END, part), PBEGIN, PEND, packing)
+    for n, part_ in others:
+        new = splice(new, f"<!-- {n}:begin -->", f"<!-- {n}:end -->", part_)
     if "--check" in sys.argv:
         if new != text:
             print(f"{DOC} is stale: run scripts/gen_formats_doc.py {sys.argv[1]}", file=sys.stderr)
