@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <stdexcept>
+
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/h5md.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
@@ -51,6 +53,12 @@ std::vector<StepColumn> step_columns() {
       count("newton_iterations", &S::newton_iterations, "Newton iterations of the step"),
       count("plastic", &S::plastic, "1 if the elastic energy dropped in the step"),
   };
+}
+
+std::string step_dataset(const std::string& column) {
+  for (const auto& c : step_columns())
+    if (c.name == column) return "/quasistatic/" + column;
+  throw std::logic_error("quasistatic files have no dataset " + column);
 }
 
 void write_quasistatic(const std::string& path, const State& packing, double alpha, const protocol::QuasistaticRun& run,

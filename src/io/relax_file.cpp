@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 #include <variant>
 
 #include "jamrheo/core/error.hpp"
@@ -112,6 +113,12 @@ std::vector<protocol::SampleColumn> sample_columns(const protocol::Loading& load
   c.push_back(count("events", "contact events so far", &S::events));
   c.push_back(count("steps", "integrator steps so far", &S::steps));
   return c;
+}
+
+std::string sample_dataset(const protocol::Loading& loading, const std::string& column) {
+  for (const auto& c : sample_columns(loading, 1.0, 1))
+    if (c.name == column) return std::string(loading.schema().substr(7)) + "/" + column;
+  throw std::logic_error(fmt::format("{} files have no per-sample dataset {}", loading.schema(), column));
 }
 
 std::vector<EventColumn> event_columns() {

@@ -10,6 +10,7 @@
 #include "jamrheo/core/error.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
 #include "jamrheo/io/packing_file.hpp"
+#include "jamrheo/io/quasistatic_file.hpp"
 #include "jamrheo/io/relax_file.hpp"
 #include "jamrheo/io/study_folder.hpp"
 #include "jamrheo/io/sweep_file.hpp"
@@ -31,6 +32,14 @@ std::vector<double> ratio(const std::vector<double>& a, const std::vector<double
   return r;
 }
 
+/// The datasets the analysis reads, named through the writers' tables (sample_dataset,
+/// step_dataset).
+const protocol::Loading kRelax{protocol::StepStrain{}}, kStartup{protocol::LinearShear{}}, kCreep{protocol::Creep{}};
+
+std::string status_of(const Hdf5File& f, const protocol::Loading& l) {
+  return f.attr_string(std::string(l.schema().substr(7)), "status");
+}
+
 std::vector<double> per_N(const std::vector<std::int64_t>& v, double N) {
   std::vector<double> r;
   r.reserve(v.size());
@@ -50,8 +59,8 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st,
   for (const auto& p : protocol::sample_protocols(st, smp)) {
     if (p == "relax") {
       Hdf5File f(StudyFolder::relax_file(dir.string()), Hdf5File::Mode::kRead);
-      s.relax = curve(f.read_doubles("/relax/t"), f.read_doubles("/relax/G_r"));
-      s.relax_settled = protocol::parse_run_status(f.attr_string("/relax", "status")) == protocol::RunStatus::kRelaxed;
+      s.relax = curve(f.read_doubles(sample_dataset(kRelax, "t")), f.read_doubles(sample_dataset(kRelax, "G_r")));
+      s.relax_settled = protocol::parse_run_status(status_of(f, kRelax)) == protocol::RunStatus::kRelaxed;
       for (std::size_t k = 0; k < st.gamma0s.size(); ++k) {
         const double g0 = st.gamma0s[k];
         if (k == 0) {
@@ -60,18 +69,18 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st,
         }
         Hdf5File a(StudyFolder::relax_amplitude_file(dir.string(), g0), Hdf5File::Mode::kRead);
         s.relax_amplitudes[g0] = {
-            curve(a.read_doubles("/relax/t"), a.read_doubles("/relax/G_r")),
-            protocol::parse_run_status(a.attr_string("/relax", "status")) == protocol::RunStatus::kRelaxed};
+            curve(a.read_doubles(sample_dataset(kRelax, "t")), a.read_doubles(sample_dataset(kRelax, "G_r"))),
+            protocol::parse_run_status(status_of(a, kRelax)) == protocol::RunStatus::kRelaxed};
       }
     }
     if (p == "quasistatic") {
       Hdf5File f(StudyFolder::quasistatic_file(dir.string()), Hdf5File::Mode::kRead);
-      const auto g = f.read_doubles("/quasistatic/gamma");
+      const auto g = f.read_doubles(step_dataset("gamma"));
       const double N = static_cast<double>(f.attr_int("/packing", "N"));
-      s.qs = curve(g, ratio(f.read_doubles("/quasistatic/dsigma_xy"), g));
-      s.qs_ncc = curve(g, f.read_doubles("/quasistatic/n_cc"));
-      s.qs_make = curve(g, per_N(f.read_ints("/quasistatic/n_make"), N));
-      s.qs_break = curve(g, per_N(f.read_ints("/quasistatic/n_break"), N));
+      s.qs = curve(g, ratio(f.read_doubles(step_dataset("dsigma_xy")), g));
+      s.qs_ncc = curve(g, f.read_doubles(step_dataset("n_cc")));
+      s.qs_make = curve(g, per_N(f.read_ints(step_dataset("n_make")), N));
+      s.qs_break = curve(g, per_N(f.read_ints(step_dataset("n_break")), N));
       const double fc = f.attr_double("/quasistatic", "first_change_gamma");
       if (fc > 0.0) s.first_change = fc;
     }
@@ -93,8 +102,9 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st,
     }
     if (p == "creep") {
       Hdf5File f(StudyFolder::creep_file(dir.string()), Hdf5File::Mode::kRead);
-      const auto t = f.read_doubles("/creep/t"), jg = f.read_doubles("/creep/compliance_times_G0"),
-                 g = f.read_doubles("/creep/gamma"), gd = f.read_doubles("/creep/gamma_dot");
+      const auto t = f.read_doubles(sample_dataset(kCreep, "t")),
+                 jg = f.read_doubles(sample_dataset(kCreep, "compliance_times_G0")),
+                 g = f.read_doubles(sample_dataset(kCreep, "gamma")), gd = f.read_doubles(sample_dataset(kCreep, "gamma_dot"));
       std::vector<double> tp, jp;
       for (std::size_t k = 0; k < t.size() && k < jg.size(); ++k)
         if (t[k] > 0.0) {
@@ -107,14 +117,14 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st,
         s.creep_gamma = g.back();
         s.creep_rate = gd.back();
       }
-      const auto status = protocol::parse_run_status(f.attr_string("/creep", "status"));
+      const auto status = protocol::parse_run_status(status_of(f, kCreep));
       s.creep_complete = status && protocol::complete(*status);
     }
     if (p == "startup")
       for (double rate : st.gamma_dots) {
         Hdf5File f(StudyFolder::startup_file(dir.string(), rate), Hdf5File::Mode::kRead);
-        const auto g = f.read_doubles("/startup/gamma"), t = f.read_doubles("/startup/t"),
-                   G = f.read_doubles("/startup/G_r");
+        const auto g = f.read_doubles(sample_dataset(kStartup, "gamma")), t = f.read_doubles(sample_dataset(kStartup, "t")),
+                   G = f.read_doubles(sample_dataset(kStartup, "G_r"));
         s.startup[rate] = curve(g, G);
         s.startup_t[rate] = curve(t, G);
       }

@@ -29,6 +29,8 @@ struct StepColumn {
   std::function<double(const protocol::QuasistaticStep&, double G0)> derived;
 };
 std::vector<StepColumn> step_columns();
+/// "/quasistatic/<column>"; std::logic_error if step_columns() has no such column.
+std::string step_dataset(const std::string& column);
 
 void write_quasistatic(const std::string& path, const State& packing, double alpha, const protocol::QuasistaticRun& run,
                        const Meta& meta);

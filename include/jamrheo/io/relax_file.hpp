@@ -19,6 +19,12 @@ inline constexpr std::int64_t kRelaxSchemaVersion = 1;
 /// the strain); those with a field are read back into it, the others are derived.
 std::vector<protocol::SampleColumn> sample_columns(const protocol::Loading& loading, double G0, std::size_t n_disks);
 
+/// The path of the per-sample dataset `column` in the run files of `loading`'s kind
+/// ("/relax/G_r"); std::logic_error if those files have no such dataset. Code that reads a few
+/// datasets of many files (a study's analysis) names them through this, so that sample_columns
+/// stays their one owner.
+std::string sample_dataset(const protocol::Loading& loading, const std::string& column);
+
 /// One dataset of /events: its value of a crossing and how a reader sets it back.
 struct EventColumn {
   std::string name, units, what;
