@@ -30,22 +30,7 @@ OTHER = [("sweep-file", "`oscillate` with a sweep (`--omega-max`, here with `--l
          ("drawing-file", "`draw` (`--displacements`)"),
          ("analysis-file", "`analyze` of a study of two conditions with relaxation, start-up and quasistatic shear")]
 
-STUDY = """[study]
-name = "formats"
-seed = 3
-packings = 2
-N = 16
-pressure = [1e-2, 3e-3]
-protocols = ["relax", "startup", "quasistatic"]
-[relax]
-t_end = 1e3
-[startup]
-gamma_dot = [1e-3]
-gamma_min = 1e-4
-gamma_max = 1e-2
-[quasistatic]
-steps = 20
-"""
+STUDY = os.path.join(ROOT, "tests", "data", "two-conditions.toml")
 
 # (subcommand, arguments after the packing): short runs with a contact event or two, frames on.
 RUNS = [
@@ -232,9 +217,7 @@ def main():
         run("oscillate", "p.h5", "--omega", "0.1", "--omega-max", "1", "--omegas-per-decade", "1", "--linear", "-o",
             "sweep.h5")
         run("draw", "relax.h5", "--displacements", "-o", "d.png")
-        with open(os.path.join(tmp, "study.toml"), "w") as f:
-            f.write(STUDY)
-        run("ensemble", "study.toml", "-o", "st", "--workers", "2")
+        run("ensemble", STUDY, "-o", "st", "--workers", "2")
         run("analyze", "st", "--no-plots", "--bootstrap", "10")
         with h5py.File(os.path.join(tmp, "st", "analysis", "analysis.h5")) as f:
             conditions = sorted(f["/condition"].keys()) if "/condition" in f else []

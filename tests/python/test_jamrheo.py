@@ -304,22 +304,11 @@ def test_threads_run_in_parallel_and_agree(big):
         assert np.array_equal(s.events["t"], r.events["t"])
 
 
-STUDY = """[study]
-name = "py"
-seed = 3
-packings = 2
-N = 16
-pressure = [1e-2, 1e-3]
-protocols = ["relax", "quasistatic"]
-[relax]
-t_end = 1e3
-[quasistatic]
-steps = 20
-"""
+STUDY = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "two-conditions.toml")
 
 
 def test_ensemble_and_analyze(work):
-    (work / "study.toml").write_text(STUDY)
+    (work / "study.toml").write_text(open(STUDY).read())
     lines = []
     assert jamrheo.ensemble(work / "study.toml", work / "st_py", workers=2, progress=lines.append) == 0
     assert any("4 samples" in x for x in lines) and any("done now" in x for x in lines), lines
