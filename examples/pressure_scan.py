@@ -4,11 +4,11 @@
     PYTHONPATH=build/python /usr/bin/python3 examples/pressure_scan.py [-o examples/pressure_scan.png]
 
 For each pressure a few packings are prepared and relaxed after a step strain gamma0 = 1e-6,
-in parallel threads (a run releases the GIL). tau* is the paper's relaxation time, read off
-each packing's G_r(t): the time at which G_r = (1 + delta_tau) G0, delta_tau the analysis
-default (1/e; `jamrheo analyze --delta-tau`). The paper's exponents are those of ensemble means
-over many packings and sizes (`jamrheo ensemble` and `analyze`); the lines here are guides
-(G0 ~ p^1/2, tau* ~ 1/p), not fits.
+in parallel threads (a run releases the GIL). tau*_1 here is a per-packing relaxation time: the
+time at which the packing's own G_r falls to (1 + delta_tau) times its final value, delta_tau the
+analysis default (1/e; `jamrheo analyze --delta-tau`). It is not the paper's tau*, which is read
+off the ensemble mean <G_r> (`jamrheo ensemble` and `analyze`); its mean over packings is a
+different observable. The lines are guides (G0 ~ p^1/2, tau ~ 1/p), not fits.
 """
 import argparse
 import time
@@ -33,8 +33,8 @@ pressures = [1e-4, 3e-4, 1e-3, 3e-3, 1e-2]
 
 
 def tau_star(run):
-    """The first time G_r(t) falls to (1 + delta_tau) G0, interpolated in log t (NaN: not reached)."""
-    t, R = run.t, run.G_r / run.G0 - 1.0
+    """The first time G_r(t) falls to (1 + delta_tau) G_r(end), interpolated in log t (NaN: not reached)."""
+    t, R = run.t, run.G_r / run.G_r[-1] - 1.0
     ok = np.flatnonzero((t > 0) & (R <= delta_tau))
     if len(ok) == 0 or ok[0] == 0:
         return np.nan
@@ -71,14 +71,15 @@ a.set(xlabel="p [k0]", ylabel=r"$G_0$ (Hessian) [k0]", title="N = 256, harmonic"
 a.legend(fontsize=8)
 b.loglog(P, mtau, "s-", color="C1", label="mean of the packings")
 b.loglog(P, mtau[2] * (P[2] / P), "k--", lw=0.8, label=r"$\propto p^{-1}$ (guide)")
-b.set(xlabel="p [k0]", ylabel=r"$\tau^*$ [$\tau_0$]", title=rf"$G_r(\tau^*) = (1 + {delta_tau:.3f})\, G_0$")
+b.set(xlabel="p [k0]", ylabel=r"$\tau^*_1$ [$\tau_0$] (per packing)",
+      title=rf"$G_r(\tau^*_1) = (1 + {delta_tau:.3f})\, G_r(\mathrm{{end}})$")
 b.legend(fontsize=8)
 for k, p in enumerate(pressures):
     r = next(x[3] for x in results if x[0] == p)
     m = r.t > 0
-    c.loglog(r.t[m], r.G_r[m] / r.G0 - 1, color=plt.cm.viridis(k / (len(pressures) - 1)), label=f"p = {p:g}")
+    c.loglog(r.t[m], r.G_r[m] / r.G_r[-1] - 1, color=plt.cm.viridis(k / (len(pressures) - 1)), label=f"p = {p:g}")
 c.axhline(delta_tau, color="k", ls=":", lw=0.8)
-c.set(xlabel=r"t [$\tau_0$]", ylabel=r"$G_r / G_0 - 1$", title="one packing per pressure", ylim=(1e-3, None))
+c.set(xlabel=r"t [$\tau_0$]", ylabel=r"$G_r / G_r(\mathrm{end}) - 1$", title="one packing per pressure", ylim=(1e-3, None))
 c.legend(fontsize=7)
 fig.suptitle(f"jamrheo from Python: {len(jobs)} packings prepared and relaxed in {wall:.0f} s "
              f"({args.workers} threads)", fontsize=9)
@@ -86,5 +87,5 @@ fig.tight_layout()
 fig.savefig(args.output, dpi=120)
 print(f"{len(jobs)} packings at N = 256, {len(pressures)} pressures, {args.workers} threads: {wall:.1f} s")
 for p in pressures:
-    print(f"  p = {p:8.1e}  G0 = {np.mean(G0[p]):.4e}  tau* = {np.nanmean(tau[p]):.4e}  ({len(G0[p])} packings)")
+    print(f"  p = {p:8.1e}  G0 = {np.mean(G0[p]):.4e}  mean tau*_1 = {np.nanmean(tau[p]):.4e}  ({len(G0[p])} packings)")
 print(f"wrote {args.output}")

@@ -89,18 +89,16 @@ int ReducedNewton::setup(SUNMatrix Am) {
   const double c = -J.s;
   try {
     dyn_->newton_blocks(J.t, J.y.data(), c, K_, H_);
+    if (supernodal_) K_.makeCompressed();  // CHOLMOD reads the compressed arrays in place
     if (dyn_->pattern_version() != pattern_) {
-      if (supernodal_) {
-        K_.makeCompressed();
+      if (supernodal_)
         llt_.analyze(K_);
-      } else {
+      else
         ldlt_.analyzePattern(K_);
-      }
       pattern_ = dyn_->pattern_version();
       ++analyses_;
     }
     if (supernodal_) {
-      K_.makeCompressed();
       factored_ = llt_.factorize(K_);
     } else {
       ldlt_.factorize(K_);

@@ -286,7 +286,9 @@ def test_progress_and_interrupt_and_resume(work, big):
     assert again.already_complete
 
 
-def test_threads_run_in_parallel_and_agree(big):
+def test_runs_on_threads_agree_with_serial_runs(big):
+    """Two runs on two threads at once give the serial runs' results (the speed-up of the GIL
+    release is measured by examples/pressure_scan.py, not asserted here)."""
     keys = dict(gamma0=1e-6, t_end=1e4)
     serial = [jamrheo.relax(big, **keys), jamrheo.relax(big, **keys)]
     results = [None, None]
