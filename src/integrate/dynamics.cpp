@@ -9,8 +9,6 @@
 
 namespace jamrheo::integrate {
 
-using kernel::ExtendedLaw;
-
 Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, double gamma, const SceneOptions& opt)
     : n_(packing.size()), law_(law), gamma_(gamma), path_{gamma}, opt_(opt), box0_(packing.box), box_(packing.box) {
   box_.set_gamma(box0_.gamma() + gamma);
@@ -73,10 +71,12 @@ Eigen::VectorXd Dynamics::rate_forcing() const {
   return linear_->rate_forcing();
 }
 
-Mat2 Dynamics::linear_stiffness(const ReferencePair& p) const {
+physics::DurianPair Dynamics::reference_evaluator(const ReferencePair& p) const {
   const double rs = radius_[static_cast<std::size_t>(p.i)] + radius_[static_cast<std::size_t>(p.j)];
-  return ExtendedLaw{law_}.pair_stiffness(p.delta0, p.r0, rs, p.d0 / p.r0);
+  return {law_, p.delta0, p.r0, rs, p.d0 / p.r0};
 }
+
+Mat2 Dynamics::linear_stiffness(const ReferencePair& p) const { return reference_evaluator(p).hessian(); }
 
 double Dynamics::reduced_mass(Index k) const {
   const auto n2 = static_cast<Index>(2 * n_);
@@ -126,7 +126,7 @@ Vec2 Dynamics::position(std::size_t i, double t, const double* y) const {
 void Dynamics::complete(ReferencePair& p) const {
   p.r0 = p.d0.norm();
   p.delta0 = 1.0 - p.r0 / (radius_[static_cast<std::size_t>(p.i)] + radius_[static_cast<std::size_t>(p.j)]);
-  p.f0 = -ExtendedLaw{law_}.force(p.delta0) * (p.d0 / p.r0);
+  p.f0 = -law_.force(p.delta0) * (p.d0 / p.r0);
 }
 
 // Everything is computed as the packing before the strain plus the change that the strain and
@@ -154,20 +154,19 @@ Dynamics::PairGeometry Dynamics::geometry(const ReferencePair& p, const double* 
 /// f - f0 = -(phi(delta) - phi(delta0)) rhat - phi(delta0) (rhat - rhat0),
 /// rhat - rhat0 = D / r - d0 (r - r0) / (r r0).
 Vec2 Dynamics::force_change(const ReferencePair& p, const PairGeometry& g) const {
-  const ExtendedLaw lw{law_};
   const double dd = g.ddelta;
   double dphi;
   if (law_.alpha == 2.0) {
     dphi = dd;
   } else if (p.delta0 != 0.0 && (g.delta > 0) == (p.delta0 > 0) && std::abs(dd) < 0.5 * std::abs(p.delta0)) {
     const double e = law_.alpha - 1.0;
-    dphi = lw.force(p.delta0) * std::expm1(e * std::log1p(dd / p.delta0));
+    dphi = law_.force(p.delta0) * std::expm1(e * std::log1p(dd / p.delta0));
   } else {
-    dphi = lw.force(g.delta) - lw.force(p.delta0);
+    dphi = law_.force(g.delta) - law_.force(p.delta0);
   }
   const double dr = -g.ddelta;  // (r - r0) / S
   const Vec2 drhat = g.delta_pos / g.r - p.d0 * (dr * g.rs / (g.r * p.r0));
-  return -dphi * g.rhat - lw.force(p.delta0) * drhat;
+  return -dphi * g.rhat - law_.force(p.delta0) * drhat;
 }
 
 // The surface velocity of i relative to j at the contact (Eq. 4): v_i - v_j of the image, which
@@ -179,10 +178,10 @@ Vec2 Dynamics::contact_velocity(const ReferencePair& p, const Vec2& t, const dou
   return dv;
 }
 
-Vec2 Dynamics::viscous_force(const ReferencePair& p, const Vec2& nhat, double delta, const double* v,
+Vec2 Dynamics::viscous_force(const ReferencePair& p, const physics::DurianPair& e, const double* v,
                              const double* w) const {
-  const Vec2 t(-nhat.y(), nhat.x());
-  return -law_.tau0 * ExtendedLaw{law_}.stiffness(delta) * contact_velocity(p, t, v, w);
+  const Vec2 t(-e.n.y(), e.n.x());
+  return e.viscous_force(contact_velocity(p, t, v, w));
 }
 
 bool Dynamics::in_contact(std::size_t k, double delta) const {
@@ -235,7 +234,7 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
     Vec2 f = in ? force_change(p, g) : Vec2::Zero();
     if (law_.tau0 != 0.0) {
       const Vec2 t(-g.rhat.y(), g.rhat.x());
-      const Vec2 fv = dp * viscous_force(p, g.rhat, g.delta, v, w);
+      const Vec2 fv = dp * viscous_force(p, evaluator(g), v, w);
       f += fv;
       if (alpha) {
         const double tq = t.dot(fv);
@@ -305,7 +304,7 @@ Observation Dynamics::observe(double t, const double* y) const {
     const auto& [k, p, g, in, dp, i, j] = ps;
     if (g.delta > 0.0) ++o.contacts;
     const bool before = p.delta0 > 0.0;
-    const Vec2 fv = dp > 0.0 && law_.tau0 != 0.0 ? Vec2(dp * viscous_force(p, g.rhat, g.delta, v, w)) : Vec2::Zero();
+    const Vec2 fv = dp > 0.0 && law_.tau0 != 0.0 ? Vec2(dp * viscous_force(p, evaluator(g), v, w)) : Vec2::Zero();
     virv += fv * g.dr.transpose();
     // A pair that exerts no force has fv = 0 and is out: its box term is that of f_change = 0.
     const Vec2 df = in ? force_change(p, g) : Vec2::Zero();
@@ -317,7 +316,7 @@ Observation Dynamics::observe(double t, const double* y) const {
     if (!before) dvir += p.f0 * p.d0.transpose();
     vir += (p.f0 + df) * g.dr.transpose();
     dvir += p.f0 * g.delta_pos.transpose() + df * g.dr.transpose();
-    o.energy += g.rs * std::pow(std::abs(g.delta), law_.alpha) / law_.alpha;
+    o.energy += law_.energy(g.delta, g.rs);
   });
   const Mat2 kin = kinetic_part(v, w, o);
   const double V = box0_.area();

@@ -8,7 +8,6 @@ namespace jamrheo::integrate {
 using kernel::add_block;
 using kernel::add_col;
 using kernel::add_row;
-using kernel::ExtendedLaw;
 
 Eigen::SparseMatrix<double> Dynamics::jacobian(double t, const double* y) const {
   at(t, y);
@@ -20,7 +19,6 @@ Eigen::SparseMatrix<double> Dynamics::jacobian(double t, const double* y) const 
 // t = Q rhat: d rhat/d dr = (1 - rhat rhat^T) / r, d t/d dr = -rhat t^T / r,
 // d delta/d dr = -rhat^T / (R_i + R_j).
 Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const {
-  const ExtendedLaw lw{law_};
   const auto n2 = static_cast<Index>(2 * n_);
   const double* v = y + n2;
   const double* w = opt_.spins ? y + 2 * n2 : nullptr;
@@ -40,12 +38,12 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
     const Vec2 th(-nh.y(), nh.x());
     // A sliding pair's dashpot weight dp enters as a factor of its stiffness (its own derivative,
     // across the graze band, is left out).
-    const double kk = dp * lw.stiffness(g.delta);
+    const double kk = dp * law_.stiffness(g.delta);
     // Elastic: df_i/d dr = (phi'/S) n n^T - (phi / r)(1 - n n^T).
-    Mat2 A = in ? lw.pair_stiffness(g.delta, g.r, g.rs, nh) : Mat2::Zero();
+    Mat2 A = in ? evaluator(g).hessian() : Mat2::Zero();
     const Vec2 dv = contact_velocity(p, th, v, w);
     const double W = w ? w[i] * radius_[i] + w[j] * radius_[j] : 0.0;
-    const double kp = dp * lw.dstiffness(g.delta);
+    const double kp = dp * law_.dstiffness(g.delta);
     // Viscous: f^v = -tau0 k dv; d/d dr = tau0 k'/S dv n^T + tau0 k W n t^T / r.
     A += (tau0 * kp / g.rs) * dv * nh.transpose() + (tau0 * kk * W / g.r) * nh * th.transpose();
     const Index vi = v_index(i), vj = v_index(j), ui = u_index(i), uj = u_index(j);
@@ -113,17 +111,16 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
 
 void Dynamics::newton_pair(Triplets& tk, Triplets& th, const ReferencePair& p, const PairGeometry& g, bool in,
                            double dp, double c) const {
-  const ExtendedLaw lw{law_};
   const auto n2 = static_cast<Index>(2 * n_);
   const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
   const Vec2& nh = g.rhat;
-  const Mat2 A = in ? lw.pair_stiffness(g.delta, g.r, g.rs, nh) : Mat2::Zero();
+  const Mat2 A = in ? evaluator(g).hessian() : Mat2::Zero();
   const Index ui = static_cast<Index>(2 * i), uj = static_cast<Index>(2 * j);
   add_block(th, ui, ui, A);
   add_block(th, uj, uj, A);
   add_block(th, ui, uj, A, -1.0);
   add_block(th, uj, ui, A, -1.0);
-  const double b = dp * law_.tau0 * lw.stiffness(g.delta);
+  const double b = dp * law_.tau0 * law_.stiffness(g.delta);
   const Mat2 Kb = c * b * Mat2::Identity() + c * c * A;
   add_block(tk, ui, ui, Kb);
   add_block(tk, uj, uj, Kb);

@@ -1,7 +1,8 @@
 #pragma once
 // The pieces of the Dynamics implementation shared by its files (dynamics.cpp: geometry, the
 // right-hand side, observation; dynamics_jacobian.cpp: the Jacobian and the Newton blocks):
-// the contact law continued to negative overlap, triplet helpers, and the pair kernel.
+// triplet helpers and the pair kernel (the contact law and its pair evaluator are physics::PowerLawContact
+// and physics::DurianPair).
 // Internal to src/integrate.
 #include <Eigen/SparseCore>
 #include <algorithm>
@@ -13,26 +14,6 @@
 namespace jamrheo::integrate::kernel {
 
 using Triplets = std::vector<Eigen::Triplet<double>>;
-
-/// The contact law continued to negative overlap as an odd force and even stiffness, so that a
-/// pair held in contact by its mode while the root finder brackets the crossing sees a smooth
-/// right-hand side (for alpha = 2: f = delta, k = 1 on both sides).
-struct ExtendedLaw {
-  const physics::PowerLawContact& law;
-  double force(double d) const { return std::copysign(law.pow_(std::abs(d), law.alpha - 1.0), d); }
-  double dforce(double d) const { return (law.alpha - 1.0) * law.pow_(std::abs(d), law.alpha - 2.0); }
-  double stiffness(double d) const { return law.pow_(std::abs(d), law.alpha - 2.0); }
-  /// d f_i / d dr of a pair's elastic force on i, f_i = -phi(delta) rhat, at overlap d, distance
-  /// r, radius sum rs: (phi'/rs) n n^T - (phi / r)(1 - n n^T).
-  Mat2 pair_stiffness(double d, double r, double rs, const Vec2& nh) const {
-    const Mat2 nn = nh * nh.transpose();
-    return (dforce(d) / rs) * nn - (force(d) / r) * (Mat2::Identity() - nn);
-  }
-  double dstiffness(double d) const {
-    if (law.alpha == 2.0 || d == 0.0) return 0.0;
-    return std::copysign((law.alpha - 2.0) * law.pow_(std::abs(d), law.alpha - 3.0), d);
-  }
-};
 
 inline void add_block(Triplets& t, Index r, Index c, const Mat2& a, double scale = 1.0) {
   for (int p = 0; p < 2; ++p)

@@ -94,8 +94,8 @@ Observation LinearisedScene::observe(const Dynamics& d, const double* y) const {
     }
     const Vec2 df = d.linear_stiffness(p) * g.delta_pos;
     dvir += p.f0 * g.delta_pos.transpose() + df * p.d0.transpose();
-    o.energy += g.rs * std::pow(std::abs(g.delta), law.alpha) / law.alpha;
-    if (law.tau0 != 0.0) virv += d.viscous_force(p, p.d0 / p.r0, p.delta0, v, w) * p.d0.transpose();
+    o.energy += law.energy(g.delta, g.rs);
+    if (law.tau0 != 0.0) virv += d.viscous_force(p, d.reference_evaluator(p), v, w) * p.d0.transpose();
   }
   d.kinetic_part(v, w, o);  // second order in the response: not in the linear stress
   const double V = d.box0_.area();

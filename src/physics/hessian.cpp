@@ -33,7 +33,8 @@ EnthalpyDerivatives enthalpy_derivatives(const State& s, const neighbor::Neighbo
 
   for_each_contact(s, nl, [&](const Contact& c) {
     if (inert && ((*inert)[static_cast<std::size_t>(c.i)] || (*inert)[static_cast<std::size_t>(c.j)])) return;
-    out.enthalpy += law.energy(c.delta, c.radius_sum);
+    const DurianPair pair{law, c.delta, c.r, c.radius_sum, c.rhat};
+    out.enthalpy += pair.energy();
     const double u1 = -law.force(c.delta);  // U'(r)
     const Vec2& e = c.rhat;
     // dH/da = U' e . dq/da for the coordinates a = u_ix, u_iy, u_jx, u_jy, eps, g, with
@@ -51,13 +52,12 @@ EnthalpyDerivatives enthalpy_derivatives(const State& s, const neighbor::Neighbo
     if (dofs.eps >= 0) out.gradient[dofs.eps] += u1 * e.dot(c.dr);
     if (dofs.shear >= 0) out.gradient[dofs.shear] += u1 * (e.x() * c.dr.y());
     if (!want_hessian) return;
-    const double u2 = law.curvature(c.delta, c.radius_sum);  // U''(r)
     // Local coordinates and dq/da, as above, for the second derivatives.
     const std::array<Index, 6> idx = {
         fi < 0 ? -1 : fi, fi < 0 ? -1 : fi + 1, fj < 0 ? -1 : fj, fj < 0 ? -1 : fj + 1, dofs.eps, dofs.shear};
     const std::array<Vec2, 6> dq = {Vec2(-1, 0), Vec2(0, -1), Vec2(1, 0), Vec2(0, 1), c.dr, Vec2(c.dr.y(), 0)};
-    // K = U'' e e^T + (U'/r)(1 - e e^T), the Hessian of U(|q|) in q.
-    const Mat2 K = u2 * e * e.transpose() + (u1 / c.r) * (Mat2::Identity() - e * e.transpose());
+    // K, the Hessian of U(|q|) in q.
+    const Mat2 K = pair.hessian();
     // U' e . d^2q/(da db), nonzero only for pairs with a box coordinate.
     auto second = [&](std::size_t a, std::size_t b) -> double {
       if (a > b) std::swap(a, b);

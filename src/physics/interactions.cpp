@@ -13,14 +13,13 @@ Forces compute_forces(const State& s, const neighbor::NeighborList& nl, const Po
   double sum_f = 0.0;
   for_each_contact(s, nl, [&](const Contact& c) {
     const auto i = static_cast<std::size_t>(c.i), j = static_cast<std::size_t>(c.j);
-    // Eq. 2: f_ij^el = -k(delta) delta rhat, on i, pointing away from j.
-    const double fmag = law.force(c.delta);
-    const Vec2 fel = -fmag * c.rhat;
+    const DurianPair pair{law, c.delta, c.r, c.radius_sum, c.rhat};
+    const Vec2 fel = pair.elastic_force();
     out.force[i] += fel;
     out.force[j] -= fel;
-    out.energy += law.energy(c.delta, c.radius_sum);
+    out.energy += pair.energy();
     out.virial_elastic += fel * c.dr.transpose();
-    sum_f += fmag;
+    sum_f += law.force(c.delta);
     ++out.contacts;
     if (viscous) {
       // Eq. 4 with the surface velocities at the contact:
@@ -28,7 +27,7 @@ Forces compute_forces(const State& s, const neighbor::NeighborList& nl, const Po
       const Vec2 t(-c.rhat.y(), c.rhat.x());
       Vec2 dv = s.vel[i] - s.vel[j] - s.box.image_velocity_shift(c.n);
       if (spins) dv += (s.omega[i] * s.radius[i] + s.omega[j] * s.radius[j]) * t;
-      const Vec2 fv = -law.tau0 * law.stiffness(c.delta) * dv;
+      const Vec2 fv = pair.viscous_force(dv);
       out.force[i] += fv;
       out.force[j] -= fv;
       out.virial_viscous += fv * c.dr.transpose();

@@ -297,9 +297,12 @@ class Dynamics {
   Mat2 linear_stiffness(const ReferencePair& p) const;
   /// Relative surface velocity at the contact of pair p with tangent t (v, w point into y).
   Vec2 contact_velocity(const ReferencePair& p, const Vec2& t, const double* v, const double* w) const;
-  /// Viscous force on disk i of pair p, f^v = -tau0 k(delta) dv^c (Eq. 4), for contact normal
-  /// nhat (tangent its left perpendicular) and overlap delta.
-  Vec2 viscous_force(const ReferencePair& p, const Vec2& nhat, double delta, const double* v, const double* w) const;
+  /// The pair evaluator of a pair at its geometry, and at the packing before the strain.
+  physics::DurianPair evaluator(const PairGeometry& g) const { return {law_, g.delta, g.r, g.rs, g.rhat}; }
+  physics::DurianPair reference_evaluator(const ReferencePair& p) const;
+  /// Viscous force on disk i of pair p, f^v = -tau0 k(delta) dv^c (Eq. 4), at the normal and
+  /// overlap of its evaluator (the tangent is the normal's left perpendicular).
+  Vec2 viscous_force(const ReferencePair& p, const physics::DurianPair& e, const double* v, const double* w) const;
   /// Kinetic energy into o; returns sum_i m_i v~_i v~_i^T (v, w point into y).
   Mat2 kinetic_part(const double* v, const double* w, Observation& o) const;
   bool in_contact(std::size_t k, double delta) const;

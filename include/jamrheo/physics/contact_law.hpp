@@ -1,11 +1,21 @@
 #pragma once
-// The contact law of the Durian bubble model (Durian 1995; paper Eqs. 2-4) in units k0 = 1.
+// The contact law of the Durian bubble model (Durian 1995; paper Eqs. 2-4) in units k0 = 1, and
+// its pair evaluator: the one place where a pair's forces, energy and their derivatives are
+// written, used by the forces and stress (physics/interactions), the Hessian and G0
+// (physics/hessian), and the right-hand side and Jacobian of the dynamics (integrate/).
 #include <cmath>
+
+#include "jamrheo/core/types.hpp"
 
 namespace jamrheo::physics {
 
 /// k(delta) = k0 delta^(alpha-2) (Eq. 3): alpha = 2 harmonic, alpha = 5/2 Hertzian; any alpha >= 2.
 /// Overlap delta = 1 - r / (R_i + R_j) is dimensionless.
+///
+/// Every function is continued to negative overlap as an odd force and an even stiffness and
+/// energy: the dynamics holds a pair in contact by its mode while the root finder brackets the
+/// crossing, and sees a smooth law there (for alpha = 2: phi = delta, k = 1 on both sides). At
+/// positive overlap the continuation is the law itself, to the last bit.
 struct PowerLawContact {
   double alpha = 2.0;
   double tau0 = 1.0;  ///< viscous time of Eq. 4; 0 switches damping off
@@ -21,15 +31,47 @@ struct PowerLawContact {
     if (e == 2.5) return delta * delta * std::sqrt(delta);
     return std::pow(delta, e);
   }
-  /// Contact stiffness k(delta).
-  double stiffness(double delta) const { return pow_(delta, alpha - 2.0); }
-  /// Magnitude of the repulsive elastic force, k(delta) delta.
-  double force(double delta) const { return pow_(delta, alpha - 1.0); }
-  /// Pair energy U = (R_i + R_j) delta^alpha / alpha, so that f = -grad U.
-  double energy(double delta, double radius_sum) const { return radius_sum * pow_(delta, alpha) / alpha; }
-  /// d^2U/dr^2 = (alpha - 1) delta^(alpha-2) / (R_i + R_j).
-  double curvature(double delta, double radius_sum) const {
-    return (alpha - 1.0) * pow_(delta, alpha - 2.0) / radius_sum;
+  /// Contact stiffness k(delta) = |delta|^(alpha-2).
+  double stiffness(double delta) const { return pow_(std::abs(delta), alpha - 2.0); }
+  /// dk/d delta (odd); 0 for the harmonic law and at delta = 0.
+  double dstiffness(double delta) const {
+    if (alpha == 2.0 || delta == 0.0) return 0.0;
+    return std::copysign((alpha - 2.0) * pow_(std::abs(delta), alpha - 3.0), delta);
+  }
+  /// The repulsive elastic force phi(delta) = k(delta) delta (odd).
+  double force(double delta) const { return std::copysign(pow_(std::abs(delta), alpha - 1.0), delta); }
+  /// d phi / d delta = (alpha - 1) |delta|^(alpha-2).
+  double dforce(double delta) const { return (alpha - 1.0) * pow_(std::abs(delta), alpha - 2.0); }
+  /// Pair energy U = (R_i + R_j) |delta|^alpha / alpha, so that f = -grad U.
+  double energy(double delta, double radius_sum) const { return radius_sum * pow_(std::abs(delta), alpha) / alpha; }
+  /// d^2U/dr^2 = (alpha - 1) |delta|^(alpha-2) / (R_i + R_j).
+  double curvature(double delta, double radius_sum) const { return dforce(delta) / radius_sum; }
+};
+
+/// One pair as every evaluation sees it (in the manner of HOOMD-blue's pair evaluators): made from
+/// the law and the pair's geometry, it gives the pair's forces on disk i and the second
+/// derivative of its energy. dr = r_j - r_i (the image of j), r = |dr|, n = dr / r.
+struct DurianPair {
+  const PowerLawContact& law;
+  double delta;       ///< overlap 1 - r / (R_i + R_j); negative for a pair held in contact
+  double r;           ///< centre distance
+  double radius_sum;  ///< R_i + R_j
+  Vec2 n;             ///< unit vector from i to j
+
+  /// Eq. 2: the elastic force on i, -phi(delta) n (pointing away from j).
+  Vec2 elastic_force() const { return -law.force(delta) * n; }
+  /// Eq. 4: the viscous force on i for the relative surface velocity dv at the contact,
+  /// -tau0 k(delta) dv.
+  Vec2 viscous_force(const Vec2& dv) const { return -law.tau0 * law.stiffness(delta) * dv; }
+  /// The pair's energy.
+  double energy() const { return law.energy(delta, radius_sum); }
+  /// The Hessian of the pair energy in dr, which is also d f_i / d dr of the elastic force:
+  /// U'' n n^T + (U' / r)(1 - n n^T) with U' = -phi, U'' = phi' / (R_i + R_j).
+  Mat2 hessian() const {
+    const double u1 = -law.force(delta);
+    const double u2 = law.curvature(delta, radius_sum);
+    const Mat2 nn = n * n.transpose();
+    return u2 * nn + (u1 / r) * (Mat2::Identity() - nn);
   }
 };
 

@@ -64,6 +64,49 @@ TEST_CASE("the contact law's powers of the overlap agree with std::pow for every
   }
 }
 
+TEST_CASE("the pair evaluator: forces and Hessian are derivatives of its energy, on both sides of contact") {
+  // The evaluator of a pair at dr (from i to j): U(dr) = rs |1 - |dr| / rs|^alpha / alpha. Its
+  // elastic force on i is dU/d dr (f_i = -dU/dr_i), its Hessian d f_i / d dr; the continuation to
+  // delta < 0 (a pair held in contact by its mode) is odd in the force and even in the energy.
+  const double rs = 1.2;
+  const auto at = [&](const physics::PowerLawContact& law, const Vec2& dr) {
+    const double r = dr.norm();
+    return physics::DurianPair{law, 1.0 - r / rs, r, rs, dr / r};
+  };
+  for (double alpha : {2.0, 2.5, 3.0}) {
+    const physics::PowerLawContact law{alpha, 0.7};
+    for (const double r : {1.1, 1.17, 1.23, 1.3}) {  // delta from +0.083 to -0.083
+      const Vec2 dr = r * Vec2(std::cos(0.7), std::sin(0.7));
+      const auto e = at(law, dr);
+      const double h = 1e-6;
+      double worst_f = 0.0, worst_h = 0.0;
+      for (int a = 0; a < 2; ++a) {
+        Vec2 up = dr, dn = dr;
+        up[a] += h;
+        dn[a] -= h;
+        const double dU = (at(law, up).energy() - at(law, dn).energy()) / (2 * h);
+        worst_f = std::max(worst_f, std::abs(dU - e.elastic_force()[a]));
+        const Vec2 dF = (at(law, up).elastic_force() - at(law, dn).elastic_force()) / (2 * h);
+        for (int b = 0; b < 2; ++b) worst_h = std::max(worst_h, std::abs(dF[b] - e.hessian()(b, a)));
+      }
+      CAPTURE(alpha);
+      CAPTURE(r);
+      CHECK(worst_f < 1e-9);
+      CHECK(worst_h < 1e-7);
+      CHECK(e.hessian()(0, 1) == doctest::Approx(e.hessian()(1, 0)).epsilon(1e-15));
+      // Eq. 4: linear in the contact velocity with the coefficient -tau0 k(delta).
+      const Vec2 dv(0.3, -0.2);
+      CHECK((e.viscous_force(dv) + 0.7 * law.stiffness(e.delta) * dv).norm() < 1e-15);
+      // The continuation: odd force, even stiffness and energy; dk/d delta its derivative.
+      CHECK(law.force(-e.delta) == -law.force(e.delta));
+      CHECK(law.stiffness(-e.delta) == law.stiffness(e.delta));
+      CHECK(law.energy(-e.delta, rs) == law.energy(e.delta, rs));
+      const double dk = (law.stiffness(e.delta + h) - law.stiffness(e.delta - h)) / (2 * h);
+      CHECK(std::abs(dk - law.dstiffness(e.delta)) < 1e-6);
+    }
+  }
+}
+
 TEST_CASE("two-disk contact: force, energy and virial by hand") {
   // Radii 0.5 and 0.7 at distance 1.1: delta = 1 - 1.1/1.2 = 1/12.
   State s = two_disks(0.5, 0.7, Vec2(2.0, 3.0), Vec2(3.1, 3.0));
