@@ -69,6 +69,7 @@ add_library(jamrheo
   src/protocol/keys.cpp
   src/integrate/dynamics.cpp
   src/integrate/dynamics_jacobian.cpp
+  src/integrate/contact_set.cpp
   src/integrate/dynamics_contacts.cpp
   src/integrate/linearised_scene.cpp
   src/integrate/reduced_newton.cpp

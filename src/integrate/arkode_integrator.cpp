@@ -68,7 +68,7 @@ void ArkodeEsdirk::start(double t0, const Eigen::VectorXd& y0, double h0, double
   nroots_ = c_.root_count();
   if (nroots_ > 0) {
     check(ARKStepRootInit(mem_, nroots_, root_callback), "ARKStepRootInit");
-    auto dirs = c_.dyn->root_directions();
+    auto dirs = c_.dyn->contacts().root_directions();
     check(ARKStepSetRootDirection(mem_, dirs.data()), "ARKStepSetRootDirection");
     check(ARKStepSetNoInactiveRootWarn(mem_), "ARKStepSetNoInactiveRootWarn");
   } else {

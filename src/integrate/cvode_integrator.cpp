@@ -78,7 +78,7 @@ void CvodeBdf::start(double t0, const Eigen::VectorXd& y0, double h0, double t_s
   nroots_ = c_.root_count();
   if (nroots_ > 0) {
     check(CVodeRootInit(mem_, nroots_, root_callback), "CVodeRootInit");
-    auto dirs = c_.dyn->root_directions();
+    auto dirs = c_.dyn->contacts().root_directions();
     check(CVodeSetRootDirection(mem_, dirs.data()), "CVodeSetRootDirection");
   } else {
     check(CVodeRootInit(mem_, 0, nullptr), "CVodeRootInit");

@@ -25,9 +25,10 @@ Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, do
   if (!(opt_.hysteresis >= 0.0) || !std::isfinite(opt_.hysteresis))
     throw std::invalid_argument("SceneOptions::hysteresis must be finite and >= 0");
   layout_ = {n_, opt_.spins, false};
+  contacts_ = ContactSet(opt_.hysteresis);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(layout_.size());
   rebuild(0.0, zero.data());  // the path is the fixed strain gamma
-  for (const auto& p : pairs_)
+  for (const auto& p : contacts_.pairs())
     if (p.delta0 > 0.0) reference_contacts_.push_back({p.i, p.j, p.f0 * p.d0.transpose()});
   if (opt_.linearised) linear_ = std::make_shared<const LinearisedScene>(*this);
 }
@@ -185,12 +186,12 @@ Vec2 Dynamics::viscous_force(const ReferencePair& p, const physics::DurianPair& 
 }
 
 bool Dynamics::in_contact(std::size_t k, double delta) const {
-  if (!opt_.events || sliding_[k]) return delta > 0.0;
-  return mode_[k] != 0;
+  if (!opt_.events || contacts_.sliding(k)) return delta > 0.0;
+  return contacts_.in(k);
 }
 
 double Dynamics::dashpot(std::size_t k, double delta, bool in) const {
-  if (!(opt_.events && sliding_[k] && opt_.graze_band > 0.0)) return in ? 1.0 : 0.0;
+  if (!(opt_.events && contacts_.sliding(k) && opt_.graze_band > 0.0)) return in ? 1.0 : 0.0;
   return std::clamp(0.5 + 0.5 * delta / opt_.graze_band, 0.0, 1.0);
 }
 
@@ -330,7 +331,7 @@ Observation Dynamics::observe(double t, const double* y) const {
 
 Mat2 Dynamics::reference_stress() const {
   Mat2 vir = Mat2::Zero();
-  for (const auto& p : pairs_)
+  for (const auto& p : contacts_.pairs())
     if (p.delta0 > 0.0) vir += p.f0 * p.d0.transpose();
   return vir / box0_.area();
 }

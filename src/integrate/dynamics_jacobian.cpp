@@ -23,7 +23,7 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
   const double* v = y + n2;
   const double* w = opt_.spins ? y + 2 * n2 : nullptr;
   Triplets t;
-  t.reserve(static_cast<std::size_t>(n2) + pairs_.size() * 64);
+  t.reserve(static_cast<std::size_t>(n2) + contacts_.size() * 64);
   for (Index k = 0; k < n2; ++k) t.emplace_back(k, n2 + k, 1.0);
   const double tau0 = law_.tau0;
   // Stress control: the strain moves every pair by d0_y x (like u_j - u_i), its rate enters the
@@ -172,8 +172,8 @@ void Dynamics::newton_pair(Triplets& tk, Triplets& th, const ReferencePair& p, c
 
 void Dynamics::newton_start(Triplets& tk, Triplets& th) const {
   const Index m = reduced_size();
-  tk.reserve(static_cast<std::size_t>(m) + pairs_.size() * 36);
-  th.reserve(pairs_.size() * 16);
+  tk.reserve(static_cast<std::size_t>(m) + contacts_.size() * 36);
+  th.reserve(contacts_.size() * 16);
   for (Index k = 0; k < m; ++k) tk.emplace_back(k, k, reduced_mass(k));
 }
 
@@ -198,7 +198,7 @@ void Dynamics::newton_blocks(double t, const double* y, double c, Eigen::SparseM
   newton_start(tk, th);
   for_each_pair(y, [&](const PairState& ps) {
     // The pattern: pairs in contact by mode (events), or every candidate (sign-driven scenes).
-    if (!(!opt_.events || sliding_[ps.k] || mode_[ps.k])) return;
+    if (!(!opt_.events || contacts_.sliding(ps.k) || contacts_.in(ps.k))) return;
     newton_pair(tk, th, ps.p, ps.g, ps.in, ps.dp, c);
   });
   newton_finish(tk, th, K, H);

@@ -37,8 +37,8 @@ namespace jamrheo::integrate {
 // mode or sign, and the engagement of its dashpot.
 template <class F>
 void Dynamics::for_each_pair(const double* y, F&& visit) const {
-  for (std::size_t k = 0; k < pairs_.size(); ++k) {
-    const auto& p = pairs_[k];
+  for (std::size_t k = 0; k < contacts_.size(); ++k) {
+    const auto& p = contacts_[k];
     const PairGeometry g = geometry(p, y, gamma_);
     const bool in = in_contact(k, g.delta);
     visit(

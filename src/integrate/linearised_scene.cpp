@@ -7,17 +7,16 @@
 namespace jamrheo::integrate {
 
 LinearisedScene::LinearisedScene(Dynamics& d) {
-  const auto& pairs = d.pairs_;
-  auto& mode = d.mode_;
+  const auto& pairs = d.contacts_.pairs();
+  // The frozen modes: the packing's contacts, less those of rattlers.
   std::vector<neighbor::Pair> in;
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    mode[k] = pairs[k].delta0 > 0.0 ? 1 : 0;
-    if (mode[k]) in.push_back({pairs[k].i, pairs[k].j});
-  }
+  for (const auto& p : pairs)
+    if (p.delta0 > 0.0) in.push_back({p.i, p.j});
   const auto net = physics::analyze_contacts(d.n_, in);
-  for (std::size_t k = 0; k < pairs.size(); ++k)
-    if (net.rattler[static_cast<std::size_t>(pairs[k].i)] || net.rattler[static_cast<std::size_t>(pairs[k].j)])
-      mode[k] = 0;
+  d.contacts_.sync([&](std::size_t k) {
+    const auto& p = pairs[k];
+    return p.delta0 > 0.0 && !net.rattler[static_cast<std::size_t>(p.i)] && !net.rattler[static_cast<std::size_t>(p.j)];
+  });
   // J0: the Jacobian of the full dynamics at the packing, with the frozen modes.
   d.opt_.events = true;
   const double strain = d.gamma_;
@@ -38,7 +37,7 @@ LinearisedScene::LinearisedScene(Dynamics& d) {
   d.gamma_dot_ = rate;
   d.gamma_ = strain;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (!mode[k]) continue;
+    if (!d.contacts_.in(k)) continue;
     const auto& p = pairs[k];
     const Vec2 df = d.linear_stiffness(p) * Vec2(f0_strain_ * p.d0.y(), 0.0);
     const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
@@ -66,9 +65,9 @@ void LinearisedScene::newton_blocks(const Dynamics& d, double c, Eigen::SparseMa
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(d.size());
   Dynamics::Triplets tk, th;
   d.newton_start(tk, th);
-  for (std::size_t k = 0; k < d.pairs_.size(); ++k) {
-    if (!d.mode_[k]) continue;
-    const auto& p = d.pairs_[k];
+  for (std::size_t k = 0; k < d.contacts_.size(); ++k) {
+    if (!d.contacts_.in(k)) continue;
+    const auto& p = d.contacts_[k];
     d.newton_pair(tk, th, p, d.geometry(p, zero.data(), 0.0), true, 1.0, c);
   }
   d.newton_finish(tk, th, K, H);
@@ -83,12 +82,12 @@ Observation LinearisedScene::observe(const Dynamics& d, const double* y) const {
   const auto& law = d.law_;
   Observation o;
   Mat2 vir = Mat2::Zero(), dvir = Mat2::Zero(), virv = Mat2::Zero();
-  for (std::size_t k = 0; k < d.pairs_.size(); ++k) {
-    const auto& p = d.pairs_[k];
+  for (std::size_t k = 0; k < d.contacts_.size(); ++k) {
+    const auto& p = d.contacts_[k];
     const auto g = d.geometry(p, y, d.gamma_);
     if (g.delta > 0.0) ++o.contacts;
     if (p.delta0 > 0.0) vir += p.f0 * p.d0.transpose();
-    if (!d.mode_[k]) {
+    if (!d.contacts_.in(k)) {
       if (p.delta0 > 0.0) dvir -= p.f0 * p.d0.transpose();
       continue;
     }

@@ -90,12 +90,12 @@ int ReducedNewton::setup(SUNMatrix Am) {
   try {
     dyn_->newton_blocks(J.t, J.y.data(), c, K_, H_);
     if (supernodal_) K_.makeCompressed();  // CHOLMOD reads the compressed arrays in place
-    if (dyn_->pattern_version() != pattern_) {
+    if (dyn_->contacts().version() != pattern_) {
       if (supernodal_)
         llt_.analyze(K_);
       else
         ldlt_.analyzePattern(K_);
-      pattern_ = dyn_->pattern_version();
+      pattern_ = dyn_->contacts().version();
       ++analyses_;
     }
     if (supernodal_) {

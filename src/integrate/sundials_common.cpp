@@ -30,7 +30,7 @@ void SundialsCommon::load(const Eigen::VectorXd& y0) {
 }
 
 int SundialsCommon::root_count() const {
-  return opt.roots && dyn->options().events ? static_cast<int>(dyn->pairs().size()) : 0;
+  return opt.roots && dyn->options().events ? static_cast<int>(dyn->contacts().size()) : 0;
 }
 
 void SundialsCommon::clear_errors() {

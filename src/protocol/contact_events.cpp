@@ -7,11 +7,11 @@
 namespace jamrheo::protocol {
 
 ContactEventBook::ContactEventBook(integrate::Dynamics& dyn, std::int64_t max_pair_events)
-    : dyn_(&dyn), max_pair_events_(max_pair_events), tracked_build_(dyn.rebuilds()) {}
+    : dyn_(&dyn), max_pair_events_(max_pair_events), tracked_build_(dyn.contacts().builds()) {}
 
 bool ContactEventBook::cross(std::size_t k, bool make, double t, double gamma, const double* y, std::int64_t steps,
                              std::vector<ContactEvent>& log) {
-  const auto& p = dyn_->pairs()[k];
+  const auto& p = dyn_->contacts().pairs()[k];
   const auto kk = pair_key(p.i, p.j);
   const auto found = excursion_.find(kk);
   const double excursion = found == excursion_.end() ? std::numeric_limits<double>::quiet_NaN() : found->second;
@@ -24,9 +24,9 @@ bool ContactEventBook::cross(std::size_t k, bool make, double t, double gamma, c
   }
   ++h.count;
   log.push_back({t, gamma, p.i, p.j, make ? 1 : -1, dyn_->overlap_rate(k, t, y), h.count > 1 ? 1 : 0, excursion, steps});
-  dyn_->set_mode(k, make);
-  if (h.count > max_pair_events_ && !dyn_->sliding(k)) {
-    dyn_->set_sliding(k);
+  dyn_->contacts().set_mode(k, make);
+  if (h.count > max_pair_events_ && !dyn_->contacts().sliding(k)) {
+    dyn_->contacts().set_sliding(k);
     return true;
   }
   return false;
@@ -34,20 +34,20 @@ bool ContactEventBook::cross(std::size_t k, bool make, double t, double gamma, c
 
 std::size_t ContactEventBook::track(double t, const double* y, double band) {
   std::size_t back = 0;
-  if (tracked_build_ != dyn_->rebuilds()) {
+  if (tracked_build_ != dyn_->contacts().builds()) {
     // The pairs were rebuilt: their indices changed.
     tracked_.clear();
-    for (std::size_t k = 0; k < dyn_->pairs().size(); ++k) {
-      const auto kk = pair_key(dyn_->pairs()[k].i, dyn_->pairs()[k].j);
+    for (std::size_t k = 0; k < dyn_->contacts().pairs().size(); ++k) {
+      const auto kk = pair_key(dyn_->contacts().pairs()[k].i, dyn_->contacts().pairs()[k].j);
       if (excursion_.count(kk) != 0) tracked_.emplace_back(k, kk);
     }
-    tracked_build_ = dyn_->rebuilds();
+    tracked_build_ = dyn_->contacts().builds();
   }
   for (const auto& [k, kk] : tracked_) {
     double& e = excursion_[kk];
     const double d = std::abs(dyn_->overlap(k, t, y));
     e = std::max(e, d);
-    if (band > 0.0 && dyn_->sliding(k) && d > band) {
+    if (band > 0.0 && dyn_->contacts().sliding(k) && d > band) {
       dyn_->reinstate(k, t, y);
       history_[kk].count = 0;
       ++back;
@@ -59,10 +59,10 @@ std::size_t ContactEventBook::track(double t, const double* y, double band) {
 std::size_t ContactEventBook::sweep(double t, double gamma, const double* y, std::int64_t steps,
                                     std::vector<ContactEvent>& log, std::int64_t& retired) {
   std::size_t n = 0;
-  for (std::size_t k = 0; k < dyn_->pairs().size(); ++k) {
-    if (dyn_->sliding(k)) continue;
+  for (std::size_t k = 0; k < dyn_->contacts().pairs().size(); ++k) {
+    if (dyn_->contacts().sliding(k)) continue;
     const double g = dyn_->switching(k, t, y);
-    const bool in = dyn_->modes()[k] != 0;
+    const bool in = dyn_->contacts().modes()[k] != 0;
     if ((in && g < 0.0) || (!in && g > 0.0)) {
       if (cross(k, !in, t, gamma, y, steps, log)) ++retired;
       ++n;

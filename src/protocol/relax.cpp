@@ -147,7 +147,7 @@ Driver::Driver(const State& packing, const physics::PowerLawContact& law, RelaxR
   rebuilds_base_ = run_.rebuilds;
   verlet_base_ = run_.verlet_steps;
   rhs_base_ = run_.rhs_evals;
-  for (const auto& p : dyn_.pairs())
+  for (const auto& p : dyn_.contacts().pairs())
     if (p.delta0 > 0.0) initial_.emplace_back(p.i, p.j);
   book_.emplace(dyn_, opt_.max_pair_events);
   reinstate_band_ = opt_.reinstate_band * atol_;
@@ -172,8 +172,8 @@ double Driver::gamma_at(double t, const Eigen::VectorXd& y) const {
 // The pairs in contact at (t, y), sorted.
 PairList Driver::contacts_at(double t, const Eigen::VectorXd& y) const {
   PairList now;
-  for (std::size_t k = 0; k < dyn_.pairs().size(); ++k)
-    if (dyn_.overlap(k, t, y.data()) > 0.0) now.emplace_back(dyn_.pairs()[k].i, dyn_.pairs()[k].j);
+  for (std::size_t k = 0; k < dyn_.contacts().pairs().size(); ++k)
+    if (dyn_.overlap(k, t, y.data()) > 0.0) now.emplace_back(dyn_.contacts().pairs()[k].i, dyn_.contacts().pairs()[k].j);
   std::sort(now.begin(), now.end());
   return now;
 }
@@ -223,12 +223,11 @@ void Driver::record(double t, const Eigen::VectorXd& y) {
 void Driver::snapshot(double t, const Eigen::VectorXd& y, double h) {
   run_.t = t;
   run_.y = y;
-  run_.pairs = dyn_.pairs();
-  run_.modes = dyn_.modes();
-  run_.sliding.resize(dyn_.pairs().size());
-  for (std::size_t k = 0; k < dyn_.pairs().size(); ++k) run_.sliding[k] = dyn_.sliding(k) ? 1 : 0;
-  run_.u_build = dyn_.u_at_build();
-  run_.rebuilds = rebuilds_base_ + static_cast<std::int64_t>(dyn_.rebuilds()) - 1;  // the first build is not a rebuild
+  run_.pairs = dyn_.contacts().pairs();
+  run_.modes = dyn_.contacts().modes();
+  run_.sliding = dyn_.contacts().sliding_flags();
+  run_.u_build = dyn_.contacts().u_build();
+  run_.rebuilds = rebuilds_base_ + static_cast<std::int64_t>(dyn_.contacts().builds()) - 1;  // the first build is not a rebuild
   run_.last_step = h;
   run_.wall = wall_before_ + since(wall0_);
 }
@@ -340,7 +339,7 @@ bool Driver::after_step(integrate::Integrator::Outcome out) {
     for (std::size_t k = 0; k < found.size(); ++k) {
       if (found[k] == 0) continue;
       const bool make = found[k] > 0;
-      if (make == (dyn_.modes()[k] != 0)) continue;
+      if (make == (dyn_.contacts().modes()[k] != 0)) continue;
       if (book_->cross(k, make, t, gamma_at(t, y), y.data(), steps_now_, run_.events)) ++run_.sliding_pairs;
     }
     restart = true;

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "jamrheo/geometry/state.hpp"
+#include "jamrheo/integrate/contact_set.hpp"
 #include "jamrheo/neighbor/neighbor_list.hpp"
 #include "jamrheo/physics/contact_law.hpp"
 
@@ -50,19 +51,6 @@ struct SceneOptions {
   /// A pair that grazes delta = 0 by less than eta (a rattler carried by a neighbour) then
   /// changes no mode and costs no restart. 0: modes switch at delta = 0.
   double hysteresis = 0.0;
-};
-
-/// One candidate pair: disks i < j, the image n of j, pair vector d0 in the packing before the
-/// strain. Its length r0, overlap delta0 and elastic force f0 (on i, law continued to delta < 0)
-/// are derived.
-struct ReferencePair {
-  std::int32_t i;
-  std::int32_t j;
-  int n;
-  Vec2 d0;
-  double r0 = 0.0;
-  double delta0 = 0.0;
-  Vec2 f0 = Vec2::Zero();
 };
 
 struct Observation {
@@ -218,22 +206,15 @@ class Dynamics {
   double overlap(std::size_t pair, double t, const double* y) const;
   /// d delta / dt of a pair.
   double overlap_rate(std::size_t pair, double t, const double* y) const;
-  /// Root directions by mode: a pair in contact waits for delta to fall (-1), one out for it to rise (+1).
-  std::vector<int> root_directions() const;
 
-  const std::vector<ReferencePair>& pairs() const { return pairs_; }
-  /// Contact mode of each candidate pair (1 in contact, 0 not).
-  const std::vector<std::uint8_t>& modes() const { return mode_; }
-  void set_mode(std::size_t pair, bool in_contact);
-  /// Give up root finding on a pair (grazing): its mode then follows the sign of delta.
-  void set_sliding(std::size_t pair);
+  /// The candidate pairs and their contact state (modes, retired root functions, the version
+  /// of the Jacobian pattern). Modes are set through it; what needs the geometry is here.
+  const ContactSet& contacts() const { return contacts_; }
+  ContactSet& contacts() { return contacts_; }
   /// Give a grazing pair its root function back at y, in the mode of the sign of its overlap.
   void reinstate(std::size_t pair, double t, const double* y);
-  bool sliding(std::size_t pair) const { return sliding_[pair] != 0; }
   /// Set every mode from the sign of the overlap at y; returns how many changed.
   std::size_t sync_modes(double t, const double* y);
-  /// Incremented whenever the set of pairs in the Jacobian pattern may have changed.
-  std::uint64_t pattern_version() const { return pattern_version_; }
 
   /// Rebuild the candidate pairs at y. Modes of persisting pairs are kept, new pairs start in
   /// the mode of their sign; returns the number of candidate pairs.
@@ -245,9 +226,6 @@ class Dynamics {
   /// of the skin (half the bound, for safety). Never for the linearised scene, whose contacts and
   /// Jacobian are frozen at the packing.
   bool pairs_stale(double t, const double* y) const;
-  std::size_t rebuilds() const { return rebuilds_; }
-  /// Displacements at the last rebuild (for checkpoints).
-  const Vec2Array& u_at_build() const { return u_build_; }
   /// Put back pairs, modes and build displacements saved by a checkpoint.
   void restore_pairs(std::vector<ReferencePair> pairs, std::vector<std::uint8_t> modes,
                      std::vector<std::uint8_t> sliding, Vec2Array u_build);
@@ -306,11 +284,6 @@ class Dynamics {
   /// Kinetic energy into o; returns sum_i m_i v~_i v~_i^T (v, w point into y).
   Mat2 kinetic_part(const double* v, const double* w, Observation& o) const;
   bool in_contact(std::size_t k, double delta) const;
-  /// The root function of pair k at overlap delta (after at(t, y)).
-  double switching_at(std::size_t k, double delta) const {
-    if (sliding_[k]) return 1.0;
-    return mode_[k] ? delta + opt_.hysteresis : delta - opt_.hysteresis;
-  }
   /// The reference at (t, y): the strain and its rate of the path at t, or under stress control
   /// those y holds. Every public evaluation starts here.
   void at(double t, const double* y) const {
@@ -344,12 +317,8 @@ class Dynamics {
   geometry::LeesEdwardsBox box_;   ///< box strained by gamma
   Vec2Array r0_;
   std::vector<double> radius_, mass_, inertia_;
-  std::vector<ReferencePair> pairs_;
-  std::vector<std::uint8_t> mode_, sliding_;
+  ContactSet contacts_;
   mutable std::vector<double> base_;  ///< scratch of rhs: forces before the strain
-  Vec2Array u_build_;
-  std::uint64_t pattern_version_ = 0;
-  std::size_t rebuilds_ = 0;
   /// The packing's contacts before the strain (delta0 > 0), sorted by (i, j), with f0 d0^T; and the
   /// sum of f0 d0^T over those no longer among the candidate pairs (separated by more than the
   /// skin), which the stress and the box force still count as broken.

@@ -224,13 +224,13 @@ TEST_CASE("a contact of the packing that leaves the pair list still counts as br
   Eigen::VectorXd y = Eigen::VectorXd::Zero(d.size());
   // The disk with the most contacts moves by a diameter and a half along x.
   std::vector<int> z(s.size(), 0);
-  for (const auto& p : d.pairs())
+  for (const auto& p : d.contacts().pairs())
     if (p.delta0 > 0.0) ++z[static_cast<std::size_t>(p.i)], ++z[static_cast<std::size_t>(p.j)];
   const auto k = static_cast<std::size_t>(std::max_element(z.begin(), z.end()) - z.begin());
   REQUIRE(z[k] >= 3);
   y[d.u_index(k) + 1] = 1.5;
   std::vector<std::pair<std::int32_t, std::int32_t>> mine;
-  for (const auto& p : d.pairs())
+  for (const auto& p : d.contacts().pairs())
     if (p.delta0 > 0.0 && (static_cast<std::size_t>(p.i) == k || static_cast<std::size_t>(p.j) == k))
       mine.emplace_back(p.i, p.j);
   d.sync_modes(0.0, y.data());
@@ -238,7 +238,7 @@ TEST_CASE("a contact of the packing that leaves the pair list still counts as br
   const auto after = d.observe(0.0, y.data());
   std::size_t gone = 0;
   for (const auto& q : mine)
-    gone += std::none_of(d.pairs().begin(), d.pairs().end(),
+    gone += std::none_of(d.contacts().pairs().begin(), d.contacts().pairs().end(),
                          [&](const auto& p) { return p.i == q.first && p.j == q.second; });
   CHECK(gone >= 2);
   CHECK((after.dsigma - (after.sigma - ref)).norm() < 1e-12 * ref.norm());
@@ -330,10 +330,10 @@ TEST_CASE("a grazing pair's dashpot is engaged across the graze band, its elasti
     SceneOptions opt;
     opt.graze_band = band;
     Dynamics slide(s, {2.0, 1.0}, 0.0, opt), in(s, {2.0, 1.0}, 0.0, opt), elastic(s, {2.0, 0.0}, 0.0, opt);
-    REQUIRE(slide.pairs().size() == 1);
-    slide.set_sliding(0);
-    in.set_mode(0, true);
-    elastic.set_mode(0, true);
+    REQUIRE(slide.contacts().pairs().size() == 1);
+    slide.contacts().set_sliding(0);
+    in.contacts().set_mode(0, true);
+    elastic.contacts().set_mode(0, true);
     // Moving: relative normal and tangential velocity, and spins.
     Eigen::VectorXd y = Eigen::VectorXd::Zero(slide.size());
     y[slide.v_index(0)] = 0.02;

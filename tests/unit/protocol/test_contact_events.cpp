@@ -23,14 +23,14 @@ State two_disks(double delta) {
 TEST_CASE("a crossing flips the mode and is logged with its excursion; a pair crossing too often is given up") {
   const double delta = 1e-3;
   integrate::Dynamics d(two_disks(delta), {2.0, 1.0}, 0.0, {});
-  REQUIRE(d.pairs().size() == 1);
-  REQUIRE(d.modes()[0] == 1);
+  REQUIRE(d.contacts().pairs().size() == 1);
+  REQUIRE(d.contacts().modes()[0] == 1);
   protocol::ContactEventBook book(d, 3);
   std::vector<protocol::ContactEvent> log;
   Eigen::VectorXd y = Eigen::VectorXd::Zero(d.size());
   CHECK_FALSE(book.cross(0, false, 1.0, 1e-3, y.data(), 7, log));
   REQUIRE(log.size() == 1);
-  CHECK(d.modes()[0] == 0);
+  CHECK(d.contacts().modes()[0] == 0);
   CHECK(log[0].kind == -1);
   CHECK(log[0].steps == 7);
   CHECK(log[0].graze == 0);
@@ -40,13 +40,13 @@ TEST_CASE("a crossing flips the mode and is logged with its excursion; a pair cr
   y[d.u_index(1)] = 0.3 * delta * 1.2;  // disk 1 moves away: delta falls to 0.7e-3
   book.track(0.0, y.data());
   CHECK_FALSE(book.cross(0, true, 2.0, 2e-3, y.data(), 9, log));
-  CHECK(d.modes()[0] == 1);
+  CHECK(d.contacts().modes()[0] == 1);
   CHECK(log[1].excursion == doctest::Approx(delta).epsilon(1e-9));
   CHECK(log[1].graze == 1);
   CHECK_FALSE(book.cross(0, false, 3.0, 3e-3, y.data(), 9, log));
   // The fourth crossing within a decade of the first: given up as grazing.
   CHECK(book.cross(0, true, 4.0, 4e-3, y.data(), 9, log));
-  CHECK(d.sliding(0));
+  CHECK(d.contacts().sliding(0));
   // A crossing more than a decade later opens a new window.
   integrate::Dynamics d2(two_disks(delta), {2.0, 1.0}, 0.0, {});
   protocol::ContactEventBook book2(d2, 1);
@@ -62,13 +62,13 @@ TEST_CASE("the sweep logs and corrects every mode that disagrees with its overla
   const Eigen::VectorXd y = Eigen::VectorXd::Zero(d.size());
   std::int64_t retired = 0;
   CHECK(book.sweep(5.0, 0.0, y.data(), 3, log, retired) == 0);  // the mode agrees
-  d.set_mode(0, false);                                         // out, yet overlapping
+  d.contacts().set_mode(0, false);                                         // out, yet overlapping
   CHECK(book.sweep(5.0, 0.0, y.data(), 3, log, retired) == 1);
   REQUIRE(log.size() == 1);
   CHECK(log[0].kind == 1);
-  CHECK(d.modes()[0] == 1);
-  d.set_mode(0, false);
-  d.set_sliding(0);
+  CHECK(d.contacts().modes()[0] == 1);
+  d.contacts().set_mode(0, false);
+  d.contacts().set_sliding(0);
   CHECK(book.sweep(6.0, 0.0, y.data(), 3, log, retired) == 0);
   CHECK(retired == 0);
 }
@@ -81,30 +81,30 @@ TEST_CASE("a grazing pair gets its root function back once its overlap leaves th
   Eigen::VectorXd y = Eigen::VectorXd::Zero(d.size());
   CHECK_FALSE(book.cross(0, false, 1.0, 0.0, y.data(), 0, log));
   CHECK(book.cross(0, true, 2.0, 0.0, y.data(), 0, log));  // the second crossing: given up
-  REQUIRE(d.sliding(0));
+  REQUIRE(d.contacts().sliding(0));
   std::vector<double> g(1);
   d.overlaps(0.0, y.data(), g.data());
   CHECK(g[0] == 1.0);  // a grazing pair has no root function
   // Inside the band (|delta| = 1e-3 < 2e-3) it stays given up; the band 0 never gives it back.
   CHECK(book.track(0.0, y.data(), 2e-3) == 0);
   CHECK(book.track(0.0, y.data(), 0.0) == 0);
-  CHECK(d.sliding(0));
+  CHECK(d.contacts().sliding(0));
   // Disk 1 moves apart: delta = 1e-3 - 3e-3 = -2e-3, outside a band of 1.5e-3.
   y[d.u_index(1)] = 3e-3 * 1.2;
   CHECK(book.track(0.0, y.data(), 1.5e-3) == 1);
-  CHECK_FALSE(d.sliding(0));
-  CHECK(d.modes()[0] == 0);  // the mode of the sign of delta: out
+  CHECK_FALSE(d.contacts().sliding(0));
+  CHECK(d.contacts().modes()[0] == 0);  // the mode of the sign of delta: out
   d.overlaps(0.0, y.data(), g.data());
   CHECK(g[0] == doctest::Approx(-2e-3).epsilon(1e-9));
-  CHECK(d.root_directions()[0] == 1);  // waits for the overlap to rise
+  CHECK(d.contacts().root_directions()[0] == 1);  // waits for the overlap to rise
   // A fresh budget: the next crossing is not given up at once, the one after is.
   CHECK_FALSE(book.cross(0, true, 3.0, 0.0, y.data(), 0, log));
   CHECK(book.cross(0, false, 4.0, 0.0, y.data(), 0, log));
   // Pressed in: given back in contact.
   y[d.u_index(1)] = -3e-3 * 1.2;
   CHECK(book.track(0.0, y.data(), 1.5e-3) == 1);
-  CHECK(d.modes()[0] == 1);
-  CHECK(d.root_directions()[0] == -1);
+  CHECK(d.contacts().modes()[0] == 1);
+  CHECK(d.contacts().root_directions()[0] == -1);
 }
 
 TEST_CASE("with a hysteresis eta a pair's root function is its overlap less its mode's threshold") {
@@ -112,7 +112,7 @@ TEST_CASE("with a hysteresis eta a pair's root function is its overlap less its 
   integrate::SceneOptions so;
   so.hysteresis = eta;
   integrate::Dynamics d(two_disks(delta), {2.0, 1.0}, 0.0, so);
-  REQUIRE(d.modes()[0] == 1);
+  REQUIRE(d.contacts().modes()[0] == 1);
   const Eigen::VectorXd y = Eigen::VectorXd::Zero(d.size());
   std::vector<double> g(1);
   d.overlaps(0.0, y.data(), g.data());
@@ -120,7 +120,7 @@ TEST_CASE("with a hysteresis eta a pair's root function is its overlap less its 
   Eigen::VectorXd f(d.size());
   d.rhs(0.0, y.data(), f.data());
   CHECK(f.norm() > 0.0);
-  d.set_mode(0, false);
+  d.contacts().set_mode(0, false);
   d.overlaps(0.0, y.data(), g.data());
   CHECK(g[0] == doctest::Approx(delta - eta).epsilon(1e-9));  // out: makes at delta = +eta
   // Overlapping by less than eta and out of contact: no force, nothing to correct; the
@@ -136,10 +136,10 @@ TEST_CASE("with a hysteresis eta a pair's root function is its overlap less its 
   integrate::SceneOptions narrow = so;
   narrow.hysteresis = 0.5 * delta;
   integrate::Dynamics d2(two_disks(delta), {2.0, 1.0}, 0.0, narrow);
-  d2.set_mode(0, false);
+  d2.contacts().set_mode(0, false);
   protocol::ContactEventBook book2(d2, 20);
   CHECK(book2.sweep(1.0, 0.0, y.data(), 0, log, retired) == 1);
-  CHECK(d2.modes()[0] == 1);
+  CHECK(d2.contacts().modes()[0] == 1);
 }
 
 TEST_CASE("with a hysteresis eta two disks that approach make contact where delta reaches +eta, not 0") {
@@ -149,7 +149,7 @@ TEST_CASE("with a hysteresis eta two disks that approach make contact where delt
   so.hysteresis = eta;
   so.spins = false;
   integrate::Dynamics d(two_disks(-1e-3), {2.0, 1.0}, 0.0, so);
-  REQUIRE(d.modes()[0] == 0);
+  REQUIRE(d.contacts().modes()[0] == 0);
   integrate::StiffOptions co;
   co.rtol = 1e-10;
   co.atol = Eigen::VectorXd::Constant(d.size(), 1e-14);
@@ -161,5 +161,5 @@ TEST_CASE("with a hysteresis eta two disks that approach make contact where delt
   while ((out = in->step()) != integrate::StiffIntegrator::StepOutcome::kRoot) REQUIRE(in->t() < 10.0);
   REQUIRE(in->roots_found()[0] == 1);
   CHECK(d.overlap(0, in->t(), in->y().data()) == doctest::Approx(eta).epsilon(1e-6));
-  CHECK(d.modes()[0] == 0);  // the caller flips the mode
+  CHECK(d.contacts().modes()[0] == 0);  // the caller flips the mode
 }

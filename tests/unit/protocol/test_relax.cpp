@@ -118,7 +118,7 @@ TEST_CASE("without damping the total energy is conserved through contact changes
       const auto f = cv.roots_found();
       for (std::size_t k = 0; k < f.size(); ++k)
         if (f[k] != 0) {
-          d.set_mode(k, f[k] > 0);
+          d.contacts().set_mode(k, f[k] > 0);
           ++events;
         }
       cv.start(cv.t(), cv.y(), cv.last_step());
