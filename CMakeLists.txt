@@ -106,6 +106,7 @@ add_library(jamrheo
   src/io/folder_lock.cpp
   src/io/study_folder.cpp
   src/io/relax_file.cpp
+  src/io/run_columns.cpp
   src/io/sweep_file.cpp
   src/runner/runs.cpp
   src/runner/oscillate.cpp

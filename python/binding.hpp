@@ -198,50 +198,20 @@ struct Run {
   }
   py::dict events() const { return column_dict(io::event_columns(), r.run.events); }
   py::dict cycles() const {
-    py::dict d;
-    if (!r.run.options.loading.has_cycles()) return d;
-    const auto C = protocol::cycle_results(r.run, r.packing.size());
-    auto col = [&](const char* name, auto get) {
-      std::vector<double> v;
-      v.reserve(C.size());
-      for (const auto& c : C) v.push_back(static_cast<double>(get(c)));
-      d[name] = vec(v);
-    };
-    col("cycle", [](const auto& c) { return c.cycle; });
-    col("t_start", [](const auto& c) { return c.t_start; });
-    col("G_storage", [](const auto& c) { return c.G_storage; });
-    col("G_loss", [](const auto& c) { return c.G_loss; });
-    col("I3", [](const auto& c) { return c.I3; });
-    col("I5", [](const auto& c) { return c.I5; });
-    col("sigma_mean", [](const auto& c) { return c.sigma_mean; });
-    col("dissipated", [](const auto& c) { return c.dissipated; });
-    col("n_cc", [](const auto& c) { return c.n_cc; });
-    return d;
+    if (!r.run.options.loading.has_cycles()) return py::dict();
+    return column_dict(io::cycle_columns(r.run.G0), protocol::cycle_results(r.run, r.packing.size()));
   }
+  /// The file's /solver attributes, and the run group's counters of pairs and rebuilds.
   py::dict solver() const {
-    const auto& s = r.run.solver;
     py::dict d;
-    d["steps"] = s.steps;
-    d["rhs_evals"] = s.rhs_evals;
-    d["linear_setups"] = s.linear_setups;
-    d["factorisations"] = s.factorisations;
-    d["analyses"] = s.analyses;
-    d["nonlinear_iterations"] = s.nonlinear_iterations;
-    d["nonlinear_failures"] = s.nonlinear_failures;
-    d["error_test_failures"] = s.error_test_failures;
-    d["order_reductions"] = s.order_reductions;
-    d["root_evals"] = s.root_evals;
-    d["restarts"] = s.restarts;
-    d["setup_seconds"] = s.setup_seconds;
-    d["solve_seconds"] = s.solve_seconds;
-    d["nonzeros"] = s.nonzeros;
-    d["verlet_steps"] = r.run.verlet_steps;
-    d["verlet_rhs_evals"] = r.run.rhs_evals;
-    d["sliding_pairs"] = r.run.sliding_pairs;
-    d["reinstated_pairs"] = r.run.reinstated_pairs;
-    d["missed_crossings"] = r.run.missed_crossings;
-    d["rebuilds"] = r.run.rebuilds;
-    d["recoveries"] = r.run.recoveries;
+    auto put = [&](const io::GroupAttribute<protocol::RelaxRun>& a) {
+      std::visit([&](const auto& v) { d[py::str(a.name)] = v; }, a.get(r.run));
+    };
+    for (const auto& a : io::solver_attributes()) put(a);
+    for (const auto& a : io::run_attributes())
+      if (a.name == "sliding_pairs" || a.name == "reinstated_pairs" || a.name == "missed_crossings" ||
+          a.name == "rebuilds" || a.name == "recoveries")
+        put(a);
     return d;
   }
   void save(const std::string& path, bool overwrite) const {

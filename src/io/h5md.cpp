@@ -74,10 +74,12 @@ void write_frames(Hdf5File& f, const std::string& group, const std::vector<proto
           "the Lees-Edwards strain of each frame's box (the packing's plus the imposed strain)");
 }
 
+bool has_frames(const Hdf5File& f, const std::string& group) { return f.exists(group + "/frame_sample"); }
+
 std::vector<protocol::Frame> read_frames(const Hdf5File& f, const std::string& group, const State& packing,
                                          double gamma_dot, std::size_t n_outputs) {
   std::vector<protocol::Frame> out;
-  if (!f.exists(group + "/frame_sample")) return out;
+  if (!has_frames(f, group)) return out;
   const std::string all = kAll;
   const std::size_t n = packing.size();
   const auto sample = f.read_ints(group + "/frame_sample");

@@ -61,6 +61,30 @@ std::string step_dataset(const std::string& column) {
   throw std::logic_error("quasistatic files have no dataset " + column);
 }
 
+std::vector<GroupAttribute<protocol::QuasistaticRun>> quasistatic_attributes() {
+  using R = protocol::QuasistaticRun;
+  return {
+      member_attribute("G0", &R::G0),
+      member_attribute("first_change_gamma", &R::first_change_gamma),
+      member_attribute("plastic_events", &R::plastic_events),
+      member_attribute("unjammed_steps", &R::unjammed_steps),
+      member_attribute("first_unjammed_gamma", &R::first_unjammed_gamma),
+      status_attribute<R>(),
+      member_attribute("message", &R::message),
+      member_attribute("wall_seconds", &R::wall),
+      {"schedule", [](const R& r) { return AttributeValue(std::string(name(r.options.schedule))); },
+       [](R& r, const AttributeValue& v) {
+         const auto& text = std::get<std::string>(v);
+         const auto s = protocol::parse_strain_schedule(text);
+         if (!s)
+           throw std::invalid_argument(
+               fmt::format("'{}' is not a strain schedule (allowed: {})", text, protocol::strain_schedule_names()));
+         r.options.schedule = *s;
+       },
+       false, {}},
+  };
+}
+
 void write_quasistatic(const std::string& path, const State& packing, double alpha, const protocol::QuasistaticRun& run,
                        const Meta& meta) {
   write_atomically(path, [&](Hdf5File& f) {
@@ -72,15 +96,7 @@ void write_quasistatic(const std::string& path, const State& packing, double alp
     const auto n = static_cast<std::uint64_t>(S.size());
     const std::string g = "/quasistatic";
     f.create_group(g);
-    f.set_attr(g, "G0", run.G0);
-    f.set_attr(g, "first_change_gamma", run.first_change_gamma);
-    f.set_attr(g, "plastic_events", run.plastic_events);
-    f.set_attr(g, "unjammed_steps", run.unjammed_steps);
-    f.set_attr(g, "first_unjammed_gamma", run.first_unjammed_gamma);
-    f.set_attr(g, "status", std::string(name(run.status)));
-    f.set_attr(g, "message", run.message);
-    f.set_attr(g, "wall_seconds", run.wall);
-    f.set_attr(g, "schedule", std::string(name(run.options.schedule)));
+    write_attributes(f, g, quasistatic_attributes(), run);
     for (const auto& c : step_columns()) {
       if (c.count) {
         std::vector<std::int64_t> v;
@@ -136,19 +152,7 @@ QuasistaticFile read_quasistatic(const std::string& path) {
   q.packing = read_packing_group(f, "/packing", &q.alpha);
   auto& r = q.run;
   const std::string g = "/quasistatic";
-  r.G0 = f.attr_double(g, "G0");
-  r.first_change_gamma = f.attr_double(g, "first_change_gamma");
-  r.plastic_events = f.attr_int(g, "plastic_events");
-  r.unjammed_steps = f.attr_int(g, "unjammed_steps");
-  r.first_unjammed_gamma = f.attr_double(g, "first_unjammed_gamma");
-  const auto status = protocol::parse_run_status(f.attr_string(g, "status"));
-  if (!status) throw FileError(fmt::format("{}:{}: unknown status '{}'", path, g, f.attr_string(g, "status")));
-  r.status = *status;
-  r.message = f.attr_string(g, "message");
-  r.wall = f.attr_double(g, "wall_seconds");
-  const auto schedule = protocol::parse_strain_schedule(f.attr_string(g, "schedule"));
-  if (!schedule) throw FileError(fmt::format("{}:{}: unknown schedule '{}'", path, g, f.attr_string(g, "schedule")));
-  r.options.schedule = *schedule;
+  read_attributes(f, g, quasistatic_attributes(), r);
   const std::size_t n = f.read_doubles(g + "/gamma").size();
   r.steps.assign(n, protocol::QuasistaticStep{});
   for (const auto& c : step_columns()) {

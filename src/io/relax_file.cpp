@@ -34,124 +34,25 @@ std::vector<std::int64_t> icolumn(const std::vector<T>& rows, F f) {
   return out;
 }
 
-std::string scene_text(const protocol::RelaxOptions& o) {
-  const auto& s = o.scene;
-  return fmt::format("spins {}, kinetic stress {}, contact events {}, dynamics {}{}", s.spins ? "on" : "off",
-                     s.kinetic_stress ? "on" : "off",
-                     o.integrator == integrate::IntegratorKind::kVerlet
-                         ? "off (Verlet: contacts by the sign of the overlap)"
-                     : s.events && !s.linearised ? "on"
-                                                 : "off",
-                     s.linearised ? "linearised" : "full",
-                     s.subtract_residual_forces ? ", residual forces of the packing subtracted" : "");
-}
-
 void write_cycles(Hdf5File& f, const std::string& C, const std::vector<protocol::CycleResult>& R, double G0) {
   const auto nc = static_cast<std::uint64_t>(R.size());
   f.create_group(C);
-  auto w = [&](const char* name, const std::vector<double>& v, const char* units, const char* what) {
-    f.write(C + "/" + name, v, {nc}, units, what);
-  };
-  auto wi = [&](const char* name, const std::vector<std::int64_t>& v, const char* what) {
-    f.write(C + "/" + name, v, {nc}, "", what);
-  };
-  wi("cycle", icolumn(R, [](auto& r) { return r.cycle; }), "cycle (0: the first period)");
-  w("t_start", column(R, [](auto& r) { return r.t_start; }), "tau0", "time the cycle starts");
-  w("G_storage", column(R, [](auto& r) { return r.G_storage; }), "k0",
-    "G': first harmonic of sigma_xy - sigma_pre in phase with the strain, over gamma0");
-  w("G_loss", column(R, [](auto& r) { return r.G_loss; }), "k0",
-    "G'': first harmonic in phase with the strain rate, over gamma0");
-  w("G_storage_over_G0", column(R, [G0](auto& r) { return r.G_storage / G0; }), "", "G' / G0");
-  w("G_loss_over_G0", column(R, [G0](auto& r) { return r.G_loss / G0; }), "", "G'' / G0");
-  w("I3_over_I1", column(R, [](auto& r) { return r.I3; }), "", "third harmonic over the first, |sigma_3| / |sigma_1|");
-  w("I5_over_I1", column(R, [](auto& r) { return r.I5; }), "", "fifth harmonic over the first");
-  w("sigma_mean", column(R, [](auto& r) { return r.sigma_mean; }), "k0", "mean of sigma_xy - sigma_pre over the cycle");
-  w("sigma_drift", column(R, [](auto& r) { return r.sigma_drift; }), "k0",
-    "change of sigma_xy across the cycle (a transient; removed as a linear drift before the harmonics)");
-  w("dissipated", column(R, [](auto& r) { return r.dissipated; }), "k0",
-    "energy dissipated per unit area in the cycle, the loop integral of sigma d gamma");
-  w("n_cc", column(R, [](auto& r) { return r.n_cc; }), "",
-    "(N_make + N_break) / N at the cycle's end against the packing before t = 0");
-  wi("makes", icolumn(R, [](auto& r) { return r.makes; }), "contacts made (events) within the cycle");
-  wi("breaks", icolumn(R, [](auto& r) { return r.breaks; }), "contacts broken (events) within the cycle");
-  wi("steps", icolumn(R, [](auto& r) { return r.steps; }), "integrator steps within the cycle");
-  w("wall", column(R, [](auto& r) { return r.wall; }), "s", "wall time of the cycle");
+  for (const auto& c : cycle_columns(G0)) {
+    if (c.real)
+      f.write(C + "/" + c.name, column(R, c.real), {nc}, c.units, c.what);
+    else
+      f.write(C + "/" + c.name, icolumn(R, c.count), {nc}, c.units, c.what);
+  }
 }
 
 }  // namespace
-
-std::vector<protocol::SampleColumn> sample_columns(const protocol::Loading& loading, double G0, std::size_t n_disks) {
-  using S = protocol::RelaxSample;
-  using C = protocol::SampleColumn;
-  auto real = [](const char* name, const char* units, std::string what, double S::*m) {
-    return C{name, units, std::move(what), [m](const S& s) { return s.*m; }, {}, m, nullptr};
-  };
-  auto count = [](const char* name, std::string what, std::int64_t S::*m) {
-    return C{name, "", std::move(what), {}, [m](const S& s) { return s.*m; }, nullptr, m};
-  };
-  std::vector<C> c{
-      real("t", "tau0", std::string(loading.time_meaning()), &S::t),
-      real("gamma", "", loading.strain_is_unknown() ? "strain (an unknown of the dynamics)" : "strain", &S::gamma)};
-  for (auto& x : loading.columns(G0, n_disks)) c.push_back(std::move(x));
-  c.push_back({"sigma_over_G0_gamma", "", "effective modulus (sigma_xy - sigma_pre) / (G0 gamma)",
-               [G0](const S& s) { return s.G_r / G0; }, {}, nullptr, nullptr});
-  c.push_back({"n_cc", "", "(N_make + N_break) / N against the packing before t = 0",
-               [n_disks](const S& s) { return protocol::contact_change_density(s.n_make, s.n_break, n_disks); }, {},
-               nullptr, nullptr});
-  c.push_back(count("n_make", "contacts made against t = 0", &S::n_make));
-  c.push_back(count("n_break", "contacts broken against t = 0", &S::n_break));
-  c.push_back(real("G_r", "k0", std::string(loading.modulus_meaning()), &S::G_r));
-  c.push_back(real("sigma_xy", "k0", "shear stress (Eq. 5), tension positive", &S::sigma_xy));
-  c.push_back(real("sigma_xx", "k0", "normal stress xx", &S::sigma_xx));
-  c.push_back(real("sigma_yy", "k0", "normal stress yy", &S::sigma_yy));
-  c.push_back(real("sigma_xy_viscous", "k0", "viscous part of the shear stress", &S::sigma_xy_viscous));
-  c.push_back(real("p", "k0", "pressure -(sigma_xx + sigma_yy) / 2", &S::p));
-  c.push_back(real("energy", "k0 (mean diameter)^2", "elastic energy", &S::energy));
-  c.push_back(real("kinetic", "k0 (mean diameter)^2", "kinetic energy, translational and rotational", &S::kinetic));
-  c.push_back(real("wall", "s", "wall time when the sample was taken", &S::wall));
-  c.push_back(count("contacts", "pairs with positive overlap", &S::contacts));
-  c.push_back(count("events", "contact events so far", &S::events));
-  c.push_back(count("steps", "integrator steps so far", &S::steps));
-  return c;
-}
-
-std::string sample_dataset(const protocol::Loading& loading, const std::string& column) {
-  for (const auto& c : sample_columns(loading, 1.0, 1))
-    if (c.name == column) return std::string(loading.schema().substr(7)) + "/" + column;
-  throw std::logic_error(fmt::format("{} files have no per-sample dataset {}", loading.schema(), column));
-}
-
-std::vector<EventColumn> event_columns() {
-  using E = protocol::ContactEvent;
-  return {
-      {"t", "tau0", "time of the crossing", [](const E& e) { return e.t; }, {}, [](E& e, double v) { e.t = v; }, {}},
-      {"gamma", "", "strain at the crossing", [](const E& e) { return e.gamma; }, {},
-       [](E& e, double v) { e.gamma = v; }, {}},
-      {"i", "", "first disk (index)", {}, [](const E& e) { return std::int64_t{e.i}; }, {},
-       [](E& e, std::int64_t v) { e.i = static_cast<std::int32_t>(v); }},
-      {"j", "", "second disk (index)", {}, [](const E& e) { return std::int64_t{e.j}; }, {},
-       [](E& e, std::int64_t v) { e.j = static_cast<std::int32_t>(v); }},
-      {"kind", "", "+1 make, -1 break", {}, [](const E& e) { return std::int64_t{e.kind}; }, {},
-       [](E& e, std::int64_t v) { e.kind = static_cast<std::int32_t>(v); }},
-      {"rate", "1 / tau0", "d delta / dt at the crossing", [](const E& e) { return e.rate; }, {},
-       [](E& e, double v) { e.rate = v; }, {}},
-      {"graze", "", "1 if the pair had crossed earlier within a decade of time", {},
-       [](const E& e) { return std::int64_t{e.graze}; }, {},
-       [](E& e, std::int64_t v) { e.graze = static_cast<std::int32_t>(v); }},
-      // Files written before the excursions and steps were logged hold neither: NaN and -1.
-      {"excursion", "", "largest |delta| of the pair since its previous crossing (NaN: its first in the run)",
-       [](const E& e) { return e.excursion; }, {}, [](E& e, double v) { e.excursion = v; }, {}, true},
-      {"steps", "", "integrator steps taken before the crossing (-1: not recorded)", {},
-       [](const E& e) { return e.steps; }, {}, [](E& e, std::int64_t v) { e.steps = v; }, true},
-  };
-}
 
 void write_relax(const std::string& path, const State& packing, double alpha, const protocol::RelaxRun& run,
                  const Meta& meta) {
   write_atomically(path, [&](Hdf5File& f) {
     const protocol::Loading& loading = run.options.loading;
     const std::string schema(loading.schema());
-    const std::string G = schema.substr(std::string("jamrheo").size());
+    const std::string G = run_group(schema);
     f.set_attr("/", "schema", schema);
     f.set_attr("/", "schema_version", kRelaxSchemaVersion);
     write_meta(f, meta);
@@ -166,22 +67,7 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
       const auto turns = loading.turns();
       f.write(G + "/turns", turns, {static_cast<std::uint64_t>(turns.size())}, "tau0", "times the rate reverses");
     }
-    if (!loading.strain_is_unknown()) f.set_attr(G, "gamma_dot", loading.strain_rate());
-    f.set_attr(G, "sigma_pre", run.sigma_pre);
-    f.set_attr(G, "p_pre", run.p_pre);
-    f.set_attr(G, "G0", run.G0);
-    f.set_attr(G, "G_affine", run.G_affine);
-    f.set_attr(G, "G_r_final", S.empty() ? 0.0 : S.back().G_r);
-    f.set_attr(G, "status", std::string(name(run.status)));
-    f.set_attr(G, "message", run.message);
-    f.set_attr(G, "integrator", std::string(name(run.options.integrator)));
-    f.set_attr(G, "scene", scene_text(run.options));
-    f.set_attr(G, "wall_seconds", run.wall);
-    f.set_attr(G, "sliding_pairs", run.sliding_pairs);
-    f.set_attr(G, "reinstated_pairs", run.reinstated_pairs);
-    f.set_attr(G, "missed_crossings", run.missed_crossings);
-    f.set_attr(G, "rebuilds", run.rebuilds);
-    f.set_attr(G, "recoveries", run.recoveries);
+    write_attributes(f, G, run_attributes(), run);
     for (const auto& c : sample_columns(loading, run.G0, packing.size())) {
       if (c.real)
         f.write(G + "/" + c.name, column(S, c.real), {ns}, c.units, c.what);
@@ -208,28 +94,8 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     }
     write_frames(f, G, run.frames, frame_steps, run.options.scene.spins);
 
-    const auto& c = run.solver;
     f.create_group("/solver");
-    for (const auto& [k, v] :
-         std::initializer_list<std::pair<const char*, long>>{{"steps", c.steps},
-                                                             {"rhs_evals", c.rhs_evals + run.rhs_evals},
-                                                             {"linear_setups", c.linear_setups},
-                                                             {"factorisations", c.factorisations},
-                                                             {"symbolic_analyses", c.analyses},
-                                                             {"nonlinear_iterations", c.nonlinear_iterations},
-                                                             {"nonlinear_failures", c.nonlinear_failures},
-                                                             {"error_test_failures", c.error_test_failures},
-                                                             {"order_reductions", c.order_reductions},
-                                                             {"root_evals", c.root_evals},
-                                                             {"restarts", c.restarts},
-                                                             {"factor_nonzeros", c.nonzeros},
-                                                             {"verlet_steps", run.verlet_steps}})
-      f.set_attr("/solver", k, static_cast<std::int64_t>(v));
-    f.set_attr("/solver", "setup_seconds", c.setup_seconds);
-    f.set_attr("/solver", "solve_seconds", c.solve_seconds);
-    f.set_attr("/solver", "rtol", run.options.rtol);
-    f.set_attr("/solver", "atol", protocol::absolute_tolerance(run.options, run.G0));
-    f.set_attr("/solver", "dt", run.options.dt);
+    write_attributes(f, "/solver", solver_attributes(), run);
 
     if (run.y.size() > 0) {
       f.create_group("/checkpoint");
@@ -284,7 +150,7 @@ RelaxFile read_relax(const std::string& path) {
         fmt::format("{}: not a jamrheo relaxation, start-up, reversal, oscillation or creep file (attribute /schema "
                     "is not one of {})",
                     path, relax_schema_names()));
-  const std::string G = schema.substr(std::string("jamrheo").size());
+  const std::string G = run_group(schema);
   if (f.attr_int("/", "schema_version") != kRelaxSchemaVersion)
     throw FileError(fmt::format("{}: relax schema version {} is not supported (this build reads version {})", path,
                                 f.attr_int("/", "schema_version"), kRelaxSchemaVersion));
@@ -305,23 +171,7 @@ RelaxFile read_relax(const std::string& path) {
       schema, {[&](const char* key) { return f.has_attr(G, key) ? f.attr_double(G, key) : stored_keys().get_real(key); },
                [&](const char* key) { return f.has_attr(G, key) ? f.attr_int(G, key) : stored_keys().get_int(key); }});
   const protocol::Loading& loading = r.options.loading;
-  r.sigma_pre = f.attr_double(G, "sigma_pre");
-  r.p_pre = f.attr_double(G, "p_pre");
-  r.G0 = f.attr_double(G, "G0");
-  r.G_affine = f.attr_double(G, "G_affine");
-  const std::string status = f.attr_string(G, "status");
-  const auto parsed = protocol::parse_run_status(status);
-  if (!parsed)
-    throw FileError(
-        fmt::format("{}: {} attribute status = '{}' (allowed: {})", path, G, status, protocol::run_status_names()));
-  r.status = *parsed;
-  r.message = f.attr_string(G, "message");
-  r.wall = f.attr_double(G, "wall_seconds");
-  r.sliding_pairs = f.attr_int(G, "sliding_pairs");
-  if (f.has_attr(G, "reinstated_pairs")) r.reinstated_pairs = f.attr_int(G, "reinstated_pairs");
-  r.missed_crossings = f.attr_int(G, "missed_crossings");
-  r.rebuilds = f.attr_int(G, "rebuilds");
-  if (f.has_attr(G, "recoveries")) r.recoveries = f.attr_int(G, "recoveries");
+  read_attributes(f, G, run_attributes(), r);
   // Every stored per-sample dataset, by the table the writer uses.
   const auto columns = sample_columns(loading, r.G0, d.packing.size());
   // The first column (t) sets the number of samples; every other has as many.
@@ -372,21 +222,7 @@ RelaxFile read_relax(const std::string& path) {
       }
     }
   }
-  auto& cs = r.solver;
-  cs.steps = f.attr_int("/solver", "steps");
-  cs.rhs_evals = f.attr_int("/solver", "rhs_evals");
-  cs.linear_setups = f.attr_int("/solver", "linear_setups");
-  cs.factorisations = f.attr_int("/solver", "factorisations");
-  cs.analyses = f.attr_int("/solver", "symbolic_analyses");
-  cs.nonlinear_iterations = f.attr_int("/solver", "nonlinear_iterations");
-  cs.nonlinear_failures = f.attr_int("/solver", "nonlinear_failures");
-  cs.error_test_failures = f.attr_int("/solver", "error_test_failures");
-  cs.order_reductions = f.attr_int("/solver", "order_reductions");
-  cs.root_evals = f.attr_int("/solver", "root_evals");
-  cs.restarts = f.attr_int("/solver", "restarts");
-  cs.setup_seconds = f.attr_double("/solver", "setup_seconds");
-  cs.solve_seconds = f.attr_double("/solver", "solve_seconds");
-  r.verlet_steps = f.attr_int("/solver", "verlet_steps");
+  read_attributes(f, "/solver", solver_attributes(), r);
   r.frames = read_frames(f, G, d.packing, loading.strain_rate(), r.samples.size());
   if (f.exists("/checkpoint")) {
     r.t = f.attr_double("/checkpoint", "t");

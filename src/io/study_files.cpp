@@ -11,6 +11,7 @@
 #include "jamrheo/io/hdf5_file.hpp"
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/io/quasistatic_file.hpp"
+#include "jamrheo/io/h5md.hpp"
 #include "jamrheo/io/relax_file.hpp"
 #include "jamrheo/io/study_folder.hpp"
 #include "jamrheo/io/sweep_file.hpp"
@@ -34,7 +35,8 @@ std::vector<double> ratio(const std::vector<double>& a, const std::vector<double
 
 /// The datasets the analysis reads, named through the writers' tables (sample_dataset,
 /// step_dataset).
-const protocol::Loading kRelax{protocol::StepStrain{}}, kStartup{protocol::LinearShear{}}, kCreep{protocol::Creep{}};
+const protocol::Loading kRelax{protocol::StepStrain{}}, kStartup{protocol::LinearShear{}}, kCreep{protocol::Creep{}},
+    kOscillate{protocol::Oscillation{}};
 
 std::string status_of(const Hdf5File& f, const protocol::Loading& l) {
   return f.attr_string(std::string(l.schema().substr(7)), "status");
@@ -88,7 +90,8 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st,
       const std::string file = StudyFolder::oscillate_file(dir.string());
       Hdf5File f(file, Hdf5File::Mode::kRead);
       if (f.attr_string("/", "schema") == "jamrheo/oscillate") {  // one point: its last cycle
-        const auto gs = f.read_doubles("/oscillate/cycles/G_storage"), gl = f.read_doubles("/oscillate/cycles/G_loss");
+        const auto gs = f.read_doubles(cycle_dataset(kOscillate, "G_storage")),
+                   gl = f.read_doubles(cycle_dataset(kOscillate, "G_loss"));
         if (!gs.empty() && gl.size() == gs.size())
           s.osc.push_back(
               {f.attr_double("/oscillate", "omega"), f.attr_double("/oscillate", "gamma0"), gs.back(), gl.back()});
@@ -201,7 +204,7 @@ StudyData read_study_data(const std::string& dir, std::int64_t max_packings) {
           fields_tried = true;
           // Only a relaxation that stored frames has fields to draw; the others are not read whole.
           const std::string rf = StudyFolder::relax_file(sd.string());
-          if (Hdf5File(rf, Hdf5File::Mode::kRead).exists("/relax/frame_sample"))
+          if (has_frames(Hdf5File(rf, Hdf5File::Mode::kRead), run_group(kRelax)))
             fields = relax_fields(rf, smp.dir(data.study));
         }
       } else if (status == "failed") {

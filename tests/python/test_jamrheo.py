@@ -167,8 +167,19 @@ def test_runs_are_the_cli_files(work, packing, protocol, keys, flags):
     # read() gives the same run back.
     back = jamrheo.read(work / f"cli_{protocol}.h5")
     assert np.array_equal(back.G_r, r.G_r) and back.protocol == r.protocol
-    if protocol == "oscillate":
-        assert len(r.cycles["G_storage"]) > 0
+    with h5py.File(work / f"cli_{protocol}.h5", "r") as f:
+        # The solver's counters are the file's /solver attributes, by the same names (times aside).
+        solver = {k: v for k, v in f["solver"].attrs.items() if not k.endswith("_seconds")}
+        assert solver and {k: back.solver[k] for k in solver} == solver
+        # An oscillation's cycles are the datasets of its cycles group, by the same names.
+        if protocol == "oscillate":
+            cycles = f["oscillate/cycles"]
+            assert sorted(r.cycles) == sorted(cycles) and len(r.cycles["G_storage"]) == 2
+            for k in cycles:
+                if k != "wall":
+                    assert np.array_equal(back.cycles[k], cycles[k][()]), k
+        else:
+            assert r.cycles == {}
 
 
 def test_quasistatic_is_the_cli_file(work, packing):

@@ -30,6 +30,8 @@ namespace jamrheo::io {
 /// accumulated strain).
 void write_frames(Hdf5File& f, const std::string& group, const std::vector<protocol::Frame>& frames,
                   const std::vector<std::int64_t>& step, bool spins, const char* time_unit = "tau0");
+/// Whether the run's group holds frames written by write_frames.
+bool has_frames(const Hdf5File& f, const std::string& group);
 /// The frames written by write_frames, each a copy of `packing` (radii) with its positions,
 /// velocities, spins and box (strain rate `gamma_dot`); none if the group has no frame_sample.
 /// FileError for frames that do not fit `n_outputs` outputs or each other.

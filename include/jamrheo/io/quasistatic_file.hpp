@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "jamrheo/io/group_attributes.hpp"
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/protocol/quasistatic.hpp"
 
@@ -31,6 +32,9 @@ struct StepColumn {
 std::vector<StepColumn> step_columns();
 /// "/quasistatic/<column>"; std::logic_error if step_columns() has no such column.
 std::string step_dataset(const std::string& column);
+
+/// The attributes of /quasistatic, in their file order.
+std::vector<GroupAttribute<protocol::QuasistaticRun>> quasistatic_attributes();
 
 void write_quasistatic(const std::string& path, const State& packing, double alpha, const protocol::QuasistaticRun& run,
                        const Meta& meta);

@@ -8,7 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "jamrheo/io/group_attributes.hpp"
 #include "jamrheo/io/packing_file.hpp"
+#include "jamrheo/protocol/oscillation.hpp"
 #include "jamrheo/protocol/relax.hpp"
 
 namespace jamrheo::io {
@@ -25,6 +27,24 @@ std::vector<protocol::SampleColumn> sample_columns(const protocol::Loading& load
 /// stays their one owner.
 std::string sample_dataset(const protocol::Loading& loading, const std::string& column);
 
+/// The group of a run's datasets, named after its schema (jamrheo/relax -> "/relax"), for the
+/// files of `loading`'s kind or of a schema.
+std::string run_group(const protocol::Loading& loading);
+std::string run_group(const std::string& schema);
+
+/// One dataset of an oscillation's cycles (the group cycles inside the run's group): its value
+/// of a cycle (protocol::CycleResult), for a run whose G0 was given to cycle_columns.
+struct CycleColumn {
+  std::string name, units, what;
+  std::function<double(const protocol::CycleResult&)> real;         ///< a real column, or
+  std::function<std::int64_t(const protocol::CycleResult&)> count;  ///< an integer column
+};
+std::vector<CycleColumn> cycle_columns(double G0);
+/// The path of the per-cycle dataset `column` in the run files of `loading`'s kind
+/// ("/oscillate/cycles/G_storage"); std::logic_error if the loading has no cycles or
+/// cycle_columns has no such column.
+std::string cycle_dataset(const protocol::Loading& loading, const std::string& column);
+
 /// One dataset of /events: its value of a crossing and how a reader sets it back.
 struct EventColumn {
   std::string name, units, what;
@@ -35,6 +55,11 @@ struct EventColumn {
   bool optional = false;  ///< absent in older files (the event keeps its default)
 };
 std::vector<EventColumn> event_columns();
+
+/// The attributes of the run's group after the loading's own (Loading::attributes), and those of
+/// /solver, in their file order.
+std::vector<GroupAttribute<protocol::RelaxRun>> run_attributes();
+std::vector<GroupAttribute<protocol::RelaxRun>> solver_attributes();
 
 /// Whether `schema` is one that read_relax reads (a run of protocol::relax under any loading).
 bool is_relax_schema(const std::string& schema);
