@@ -21,7 +21,6 @@ class CvodeBdf final : public StiffIntegrator {
   StepOutcome step() override;
   void interpolate(double t, Eigen::VectorXd& out) const override;
   std::vector<int> roots_found() const override;
-  bool resume_after_event() override;
   double last_step() const override;
   SolverStats stats() const override;
 
@@ -110,15 +109,6 @@ void CvodeBdf::interpolate(double t, Eigen::VectorXd& out) const {
   const int flag = CVodeGetDky(mem_, t, 0, c_.dky);
   if (flag < 0) throw std::runtime_error(fmt::format("CVodeGetDky at t = {:.6e} failed: {}", t, c_.last_error));
   out = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(c_.dky), y_.size());
-}
-
-bool CvodeBdf::resume_after_event() {
-  if (nroots_ != c_.root_count()) return false;
-  if (nroots_ > 0) {
-    auto dirs = c_.dyn->contacts().root_directions();
-    check(CVodeSetRootDirection(mem_, dirs.data()), "CVodeSetRootDirection");
-  }
-  return true;
 }
 
 std::vector<int> CvodeBdf::roots_found() const {

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -334,7 +333,6 @@ bool Driver::after_step(integrate::Integrator::Outcome out) {
   run_.reinstated_pairs += static_cast<std::int64_t>(given_back);
   if (relaxed_ || run_.next_sample >= times_.size()) return true;
   bool restart = given_back > 0;
-  bool event_only = false;
   const Eigen::VectorXd& y = in.y();
   if (out == integrate::Integrator::Outcome::kEvent) {
     const auto found = in.roots_found();
@@ -344,7 +342,7 @@ bool Driver::after_step(integrate::Integrator::Outcome out) {
       if (make == (dyn_.contacts().modes()[k] != 0)) continue;
       if (book_->cross(k, make, t, gamma_at(t, y), y.data(), steps_now_, run_.events)) ++run_.sliding_pairs;
     }
-    event_only = true;
+    restart = true;
   }
   if (t >= t_stop_ && t_stop_ < times_.back()) {
     // A turn: the next leg's path; the contacts now are those n_cc counts from until the next.
@@ -357,9 +355,7 @@ bool Driver::after_step(integrate::Integrator::Outcome out) {
     dyn_.rebuild(t, y.data());
     restart = true;
   }
-  // A crossing alone goes on without a restart where the integrator can (JAMRHEO_NO_RESTART).
-  if (event_only && !restart && std::getenv("JAMRHEO_NO_RESTART") && in.resume_after_event()) {
-  } else if (restart || event_only) {
+  if (restart) {
     sweep(t, y);
     in.start(t, y, in.last_step(), t_stop_);
   }

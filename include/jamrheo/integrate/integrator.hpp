@@ -83,9 +83,6 @@ class Integrator {
   const Eigen::VectorXd& y() const { return y_; }
   /// y at time t within the last advance.
   virtual void interpolate(double t, Eigen::VectorXd& out) const = 0;
-  /// Go on after a kEvent keeping the integrator's history: only the root directions are
-  /// renewed. Returns false where the integrator cannot (then start() again).
-  virtual bool resume_after_event() { return false; }
   /// Which root functions crossed at the last kEvent: +1 rising, -1 falling, 0 none.
   virtual std::vector<int> roots_found() const { return {}; }
   /// Size of the last step taken (0 where there are no steps).
