@@ -72,16 +72,9 @@ std::vector<GroupAttribute<protocol::QuasistaticRun>> quasistatic_attributes() {
       status_attribute<R>(),
       member_attribute("message", &R::message),
       member_attribute("wall_seconds", &R::wall),
-      {"schedule", [](const R& r) { return AttributeValue(std::string(name(r.options.schedule))); },
-       [](R& r, const AttributeValue& v) {
-         const auto& text = std::get<std::string>(v);
-         const auto s = protocol::parse_strain_schedule(text);
-         if (!s)
-           throw std::invalid_argument(
-               fmt::format("'{}' is not a strain schedule (allowed: {})", text, protocol::strain_schedule_names()));
-         r.options.schedule = *s;
-       },
-       false, {}},
+      enum_attribute<R>(
+          "schedule", [](auto& r) -> auto& { return r.options.schedule; }, protocol::parse_strain_schedule,
+          protocol::strain_schedule_names),
   };
 }
 

@@ -38,19 +38,26 @@ GroupAttribute<R> member_attribute(std::string name, T R::*m, bool optional = fa
           [m](R& r, const AttributeValue& v) { r.*m = std::get<T>(v); }, optional, {}};
 }
 
+/// An attribute stored as the name of an enumerator: field(r) is the member (a generic lambda,
+/// for const and non-const R), parse gives the value of a name (nullopt: refused, with the names
+/// of allowed()).
+template <class R, class Field, class Parse>
+GroupAttribute<R> enum_attribute(std::string attr, Field field, Parse parse, std::string (*allowed)()) {
+  return {std::move(attr), [field](const R& r) { return AttributeValue(std::string(name(field(r)))); },
+          [field, parse, allowed](R& r, const AttributeValue& v) {
+            const auto& text = std::get<std::string>(v);
+            const auto e = parse(text);
+            if (!e) throw std::invalid_argument(fmt::format("'{}' is not allowed (allowed: {})", text, allowed()));
+            field(r) = *e;
+          },
+          false, {}};
+}
+
 /// The run status (R::status, a protocol::RunStatus) as its name.
 template <class R>
 GroupAttribute<R> status_attribute() {
-  return {"status", [](const R& r) { return AttributeValue(std::string(name(r.status))); },
-          [](R& r, const AttributeValue& v) {
-            const auto& text = std::get<std::string>(v);
-            const auto s = protocol::parse_run_status(text);
-            if (!s)
-              throw std::invalid_argument(
-                  fmt::format("'{}' is not a run status (allowed: {})", text, protocol::run_status_names()));
-            r.status = *s;
-          },
-          false, {}};
+  return enum_attribute<R>(
+      "status", [](auto& r) -> auto& { return r.status; }, protocol::parse_run_status, protocol::run_status_names);
 }
 
 template <class R>

@@ -9,6 +9,7 @@
 
 #include "helpers.hpp"
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/io/group_attributes.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/io/text_packing.hpp"
@@ -184,4 +185,48 @@ TEST_CASE("coincident disks are found across the sheared periodic boundary") {
   CHECK(c->r == doctest::Approx(std::hypot(0.003, 0.003)).epsilon(1e-6));
   s.pos[1].x() += 0.02;  // now 0.023 apart: 2.3 % of the radius sum
   CHECK_FALSE(physics::find_coincident_pair(s).has_value());
+}
+
+TEST_CASE("group attributes: written and read back by their table; a refused or missing one names file, group and key") {
+  TempDir tmp;
+  struct R {
+    double x = 0.0;
+    std::int64_t n = 0;
+    std::string text;
+    protocol::RunStatus status = protocol::RunStatus::kRunning;
+    std::int64_t later = -1;
+  };
+  const std::vector<io::GroupAttribute<R>> table{
+      io::member_attribute("x", &R::x),
+      io::member_attribute("n", &R::n),
+      io::member_attribute("text", &R::text),
+      io::status_attribute<R>(),
+      io::member_attribute("later", &R::later, true),
+      {"twice_x", [](const R& r) { return io::AttributeValue(2.0 * r.x); }, {}, false, {}},  // written only
+  };
+  const auto path = tmp.file("a.h5");
+  {
+    io::Hdf5File f(path, io::Hdf5File::Mode::kCreate);
+    f.create_group("/g");
+    R r{0.25, 7, "hello", protocol::RunStatus::kFinished, 3};
+    io::write_attributes(f, "/g", table, r);
+    CHECK(f.attr_double("/g", "twice_x") == 0.5);
+    f.create_group("/h");
+    io::write_attributes(f, "/h", {table[0], table[1], table[2], table[3]}, r);  // no "later": an older file
+    f.set_attr("/h", "status", std::string("sleeping"));
+  }
+  const io::Hdf5File f(path, io::Hdf5File::Mode::kRead);
+  R back;
+  io::read_attributes(f, "/g", table, back);
+  CHECK(back.x == 0.25);
+  CHECK(back.n == 7);
+  CHECK(back.text == "hello");
+  CHECK(back.status == protocol::RunStatus::kFinished);
+  CHECK(back.later == 3);
+  R old;
+  // The optional attribute is absent, so the record keeps its default; the status is refused.
+  CHECK_THROWS_WITH_AS(io::read_attributes(f, "/h", table, old), doctest::Contains("/h attribute status: 'sleeping'"),
+                       FileError);
+  CHECK(old.later == -1);
+  CHECK_THROWS_AS(io::read_attributes(f, "/g", {io::member_attribute("absent", &R::x)}, back), FileError);
 }
