@@ -128,7 +128,7 @@ class PythonStop {
 
 struct Packing {
   io::PackingData data;
-  std::string source;                      ///< the file it was read from, or how it was made
+  std::string source;                        ///< the file it was read from, or how it was made
   std::optional<runner::Prepared> prepared;  ///< made by prepare(): the preparation's summary
   std::optional<physics::PackingObservables> obs_;
   std::optional<physics::HessianModulus> hessian_;
@@ -157,7 +157,8 @@ struct Packing {
     return a;
   }
   void save(const std::string& path, bool overwrite) const {
-    runner::claim_outputs({path}, {source}, overwrite ? runner::ExistingOutput::kOverwrite : runner::ExistingOutput::kKeep);
+    runner::claim_outputs({path}, {source},
+                          overwrite ? runner::ExistingOutput::kOverwrite : runner::ExistingOutput::kKeep);
     io::Meta meta = data.meta;
     if (meta.created.empty()) meta.created = io::utc_now();
     if (prepared)

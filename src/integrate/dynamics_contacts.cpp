@@ -59,7 +59,8 @@ void Dynamics::count_dropped() {
 double Dynamics::max_displacement_since_build(double t, const double* y) const {
   at(t, y);
   double m = 0.0;
-  for (std::size_t i = 0; i < n_; ++i) m = std::max(m, (Vec2(y[u_index(i)], y[u_index(i) + 1]) - contacts_.u_build()[i]).norm());
+  for (std::size_t i = 0; i < n_; ++i)
+    m = std::max(m, (Vec2(y[u_index(i)], y[u_index(i) + 1]) - contacts_.u_build()[i]).norm());
   // The reference shears too: across the largest candidate pair it moves by |dgamma| rc. Half the
   // bound of the rule every pair list follows (neighbor::separation_change_bound).
   const double rc = 2.0 * *std::max_element(radius_.begin(), radius_.end()) + opt_.skin;

@@ -61,8 +61,7 @@ void write_relax(const std::string& path, const State& packing, double alpha, co
     const auto ns = static_cast<std::uint64_t>(S.size());
     f.create_group(G);
     // The imposed strain, exactly as run (the other options are in /meta/protocol).
-    for (const auto& a : loading.attributes())
-      std::visit([&](auto v) { f.set_attr(G, a.name, v); }, a.value);
+    for (const auto& a : loading.attributes()) std::visit([&](auto v) { f.set_attr(G, a.name, v); }, a.value);
     if (loading.has_turns()) {
       const auto turns = loading.turns();
       f.write(G + "/turns", turns, {static_cast<std::uint64_t>(turns.size())}, "tau0", "times the rate reverses");
@@ -168,8 +167,9 @@ RelaxFile read_relax(const std::string& path) {
     return *stored;
   };
   r.options.loading = protocol::Loading::from_attributes(
-      schema, {[&](const char* key) { return f.has_attr(G, key) ? f.attr_double(G, key) : stored_keys().get_real(key); },
-               [&](const char* key) { return f.has_attr(G, key) ? f.attr_int(G, key) : stored_keys().get_int(key); }});
+      schema,
+      {[&](const char* key) { return f.has_attr(G, key) ? f.attr_double(G, key) : stored_keys().get_real(key); },
+       [&](const char* key) { return f.has_attr(G, key) ? f.attr_int(G, key) : stored_keys().get_int(key); }});
   const protocol::Loading& loading = r.options.loading;
   read_attributes(f, G, run_attributes(), r);
   // Every stored per-sample dataset, by the table the writer uses.

@@ -30,7 +30,10 @@ std::vector<GroupAttribute<protocol::RelaxRun>> run_attributes() {
     return A{name, std::move(get), {}, false, {}};
   };
   return {
-      {"gamma_dot", [](const R& r) { return AttributeValue(r.options.loading.strain_rate()); }, {}, false,
+      {"gamma_dot",
+       [](const R& r) { return AttributeValue(r.options.loading.strain_rate()); },
+       {},
+       false,
        [](const R& r) { return !r.options.loading.strain_is_unknown(); }},
       member_attribute("sigma_pre", &R::sigma_pre),
       member_attribute("p_pre", &R::p_pre),
@@ -55,13 +58,18 @@ std::vector<GroupAttribute<protocol::RelaxRun>> solver_attributes() {
   using A = GroupAttribute<R>;
   // A counter of the stiff integrators' SolverStats (long), stored as a 64-bit integer.
   auto counter = [](const char* name, long integrate::SolverStats::*m) {
-    return A{name, [m](const R& r) { return AttributeValue(static_cast<std::int64_t>(r.solver.*m)); },
+    return A{name,
+             [m](const R& r) { return AttributeValue(static_cast<std::int64_t>(r.solver.*m)); },
              [m](R& r, const AttributeValue& v) { r.solver.*m = static_cast<long>(std::get<std::int64_t>(v)); },
-             false, {}};
+             false,
+             {}};
   };
   auto seconds = [](const char* name, double integrate::SolverStats::*m) {
-    return A{name, [m](const R& r) { return AttributeValue(r.solver.*m); },
-             [m](R& r, const AttributeValue& v) { r.solver.*m = std::get<double>(v); }, false, {}};
+    return A{name,
+             [m](const R& r) { return AttributeValue(r.solver.*m); },
+             [m](R& r, const AttributeValue& v) { r.solver.*m = std::get<double>(v); },
+             false,
+             {}};
   };
   auto written = [](const char* name, std::function<AttributeValue(const R&)> get) {
     return A{name, std::move(get), {}, false, {}};
@@ -70,8 +78,10 @@ std::vector<GroupAttribute<protocol::RelaxRun>> solver_attributes() {
   return {
       counter("steps", &S::steps),
       // The stiff integrators' right-hand sides and Verlet's, read back as one count.
-      {"rhs_evals", [](const R& r) { return AttributeValue(static_cast<std::int64_t>(r.solver.rhs_evals + r.rhs_evals)); },
-       [](R& r, const AttributeValue& v) { r.solver.rhs_evals = static_cast<long>(std::get<std::int64_t>(v)); }, false,
+      {"rhs_evals",
+       [](const R& r) { return AttributeValue(static_cast<std::int64_t>(r.solver.rhs_evals + r.rhs_evals)); },
+       [](R& r, const AttributeValue& v) { r.solver.rhs_evals = static_cast<long>(std::get<std::int64_t>(v)); },
+       false,
        {}},
       counter("linear_setups", &S::linear_setups),
       counter("factorisations", &S::factorisations),
@@ -83,8 +93,11 @@ std::vector<GroupAttribute<protocol::RelaxRun>> solver_attributes() {
       counter("root_evals", &S::root_evals),
       counter("restarts", &S::restarts),
       counter("factor_nonzeros", &S::nonzeros),
-      {"verlet_steps", [](const R& r) { return AttributeValue(static_cast<std::int64_t>(r.verlet_steps)); },
-       [](R& r, const AttributeValue& v) { r.verlet_steps = static_cast<long>(std::get<std::int64_t>(v)); }, false, {}},
+      {"verlet_steps",
+       [](const R& r) { return AttributeValue(static_cast<std::int64_t>(r.verlet_steps)); },
+       [](R& r, const AttributeValue& v) { r.verlet_steps = static_cast<long>(std::get<std::int64_t>(v)); },
+       false,
+       {}},
       seconds("setup_seconds", &S::setup_seconds),
       seconds("solve_seconds", &S::solve_seconds),
       written("rtol", [](const R& r) { return AttributeValue(r.options.rtol); }),
@@ -106,11 +119,20 @@ std::vector<protocol::SampleColumn> sample_columns(const protocol::Loading& load
       real("t", "tau0", std::string(loading.time_meaning()), &S::t),
       real("gamma", "", loading.strain_is_unknown() ? "strain (an unknown of the dynamics)" : "strain", &S::gamma)};
   for (auto& x : loading.columns(G0, n_disks)) c.push_back(std::move(x));
-  c.push_back({"sigma_over_G0_gamma", "", "effective modulus (sigma_xy - sigma_pre) / (G0 gamma)",
-               [G0](const S& s) { return s.G_r / G0; }, {}, nullptr, nullptr});
-  c.push_back({"n_cc", "", "(N_make + N_break) / N against the packing before t = 0",
-               [n_disks](const S& s) { return protocol::contact_change_density(s.n_make, s.n_break, n_disks); }, {},
-               nullptr, nullptr});
+  c.push_back({"sigma_over_G0_gamma",
+               "",
+               "effective modulus (sigma_xy - sigma_pre) / (G0 gamma)",
+               [G0](const S& s) { return s.G_r / G0; },
+               {},
+               nullptr,
+               nullptr});
+  c.push_back({"n_cc",
+               "",
+               "(N_make + N_break) / N against the packing before t = 0",
+               [n_disks](const S& s) { return protocol::contact_change_density(s.n_make, s.n_break, n_disks); },
+               {},
+               nullptr,
+               nullptr});
   c.push_back(count("n_make", "contacts made against t = 0", &S::n_make));
   c.push_back(count("n_break", "contacts broken against t = 0", &S::n_break));
   c.push_back(real("G_r", "k0", std::string(loading.modulus_meaning()), &S::G_r));
@@ -164,8 +186,7 @@ std::vector<CycleColumn> cycle_columns(double G0) {
 }
 
 std::string cycle_dataset(const protocol::Loading& loading, const std::string& column) {
-  if (!loading.has_cycles())
-    throw std::logic_error(fmt::format("{} files have no cycles", loading.schema()));
+  if (!loading.has_cycles()) throw std::logic_error(fmt::format("{} files have no cycles", loading.schema()));
   for (const auto& c : cycle_columns(1.0))
     if (c.name == column) return run_group(loading) + "/cycles/" + column;
   throw std::logic_error(fmt::format("{} files have no per-cycle dataset {}", loading.schema(), column));
@@ -181,24 +202,65 @@ std::vector<EventColumn> event_columns() {
   using E = protocol::ContactEvent;
   return {
       {"t", "tau0", "time of the crossing", [](const E& e) { return e.t; }, {}, [](E& e, double v) { e.t = v; }, {}},
-      {"gamma", "", "strain at the crossing", [](const E& e) { return e.gamma; }, {},
-       [](E& e, double v) { e.gamma = v; }, {}},
-      {"i", "", "first disk (index)", {}, [](const E& e) { return std::int64_t{e.i}; }, {},
+      {"gamma",
+       "",
+       "strain at the crossing",
+       [](const E& e) { return e.gamma; },
+       {},
+       [](E& e, double v) { e.gamma = v; },
+       {}},
+      {"i",
+       "",
+       "first disk (index)",
+       {},
+       [](const E& e) { return std::int64_t{e.i}; },
+       {},
        [](E& e, std::int64_t v) { e.i = static_cast<std::int32_t>(v); }},
-      {"j", "", "second disk (index)", {}, [](const E& e) { return std::int64_t{e.j}; }, {},
+      {"j",
+       "",
+       "second disk (index)",
+       {},
+       [](const E& e) { return std::int64_t{e.j}; },
+       {},
        [](E& e, std::int64_t v) { e.j = static_cast<std::int32_t>(v); }},
-      {"kind", "", "+1 make, -1 break", {}, [](const E& e) { return std::int64_t{e.kind}; }, {},
+      {"kind",
+       "",
+       "+1 make, -1 break",
+       {},
+       [](const E& e) { return std::int64_t{e.kind}; },
+       {},
        [](E& e, std::int64_t v) { e.kind = static_cast<std::int32_t>(v); }},
-      {"rate", "1 / tau0", "d delta / dt at the crossing", [](const E& e) { return e.rate; }, {},
-       [](E& e, double v) { e.rate = v; }, {}},
-      {"graze", "", "1 if the pair had crossed earlier within a decade of time", {},
-       [](const E& e) { return std::int64_t{e.graze}; }, {},
+      {"rate",
+       "1 / tau0",
+       "d delta / dt at the crossing",
+       [](const E& e) { return e.rate; },
+       {},
+       [](E& e, double v) { e.rate = v; },
+       {}},
+      {"graze",
+       "",
+       "1 if the pair had crossed earlier within a decade of time",
+       {},
+       [](const E& e) { return std::int64_t{e.graze}; },
+       {},
        [](E& e, std::int64_t v) { e.graze = static_cast<std::int32_t>(v); }},
       // Files written before the excursions and steps were logged hold neither: NaN and -1.
-      {"excursion", "", "largest |delta| of the pair since its previous crossing (NaN: its first in the run)",
-       [](const E& e) { return e.excursion; }, {}, [](E& e, double v) { e.excursion = v; }, {}, true},
-      {"steps", "", "integrator steps taken before the crossing (-1: not recorded)", {},
-       [](const E& e) { return e.steps; }, {}, [](E& e, std::int64_t v) { e.steps = v; }, true},
+      {"excursion",
+       "",
+       "largest |delta| of the pair since its previous crossing (NaN: its first in the run)",
+       [](const E& e) { return e.excursion; },
+       {},
+       [](E& e, double v) { e.excursion = v; },
+       {},
+       true},
+      {"steps",
+       "",
+       "integrator steps taken before the crossing (-1: not recorded)",
+       {},
+       [](const E& e) { return e.steps; },
+       {},
+       [](E& e, std::int64_t v) { e.steps = v; },
+       true},
   };
 }
 

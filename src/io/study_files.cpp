@@ -8,10 +8,10 @@
 #include <variant>
 
 #include "jamrheo/core/error.hpp"
+#include "jamrheo/io/h5md.hpp"
 #include "jamrheo/io/hdf5_file.hpp"
 #include "jamrheo/io/packing_file.hpp"
 #include "jamrheo/io/quasistatic_file.hpp"
-#include "jamrheo/io/h5md.hpp"
 #include "jamrheo/io/relax_file.hpp"
 #include "jamrheo/io/study_folder.hpp"
 #include "jamrheo/io/sweep_file.hpp"
@@ -107,7 +107,8 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st,
       Hdf5File f(StudyFolder::creep_file(dir.string()), Hdf5File::Mode::kRead);
       const auto t = f.read_doubles(sample_dataset(kCreep, "t")),
                  jg = f.read_doubles(sample_dataset(kCreep, "compliance_times_G0")),
-                 g = f.read_doubles(sample_dataset(kCreep, "gamma")), gd = f.read_doubles(sample_dataset(kCreep, "gamma_dot"));
+                 g = f.read_doubles(sample_dataset(kCreep, "gamma")),
+                 gd = f.read_doubles(sample_dataset(kCreep, "gamma_dot"));
       std::vector<double> tp, jp;
       for (std::size_t k = 0; k < t.size() && k < jg.size(); ++k)
         if (t[k] > 0.0) {
@@ -126,7 +127,8 @@ analysis::SampleData read_sample(const fs::path& dir, const protocol::Study& st,
     if (p == "startup")
       for (double rate : st.gamma_dots) {
         Hdf5File f(StudyFolder::startup_file(dir.string(), rate), Hdf5File::Mode::kRead);
-        const auto g = f.read_doubles(sample_dataset(kStartup, "gamma")), t = f.read_doubles(sample_dataset(kStartup, "t")),
+        const auto g = f.read_doubles(sample_dataset(kStartup, "gamma")),
+                   t = f.read_doubles(sample_dataset(kStartup, "t")),
                    G = f.read_doubles(sample_dataset(kStartup, "G_r"));
         s.startup[rate] = curve(g, G);
         s.startup_t[rate] = curve(t, G);

@@ -23,7 +23,8 @@ bool ContactEventBook::cross(std::size_t k, bool make, double t, double gamma, c
     h.count = 0;
   }
   ++h.count;
-  log.push_back({t, gamma, p.i, p.j, make ? 1 : -1, dyn_->overlap_rate(k, t, y), h.count > 1 ? 1 : 0, excursion, steps});
+  log.push_back(
+      {t, gamma, p.i, p.j, make ? 1 : -1, dyn_->overlap_rate(k, t, y), h.count > 1 ? 1 : 0, excursion, steps});
   dyn_->contacts().set_mode(k, make);
   if (h.count > max_pair_events_ && !dyn_->contacts().sliding(k)) {
     dyn_->contacts().set_sliding(k);

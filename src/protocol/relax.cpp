@@ -173,7 +173,8 @@ double Driver::gamma_at(double t, const Eigen::VectorXd& y) const {
 PairList Driver::contacts_at(double t, const Eigen::VectorXd& y) const {
   PairList now;
   for (std::size_t k = 0; k < dyn_.contacts().pairs().size(); ++k)
-    if (dyn_.overlap(k, t, y.data()) > 0.0) now.emplace_back(dyn_.contacts().pairs()[k].i, dyn_.contacts().pairs()[k].j);
+    if (dyn_.overlap(k, t, y.data()) > 0.0)
+      now.emplace_back(dyn_.contacts().pairs()[k].i, dyn_.contacts().pairs()[k].j);
   std::sort(now.begin(), now.end());
   return now;
 }
@@ -227,7 +228,8 @@ void Driver::snapshot(double t, const Eigen::VectorXd& y, double h) {
   run_.modes = dyn_.contacts().modes();
   run_.sliding = dyn_.contacts().sliding_flags();
   run_.u_build = dyn_.contacts().u_build();
-  run_.rebuilds = rebuilds_base_ + static_cast<std::int64_t>(dyn_.contacts().builds()) - 1;  // the first build is not a rebuild
+  run_.rebuilds =
+      rebuilds_base_ + static_cast<std::int64_t>(dyn_.contacts().builds()) - 1;  // the first build is not a rebuild
   run_.last_step = h;
   run_.wall = wall_before_ + since(wall0_);
 }

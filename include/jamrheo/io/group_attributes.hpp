@@ -34,8 +34,11 @@ struct GroupAttribute {
 /// An attribute stored as the member m of R (double, std::int64_t or std::string).
 template <class R, class T>
 GroupAttribute<R> member_attribute(std::string name, T R::*m, bool optional = false) {
-  return {std::move(name), [m](const R& r) { return AttributeValue(r.*m); },
-          [m](R& r, const AttributeValue& v) { r.*m = std::get<T>(v); }, optional, {}};
+  return {std::move(name),
+          [m](const R& r) { return AttributeValue(r.*m); },
+          [m](R& r, const AttributeValue& v) { r.*m = std::get<T>(v); },
+          optional,
+          {}};
 }
 
 /// An attribute stored as the name of an enumerator: field(r) is the member (a generic lambda,
@@ -43,14 +46,16 @@ GroupAttribute<R> member_attribute(std::string name, T R::*m, bool optional = fa
 /// of allowed()).
 template <class R, class Field, class Parse>
 GroupAttribute<R> enum_attribute(std::string attr, Field field, Parse parse, std::string (*allowed)()) {
-  return {std::move(attr), [field](const R& r) { return AttributeValue(std::string(name(field(r)))); },
+  return {std::move(attr),
+          [field](const R& r) { return AttributeValue(std::string(name(field(r)))); },
           [field, parse, allowed](R& r, const AttributeValue& v) {
             const auto& text = std::get<std::string>(v);
             const auto e = parse(text);
             if (!e) throw std::invalid_argument(fmt::format("'{}' is not allowed (allowed: {})", text, allowed()));
             field(r) = *e;
           },
-          false, {}};
+          false,
+          {}};
 }
 
 /// The run status (R::status, a protocol::RunStatus) as its name.

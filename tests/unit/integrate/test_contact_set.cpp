@@ -15,7 +15,8 @@ Vec2Array zeros(std::size_t n) { return Vec2Array(n, Vec2::Zero()); }
 
 TEST_CASE("a contact set keeps the state of persisting pairs across a rebuild") {
   ContactSet c;
-  c.replace({pair(0, 1), pair(0, 2), pair(1, 2)}, [](const ReferencePair& p) { return p.j == 2; }, zeros(3));
+  c.replace(
+      {pair(0, 1), pair(0, 2), pair(1, 2)}, [](const ReferencePair& p) { return p.j == 2; }, zeros(3));
   REQUIRE(c.size() == 3);
   CHECK(c.modes() == std::vector<std::uint8_t>{0, 1, 1});
   CHECK(c.builds() == 1);
@@ -24,19 +25,21 @@ TEST_CASE("a contact set keeps the state of persisting pairs across a rebuild") 
   const auto v = c.version();
   // (0, 1) persists in mode in, (0, 2) is gone, (1, 2) persists retired, (1, 3) is new, and (2, 3)
   // is the same disks through another image: new.
-  c.replace({pair(0, 1), pair(1, 2), pair(1, 3), pair(2, 3, 1)}, [](const ReferencePair&) { return false; },
-            zeros(4));
+  c.replace(
+      {pair(0, 1), pair(1, 2), pair(1, 3), pair(2, 3, 1)}, [](const ReferencePair&) { return false; }, zeros(4));
   CHECK(c.modes() == std::vector<std::uint8_t>{1, 1, 0, 0});
   CHECK(c.sliding_flags() == std::vector<std::uint8_t>{0, 1, 0, 0});
   CHECK(c.builds() == 2);
   CHECK(c.version() > v);
-  c.replace({pair(2, 3, 0)}, [](const ReferencePair&) { return true; }, zeros(4));
+  c.replace(
+      {pair(2, 3, 0)}, [](const ReferencePair&) { return true; }, zeros(4));
   CHECK(c.modes() == std::vector<std::uint8_t>{1});
 }
 
 TEST_CASE("a contact set's root functions, directions and syncs follow its modes") {
   ContactSet c(0.25);
-  c.replace({pair(0, 1), pair(0, 2)}, [](const ReferencePair& p) { return p.j == 1; }, zeros(3));
+  c.replace(
+      {pair(0, 1), pair(0, 2)}, [](const ReferencePair& p) { return p.j == 1; }, zeros(3));
   // In contact the root is delta + eta, out of it delta - eta; a sliding pair has none (1).
   CHECK(c.switching(0, 0.1) == doctest::Approx(0.35));
   CHECK(c.switching(1, 0.1) == doctest::Approx(-0.15));

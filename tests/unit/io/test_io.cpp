@@ -187,7 +187,8 @@ TEST_CASE("coincident disks are found across the sheared periodic boundary") {
   CHECK_FALSE(physics::find_coincident_pair(s).has_value());
 }
 
-TEST_CASE("group attributes: written and read back by their table; a refused or missing one names file, group and key") {
+TEST_CASE(
+    "group attributes: written and read back by their table; a refused or missing one names file, group and key") {
   TempDir tmp;
   struct R {
     double x = 0.0;

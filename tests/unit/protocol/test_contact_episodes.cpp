@@ -81,7 +81,8 @@ TEST_CASE("the changes of the episodes carry each pair from its mode after the s
   // Modes after the affine step (the log starts there) and at the end of the run.
   const integrate::Dynamics d0(s, {2.0, 1.0}, step.gamma0, run.options.scene);
   std::map<std::pair<int, int>, int> mode0, mode1;
-  for (std::size_t k = 0; k < d0.contacts().pairs().size(); ++k) mode0[{d0.contacts().pairs()[k].i, d0.contacts().pairs()[k].j}] = d0.contacts().modes()[k];
+  for (std::size_t k = 0; k < d0.contacts().pairs().size(); ++k)
+    mode0[{d0.contacts().pairs()[k].i, d0.contacts().pairs()[k].j}] = d0.contacts().modes()[k];
   for (std::size_t k = 0; k < run.pairs.size(); ++k) mode1[{run.pairs[k].i, run.pairs[k].j}] = run.modes[k];
   REQUIRE(run.sliding_pairs == 0);
   for (const double band : {0.0, 1e-10, 1e-7, 1e-4, 1.0}) {

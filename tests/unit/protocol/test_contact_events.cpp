@@ -62,7 +62,7 @@ TEST_CASE("the sweep logs and corrects every mode that disagrees with its overla
   const Eigen::VectorXd y = Eigen::VectorXd::Zero(d.size());
   std::int64_t retired = 0;
   CHECK(book.sweep(5.0, 0.0, y.data(), 3, log, retired) == 0);  // the mode agrees
-  d.contacts().set_mode(0, false);                                         // out, yet overlapping
+  d.contacts().set_mode(0, false);                              // out, yet overlapping
   CHECK(book.sweep(5.0, 0.0, y.data(), 3, log, retired) == 1);
   REQUIRE(log.size() == 1);
   CHECK(log[0].kind == 1);
