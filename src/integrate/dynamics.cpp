@@ -155,16 +155,7 @@ Dynamics::PairGeometry Dynamics::geometry(const ReferencePair& p, const double* 
 /// f - f0 = -(phi(delta) - phi(delta0)) rhat - phi(delta0) (rhat - rhat0),
 /// rhat - rhat0 = D / r - d0 (r - r0) / (r r0).
 Vec2 Dynamics::force_change(const ReferencePair& p, const PairGeometry& g) const {
-  const double dd = g.ddelta;
-  double dphi;
-  if (law_.alpha == 2.0) {
-    dphi = dd;
-  } else if (p.delta0 != 0.0 && (g.delta > 0) == (p.delta0 > 0) && std::abs(dd) < 0.5 * std::abs(p.delta0)) {
-    const double e = law_.alpha - 1.0;
-    dphi = law_.force(p.delta0) * std::expm1(e * std::log1p(dd / p.delta0));
-  } else {
-    dphi = law_.force(g.delta) - law_.force(p.delta0);
-  }
+  const double dphi = law_.force_increment(p.delta0, g.ddelta);
   const double dr = -g.ddelta;  // (r - r0) / S
   const Vec2 drhat = g.delta_pos / g.r - p.d0 * (dr * g.rs / (g.r * p.r0));
   return -dphi * g.rhat - law_.force(p.delta0) * drhat;

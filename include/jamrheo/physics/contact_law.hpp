@@ -44,6 +44,16 @@ struct PowerLawContact {
   double dforce(double delta) const { return (alpha - 1.0) * pow_(std::abs(delta), alpha - 2.0); }
   /// Pair energy U = (R_i + R_j) |delta|^alpha / alpha, so that f = -grad U.
   double energy(double delta, double radius_sum) const { return radius_sum * pow_(std::abs(delta), alpha) / alpha; }
+  /// phi(delta0 + ddelta) - phi(delta0) to relative precision however small ddelta is (the
+  /// dynamics' force changes under a strain of 1e-9): exact for the harmonic law, by expm1 and
+  /// log1p of the ratio of overlaps for any other where both overlaps have one sign.
+  double force_increment(double delta0, double ddelta) const {
+    const double delta = delta0 + ddelta;
+    if (alpha == 2.0) return ddelta;
+    if (delta0 != 0.0 && (delta > 0) == (delta0 > 0) && std::abs(ddelta) < 0.5 * std::abs(delta0))
+      return force(delta0) * std::expm1((alpha - 1.0) * std::log1p(ddelta / delta0));
+    return force(delta) - force(delta0);
+  }
   /// d^2U/dr^2 = (alpha - 1) |delta|^(alpha-2) / (R_i + R_j).
   double curvature(double delta, double radius_sum) const { return dforce(delta) / radius_sum; }
 };

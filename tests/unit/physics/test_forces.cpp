@@ -107,6 +107,30 @@ TEST_CASE("the pair evaluator: forces and Hessian are derivatives of its energy,
   }
 }
 
+TEST_CASE("the force increment is phi(delta0 + d) - phi(delta0) to relative precision, however small d") {
+  for (double alpha : {2.0, 2.5, 3.0}) {
+    const physics::PowerLawContact law{alpha, 1.0};
+    double worst = 0.0;
+    for (double delta0 : {0.03, -0.002, 1e-4}) {
+      for (double d : {1e-15, -3e-13, 1e-10, -1e-8, 2e-6, 1e-3, -0.05}) {
+        // The reference in long double: phi(delta0) ((1 + d / delta0)^(alpha - 1) - 1) where the
+        // overlaps share a sign, the plain difference of the continued law otherwise.
+        const long double a = delta0, b = static_cast<long double>(delta0) + d;
+        const auto phi = [&](long double x) {
+          return std::copysign(std::pow(std::fabs(x), static_cast<long double>(alpha) - 1.0L), x);
+        };
+        const long double ref = (b > 0) == (a > 0) ? phi(a) * std::expm1((static_cast<long double>(alpha) - 1.0L) *
+                                                                         std::log1p(static_cast<long double>(d) / a))
+                                                   : phi(b) - phi(a);
+        const double got = law.force_increment(delta0, d);
+        worst = std::max(worst, static_cast<double>(std::fabs((got - ref) / ref)));
+      }
+    }
+    CAPTURE(alpha);
+    CHECK(worst < 1e-12);
+  }
+}
+
 TEST_CASE("two-disk contact: force, energy and virial by hand") {
   // Radii 0.5 and 0.7 at distance 1.1: delta = 1 - 1.1/1.2 = 1/12.
   State s = two_disks(0.5, 0.7, Vec2(2.0, 3.0), Vec2(3.1, 3.0));
