@@ -39,7 +39,7 @@ class ArkodeEsdirk final : public StiffIntegrator {
 };
 
 void ArkodeEsdirk::start(double t0, const Eigen::VectorXd& y0, double h0, double t_stop) {
-  c_.load(y0);
+  c_.load(t0, y0);
   const auto& opt = c_.opt;
   if (!mem_) {
     mem_ = ARKStepCreate(nullptr, rhs_callback, t0, c_.y, c_.ctx);
@@ -89,7 +89,7 @@ StiffIntegrator::StepOutcome ArkodeEsdirk::step() {
     throw c_.failure("ESDIRK", tret, h, flag);
   }
   t_ = tret;
-  y_ = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(c_.y), y_.size());
+  c_.solution(t_, c_.y, y_);
   if (flag == ARK_ROOT_RETURN) return StepOutcome::kRoot;
   if (flag == ARK_TSTOP_RETURN) return StepOutcome::kStop;
   return StepOutcome::kStep;
@@ -98,7 +98,7 @@ StiffIntegrator::StepOutcome ArkodeEsdirk::step() {
 void ArkodeEsdirk::interpolate(double t, Eigen::VectorXd& out) const {
   const int flag = ARKStepGetDky(mem_, t, 0, c_.dky);
   if (flag < 0) throw std::runtime_error(fmt::format("ARKStepGetDky at t = {:.6e} failed: {}", t, c_.last_error));
-  out = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(c_.dky), y_.size());
+  c_.solution(t, c_.dky, out);
 }
 
 std::vector<int> ArkodeEsdirk::roots_found() const {

@@ -51,7 +51,7 @@ SolverStats CvodeBdf::segment_stats() const {
 }
 
 void CvodeBdf::start(double t0, const Eigen::VectorXd& y0, double h0, double t_stop) {
-  c_.load(y0);
+  c_.load(t0, y0);
   const auto& opt = c_.opt;
   if (!mem_) {
     mem_ = CVodeCreate(CV_BDF, c_.ctx);
@@ -99,7 +99,7 @@ StiffIntegrator::StepOutcome CvodeBdf::step() {
     throw c_.failure("CVODE", tret, h, flag);
   }
   t_ = tret;
-  y_ = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(c_.y), y_.size());
+  c_.solution(t_, c_.y, y_);
   if (flag == CV_ROOT_RETURN) return StepOutcome::kRoot;
   if (flag == CV_TSTOP_RETURN) return StepOutcome::kStop;
   return StepOutcome::kStep;
@@ -108,7 +108,7 @@ StiffIntegrator::StepOutcome CvodeBdf::step() {
 void CvodeBdf::interpolate(double t, Eigen::VectorXd& out) const {
   const int flag = CVodeGetDky(mem_, t, 0, c_.dky);
   if (flag < 0) throw std::runtime_error(fmt::format("CVodeGetDky at t = {:.6e} failed: {}", t, c_.last_error));
-  out = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(c_.dky), y_.size());
+  c_.solution(t, c_.dky, out);
 }
 
 std::vector<int> CvodeBdf::roots_found() const {

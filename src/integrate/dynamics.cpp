@@ -195,6 +195,18 @@ void Dynamics::rhs(double t, const double* y, double* ydot) const {
   nonlinear_rhs(y, ydot);
 }
 
+bool Dynamics::has_equilibrium() const { return linear_ && linear_->has_equilibrium(); }
+
+void Dynamics::equilibrium(double t, double* out) const {
+  const Eigen::VectorXd& u1 = linear_->equilibrium_per_strain();
+  Eigen::Map<Eigen::VectorXd>(out, u1.size()) = path_.gamma_at(t) * u1;
+}
+
+void Dynamics::deviation_rhs(double t, const double* z, double* zdot) const {
+  at(t, z);
+  linear_->deviation_rhs(*this, z, zdot);
+}
+
 // Newton's equations (docs/model.md): m_i dv_i/dt = sum_j f_ij^el + f_ij^visc, I_i dw_i/dt = sum_j T_i, with
 // f^el = -k(delta) delta rhat (Eq. 2), f^visc = -tau0 k(delta) dv^c (Eq. 4),
 // dv^c = v_i - v_j + (w_i R_i + w_j R_j) t, t = z x rhat, T_i = R_i t . f^visc.

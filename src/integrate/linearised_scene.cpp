@@ -1,5 +1,6 @@
 #include "linearised_scene.hpp"
 
+#include <Eigen/SparseCholesky>
 #include <cmath>
 
 #include "jamrheo/physics/rattlers.hpp"
@@ -47,6 +48,86 @@ LinearisedScene::LinearisedScene(Dynamics& d) {
     f0_[d.v_index(j) + 1] -= df.y() / d.mass_[j];
   }
   d.opt_.events = false;
+  solve_equilibrium(d);
+}
+
+// K U1 = -M b over the disks of the frozen network, K = M J0_vu the stiffness. Rattlers stay at
+// 0; one disk is held fixed against the rigid translations, which are removed afterwards.
+void LinearisedScene::solve_equilibrium(const Dynamics& d) {
+  const std::size_t n = d.n_;
+  std::vector<char> net(n, 0);
+  for (std::size_t k = 0; k < d.contacts_.size(); ++k)
+    if (d.contacts_.in(k)) net[static_cast<std::size_t>(d.contacts_[k].i)] = net[static_cast<std::size_t>(d.contacts_[k].j)] = 1;
+  std::size_t pinned = n;
+  for (std::size_t i = 0; i < n && pinned == n; ++i)
+    if (net[i]) pinned = i;
+  if (pinned == n) return;
+  // Unknown index of each displacement component, -1 where it is held at 0.
+  std::vector<Index> col(2 * n, -1);
+  Index m = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (net[i] && i != pinned) col[2 * i] = m++, col[2 * i + 1] = m++;
+  const Eigen::VectorXd b = f0_ / f0_strain_;
+  Eigen::VectorXd rhs(m);
+  std::vector<Eigen::Triplet<double>> t;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 2; ++a) {
+      const Index row = col[2 * i + static_cast<std::size_t>(a)];
+      if (row < 0) continue;
+      rhs[row] = d.mass_[i] * b[d.v_index(i) + a];
+    }
+  // Row v of J0 for unknown `row`: column u(j) + c belongs to unknown col[2 j + c].
+  for (Index c = 0; c < static_cast<Index>(2 * n); ++c) {
+    const Index cc = col[static_cast<std::size_t>(c)];
+    if (cc < 0) continue;
+    for (Eigen::SparseMatrix<double>::InnerIterator it(J0_, d.u_index(0) + c); it; ++it) {
+      const Index r = it.row() - d.v_index(0);
+      if (r < 0 || r >= static_cast<Index>(2 * n)) continue;
+      const Index rr = col[static_cast<std::size_t>(r)];
+      if (rr >= 0) t.emplace_back(rr, cc, -d.mass_[static_cast<std::size_t>(r / 2)] * it.value());
+    }
+  }
+  Eigen::SparseMatrix<double> A(m, m);
+  A.setFromTriplets(t.begin(), t.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
+  if (ldlt.info() != Eigen::Success) return;
+  Eigen::VectorXd x = ldlt.solve(rhs);
+  x += ldlt.solve(rhs - A * x);  // one refinement against the unsymmetrised rows
+  Eigen::VectorXd U = Eigen::VectorXd::Zero(J0_.rows());
+  Vec2 mean = Vec2::Zero();
+  double mass = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!net[i]) continue;
+    const Vec2 u = i == pinned ? Vec2::Zero() : Vec2(x[col[2 * i]], x[col[2 * i + 1]]);
+    U[d.u_index(i)] = u.x();
+    U[d.u_index(i) + 1] = u.y();
+    mean += d.mass_[i] * u;
+    mass += d.mass_[i];
+  }
+  mean /= mass;
+  for (std::size_t i = 0; i < n; ++i)
+    if (net[i]) U[d.u_index(i)] -= mean.x(), U[d.u_index(i) + 1] -= mean.y();
+  Eigen::VectorXd r = J0_ * U + b;
+  // A floppy network leaves no unique equilibrium (a zero pivot): no deviation form then.
+  if (!(r.lpNorm<Eigen::Infinity>() <= 1e-10 * b.lpNorm<Eigen::Infinity>())) return;
+  // r is rounding; its net force would drive the network's rigid translation, a free mode, into
+  // a drift that grows as t^2 over long relaxations. Take it out (rattlers have none: no terms).
+  Vec2 net_force = Vec2::Zero();
+  for (std::size_t i = 0; i < n; ++i)
+    if (net[i]) net_force += d.mass_[i] * Vec2(r[d.v_index(i)], r[d.v_index(i) + 1]);
+  const Vec2 a = net_force / mass;
+  for (std::size_t i = 0; i < n; ++i)
+    if (net[i]) r[d.v_index(i)] -= a.x(), r[d.v_index(i) + 1] -= a.y();
+  U1_ = std::move(U);
+  residual_ = std::move(r);
+  rate_dev_ = c_ - U1_;
+}
+
+void LinearisedScene::deviation_rhs(const Dynamics& d, const double* z, double* zdot) const {
+  Eigen::Map<const Eigen::VectorXd> zv(z, U1_.size());
+  Eigen::Map<Eigen::VectorXd> out(zdot, U1_.size());
+  out = J0_ * zv + d.gamma_ * residual_;
+  if (d.gamma_dot_ != 0.0) out += d.gamma_dot_ * rate_dev_;
 }
 
 void LinearisedScene::rhs(const Dynamics& d, const double* y, double* ydot) const {

@@ -4,7 +4,8 @@
 
 namespace jamrheo::integrate::detail {
 
-SundialsCommon::SundialsCommon(Dynamics& d, const StiffOptions& o) : dyn(&d), opt(o), newton(d, o.linear_solver) {
+SundialsCommon::SundialsCommon(Dynamics& d, const StiffOptions& o)
+    : dyn(&d), opt(o), deviation(d.has_equilibrium()), newton(d, o.linear_solver) {
   if (opt.atol.size() != d.size()) throw std::logic_error("StiffOptions::atol has the wrong size");
   if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
   const auto n = static_cast<sunindextype>(d.size());
@@ -25,8 +26,25 @@ SundialsCommon::~SundialsCommon() {
   if (ctx) SUNContext_Free(&ctx);
 }
 
-void SundialsCommon::load(const Eigen::VectorXd& y0) {
-  for (Index k = 0; k < y0.size(); ++k) NV_Ith_S(y, k) = y0[k];
+void SundialsCommon::load(double t0, const Eigen::VectorXd& y0) {
+  Eigen::Map<Eigen::VectorXd> v(N_VGetArrayPointer(y), y0.size());
+  if (deviation) {
+    dyn->equilibrium(t0, v.data());
+    v = y0 - v;
+  } else {
+    v = y0;
+  }
+}
+
+void SundialsCommon::solution(double t, N_Vector v, Eigen::VectorXd& out) const {
+  const Eigen::Map<const Eigen::VectorXd> x(N_VGetArrayPointer(v), dyn->size());
+  out.resize(x.size());
+  if (deviation) {
+    dyn->equilibrium(t, out.data());
+    out += x;
+  } else {
+    out = x;
+  }
 }
 
 int SundialsCommon::root_count() const {
@@ -60,7 +78,10 @@ ConvergenceError SundialsCommon::failure(const char* method, double t, double h,
 int rhs_callback(double t, N_Vector y, N_Vector ydot, void* user) {
   auto* c = static_cast<SundialsCommon*>(user);
   try {
-    c->dyn->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    if (c->deviation)
+      c->dyn->deviation_rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    else
+      c->dyn->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
   } catch (const std::exception& e) {
     c->callback_error = e.what();
     return -1;

@@ -19,8 +19,11 @@ struct SundialsCommon {
   SundialsCommon(const SundialsCommon&) = delete;
   SundialsCommon& operator=(const SundialsCommon&) = delete;
 
-  /// y0 into the state vector.
-  void load(const Eigen::VectorXd& y0);
+  /// y0 at t0 into the state vector: y0 itself, or its deviation y0 - y_eq(t0) from the strained
+  /// equilibrium where the scene has one (Dynamics::has_equilibrium).
+  void load(double t0, const Eigen::VectorXd& y0);
+  /// The solution y at t from the integrator's unknowns v there (y itself, or y_eq(t) + v).
+  void solution(double t, N_Vector v, Eigen::VectorXd& out) const;
   /// Whether root functions are on for the dynamics' current pairs, and how many.
   int root_count() const;
   /// Clear the messages before a step; the reason of a failure after it.
@@ -33,6 +36,7 @@ struct SundialsCommon {
 
   Dynamics* dyn;
   StiffOptions opt;
+  bool deviation;  ///< the unknowns are the deviation from the strained equilibrium
   ReducedNewton newton;
   SUNContext ctx = nullptr;
   N_Vector y = nullptr, atol = nullptr, dky = nullptr;
@@ -43,7 +47,8 @@ struct SundialsCommon {
 };
 
 // The callbacks; user data is the SundialsCommon.
-/// dy/dt = f(t, y) of Dynamics::rhs (t enters through the reference strain in start-up).
+/// dy/dt = f(t, y) of Dynamics::rhs (t enters through the reference strain in start-up), or dz/dt
+/// of the deviation (Dynamics::deviation_rhs).
 int rhs_callback(double t, N_Vector y, N_Vector ydot, void* user);
 /// g_k(y) = delta_k, the overlap of candidate pair k.
 int root_callback(double t, N_Vector y, double* g, void* user);

@@ -193,6 +193,16 @@ class Dynamics {
   Eigen::VectorXd strain_forcing() const;
   Eigen::VectorXd rate_forcing() const;
 
+  /// The linearised scene's strained equilibrium y_eq(t) = gamma(t) U1 (J0 U1 + b = 0), where it
+  /// has one: the stiff integrators then integrate the deviation z = y - y_eq(t), whose
+  /// right-hand side has no rounding floor near equilibrium (src/integrate/linearised_scene.hpp).
+  /// False for the full dynamics and for a floppy frozen network.
+  bool has_equilibrium() const;
+  /// y_eq at t into out (size() values); only where has_equilibrium().
+  void equilibrium(double t, double* out) const;
+  /// dz/dt of the deviation z at t; only where has_equilibrium().
+  void deviation_rhs(double t, const double* z, double* zdot) const;
+
   /// Stress, energies and contacts at (t, y).
   Observation observe(double t, const double* y) const;
 

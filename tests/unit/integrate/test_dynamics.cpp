@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "helpers.hpp"
+#include "touched_packings.hpp"
 #include "jamrheo/integrate/dynamics.hpp"
 #include "jamrheo/neighbor/neighbor_list.hpp"
 #include "jamrheo/physics/interactions.hpp"
@@ -396,4 +397,56 @@ TEST_CASE("the state layout puts every unknown at its own index, and the Dynamic
   CHECK(d.layout().control);
   CHECK(d.size() == 5 * 12 + 2);
   CHECK(d.g_index() == 5 * 12);
+}
+
+TEST_CASE("the linearised scene's strained equilibrium balances the forcing; the deviation's rate is y's less its motion") {
+  SceneOptions so;
+  so.linearised = true;
+  State touched = test::prepared(64, 1e-4, 5);
+  const auto [one, two] = test::touch_rattlers(touched, 1e-13);
+  CHECK(one + two > 0);
+  for (const State* s : {&test::packing16(), static_cast<const State*>(&touched)}) {
+    Dynamics d(*s, {2.0, 1.0}, 1e-6, so);
+    REQUIRE(d.has_equilibrium());
+    CHECK_FALSE(Dynamics(*s, {2.0, 1.0}, 1e-6, {}).has_equilibrium());
+    const Index n = d.size();
+    const Eigen::VectorXd b = d.strain_forcing();
+    // A step: the equilibrium is at rest, f(y_eq) = 0 to the rounding of its terms.
+    Eigen::VectorXd yeq(n), f(n);
+    d.equilibrium(0.0, yeq.data());
+    d.rhs(0.0, yeq.data(), f.data());
+    CHECK(f.lpNorm<Eigen::Infinity>() <= 1e-12 * 1e-6 * b.lpNorm<Eigen::Infinity>());
+    CHECK(yeq.lpNorm<Eigen::Infinity>() > 0.0);
+    // Disks outside the frozen network stay where they are; the network is not translated.
+    const Eigen::SparseMatrix<double> J = d.jacobian(0.0, yeq.data());
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    int free = 0;
+    for (std::size_t i = 0; i < d.particles(); ++i) {
+      const Index v = d.v_index(i), u = d.u_index(i);
+      double row = 0.0;
+      for (Index c = 0; c < n; ++c) row += std::abs(J.coeff(v, c)) + std::abs(J.coeff(v + 1, c));
+      if (row == 0.0) {
+        ++free;
+        CHECK(yeq[u] == 0.0);
+        CHECK(yeq[u + 1] == 0.0);
+      } else {
+        mean += d.reduced_mass(static_cast<Index>(2 * i)) * Eigen::Vector2d(yeq[u], yeq[u + 1]);
+      }
+    }
+    if (s == &touched) CHECK(free > 0);
+    CHECK(mean.norm() <= 1e-13 * static_cast<double>(d.particles()) * yeq.lpNorm<Eigen::Infinity>());
+    // An oscillation: dz/dt at z equals f(z + gamma(t) U1) - gamma_dot(t) U1.
+    d.set_path(integrate::StrainPath{1e-6, 0.0, 0.0, 4e-7, 0.3});
+    const double t = 1.7;
+    const double g = d.path().gamma_at(t), gd = d.path().rate_at(t);
+    d.equilibrium(t, yeq.data());
+    const Eigen::VectorXd U1 = yeq / g;
+    const Eigen::VectorXd z = random_unknowns(d, 11, 1e-7, 1e-8);
+    Eigen::VectorXd zdot(n), fy(n);
+    d.deviation_rhs(t, z.data(), zdot.data());
+    const Eigen::VectorXd y = z + yeq;
+    d.rhs(t, y.data(), fy.data());
+    const Eigen::VectorXd expect = fy - gd * U1;
+    CHECK((zdot - expect).lpNorm<Eigen::Infinity>() <= 1e-12 * expect.lpNorm<Eigen::Infinity>());
+  }
 }

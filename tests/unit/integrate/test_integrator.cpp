@@ -194,3 +194,40 @@ TEST_CASE("the rebuild rule: a quarter of the skin in the full scene, never in t
   CHECK(full.pairs_stale(0.0, y.data()));
   CHECK_FALSE(lin.pairs_stale(0.0, y.data()));
 }
+
+TEST_CASE("a linearised relaxation to t = 1e9 ends on the strained equilibrium, the network's translation at rest") {
+  // The stiff integrators integrate the deviation from the strained equilibrium: near it the
+  // right-hand side has no rounding floor, and the rigid translation of the network (a free mode)
+  // is not driven by the rounding of the forcing.
+  integrate::SceneOptions so;
+  so.linearised = true;
+  const double gamma0 = 1e-6;
+  integrate::Dynamics d(test::prepared(64, 1e-5, 2), {2.0, 1.0}, gamma0, so);
+  REQUIRE(d.has_equilibrium());
+  Eigen::VectorXd yeq(d.size());
+  d.equilibrium(0.0, yeq.data());
+  for (const auto kind : {integrate::IntegratorKind::kCvode, integrate::IntegratorKind::kEsdirk}) {
+    CAPTURE(name(kind));
+    integrate::IntegratorOptions io;
+    io.kind = kind;
+    io.stiff.atol = Eigen::VectorXd::Constant(d.size(), io.stiff.rtol * gamma0);
+    const auto in = integrate::make_integrator(d, io);
+    const auto got = drive(*in, Eigen::VectorXd::Zero(d.size()), {1e3, 1e6, 1e9});
+    REQUIRE(got.size() == 3);
+    const Eigen::VectorXd& y = got.back();
+    const double G = d.observe(1e9, y.data()).dsigma(0, 1), Geq = d.observe(1e9, yeq.data()).dsigma(0, 1);
+    CHECK(std::abs(G / Geq - 1.0) < 1e-9);
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    double mass = 0.0;
+    for (std::size_t i = 0; i < d.particles(); ++i) {
+      if (yeq[d.u_index(i)] == 0.0 && yeq[d.u_index(i) + 1] == 0.0) continue;  // outside the network
+      const double m = d.reduced_mass(static_cast<Index>(2 * i));
+      mean += m * Eigen::Vector2d(y[d.u_index(i)], y[d.u_index(i) + 1]);
+      mass += m;
+    }
+    mean /= mass;
+    MESSAGE(name(kind) << ": " << in->stats().steps << " steps; network translation " << mean.norm() << " against |y_eq| "
+                       << yeq.lpNorm<Eigen::Infinity>());
+    CHECK(mean.norm() < 1e-4 * yeq.lpNorm<Eigen::Infinity>());
+  }
+}
