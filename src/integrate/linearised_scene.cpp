@@ -57,7 +57,8 @@ void LinearisedScene::solve_equilibrium(const Dynamics& d) {
   const std::size_t n = d.n_;
   std::vector<char> net(n, 0);
   for (std::size_t k = 0; k < d.contacts_.size(); ++k)
-    if (d.contacts_.in(k)) net[static_cast<std::size_t>(d.contacts_[k].i)] = net[static_cast<std::size_t>(d.contacts_[k].j)] = 1;
+    if (d.contacts_.in(k))
+      net[static_cast<std::size_t>(d.contacts_[k].i)] = net[static_cast<std::size_t>(d.contacts_[k].j)] = 1;
   std::size_t pinned = n;
   for (std::size_t i = 0; i < n && pinned == n; ++i)
     if (net[i]) pinned = i;

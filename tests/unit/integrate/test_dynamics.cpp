@@ -5,10 +5,10 @@
 #include <cmath>
 
 #include "helpers.hpp"
-#include "touched_packings.hpp"
 #include "jamrheo/integrate/dynamics.hpp"
 #include "jamrheo/neighbor/neighbor_list.hpp"
 #include "jamrheo/physics/interactions.hpp"
+#include "touched_packings.hpp"
 
 using namespace jamrheo;
 using integrate::Dynamics;
@@ -399,7 +399,8 @@ TEST_CASE("the state layout puts every unknown at its own index, and the Dynamic
   CHECK(d.g_index() == 5 * 12);
 }
 
-TEST_CASE("the linearised scene's strained equilibrium balances the forcing; the deviation's rate is y's less its motion") {
+TEST_CASE(
+    "the linearised scene's strained equilibrium balances the forcing; the deviation's rate is y's less its motion") {
   SceneOptions so;
   so.linearised = true;
   State touched = test::prepared(64, 1e-4, 5);

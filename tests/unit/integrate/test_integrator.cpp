@@ -226,8 +226,8 @@ TEST_CASE("a linearised relaxation to t = 1e9 ends on the strained equilibrium, 
       mass += m;
     }
     mean /= mass;
-    MESSAGE(name(kind) << ": " << in->stats().steps << " steps; network translation " << mean.norm() << " against |y_eq| "
-                       << yeq.lpNorm<Eigen::Infinity>());
+    MESSAGE(name(kind) << ": " << in->stats().steps << " steps; network translation " << mean.norm()
+                       << " against |y_eq| " << yeq.lpNorm<Eigen::Infinity>());
     CHECK(mean.norm() < 1e-4 * yeq.lpNorm<Eigen::Infinity>());
   }
 }
