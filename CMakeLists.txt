@@ -73,6 +73,7 @@ add_library(jamrheo
   src/integrate/dynamics_contacts.cpp
   src/integrate/linearised_scene.cpp
   src/integrate/reduced_newton.cpp
+  src/integrate/triplet_assembly.cpp
   src/integrate/supernodal_llt.cpp
   src/integrate/sundials_common.cpp
   src/integrate/cvode_integrator.cpp

@@ -172,36 +172,39 @@ void Dynamics::newton_pair(Triplets& tk, Triplets& th, const ReferencePair& p, c
 
 void Dynamics::newton_start(Triplets& tk, Triplets& th) const {
   const Index m = reduced_size();
+  tk.clear();
+  th.clear();
   tk.reserve(static_cast<std::size_t>(m) + contacts_.size() * 36);
   th.reserve(contacts_.size() * 16);
   for (Index k = 0; k < m; ++k) tk.emplace_back(k, k, reduced_mass(k));
 }
 
-void Dynamics::newton_finish(const Triplets& tk, const Triplets& th, Eigen::SparseMatrix<double>& K,
-                             Eigen::SparseMatrix<double>& H) const {
-  const Index m = reduced_size();
-  const Index n2 = position_size();
-  K.resize(m, m);
-  K.setFromTriplets(tk.begin(), tk.end());
-  H.resize(n2, n2);
-  H.setFromTriplets(th.begin(), th.end());
+void Dynamics::newton_finish(NewtonBlocks& out) const {
+  out.k_assembly.assemble(out.tk, reduced_size(), reduced_size(), out.K);
+  out.h_assembly.assemble(out.th, position_size(), position_size(), out.H);
 }
 
 void Dynamics::newton_blocks(double t, const double* y, double c, Eigen::SparseMatrix<double>& K,
                              Eigen::SparseMatrix<double>& H) const {
+  NewtonBlocks out;
+  newton_blocks(t, y, c, out);
+  K.swap(out.K);
+  H.swap(out.H);
+}
+
+void Dynamics::newton_blocks(double t, const double* y, double c, NewtonBlocks& out) const {
   at(t, y);
   if (linear_) {
-    linear_->newton_blocks(*this, c, K, H);
+    linear_->newton_blocks(*this, c, out);
     return;
   }
-  Triplets tk, th;
-  newton_start(tk, th);
+  newton_start(out.tk, out.th);
   for_each_pair(y, [&](const PairState& ps) {
     // The pattern: pairs in contact by mode (events), or every candidate (sign-driven scenes).
     if (!(!opt_.events || contacts_.sliding(ps.k) || contacts_.in(ps.k))) return;
-    newton_pair(tk, th, ps.p, ps.g, ps.in, ps.dp, c);
+    newton_pair(out.tk, out.th, ps.p, ps.g, ps.in, ps.dp, c);
   });
-  newton_finish(tk, th, K, H);
+  newton_finish(out);
 }
 
 }  // namespace jamrheo::integrate

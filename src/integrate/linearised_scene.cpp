@@ -142,17 +142,15 @@ void LinearisedScene::rhs(const Dynamics& d, const double* y, double* ydot) cons
 }
 
 // Every frozen contact is in the pattern, at the packing's geometry.
-void LinearisedScene::newton_blocks(const Dynamics& d, double c, Eigen::SparseMatrix<double>& K,
-                                    Eigen::SparseMatrix<double>& H) const {
+void LinearisedScene::newton_blocks(const Dynamics& d, double c, NewtonBlocks& out) const {
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(d.size());
-  Dynamics::Triplets tk, th;
-  d.newton_start(tk, th);
+  d.newton_start(out.tk, out.th);
   for (std::size_t k = 0; k < d.contacts_.size(); ++k) {
     if (!d.contacts_.in(k)) continue;
     const auto& p = d.contacts_[k];
-    d.newton_pair(tk, th, p, d.geometry(p, zero.data(), 0.0), true, 1.0, c);
+    d.newton_pair(out.tk, out.th, p, d.geometry(p, zero.data(), 0.0), true, 1.0, c);
   }
-  d.newton_finish(tk, th, K, H);
+  d.newton_finish(out);
 }
 
 // f dr - f0 d0 = f0 D + (K D) d0 over the frozen contacts, D = (gamma d0_y, 0) + u_j - u_i, with

@@ -35,7 +35,7 @@ class LinearisedScene {
   Eigen::VectorXd strain_forcing() const { return f0_ / f0_strain_; }
   const Eigen::VectorXd& rate_forcing() const { return c_; }
   /// The Newton blocks of Dynamics::newton_blocks at the packing (exact here: J is constant).
-  void newton_blocks(const Dynamics& d, double c, Eigen::SparseMatrix<double>& K, Eigen::SparseMatrix<double>& H) const;
+  void newton_blocks(const Dynamics& d, double c, NewtonBlocks& out) const;
   /// The stress to first order about the packing before the strain.
   Observation observe(const Dynamics& d, const double* y) const;
   /// Whether U1 was found: the frozen network less rattlers is rigid but for its translations

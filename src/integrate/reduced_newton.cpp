@@ -88,20 +88,20 @@ int ReducedNewton::setup(SUNMatrix Am) {
   }
   const double c = -J.s;
   try {
-    dyn_->newton_blocks(J.t, J.y.data(), c, K_, H_);
-    if (supernodal_) K_.makeCompressed();  // CHOLMOD reads the compressed arrays in place
+    dyn_->newton_blocks(J.t, J.y.data(), c, blocks_);
+    const auto& K = blocks_.K;  // compressed: CHOLMOD reads the arrays in place
     if (dyn_->contacts().version() != pattern_) {
       if (supernodal_)
-        llt_.analyze(K_);
+        llt_.analyze(K);
       else
-        ldlt_.analyzePattern(K_);
+        ldlt_.analyzePattern(K);
       pattern_ = dyn_->contacts().version();
       ++analyses_;
     }
     if (supernodal_) {
-      factored_ = llt_.factorize(K_);
+      factored_ = llt_.factorize(K);
     } else {
-      ldlt_.factorize(K_);
+      ldlt_.factorize(K);
       factored_ = ldlt_.info() == Eigen::Success;
     }
     ++factorisations_;
@@ -119,7 +119,7 @@ int ReducedNewton::solve(N_Vector x, N_Vector b) {
   const auto t0 = std::chrono::steady_clock::now();
   // c is the gamma of the last setup (the integrators correct for a change of gamma since).
   const double c = gamma_setup_;
-  dyn_->reduce(N_VGetArrayPointer(b), c, H_, rhs_);
+  dyn_->reduce(N_VGetArrayPointer(b), c, blocks_.H, rhs_);
   if (!factored_) return 1;
   try {
     if (supernodal_) {

@@ -55,7 +55,7 @@ class ReducedNewton {
 
  private:
   Dynamics* dyn_;
-  Eigen::SparseMatrix<double> K_, H_;
+  NewtonBlocks blocks_;
   bool supernodal_ = false;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;
   SupernodalLLT llt_;

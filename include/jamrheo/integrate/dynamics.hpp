@@ -23,6 +23,7 @@
 
 #include "jamrheo/geometry/state.hpp"
 #include "jamrheo/integrate/contact_set.hpp"
+#include "jamrheo/integrate/triplet_assembly.hpp"
 #include "jamrheo/neighbor/neighbor_list.hpp"
 #include "jamrheo/physics/contact_law.hpp"
 
@@ -115,6 +116,14 @@ struct StateLayout {
 
 class LinearisedScene;
 
+/// The Newton blocks K and H of Dynamics::newton_blocks, with the triplets and assemblies they are
+/// built from kept between calls (a pattern that did not change is not sorted again).
+struct NewtonBlocks {
+  Eigen::SparseMatrix<double> K, H;
+  std::vector<Eigen::Triplet<double>> tk, th;
+  TripletAssembly k_assembly, h_assembly;
+};
+
 class Dynamics {
  public:
   /// The packing (at rest or not) is the reference; `gamma` is the strain imposed on it.
@@ -175,6 +184,8 @@ class Dynamics {
   /// (exact at rest and for the linearised scene). Also returns H (2N x 2N).
   void newton_blocks(double t, const double* y, double c, Eigen::SparseMatrix<double>& K,
                      Eigen::SparseMatrix<double>& H) const;
+  /// The same into `out`, reusing its storage and patterns.
+  void newton_blocks(double t, const double* y, double c, NewtonBlocks& out) const;
   /// Unknowns of the reduced system: 2N velocities, N spins (with spins), the strain rate (under
   /// stress control). H is over the positions: 2N displacements and the strain.
   Index reduced_size() const { return layout_.reduced_size(); }
@@ -276,8 +287,7 @@ class Dynamics {
   void newton_pair(Triplets& tk, Triplets& th, const ReferencePair& p, const PairGeometry& g, bool in, double dp,
                    double c) const;
   void newton_start(Triplets& tk, Triplets& th) const;
-  void newton_finish(const Triplets& tk, const Triplets& th, Eigen::SparseMatrix<double>& K,
-                     Eigen::SparseMatrix<double>& H) const;
+  void newton_finish(NewtonBlocks& out) const;
   PairGeometry geometry(const ReferencePair& p, const double* y, double gamma) const;
   void complete(ReferencePair& p) const;
   Vec2 force_change(const ReferencePair& p, const PairGeometry& g) const;
