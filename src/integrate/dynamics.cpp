@@ -218,6 +218,7 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
   // The forces of the packing before the strain (the same sum of the same numbers at every call
   // while the contacts stand, so they add no noise) are kept apart from the changes.
   base_.assign(static_cast<std::size_t>(n2), 0.0);
+  clusters_.reset(n_);
   std::fill(a, a + n2, 0.0);
   if (alpha) std::fill(alpha, alpha + n_, 0.0);
   const double* v = y + n2;
@@ -229,6 +230,7 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
       return;
     }
     const auto& [k, p, g, in, dp, i, j] = ps;
+    clusters_.join(i, j);
     if (in && !(opt_.subtract_residual_forces && p.delta0 > 0.0)) {
       base_[2 * i] += p.f0.x();
       base_[2 * i + 1] += p.f0.y();
@@ -252,9 +254,28 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
     a[2 * j] -= f.x();
     a[2 * j + 1] -= f.y();
   });
+  // The net force on each cluster of disks joined by acting pairs is zero, every pair force
+  // acting on both its disks, but its rounding, of order eps times the sum of the pair forces, is
+  // not. It drives the cluster's rigid translation, a free mode: a Newton correction of ~c^2 times
+  // it that no iteration shrinks, which stops the step size from growing where the forces are in
+  // near balance over long steps. It is taken out as a uniform acceleration of the cluster; what
+  // remains is the rounding of the disks' net forces, which vanish there.
   for (std::size_t i = 0; i < n_; ++i) {
-    a[2 * i] = (a[2 * i] + base_[2 * i]) / mass_[i];
-    a[2 * i + 1] = (a[2 * i + 1] + base_[2 * i + 1]) / mass_[i];
+    a[2 * i] += base_[2 * i];
+    a[2 * i + 1] += base_[2 * i + 1];
+  }
+  clusters_.net.assign(n_, Vec2::Zero());
+  clusters_.mass.assign(n_, 0.0);
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::size_t r = clusters_.find(i);
+    clusters_.net[r] += Vec2(a[2 * i], a[2 * i + 1]);
+    clusters_.mass[r] += mass_[i];
+  }
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::size_t r = clusters_.find(i);
+    const Vec2 drift = clusters_.net[r] / clusters_.mass[r];
+    a[2 * i] = a[2 * i] / mass_[i] - drift.x();
+    a[2 * i + 1] = a[2 * i + 1] / mass_[i] - drift.y();
     if (alpha) alpha[i] /= inertia_[i];
   }
   if (control_) {

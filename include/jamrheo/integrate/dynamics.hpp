@@ -339,6 +339,26 @@ class Dynamics {
   std::vector<double> radius_, mass_, inertia_;
   ContactSet contacts_;
   mutable std::vector<double> base_;  ///< scratch of rhs: forces before the strain
+  /// Scratch of rhs: the clusters of disks joined by acting pairs (union-find), with their net
+  /// forces and masses by root.
+  struct Clusters {
+    std::vector<std::size_t> parent;
+    std::vector<Vec2> net;
+    std::vector<double> mass;
+    void reset(std::size_t n) {
+      parent.resize(n);
+      for (std::size_t i = 0; i < n; ++i) parent[i] = i;
+    }
+    std::size_t find(std::size_t i) {
+      while (parent[i] != i) i = parent[i] = parent[parent[i]];
+      return i;
+    }
+    void join(std::size_t i, std::size_t j) {
+      const std::size_t a = find(i), b = find(j);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  };
+  mutable Clusters clusters_;
   /// The packing's contacts before the strain (delta0 > 0), sorted by (i, j), with f0 d0^T; and the
   /// sum of f0 d0^T over those no longer among the candidate pairs (separated by more than the
   /// skin), which the stress and the box force still count as broken.

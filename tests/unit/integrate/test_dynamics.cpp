@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "helpers.hpp"
 #include "jamrheo/integrate/dynamics.hpp"
@@ -449,5 +450,57 @@ TEST_CASE(
     d.rhs(t, y.data(), fy.data());
     const Eigen::VectorXd expect = fy - gd * U1;
     CHECK((zdot - expect).lpNorm<Eigen::Infinity>() <= 1e-12 * expect.lpNorm<Eigen::Infinity>());
+  }
+}
+
+TEST_CASE("the right-hand side exerts no net force on any cluster of touching disks beyond the rounding of the disks' own") {
+  // Every pair force acts on both its disks, so each cluster's net force is zero; computed, it
+  // carries the rounding of the sum of the pair forces, which would drive the cluster's rigid
+  // translation (a free mode). Near force balance the disks' own net forces are far smaller.
+  State touched = test::prepared(64, 1e-3, 4);
+  test::touch_rattlers(touched, 1e-12);
+  for (const State* s : {&test::packing16(), static_cast<const State*>(&touched)}) {
+    for (const double gamma : {0.0, 1e-9}) {
+      CAPTURE(gamma);
+      Dynamics d(*s, {2.0, 1.0}, gamma, {});
+      const Index n = d.size();
+      const Eigen::VectorXd y = Eigen::VectorXd::Zero(n);
+      Eigen::VectorXd f(n);
+      d.rhs(0.0, y.data(), f.data());
+      // Clusters of the pairs in contact.
+      std::vector<std::size_t> root(d.particles());
+      for (std::size_t i = 0; i < root.size(); ++i) root[i] = i;
+      auto find = [&](std::size_t i) {
+        while (root[i] != i) i = root[i];
+        return i;
+      };
+      double sum_f0 = 0.0;
+      for (std::size_t k = 0; k < d.contacts().size(); ++k) {
+        const auto& p = d.contacts()[k];
+        if (d.overlap(k, 0.0, y.data()) <= 0.0) continue;
+        root[find(static_cast<std::size_t>(p.i))] = find(static_cast<std::size_t>(p.j));
+        sum_f0 += p.f0.norm();
+      }
+      std::vector<Eigen::Vector2d> net(root.size(), Eigen::Vector2d::Zero());
+      std::vector<double> own(root.size(), 0.0);
+      for (std::size_t i = 0; i < root.size(); ++i) {
+        const double m = d.reduced_mass(static_cast<Index>(2 * i));
+        const Eigen::Vector2d F = m * Eigen::Vector2d(f[d.v_index(i)], f[d.v_index(i) + 1]);
+        net[find(i)] += F;
+        own[find(i)] += F.norm();
+      }
+      const double eps = std::numeric_limits<double>::epsilon();
+      int clusters = 0;
+      for (std::size_t r = 0; r < root.size(); ++r) {
+        if (own[r] == 0.0) continue;
+        ++clusters;
+        CHECK(net[r].norm() <= 8.0 * eps * own[r]);
+      }
+      CHECK(clusters > 0);
+      // The disks' net forces are far below the pair forces here: the bound is not trivial.
+      double total_own = 0.0;
+      for (double x : own) total_own += x;
+      CHECK(total_own < 1e-6 * sum_f0);
+    }
   }
 }
