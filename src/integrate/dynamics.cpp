@@ -29,7 +29,7 @@ Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, do
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(layout_.size());
   rebuild(0.0, zero.data());  // the path is the fixed strain gamma
   for (const auto& p : contacts_.pairs())
-    if (p.delta0 > 0.0) reference_contacts_.push_back({p.i, p.j, p.f0 * p.d0.transpose()});
+    if (p.delta0 > 0.0) reference_contacts_.push_back({p.i, p.j, p.f0 * p.d0.transpose(), p.f0});
   if (opt_.linearised) linear_ = std::make_shared<const LinearisedScene>(*this);
 }
 
@@ -224,19 +224,27 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
   const double* v = y + n2;
   const double* w = opt_.spins ? y + 2 * n2 : nullptr;
   double box = 0.0;  // the force on the box, A S (Observation::box_stress)
+  const bool subtract = opt_.subtract_residual_forces;
   for_each_pair(y, [&](const PairState& ps) {
+    const auto& [k, p, g, in, dp, i, j] = ps;
+    // The pair's force at the packing, f0, where it is in contact. With the residual forces
+    // subtracted, the packing's contact forces are left out: f0 then enters only for a pair in
+    // contact now and not before (+), and for one in contact before and not now (-, as if it
+    // still pushed with f0 otherwise).
+    const bool before = p.delta0 > 0.0;
+    if (subtract ? in != before : in) {
+      const Vec2 f0 = in ? p.f0 : Vec2(-p.f0);
+      base_[2 * i] += f0.x();
+      base_[2 * i + 1] += f0.y();
+      base_[2 * j] -= f0.x();
+      base_[2 * j + 1] -= f0.y();
+      clusters_.join(i, j);
+    }
     if (!ps.acts()) {
       if (control_) box += box_term(ps, Vec2::Zero());
       return;
     }
-    const auto& [k, p, g, in, dp, i, j] = ps;
     clusters_.join(i, j);
-    if (in && !(opt_.subtract_residual_forces && p.delta0 > 0.0)) {
-      base_[2 * i] += p.f0.x();
-      base_[2 * i + 1] += p.f0.y();
-      base_[2 * j] -= p.f0.x();
-      base_[2 * j + 1] -= p.f0.y();
-    }
     Vec2 f = in ? force_change(p, g) : Vec2::Zero();
     if (law_.tau0 != 0.0) {
       const Vec2 t(-g.rhat.y(), g.rhat.x());
@@ -260,6 +268,17 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
   // it that no iteration shrinks, which stops the step size from growing where the forces are in
   // near balance over long steps. It is taken out as a uniform acceleration of the cluster; what
   // remains is the rounding of the disks' net forces, which vanish there.
+  if (subtract) {
+    // Contacts of the packing that left the pair list are not in contact now either.
+    for (const auto& c : dropped_) {
+      const auto i = static_cast<std::size_t>(c.i), j = static_cast<std::size_t>(c.j);
+      base_[2 * i] -= c.f0.x();
+      base_[2 * i + 1] -= c.f0.y();
+      base_[2 * j] += c.f0.x();
+      base_[2 * j + 1] += c.f0.y();
+      clusters_.join(i, j);
+    }
+  }
   for (std::size_t i = 0; i < n_; ++i) {
     a[2 * i] += base_[2 * i];
     a[2 * i + 1] += base_[2 * i + 1];
@@ -279,7 +298,7 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
     if (alpha) alpha[i] /= inertia_[i];
   }
   if (control_) {
-    if (!opt_.subtract_residual_forces) box -= dropped_virial_(0, 1);
+    box -= dropped_virial_(0, 1);
     ydot[g_index()] = gamma_dot_;
     ydot[r_index()] = (box0_.area() * control_opt_.sigma - box) / box_inertia_;
   }
@@ -289,12 +308,12 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
 // separation moves by d0_y x per unit strain and its dashpot's velocity by -d0_y x per unit rate,
 // so that each pair adds its force on i along x times d0_y (f_i = dE/d dr, f^v_i = dR/d gamma_dot
 // / d0_y along x).
+// The residual forces of the packing, subtracted or not, are forces on the disks and not on the
+// box: its force is the same either way.
 double Dynamics::box_term(const PairState& ps, const Vec2& f_change) const {
   const bool before = ps.p.delta0 > 0.0;
-  const bool base_now = ps.in && !(opt_.subtract_residual_forces && before);
-  const bool base_ref = before && !opt_.subtract_residual_forces;
   double fx = f_change.x();
-  if (base_now != base_ref) fx += base_now ? ps.p.f0.x() : -ps.p.f0.x();
+  if (ps.in != before) fx += ps.in ? ps.p.f0.x() : -ps.p.f0.x();
   return fx * ps.p.d0.y();
 }
 
@@ -324,7 +343,7 @@ Observation Dynamics::observe(double t, const double* y) const {
   // that were in contact before and are not now (with sign -), or the reverse.
   // Reference contacts no longer among the candidate pairs count as broken.
   Mat2 vir = Mat2::Zero(), dvir = -dropped_virial_, virv = Mat2::Zero();
-  double box = control_ && !opt_.subtract_residual_forces ? -dropped_virial_(0, 1) : 0.0;
+  double box = control_ ? -dropped_virial_(0, 1) : 0.0;
   for_each_pair(y, [&](const PairState& ps) {
     const auto& [k, p, g, in, dp, i, j] = ps;
     if (g.delta > 0.0) ++o.contacts;

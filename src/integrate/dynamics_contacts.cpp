@@ -52,8 +52,12 @@ void Dynamics::count_dropped() {
   for (const auto& p : contacts_.pairs()) now.emplace_back(p.i, p.j);
   std::sort(now.begin(), now.end());
   dropped_virial_ = Mat2::Zero();
-  for (const auto& c : reference_contacts_)
-    if (!std::binary_search(now.begin(), now.end(), std::pair{c.i, c.j})) dropped_virial_ += c.virial;
+  dropped_.clear();
+  for (const auto& c : reference_contacts_) {
+    if (std::binary_search(now.begin(), now.end(), std::pair{c.i, c.j})) continue;
+    dropped_virial_ += c.virial;
+    dropped_.push_back(c);
+  }
 }
 
 double Dynamics::max_displacement_since_build(double t, const double* y) const {

@@ -26,14 +26,20 @@ LinearisedScene::LinearisedScene(Dynamics& d) {
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(d.size());
   f0_ = Eigen::VectorXd::Zero(d.size());
   J0_ = d.nonlinear_jacobian(zero.data());
-  // c: the right-hand side at the packing at unit rate. Without the packing's own forces, which
-  // the linearised scene leaves out, nothing else acts there, so this is the dashpot term exactly.
+  // c: the right-hand side at the packing at unit rate less that at rest, the dashpot term. With
+  // the packing's own forces left out, which the linearised scene does not model, what acts at
+  // rest is the -f0 of the rattlers' contacts it leaves out, and the difference takes it out to
+  // its rounding.
   const bool subtract = d.opt_.subtract_residual_forces;
   const double rate = d.gamma_dot_;
   d.opt_.subtract_residual_forces = true;
+  Eigen::VectorXd rest = Eigen::VectorXd::Zero(d.size());
+  d.gamma_dot_ = 0.0;
+  d.nonlinear_rhs(zero.data(), rest.data());
   d.gamma_dot_ = 1.0;
   c_ = Eigen::VectorXd::Zero(d.size());
   d.nonlinear_rhs(zero.data(), c_.data());
+  c_ -= rest;
   d.opt_.subtract_residual_forces = subtract;
   d.gamma_dot_ = rate;
   d.gamma_ = strain;

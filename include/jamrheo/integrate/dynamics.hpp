@@ -365,8 +365,11 @@ class Dynamics {
   struct ReferenceContact {
     std::int32_t i, j;
     Mat2 virial;
+    Vec2 f0;  ///< its force on disk i at the packing
   };
   std::vector<ReferenceContact> reference_contacts_;
+  /// The contacts of the packing no longer among the candidate pairs, and their virial.
+  std::vector<ReferenceContact> dropped_;
   Mat2 dropped_virial_ = Mat2::Zero();
   void count_dropped();
   bool control_ = false;

@@ -504,3 +504,49 @@ TEST_CASE("the right-hand side exerts no net force on any cluster of touching di
     }
   }
 }
+
+TEST_CASE("subtracting the residual forces leaves the packing's residual forces out and nothing else, also for broken contacts") {
+  // F(subtracted) = F - R with R_i the packing's residual force on disk i, whichever of the
+  // packing's contacts are in contact now, have broken, or have left the pair list.
+  SceneOptions sub;
+  sub.subtract_residual_forces = true;
+  for (const double du : {1e-4, 0.08, 1.0}) {
+    CAPTURE(du);
+    const State& s = test::packing16();
+    Dynamics plain(s, {2.0, 1.0}, 1e-3, {}), less(s, {2.0, 1.0}, 1e-3, sub);
+    const Index n = plain.size();
+    // R / m: the right-hand side of the unstrained packing at rest.
+    Dynamics rest(s, {2.0, 1.0}, 0.0, {});
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
+    Eigen::VectorXd R(n);
+    rest.rhs(0.0, zero.data(), R.data());
+    const Eigen::VectorXd y = random_unknowns(plain, 21, du, 1e-3);
+    for (Dynamics* d : {&plain, &less}) {
+      d->rebuild(0.0, y.data());
+      d->sync_modes(0.0, y.data());
+    }
+    Eigen::VectorXd f(n), g(n);
+    plain.rhs(0.0, y.data(), f.data());
+    less.rhs(0.0, y.data(), g.data());
+    Eigen::VectorXd expect = f;
+    for (std::size_t i = 0; i < plain.particles(); ++i)
+      for (int c = 0; c < 2; ++c) expect[plain.v_index(i) + c] -= R[plain.v_index(i) + c];
+    int broken = 0;
+    for (std::size_t k = 0; k < less.contacts().size(); ++k)
+      if (less.contacts()[k].delta0 > 0.0 && less.overlap(k, 0.0, y.data()) <= 0.0) ++broken;
+    // Contacts of the packing no longer among the candidate pairs.
+    int left = 0;
+    for (std::size_t k = 0; k < rest.contacts().size(); ++k) {
+      const auto& p = rest.contacts()[k];
+      if (p.delta0 <= 0.0) continue;
+      bool listed = false;
+      for (std::size_t m = 0; m < less.contacts().size(); ++m)
+        listed = listed || (less.contacts()[m].i == p.i && less.contacts()[m].j == p.j);
+      if (!listed) ++left;
+    }
+    MESSAGE("du " << du << ": " << broken << " contacts of the packing broken, " << left << " left the pair list");
+    if (du > 0.05) CHECK(broken > 0);
+    if (du > 0.5) CHECK(left > 0);
+    CHECK((g - expect).lpNorm<Eigen::Infinity>() <= 1e-12 * f.lpNorm<Eigen::Infinity>());
+  }
+}
