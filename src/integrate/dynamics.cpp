@@ -262,12 +262,6 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
     a[2 * j] -= f.x();
     a[2 * j + 1] -= f.y();
   });
-  // The net force on each cluster of disks joined by acting pairs is zero, every pair force
-  // acting on both its disks, but its rounding, of order eps times the sum of the pair forces, is
-  // not. It drives the cluster's rigid translation, a free mode: a Newton correction of ~c^2 times
-  // it that no iteration shrinks, which stops the step size from growing where the forces are in
-  // near balance over long steps. It is taken out as a uniform acceleration of the cluster; what
-  // remains is the rounding of the disks' net forces, which vanish there.
   if (subtract) {
     // Contacts of the packing that left the pair list are not in contact now either.
     for (const auto& c : dropped_) {
@@ -283,6 +277,13 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
     a[2 * i] += base_[2 * i];
     a[2 * i + 1] += base_[2 * i + 1];
   }
+  // The net force on each cluster of disks joined by acting pairs (or by a packing contact's
+  // -f0) is zero, every pair force acting on both its disks, but its rounding, of order eps times
+  // the sum of the pair forces, is not. It drives the cluster's rigid translation, a free mode: a
+  // Newton correction of ~c^2 times it that no iteration shrinks, which stops the step size from
+  // growing where the forces are in near balance over long steps. It is taken out as a uniform
+  // acceleration of the cluster; what remains is the rounding of the disks' net forces, which
+  // vanish there.
   clusters_.net.assign(n_, Vec2::Zero());
   clusters_.mass.assign(n_, 0.0);
   for (std::size_t i = 0; i < n_; ++i) {
