@@ -22,6 +22,10 @@ Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, do
     inertia_[i] = packing.inertia(i);
   }
   if (opt_.linearised) opt_.events = false;
+  if (!(opt_.smooth_band >= 0.0) || !std::isfinite(opt_.smooth_band))
+    throw std::invalid_argument("SceneOptions::smooth_band must be finite and >= 0");
+  if (opt_.smooth_band > 0.0 && opt_.graze_band > 0.0)
+    throw std::invalid_argument("SceneOptions: smooth_band and graze_band exclude each other");
   if (!(opt_.hysteresis >= 0.0) || !std::isfinite(opt_.hysteresis))
     throw std::invalid_argument("SceneOptions::hysteresis must be finite and >= 0");
   layout_ = {n_, opt_.spins, false};
@@ -186,6 +190,29 @@ double Dynamics::dashpot(std::size_t k, double delta, bool in) const {
   return std::clamp(0.5 + 0.5 * delta / opt_.graze_band, 0.0, 1.0);
 }
 
+Vec2 Dynamics::elastic_change(const PairState& ps) const {
+  if (ps.band) return -law_.band(ps.g.delta, opt_.smooth_band).phi * ps.g.rhat - ps.p.f0;
+  return ps.in ? force_change(ps.p, ps.g) : Vec2::Zero();
+}
+
+Mat2 Dynamics::elastic_hessian(const PairState& ps) const {
+  if (ps.band) {
+    const auto b = law_.band(ps.g.delta, opt_.smooth_band);
+    return physics::pair_hessian(b.phi, b.dphi, ps.g.rs, ps.g.r, ps.g.rhat);
+  }
+  return ps.in ? evaluator(ps.g).hessian() : Mat2::Zero();
+}
+
+double Dynamics::dashpot_stiffness(const PairState& ps) const {
+  if (ps.band) return law_.band(ps.g.delta, opt_.smooth_band).k;
+  return ps.dp * law_.stiffness(ps.g.delta);
+}
+
+double Dynamics::dashpot_stiffness_slope(const PairState& ps) const {
+  if (ps.band) return law_.band(ps.g.delta, opt_.smooth_band).dk;
+  return ps.dp * law_.dstiffness(ps.g.delta);
+}
+
 void Dynamics::rhs(double t, const double* y, double* ydot) const {
   at(t, y);
   if (linear_) {
@@ -226,7 +253,7 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
   double box = 0.0;  // the force on the box, A S (Observation::box_stress)
   const bool subtract = opt_.subtract_residual_forces;
   for_each_pair(y, [&](const PairState& ps) {
-    const auto& [k, p, g, in, dp, i, j] = ps;
+    const auto& [k, p, g, in, dp, i, j, band] = ps;
     // The pair's force at the packing, f0, where it is in contact. With the residual forces
     // subtracted, the packing's contact forces are left out: f0 then enters only for a pair in
     // contact now and not before (+), and for one in contact before and not now (-, as if it
@@ -245,10 +272,11 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
       return;
     }
     clusters_.join(i, j);
-    Vec2 f = in ? force_change(p, g) : Vec2::Zero();
+    Vec2 f = elastic_change(ps);
     if (law_.tau0 != 0.0) {
       const Vec2 t(-g.rhat.y(), g.rhat.x());
-      const Vec2 fv = dp * viscous_force(p, evaluator(g), v, w);
+      const Vec2 fv = ps.band ? Vec2(-law_.tau0 * dashpot_stiffness(ps) * contact_velocity(p, t, v, w))
+                              : Vec2(dp * viscous_force(p, evaluator(g), v, w));
       f += fv;
       if (alpha) {
         const double tq = t.dot(fv);
@@ -346,13 +374,17 @@ Observation Dynamics::observe(double t, const double* y) const {
   Mat2 vir = Mat2::Zero(), dvir = -dropped_virial_, virv = Mat2::Zero();
   double box = control_ ? -dropped_virial_(0, 1) : 0.0;
   for_each_pair(y, [&](const PairState& ps) {
-    const auto& [k, p, g, in, dp, i, j] = ps;
+    const auto& [k, p, g, in, dp, i, j, band] = ps;
     if (g.delta > 0.0) ++o.contacts;
     const bool before = p.delta0 > 0.0;
-    const Vec2 fv = dp > 0.0 && law_.tau0 != 0.0 ? Vec2(dp * viscous_force(p, evaluator(g), v, w)) : Vec2::Zero();
+    Vec2 fv = Vec2::Zero();
+    if (ps.band && law_.tau0 != 0.0)
+      fv = -law_.tau0 * dashpot_stiffness(ps) * contact_velocity(p, Vec2(-g.rhat.y(), g.rhat.x()), v, w);
+    else if (dp > 0.0 && law_.tau0 != 0.0)
+      fv = dp * viscous_force(p, evaluator(g), v, w);
     virv += fv * g.dr.transpose();
     // A pair that exerts no force has fv = 0 and is out: its box term is that of f_change = 0.
-    const Vec2 df = in ? force_change(p, g) : Vec2::Zero();
+    const Vec2 df = elastic_change(ps);
     if (control_) box += box_term(ps, df + fv);
     if (!in) {
       if (before) dvir -= p.f0 * p.d0.transpose();
@@ -361,7 +393,7 @@ Observation Dynamics::observe(double t, const double* y) const {
     if (!before) dvir += p.f0 * p.d0.transpose();
     vir += (p.f0 + df) * g.dr.transpose();
     dvir += p.f0 * g.delta_pos.transpose() + df * g.dr.transpose();
-    o.energy += law_.energy(g.delta, g.rs);
+    o.energy += ps.band ? g.rs * law_.band(g.delta, opt_.smooth_band).energy_per_radius_sum : law_.energy(g.delta, g.rs);
   });
   const Mat2 kin = kinetic_part(v, w, o);
   const double V = box0_.area();

@@ -33,17 +33,17 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
   if (control_) t.emplace_back(G, GD, 1.0);
   for_each_pair(y, [&](const PairState& ps) {
     if (!ps.acts()) return;
-    const auto& [k, p, g, in, dp, i, j] = ps;
+    const auto& [k, p, g, in, dp, i, j, band] = ps;
     const Vec2& nh = g.rhat;
     const Vec2 th(-nh.y(), nh.x());
     // A sliding pair's dashpot weight dp enters as a factor of its stiffness (its own derivative,
     // across the graze band, is left out).
-    const double kk = dp * law_.stiffness(g.delta);
+    const double kk = dashpot_stiffness(ps);
     // Elastic: df_i/d dr = (phi'/S) n n^T - (phi / r)(1 - n n^T).
-    Mat2 A = in ? evaluator(g).hessian() : Mat2::Zero();
+    Mat2 A = elastic_hessian(ps);
     const Vec2 dv = contact_velocity(p, th, v, w);
     const double W = w ? w[i] * radius_[i] + w[j] * radius_[j] : 0.0;
-    const double kp = dp * law_.dstiffness(g.delta);
+    const double kp = dashpot_stiffness_slope(ps);
     // Viscous: f^v = -tau0 k dv; d/d dr = tau0 k'/S dv n^T + tau0 k W n t^T / r.
     A += (tau0 * kp / g.rs) * dv * nh.transpose() + (tau0 * kk * W / g.r) * nh * th.transpose();
     const Index vi = v_index(i), vj = v_index(j), ui = u_index(i), uj = u_index(j);
@@ -109,18 +109,16 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
   return J;
 }
 
-void Dynamics::newton_pair(Triplets& tk, Triplets& th, const ReferencePair& p, const PairGeometry& g, bool in,
-                           double dp, double c) const {
+void Dynamics::newton_pair(Triplets& tk, Triplets& th, const ReferencePair& p, const PairGeometry& g, const Mat2& A,
+                           double b, double c) const {
   const auto n2 = static_cast<Index>(2 * n_);
   const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
   const Vec2& nh = g.rhat;
-  const Mat2 A = in ? evaluator(g).hessian() : Mat2::Zero();
   const Index ui = static_cast<Index>(2 * i), uj = static_cast<Index>(2 * j);
   add_block(th, ui, ui, A);
   add_block(th, uj, uj, A);
   add_block(th, ui, uj, A, -1.0);
   add_block(th, uj, ui, A, -1.0);
-  const double b = dp * law_.tau0 * law_.stiffness(g.delta);
   const Mat2 Kb = c * b * Mat2::Identity() + c * c * A;
   add_block(tk, ui, ui, Kb);
   add_block(tk, uj, uj, Kb);
@@ -202,7 +200,7 @@ void Dynamics::newton_blocks(double t, const double* y, double c, NewtonBlocks& 
   for_each_pair(y, [&](const PairState& ps) {
     // The pattern: pairs in contact by mode (events), or every candidate (sign-driven scenes).
     if (!(!opt_.events || contacts_.sliding(ps.k) || contacts_.in(ps.k))) return;
-    newton_pair(out.tk, out.th, ps.p, ps.g, ps.in, ps.dp, c);
+    newton_pair(out.tk, out.th, ps.p, ps.g, elastic_hessian(ps), law_.tau0 * dashpot_stiffness(ps), c);
   });
   newton_finish(out);
 }

@@ -40,9 +40,13 @@ void Dynamics::for_each_pair(const double* y, F&& visit) const {
   for (std::size_t k = 0; k < contacts_.size(); ++k) {
     const auto& p = contacts_[k];
     const PairGeometry g = geometry(p, y, gamma_);
+    const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
+    if (opt_.smooth_band > 0.0 && opt_.events && contacts_.sliding(k) && std::abs(g.delta) < opt_.smooth_band) {
+      visit(PairState{k, p, g, true, 1.0, i, j, true});
+      continue;
+    }
     const bool in = in_contact(k, g.delta);
-    visit(
-        PairState{k, p, g, in, dashpot(k, g.delta, in), static_cast<std::size_t>(p.i), static_cast<std::size_t>(p.j)});
+    visit(PairState{k, p, g, in, dashpot(k, g.delta, in), i, j});
   }
 }
 

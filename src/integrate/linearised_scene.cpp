@@ -154,7 +154,8 @@ void LinearisedScene::newton_blocks(const Dynamics& d, double c, NewtonBlocks& o
   for (std::size_t k = 0; k < d.contacts_.size(); ++k) {
     if (!d.contacts_.in(k)) continue;
     const auto& p = d.contacts_[k];
-    d.newton_pair(out.tk, out.th, p, d.geometry(p, zero.data(), 0.0), true, 1.0, c);
+    const auto g = d.geometry(p, zero.data(), 0.0);
+    d.newton_pair(out.tk, out.th, p, g, d.evaluator(g).hessian(), d.law_.tau0 * d.law_.stiffness(g.delta), c);
   }
   d.newton_finish(out);
 }

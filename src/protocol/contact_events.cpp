@@ -6,8 +6,11 @@
 
 namespace jamrheo::protocol {
 
-ContactEventBook::ContactEventBook(integrate::Dynamics& dyn, std::int64_t max_pair_events)
-    : dyn_(&dyn), max_pair_events_(max_pair_events), tracked_build_(dyn.contacts().builds()) {}
+ContactEventBook::ContactEventBook(integrate::Dynamics& dyn, std::int64_t max_pair_events, double recross_band)
+    : dyn_(&dyn),
+      max_pair_events_(max_pair_events),
+      recross_band_(recross_band),
+      tracked_build_(dyn.contacts().builds()) {}
 
 bool ContactEventBook::cross(std::size_t k, bool make, double t, double gamma, const double* y, std::int64_t steps,
                              std::vector<ContactEvent>& log) {
@@ -26,14 +29,18 @@ bool ContactEventBook::cross(std::size_t k, bool make, double t, double gamma, c
   log.push_back(
       {t, gamma, p.i, p.j, make ? 1 : -1, dyn_->overlap_rate(k, t, y), h.count > 1 ? 1 : 0, excursion, steps});
   dyn_->contacts().set_mode(k, make);
-  if (h.count > max_pair_events_ && !dyn_->contacts().sliding(k)) {
+  // With the smooth band a crossing back without leaving the band is the sign of a pair on the
+  // switching surface, and the band is cheap: the pair is given up at once.
+  const bool recrossed = recross_band_ > 0.0 && !std::isnan(excursion) && excursion <= recross_band_;
+  if ((h.count > max_pair_events_ || recrossed) && !dyn_->contacts().sliding(k)) {
     dyn_->contacts().set_sliding(k);
     return true;
   }
   return false;
 }
 
-std::size_t ContactEventBook::track(double t, const double* y, double band) {
+std::size_t ContactEventBook::track(double t, const double* y, double band, double gamma, std::int64_t steps,
+                                    std::vector<ContactEvent>* log) {
   std::size_t back = 0;
   if (tracked_build_ != dyn_->contacts().builds()) {
     // The pairs were rebuilt: their indices changed.
@@ -49,7 +56,13 @@ std::size_t ContactEventBook::track(double t, const double* y, double band) {
     const double d = std::abs(dyn_->overlap(k, t, y));
     e = std::max(e, d);
     if (band > 0.0 && dyn_->contacts().sliding(k) && d > band) {
+      const bool was_in = dyn_->contacts().in(k);
       dyn_->reinstate(k, t, y);
+      if (log && recross_band_ > 0.0 && dyn_->contacts().in(k) != was_in) {
+        const auto& p = dyn_->contacts().pairs()[k];
+        log->push_back({t, gamma, p.i, p.j, was_in ? -1 : 1, dyn_->overlap_rate(k, t, y), 1, e, steps});
+        e = d;  // since this entry the pair has been at |delta| = d
+      }
       history_[kk].count = 0;
       ++back;
     }

@@ -99,6 +99,11 @@ const Binder<RelaxOptions>& run_key_binder() {
           .boolean("graze_band", &R::graze_band,
                    "a pair given up as grazing engages its dashpot across |delta| < atol (else by the sign of delta)")
           .fixed()
+          .real("smooth_band", &R::smooth_band, 0, 1e6, "atol",
+                "a pair given up as grazing follows a contact law that is C2 across |delta| < smooth_band * atol, "
+                "joined to the real law at the band's edges, and is given up at its first crossing back within "
+                "reinstate_band * atol (0: off; excludes graze_band; docs/model.md)")
+          .fixed()
           .integer("max_pair_events", &R::max_pair_events, 1, 1e9,
                    "crossings of one pair within a decade of time before its root function is retired (grazing)")
           .fixed()
@@ -253,6 +258,9 @@ RelaxOptions relax_from(const Options& opt, const std::string& origin) {
   r.loading = Loading::from_keys(opt, origin);
   run_key_binder().resolve(opt, r, origin);
   r.loading.check(r.integrator, origin);
+  if (r.smooth_band > 0.0 && r.graze_band)
+    throw InputError(fmt::format("{}: smooth_band = {} and graze_band = true exclude each other; set one of them",
+                                 origin, r.smooth_band));
   return r;
 }
 

@@ -51,6 +51,7 @@ integrate::SceneOptions scene_of(const RelaxOptions& opt, double atol) {
   integrate::SceneOptions scene = opt.scene;
   if (opt.integrator == integrate::IntegratorKind::kVerlet) scene.events = false;
   if (scene.events && opt.graze_band) scene.graze_band = atol;
+  if (scene.events && opt.smooth_band > 0.0) scene.smooth_band = opt.smooth_band * atol;
   if (scene.events) scene.hysteresis = opt.hysteresis * atol;
   return scene;
 }
@@ -149,8 +150,8 @@ Driver::Driver(const State& packing, const physics::PowerLawContact& law, RelaxR
   rhs_base_ = run_.rhs_evals;
   for (const auto& p : dyn_.contacts().pairs())
     if (p.delta0 > 0.0) initial_.emplace_back(p.i, p.j);
-  book_.emplace(dyn_, opt_.max_pair_events);
   reinstate_band_ = opt_.reinstate_band * atol_;
+  book_.emplace(dyn_, opt_.max_pair_events, dyn_.options().smooth_band > 0.0 ? reinstate_band_ : 0.0);
   wall_last_progress_ = Clock::now();
   integrate::IntegratorOptions io;
   io.kind = opt_.integrator;
@@ -331,7 +332,8 @@ bool Driver::after_step(integrate::Integrator::Outcome out) {
     ++run_.next_sample;
   }
   // Pairs given back their root function change the root count: a restart.
-  const std::size_t given_back = book_->track(t, in.y().data(), reinstate_band_);
+  const std::size_t given_back =
+      book_->track(t, in.y().data(), reinstate_band_, gamma_at(t, in.y()), steps_now_, &run_.events);
   run_.reinstated_pairs += static_cast<std::int64_t>(given_back);
   if (relaxed_ || run_.next_sample >= times_.size()) return true;
   bool restart = given_back > 0;

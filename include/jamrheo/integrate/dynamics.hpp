@@ -45,6 +45,11 @@ struct SceneOptions {
   /// |delta| < graze_band, the Filippov sliding motion in the limit of a vanishing band; the
   /// elastic force still follows the sign of delta. 0: the dashpot too follows the sign.
   double graze_band = 0.0;
+  /// A pair given up as grazing follows the smooth band across |delta| < smooth_band (in overlap;
+  /// 0: off): its elastic force and its dashpot's stiffness are the quintics that join 0 at
+  /// -smooth_band to the real law at +smooth_band, C^2 in delta (PowerLawContact::band), so that
+  /// the integrator steps across delta = 0 without a discontinuity. Excludes graze_band.
+  double smooth_band = 0.0;
   /// With contact events: the half-width eta (in overlap) of the hysteresis of the contact modes
   /// (docs/model.md "Contact events"). A pair in contact leaves it when delta falls to -eta, one
   /// out of contact enters when delta rises to +eta; in between its law is that of its mode (the
@@ -277,14 +282,25 @@ class Dynamics {
     bool in;
     double dp;
     std::size_t i, j;
+    /// Inside the smooth band (SceneOptions::smooth_band): `in` is then true, and the pair's law
+    /// is PowerLawContact::band, not the law continued by its mode.
+    bool band = false;
     /// Exerts a force: in contact, or its dashpot engaged.
     bool acts() const { return in || dp != 0.0; }
   };
+  /// A pair's elastic force on i less f0 (force_change, or the band's), its Hessian in dr
+  /// (d f_i / d dr), its dashpot's coefficient k (dp times the law's stiffness, or the band's)
+  /// and the slope dk / d delta.
+  Vec2 elastic_change(const PairState& ps) const;
+  Mat2 elastic_hessian(const PairState& ps) const;
+  double dashpot_stiffness(const PairState& ps) const;
+  double dashpot_stiffness_slope(const PairState& ps) const;
   /// The pair kernel: visit(PairState) for every candidate pair at state y (after at(t, y)).
   template <class F>
   void for_each_pair(const double* y, F&& visit) const;
   /// One pair's terms of the Newton blocks K and H (triplets), and the blocks' start and end.
-  void newton_pair(Triplets& tk, Triplets& th, const ReferencePair& p, const PairGeometry& g, bool in, double dp,
+  /// A = d f_i / d dr of the elastic force, b = tau0 k of the dashpot.
+  void newton_pair(Triplets& tk, Triplets& th, const ReferencePair& p, const PairGeometry& g, const Mat2& A, double b,
                    double c) const;
   void newton_start(Triplets& tk, Triplets& th) const;
   void newton_finish(NewtonBlocks& out) const;

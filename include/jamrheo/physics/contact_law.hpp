@@ -56,7 +56,50 @@ struct PowerLawContact {
   }
   /// d^2U/dr^2 = (alpha - 1) |delta|^(alpha-2) / (R_i + R_j).
   double curvature(double delta, double radius_sum) const { return dforce(delta) / radius_sum; }
+
+  /// The law across the smooth band |delta| < eps (docs/model.md "The smooth band"): the force
+  /// phi and the dashpot's stiffness k, each the quintic that meets 0 (with its first two
+  /// derivatives) at -eps and the real law (with its first two derivatives) at +eps, so that both
+  /// are C^2 in delta everywhere; with the slopes d phi/d delta and dk/d delta and the energy
+  /// (R_i + R_j) times the integral of phi from -eps.
+  struct Band {
+    double phi, dphi, k, dk, energy_per_radius_sum;
+  };
+  Band band(double delta, double eps) const {
+    const double h = 2.0 * eps, s = (delta + eps) / h;
+    // The real law and its first two derivatives at +eps.
+    const double f1 = force(eps), d1 = dforce(eps);
+    const double s1 = alpha == 2.0 ? 0.0 : (alpha - 1.0) * (alpha - 2.0) * pow_(eps, alpha - 3.0);
+    const double k1 = stiffness(eps), kd1 = dstiffness(eps);
+    const double ks1 = alpha == 2.0 || alpha == 3.0 ? 0.0 : (alpha - 2.0) * (alpha - 3.0) * pow_(eps, alpha - 4.0);
+    Band b{};
+    quintic(s, h, f1, h * d1, h * h * s1, b.phi, b.dphi, &b.energy_per_radius_sum);
+    quintic(s, h, k1, h * kd1, h * h * ks1, b.k, b.dk, nullptr);
+    return b;
+  }
+
+ private:
+  /// F(s) = a s^3 + b s^4 + c s^5 on s in [0, 1] with F = F' = F'' = 0 at 0 and F = f1,
+  /// dF/ds = D, d2F/ds2 = S at 1; value, its slope in delta (s = (delta + eps) / h), and
+  /// h times its integral from 0.
+  static void quintic(double s, double h, double f1, double D, double S, double& value, double& slope,
+                      double* integral) {
+    const double a = 10.0 * f1 - 4.0 * D + 0.5 * S;
+    const double b = -15.0 * f1 + 7.0 * D - S;
+    const double c = 6.0 * f1 - 3.0 * D + 0.5 * S;
+    const double s2 = s * s, s3 = s2 * s;
+    value = s3 * (a + s * (b + s * c));
+    slope = s2 * (3.0 * a + s * (4.0 * b + s * 5.0 * c)) / h;
+    if (integral) *integral = h * s3 * s * (a / 4.0 + s * (b / 5.0 + s * c / 6.0));
+  }
 };
+
+/// The Hessian of a pair energy in dr with force phi and slope dphi = d phi / d delta:
+/// U'' n n^T + (U' / r)(1 - n n^T), U' = -phi, U'' = dphi / (R_i + R_j).
+inline Mat2 pair_hessian(double phi, double dphi, double radius_sum, double r, const Vec2& n) {
+  const Mat2 nn = n * n.transpose();
+  return (dphi / radius_sum) * nn + (-phi / r) * (Mat2::Identity() - nn);
+}
 
 /// One pair as every evaluation sees it (in the manner of HOOMD-blue's pair evaluators): made from
 /// the law and the pair's geometry, it gives the pair's forces on disk i and the second

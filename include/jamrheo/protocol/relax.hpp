@@ -37,6 +37,10 @@ struct RelaxOptions {
   /// Pairs given up as grazing engage their dashpot across |delta| < atol (SceneOptions::graze_band)
   /// instead of by the sign of delta.
   bool graze_band = false;
+  /// Half-width, in units of atol, of the smooth band that pairs given up as grazing follow
+  /// (SceneOptions::smooth_band); with it a pair is given up at its first crossing back within
+  /// reinstate_band * atol of zero. 0: off.
+  double smooth_band = 0.0;
   std::int64_t max_pair_events = 20;  ///< events of one pair within a decade of time before it is declared grazing
   /// A pair given up as grazing gets its root function back once |delta| exceeds
   /// reinstate_band * atol at a step: it has left the switching surface (a rattler that leaves

@@ -550,3 +550,99 @@ TEST_CASE("subtracting the residual forces leaves the packing's residual forces 
     CHECK((g - expect).lpNorm<Eigen::Infinity>() <= 1e-12 * f.lpNorm<Eigen::Infinity>());
   }
 }
+
+TEST_CASE("a grazing pair in the smooth band: forces of the band's law, an exact Jacobian, and no jump at its edges") {
+  const double band = 1e-4, R1 = 0.5, R2 = 0.7;
+  auto two = [&](double delta) {
+    State s;
+    s.box = geometry::LeesEdwardsBox(10.0, 10.0);
+    s.pos = {Vec2(3.0, 5.0), Vec2(3.0 + (R1 + R2) * (1.0 - delta), 5.0)};
+    s.radius = {R1, R2};
+    s.set_at_rest();
+    return s;
+  };
+  for (const double alpha : {2.0, 2.5}) {
+    const physics::PowerLawContact law{alpha, 1.0};
+    for (const double delta : {-1.5 * band, -0.6 * band, -0.1 * band, 0.4 * band, 0.95 * band, 1.5 * band}) {
+      CAPTURE(alpha);
+      CAPTURE(delta);
+      const State s = two(delta);
+      SceneOptions opt;
+      opt.smooth_band = band;
+      Dynamics slide(s, law, 0.0, opt);
+      REQUIRE(slide.contacts().pairs().size() == 1);
+      slide.contacts().set_sliding(0);
+      Eigen::VectorXd y = Eigen::VectorXd::Zero(slide.size());
+      y[slide.v_index(0)] = 0.02;
+      y[slide.v_index(1) + 1] = -0.03;
+      y[slide.w_index(0)] = 0.01;
+      Eigen::VectorXd f(slide.size());
+      slide.rhs(0.0, y.data(), f.data());
+      // By hand: f_0 = -phi n - tau0 k dv, dv = v_0 - v_1 + (w_0 R_0 + w_1 R_1) t, n = x, t = y.
+      const double d = slide.overlap(0, 0.0, y.data());
+      double phi = 0.0, k = 0.0;
+      if (std::abs(d) < band) {
+        const auto b = law.band(d, band);
+        phi = b.phi;
+        k = b.k;
+      } else if (d > 0.0) {
+        phi = law.force(d);
+        k = law.stiffness(d);
+      }
+      const Vec2 dv(0.02, 0.03 + 0.01 * R1);
+      const Vec2 f0 = Vec2(-phi, 0.0) - k * dv;
+      const double m0 = s.mass(0);
+      CHECK(f[slide.v_index(0)] == doctest::Approx(f0.x() / m0).epsilon(1e-12).scale(1e-3 * band));
+      CHECK(f[slide.v_index(0) + 1] == doctest::Approx(f0.y() / m0).epsilon(1e-12).scale(1e-3 * band));
+      CHECK(f[slide.w_index(0)] == doctest::Approx(R1 * f0.y() / s.inertia(0)).epsilon(1e-12).scale(1e-3 * band));
+      // The Jacobian, with the band's own slopes, against finite differences while moving.
+      const Eigen::MatrixXd J = Eigen::MatrixXd(slide.jacobian(0.0, y.data()));
+      const Eigen::MatrixXd Jfd = fd_jacobian(slide, y, 1e-4 * band);
+      CHECK((J - Jfd).cwiseAbs().maxCoeff() < 1e-6 * J.cwiseAbs().maxCoeff());
+      if (std::abs(delta) < band) CHECK(J.cwiseAbs().maxCoeff() > 1e-2);
+    }
+    // No jump at the edges: the right-hand side and its Jacobian just inside and outside agree.
+    for (const double edge : {-band, band}) {
+      CAPTURE(edge);
+      Eigen::VectorXd f_in, f_out;
+      Eigen::MatrixXd J_in, J_out;
+      for (const double side : {-1.0, 1.0}) {
+        const State s = two(edge * (1.0 + side * 1e-9));
+        SceneOptions opt;
+        opt.smooth_band = band;
+        Dynamics slide(s, law, 0.0, opt);
+        slide.contacts().set_sliding(0);
+        Eigen::VectorXd y = Eigen::VectorXd::Zero(slide.size());
+        y[slide.v_index(0)] = 0.02;
+        Eigen::VectorXd f(slide.size());
+        slide.rhs(0.0, y.data(), f.data());
+        const bool inside = side * edge < 0.0;
+        (inside ? f_in : f_out) = f;
+        (inside ? J_in : J_out) = Eigen::MatrixXd(slide.jacobian(0.0, y.data()));
+      }
+      CHECK((f_in - f_out).cwiseAbs().maxCoeff() < 1e-6 * f_in.cwiseAbs().maxCoeff() + 1e-14);
+      CHECK((J_in - J_out).cwiseAbs().maxCoeff() < 1e-6 * J_in.cwiseAbs().maxCoeff());
+    }
+  }
+}
+
+TEST_CASE("the smooth band over a whole packing: the Jacobian of grazing pairs matches finite differences") {
+  for (double alpha : {2.0, 2.5}) {
+    CAPTURE(alpha);
+    State s = test::random_sheared_state(30, 0.92, 11, 0.37);
+    SceneOptions opt;
+    opt.smooth_band = 0.15;  // wide: many pairs lie in it
+    Dynamics d(s, {alpha, 1.0}, 0.02, opt);
+    for (std::size_t k = 0; k < d.contacts().size(); ++k)
+      if (k % 3 != 0) d.contacts().set_sliding(k);
+    const Eigen::VectorXd y = random_unknowns(d, 3, 1e-3, 0.5);
+    int in_band = 0;
+    for (std::size_t k = 0; k < d.contacts().size(); ++k)
+      if (d.contacts().sliding(k) && std::abs(d.overlap(k, 0.0, y.data())) < opt.smooth_band) ++in_band;
+    CHECK(in_band >= 5);
+    const Eigen::MatrixXd J = Eigen::MatrixXd(d.jacobian(0.0, y.data()));
+    const Eigen::MatrixXd Jfd = fd_jacobian(d, y, 1e-7);
+    CHECK(J.cwiseAbs().maxCoeff() > 0.5);
+    CHECK((J - Jfd).cwiseAbs().maxCoeff() < 1e-6 * J.cwiseAbs().maxCoeff());
+  }
+}

@@ -260,3 +260,61 @@ TEST_CASE("kinetic stress uses velocities relative to the affine flow, and can b
   off.kinetic_stress = false;
   CHECK(physics::compute_forces(s, all_pairs(s), {2.0, 1.0}, off).stress(100.0).norm() == 0.0);
 }
+
+TEST_CASE("the smooth band: C2 quintics joined to 0 at -eps and to the real law at +eps, within the stated bounds") {
+  // Bounds in units of phi(eps) = k(eps) eps and k(eps) (docs/model.md "The smooth band").
+  struct Case {
+    double alpha, phi_bound, phi_min, k_bound;
+  };
+  for (const Case c : {Case{2.0, 0.1875, 0.0, 0.5}, Case{2.5, 0.0850, -3.1e-4, 0.3282}}) {
+    CAPTURE(c.alpha);
+    const physics::PowerLawContact law{c.alpha, 1.0};
+    const double eps = 1e-6, rs = 1.2;
+    const double phi_e = law.force(eps), k_e = law.stiffness(eps);
+    // The edges: value and slope exactly, the second derivative by differences of the slope.
+    const auto lo = law.band(-eps, eps), hi = law.band(eps, eps);
+    CHECK(lo.phi == 0.0);
+    CHECK(lo.dphi == 0.0);
+    CHECK(lo.k == 0.0);
+    CHECK(lo.dk == 0.0);
+    CHECK(lo.energy_per_radius_sum == 0.0);
+    CHECK(hi.phi == doctest::Approx(phi_e).epsilon(1e-13));
+    CHECK(hi.dphi == doctest::Approx(law.dforce(eps)).epsilon(1e-12));
+    CHECK(hi.k == doctest::Approx(k_e).epsilon(1e-13));
+    CHECK(hi.dk == doctest::Approx(law.dstiffness(eps)).epsilon(1e-12));
+    const double h = 1e-5 * eps;
+    const double d2_in = (law.band(eps, eps).dphi - law.band(eps - h, eps).dphi) / h;
+    const double d2_out = (law.dforce(eps + h) - law.dforce(eps)) / h;
+    CHECK(d2_in == doctest::Approx(d2_out).epsilon(1e-3).scale(law.dforce(eps) / eps));
+    const double k2_in = (law.band(eps, eps).dk - law.band(eps - h, eps).dk) / h;
+    const double k2_out = (law.dstiffness(eps + h) - law.dstiffness(eps)) / h;
+    CHECK(k2_in == doctest::Approx(k2_out).epsilon(1e-3).scale(k_e / (eps * eps)));
+    // The second derivative vanishes at -eps: the slope grows as (delta + eps)^2.
+    CHECK(std::abs(law.band(-eps + h, eps).dphi / h) < 1e-4 * law.dforce(eps) / eps);
+    // Inside: slopes and the energy's slope against central differences, and the bounds.
+    double worst_phi = 0.0, worst_k = 0.0, lowest = 0.0;
+    for (int m = -99; m <= 99; ++m) {
+      const double d = eps * m / 100.0;
+      CAPTURE(d);
+      const auto b = law.band(d, eps);
+      const auto bp = law.band(d + h, eps), bm = law.band(d - h, eps);
+      CHECK(b.dphi == doctest::Approx((bp.phi - bm.phi) / (2 * h)).epsilon(1e-6).scale(law.dforce(eps)));
+      CHECK(b.dk == doctest::Approx((bp.k - bm.k) / (2 * h)).epsilon(1e-6).scale(std::max(1.0, k_e / eps)));
+      CHECK(b.phi == doctest::Approx((bp.energy_per_radius_sum - bm.energy_per_radius_sum) / (2 * h))
+                         .epsilon(1e-6)
+                         .scale(phi_e));
+      const double real_phi = d > 0.0 ? law.force(d) : 0.0, real_k = d > 0.0 ? law.stiffness(d) : 0.0;
+      worst_phi = std::max(worst_phi, std::abs(b.phi - real_phi) / phi_e);
+      worst_k = std::max(worst_k, std::abs(b.k - real_k) / k_e);
+      lowest = std::min(lowest, b.phi / phi_e);
+      CHECK(b.k >= 0.0);
+      CHECK(b.k <= k_e * (1.0 + 1e-12));
+    }
+    CHECK(worst_phi <= c.phi_bound * (1.0 + 1e-9));
+    CHECK(worst_phi > 0.9 * c.phi_bound);  // the bound is reached: it is the stated one
+    CHECK(worst_k <= c.k_bound * (1.0 + 1e-3));
+    CHECK(lowest >= c.phi_min * (1.0 + 1e-3) - 1e-15);
+    // The energy at +eps differs from the real law's by at most (R_i + R_j) phi(eps) eps.
+    CHECK(std::abs(rs * hi.energy_per_radius_sum - law.energy(eps, rs)) <= rs * phi_e * eps);
+  }
+}

@@ -163,3 +163,44 @@ TEST_CASE("with a hysteresis eta two disks that approach make contact where delt
   CHECK(d.overlap(0, in->t(), in->y().data()) == doctest::Approx(eta).epsilon(1e-6));
   CHECK(d.contacts().modes()[0] == 0);  // the caller flips the mode
 }
+
+TEST_CASE("with the smooth band a pair crossing back within the band is given up at once, and its exit is logged") {
+  const double delta = 1e-3;
+  integrate::SceneOptions opt;
+  opt.smooth_band = 1e-4;
+  integrate::Dynamics d(two_disks(delta), {2.0, 1.0}, 0.0, opt);
+  protocol::ContactEventBook book(d, 20, 2e-3);
+  std::vector<protocol::ContactEvent> log;
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(d.size());
+  // The first crossing: no excursion yet, not given up. Then |delta| stays at 1e-3 <= 2e-3.
+  CHECK_FALSE(book.cross(0, false, 1.0, 0.0, y.data(), 0, log));
+  CHECK(book.track(1.5, y.data(), 2e-3, 0.0, 5, &log) == 0);
+  CHECK(book.cross(0, true, 2.0, 0.0, y.data(), 0, log));
+  CHECK(d.contacts().sliding(0));
+  CHECK(d.contacts().in(0));
+  REQUIRE(log.size() == 2);
+  // It leaves the band out of contact: given back out, and the crossing it made in the band is logged.
+  y[d.u_index(1)] = 3e-3 * 1.2;
+  CHECK(book.track(3.0, y.data(), 2e-3, 0.25, 9, &log) == 1);
+  CHECK_FALSE(d.contacts().sliding(0));
+  CHECK_FALSE(d.contacts().in(0));
+  REQUIRE(log.size() == 3);
+  CHECK(log[2].kind == -1);
+  CHECK(log[2].t == 3.0);
+  CHECK(log[2].gamma == 0.25);
+  CHECK(log[2].steps == 9);
+  CHECK(log[2].graze == 1);
+  CHECK(log[2].excursion == doctest::Approx(2e-3).epsilon(1e-9));
+  // A pair that crosses back after leaving the band is not given up.
+  y[d.u_index(1)] = 0.0;
+  CHECK_FALSE(book.cross(0, true, 4.0, 0.0, y.data(), 0, log));
+  CHECK_FALSE(d.contacts().sliding(0));
+  // Given back in the mode it was given up in: nothing to log.
+  y[d.u_index(1)] = 1.5e-3 * 1.2;  // delta -5e-4: within the band
+  CHECK(book.track(4.5, y.data(), 2e-3, 0.0, 0, &log) == 0);
+  CHECK(book.cross(0, false, 5.0, 0.0, y.data(), 0, log));  // back within the band: given up, out
+  y[d.u_index(1)] = 4e-3 * 1.2;
+  const auto before = log.size();
+  CHECK(book.track(6.0, y.data(), 2e-3, 0.0, 0, &log) == 1);
+  CHECK(log.size() == before);
+}

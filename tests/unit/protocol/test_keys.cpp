@@ -176,6 +176,7 @@ TEST_CASE("--resume keeps the keys that define a run, and only those") {
                                        "skin",
                                        "subtract_residual_forces",
                                        "graze_band",
+                                       "smooth_band",
                                        "max_pair_events",
                                        "reinstate_band",
                                        "hysteresis",
