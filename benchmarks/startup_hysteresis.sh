@@ -7,7 +7,10 @@
 # Part B (with --long): N = 1024, p = 1e-4 (seed 1), gamma_dot = 1e-10 to gamma = 0.01 at
 # rtol 1e-6 against quasistatic shear with 600 log-spaced strains on the same packing, side by
 # side (the target of the slow start-up: at most twice the quasistatic wall time).
-# Usage: benchmarks/startup_hysteresis.sh [build/jamrheo] [out/bench] [--long]
+# Part C (with --smooth-band, instead of A and B): the smooth band for grazing pairs (key
+# `smooth_band`, with `reinstate_band`) on the packing of part A at rtol 1e-6 and 1e-8, and the
+# start-up of part B for 90 s of wall time with smooth_band 0 and 3 (the strain each reaches).
+# Usage: benchmarks/startup_hysteresis.sh [build/jamrheo] [out/bench] [--long | --smooth-band]
 set -euo pipefail
 J=$(realpath "${1:-build/jamrheo}")
 out=${2:-out/bench}
@@ -26,7 +29,7 @@ g, sr, G0 = r["gamma"][:], r["sigma_xy"][:], r.attrs["G0"]
 # The first plastic event of the reference: the first output where the stress falls.
 drop = np.nonzero(np.diff(sr) < 0)[0]
 first = drop[0] + 1 if len(drop) else len(sr)
-print("| rtol | hysteresis (atol) | crossings | physical changes | restarts | steps | setups | "
+print("| rtol | keys (atol) | crossings | physical changes | restarts | steps | setups | "
       "steps / change | setups / change | restarts / change | wall (s) | max err to 1st drop | max err | n_cc end (ref) |")
 print("| --- " * 14 + "|")
 for f in files:
@@ -35,6 +38,8 @@ for f in files:
     meta = h["/meta"].attrs["protocol"]
     meta = meta.decode() if isinstance(meta, bytes) else meta
     keys = dict(l.split(" = ", 1) for l in meta.splitlines() if " = " in l)
+    shown = ", ".join(f"{k} {keys[k]}" for k in ("hysteresis", "smooth_band", "reinstate_band") if k in keys
+                      and (k == "hysteresis" or keys.get("smooth_band", "0") not in ("0", "0.0")))
     ep = subprocess.run([J, "events", f, "--view", "episodes", "--limit", "0"], capture_output=True, text=True).stdout
     line = [l for l in ep.splitlines() if l.startswith("# episodes:")][0]
     phys = int(line.split("# episodes:")[1].split("physical")[0])
@@ -43,7 +48,7 @@ for f in files:
     err = np.abs(sig[1:m] - sr[1:m]) / (G0 * g[1:m])
     e1 = err[: max(first - 1, 1)].max()
     per = lambda x: f"{x / phys:.1f}" if phys else "–"
-    print(f"| {s['rtol']:g} | {keys.get('hysteresis', '0')} | {len(h['/events/t'])} | {phys} | {int(s['restarts'])} | "
+    print(f"| {s['rtol']:g} | {shown} | {len(h['/events/t'])} | {phys} | {int(s['restarts'])} | "
           f"{int(s['steps'])} | {int(s['linear_setups'])} | {per(s['steps'])} | {per(s['linear_setups'])} | "
           f"{per(s['restarts'])} | {su.attrs['wall_seconds']:.2f} | {e1:.1e} | {err.max():.1e} | "
           f"{su['n_cc'][-1]:.4f} ({r['n_cc'][-1]:.4f}) |")
@@ -55,10 +60,19 @@ echo
 "$J" prepare --N 256 --pressure 1e-3 --seed 1 -o hy_p256.h5 --overwrite >/dev/null
 "$J" startup hy_p256.h5 --gamma-dot 1e-10 --gamma-max 1e-3 --rtol 1e-10 -o hy_ref.h5 --overwrite >/dev/null
 files=()
+if [ "$long" = "--smooth-band" ]; then
+  settings="smooth_band=0,reinstate_band=10 smooth_band=1,reinstate_band=10 smooth_band=3,reinstate_band=10 \
+smooth_band=3,reinstate_band=100 smooth_band=10,reinstate_band=10 smooth_band=10,reinstate_band=100 \
+smooth_band=30,reinstate_band=300"
+else
+  settings="hysteresis=0 hysteresis=1 hysteresis=10 hysteresis=100"
+fi
 for r in 1e-6 1e-8; do
-  for h in 0 1 10 100; do
-    f="hy_r${r}_h$h.h5"
-    "$J" startup hy_p256.h5 --gamma-dot 1e-10 --gamma-max 1e-3 --rtol "$r" --set "hysteresis=$h" -o "$f" --overwrite >/dev/null
+  for h in $settings; do
+    f="hy_r${r}_${h//,/_}.h5"
+    sets=()
+    for kv in ${h//,/ }; do sets+=(--set "$kv"); done
+    "$J" startup hy_p256.h5 --gamma-dot 1e-10 --gamma-max 1e-3 --rtol "$r" "${sets[@]}" -o "$f" --overwrite >/dev/null
     files+=("$f")
   done
 done
@@ -67,6 +81,27 @@ echo
 echo "Errors: max over outputs of |sigma_xy - sigma_xy(ref)| / (G0 gamma); the reference is rtol 1e-10"
 echo "without hysteresis; 'to 1st drop' stops at the reference's first stress drop (first plastic event)."
 
+if [ "$long" = "--smooth-band" ]; then
+  echo
+  echo "## N = 1024, p = 1e-4, gamma_dot = 1e-10, rtol 1e-6: the strain reached in 90 s of wall time"
+  echo
+  "$J" prepare --N 1024 --pressure 1e-4 --seed 1 -o hy_p1024.h5 --overwrite >/dev/null
+  for b in 0 3; do
+    timeout -s INT 90 "$J" startup hy_p1024.h5 --gamma-dot 1e-10 --gamma-max 0.01 --rtol 1e-6 --set "smooth_band=$b" \
+      -o "sb_long_$b.h5" --overwrite >/dev/null 2>&1 || true
+  done
+  "$PY" - sb_long_0.h5 sb_long_3.h5 <<'EOP'
+import sys, h5py
+print("| smooth_band | gamma reached | crossings logged | restarts | steps | setups | wall (s) |")
+print("| --- | --- | --- | --- | --- | --- | --- |")
+for f in sys.argv[1:]:
+    h = h5py.File(f, "r")
+    s, su = h["/solver"].attrs, h["/startup"]
+    print(f"| {f[8:-3]} | {su['gamma'][-1]:.3g} | {len(h['/events/t'])} | {int(s['restarts'])} | {int(s['steps'])} | "
+          f"{int(s['linear_setups'])} | {su.attrs['wall_seconds']:.1f} |")
+EOP
+  exit 0
+fi
 [ "$long" = "--long" ] || exit 0
 echo
 echo "## N = 1024, p = 1e-4, gamma_dot = 1e-10 to gamma = 0.01, rtol 1e-6, against quasistatic shear"

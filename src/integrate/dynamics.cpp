@@ -393,7 +393,8 @@ Observation Dynamics::observe(double t, const double* y) const {
     if (!before) dvir += p.f0 * p.d0.transpose();
     vir += (p.f0 + df) * g.dr.transpose();
     dvir += p.f0 * g.delta_pos.transpose() + df * g.dr.transpose();
-    o.energy += ps.band ? g.rs * law_.band(g.delta, opt_.smooth_band).energy_per_radius_sum : law_.energy(g.delta, g.rs);
+    o.energy +=
+        ps.band ? g.rs * law_.band(g.delta, opt_.smooth_band).energy_per_radius_sum : law_.energy(g.delta, g.rs);
   });
   const Mat2 kin = kinetic_part(v, w, o);
   const double V = box0_.area();

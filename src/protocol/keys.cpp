@@ -54,8 +54,7 @@ const Binder<RelaxOptions>& run_key_binder() {
           .real("atol_scale", &R::atol_scale, 0, 1e6, "",
                 "absolute tolerance = atol_scale * rtol * the strain (gamma0, or gamma_max in start-up)", true)
           .integer("max_order", &R::max_order, 1, 5, "highest BDF order (cvode)")
-          .boolean("stability_limit_detection", &R::stability_limit_detection,
-                   "CVODE's BDF stability-limit detection")
+          .boolean("stability_limit_detection", &R::stability_limit_detection, "CVODE's BDF stability-limit detection")
           .choice(
               "linear_solver", &R::linear_solver, [](integrate::LinearSolverKind k) { return std::string(name(k)); },
               [](const std::string& v) { return integrate::parse_linear_solver_kind(v); },
@@ -67,8 +66,7 @@ const Binder<RelaxOptions>& run_key_binder() {
           .fixed()
           .real("dt", &R::dt, 0, 1, "tau0", "Verlet time step (stable below ~0.034)", true)
           .boolean(
-              "spins", [](R& r) -> bool& { return r.scene.spins; },
-              "disks rotate (spin terms in the contact velocity)")
+              "spins", [](R& r) -> bool& { return r.scene.spins; }, "disks rotate (spin terms in the contact velocity)")
           .fixed()
           .boolean(
               "kinetic_stress", [](R& r) -> bool& { return r.scene.kinetic_stress; }, "kinetic term of the stress")

@@ -300,9 +300,9 @@ TEST_CASE("the smooth band: C2 quintics joined to 0 at -eps and to the real law 
       const auto bp = law.band(d + h, eps), bm = law.band(d - h, eps);
       CHECK(b.dphi == doctest::Approx((bp.phi - bm.phi) / (2 * h)).epsilon(1e-6).scale(law.dforce(eps)));
       CHECK(b.dk == doctest::Approx((bp.k - bm.k) / (2 * h)).epsilon(1e-6).scale(std::max(1.0, k_e / eps)));
-      CHECK(b.phi == doctest::Approx((bp.energy_per_radius_sum - bm.energy_per_radius_sum) / (2 * h))
-                         .epsilon(1e-6)
-                         .scale(phi_e));
+      CHECK(
+          b.phi ==
+          doctest::Approx((bp.energy_per_radius_sum - bm.energy_per_radius_sum) / (2 * h)).epsilon(1e-6).scale(phi_e));
       const double real_phi = d > 0.0 ? law.force(d) : 0.0, real_k = d > 0.0 ? law.stiffness(d) : 0.0;
       worst_phi = std::max(worst_phi, std::abs(b.phi - real_phi) / phi_e);
       worst_k = std::max(worst_k, std::abs(b.k - real_k) / k_e);
