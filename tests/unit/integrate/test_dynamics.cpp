@@ -41,6 +41,16 @@ Eigen::MatrixXd fd_jacobian(const Dynamics& d, const Eigen::VectorXd& y, double 
   return J;
 }
 
+/// Two disks of radii R1 and R2 side by side along x at overlap delta, at rest.
+State two_disks_apart(double R1, double R2, double delta) {
+  State s;
+  s.box = geometry::LeesEdwardsBox(10.0, 10.0);
+  s.pos = {Vec2(3.0, 5.0), Vec2(3.0 + (R1 + R2) * (1.0 - delta), 5.0)};
+  s.radius = {R1, R2};
+  s.set_at_rest();
+  return s;
+}
+
 }  // namespace
 
 TEST_CASE("the right-hand side equals the tested force code (images, viscous forces, spins)") {
@@ -318,14 +328,7 @@ TEST_CASE("start-up: a contact-free gas follows the affine flow with zero force 
 
 TEST_CASE("a grazing pair's dashpot is engaged across the graze band, its elastic force by the sign of delta") {
   const double band = 1e-4, R1 = 0.5, R2 = 0.7;
-  auto two = [&](double delta) {
-    State s;
-    s.box = geometry::LeesEdwardsBox(10.0, 10.0);
-    s.pos = {Vec2(3.0, 5.0), Vec2(3.0 + (R1 + R2) * (1.0 - delta), 5.0)};
-    s.radius = {R1, R2};
-    s.set_at_rest();
-    return s;
-  };
+  auto two = [&](double delta) { return two_disks_apart(R1, R2, delta); };
   for (const double delta : {-2.0 * band, -0.3 * band, 0.3 * band, 2.0 * band}) {
     CAPTURE(delta);
     const State s = two(delta);
@@ -553,14 +556,7 @@ TEST_CASE("subtracting the residual forces leaves the packing's residual forces 
 
 TEST_CASE("a grazing pair in the smooth band: forces of the band's law, an exact Jacobian, and no jump at its edges") {
   const double band = 1e-4, R1 = 0.5, R2 = 0.7;
-  auto two = [&](double delta) {
-    State s;
-    s.box = geometry::LeesEdwardsBox(10.0, 10.0);
-    s.pos = {Vec2(3.0, 5.0), Vec2(3.0 + (R1 + R2) * (1.0 - delta), 5.0)};
-    s.radius = {R1, R2};
-    s.set_at_rest();
-    return s;
-  };
+  auto two = [&](double delta) { return two_disks_apart(R1, R2, delta); };
   for (const double alpha : {2.0, 2.5}) {
     const physics::PowerLawContact law{alpha, 1.0};
     for (const double delta : {-1.5 * band, -0.6 * band, -0.1 * band, 0.4 * band, 0.95 * band, 1.5 * band}) {
