@@ -20,12 +20,6 @@ void ContactSet::reinstate(std::size_t k, bool in_contact) {
   ++version_;
 }
 
-void ContactSet::hold(std::vector<std::uint8_t> held) {
-  if (!held.empty() && held.size() != pairs_.size()) throw std::invalid_argument("ContactSet::hold: inconsistent sizes");
-  held_ = std::move(held);
-  ++version_;
-}
-
 std::vector<int> ContactSet::root_directions() const {
   std::vector<int> d(pairs_.size());
   for (std::size_t k = 0; k < pairs_.size(); ++k) d[k] = mode_[k] ? -1 : 1;
@@ -39,7 +33,6 @@ void ContactSet::restore(std::vector<ReferencePair> pairs, std::vector<std::uint
   pairs_ = std::move(pairs);
   mode_ = std::move(modes);
   sliding_ = std::move(sliding);
-  held_.clear();
   u_build_ = std::move(u_build);
   ++version_;
 }

@@ -5,7 +5,6 @@
 #include <stdexcept>
 
 #include "dynamics_kernel.hpp"
-#include "jamrheo/physics/rattlers.hpp"
 #include "linearised_scene.hpp"
 
 namespace jamrheo::integrate {
@@ -27,8 +26,6 @@ Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, do
     throw std::invalid_argument("SceneOptions::smooth_band must be finite and >= 0");
   if (opt_.smooth_band > 0.0 && opt_.graze_band > 0.0)
     throw std::invalid_argument("SceneOptions: smooth_band and graze_band exclude each other");
-  if (opt_.rattler_band && !(opt_.smooth_band > 0.0))
-    throw std::invalid_argument("SceneOptions: rattler_band needs smooth_band > 0");
   if (!(opt_.hysteresis >= 0.0) || !std::isfinite(opt_.hysteresis))
     throw std::invalid_argument("SceneOptions::hysteresis must be finite and >= 0");
   layout_ = {n_, opt_.spins, false};
@@ -37,14 +34,6 @@ Dynamics::Dynamics(const State& packing, const physics::PowerLawContact& law, do
   rebuild(0.0, zero.data());  // the path is the fixed strain gamma
   for (const auto& p : contacts_.pairs())
     if (p.delta0 > 0.0) reference_contacts_.push_back({p.i, p.j, p.f0 * p.d0.transpose(), p.f0});
-  if (opt_.rattler_band && opt_.events) {
-    std::vector<neighbor::Pair> touching;
-    for (const auto& c : reference_contacts_) touching.push_back({c.i, c.j});
-    const auto net = physics::analyze_contacts(n_, touching);
-    held_disk_.assign(n_, 0);
-    for (std::size_t i = 0; i < n_; ++i) held_disk_[i] = net.rattler[i] ? 1 : 0;
-    hold_pairs();
-  }
   if (opt_.linearised) linear_ = std::make_shared<const LinearisedScene>(*this);
 }
 

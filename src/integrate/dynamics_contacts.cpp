@@ -43,16 +43,7 @@ std::size_t Dynamics::rebuild(double t, const double* y) {
       std::move(fresh), [&](const ReferencePair& rp) { return geometry(rp, y, gamma_).delta > 0.0; },
       std::move(u_build));
   count_dropped();
-  hold_pairs();
   return contacts_.size();
-}
-
-void Dynamics::hold_pairs() {
-  if (held_disk_.empty()) return;
-  std::vector<std::uint8_t> held(contacts_.size(), 0);
-  for (std::size_t k = 0; k < contacts_.size(); ++k)
-    held[k] = held_disk_[static_cast<std::size_t>(contacts_[k].i)] || held_disk_[static_cast<std::size_t>(contacts_[k].j)];
-  contacts_.hold(std::move(held));
 }
 
 void Dynamics::count_dropped() {
@@ -90,7 +81,6 @@ void Dynamics::restore_pairs(std::vector<ReferencePair> pairs, std::vector<std::
   for (auto& p : pairs) complete(p);
   contacts_.restore(std::move(pairs), std::move(modes), std::move(sliding), std::move(u_build));
   count_dropped();
-  hold_pairs();
 }
 
 void Dynamics::reinstate(std::size_t pair, double t, const double* y) {

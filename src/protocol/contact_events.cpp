@@ -55,7 +55,7 @@ std::size_t ContactEventBook::track(double t, const double* y, double band, doub
     double& e = excursion_[kk];
     const double d = std::abs(dyn_->overlap(k, t, y));
     e = std::max(e, d);
-    if (band > 0.0 && dyn_->contacts().sliding(k) && !dyn_->contacts().held(k) && d > band) {
+    if (band > 0.0 && dyn_->contacts().sliding(k) && d > band) {
       const bool was_in = dyn_->contacts().in(k);
       dyn_->reinstate(k, t, y);
       if (log && recross_band_ > 0.0 && dyn_->contacts().in(k) != was_in) {

@@ -102,10 +102,6 @@ const Binder<RelaxOptions>& run_key_binder() {
                 "joined to the real law at the band's edges, and is given up at its first crossing back within "
                 "reinstate_band * atol (0: off; excludes graze_band; docs/model.md)")
           .fixed()
-          .boolean("rattler_band", &R::rattler_band,
-                   "with smooth_band: the pairs of the packing's rattlers follow the smooth band for the whole run, "
-                   "without root functions (their crossings cost no restart and are not logged)")
-          .fixed()
           .integer("max_pair_events", &R::max_pair_events, 1, 1e9,
                    "crossings of one pair within a decade of time before its root function is retired (grazing)")
           .fixed()
@@ -260,9 +256,6 @@ RelaxOptions relax_from(const Options& opt, const std::string& origin) {
   r.loading = Loading::from_keys(opt, origin);
   run_key_binder().resolve(opt, r, origin);
   r.loading.check(r.integrator, origin);
-  if (r.rattler_band && !(r.smooth_band > 0.0))
-    throw InputError(fmt::format("{}: rattler_band = true needs smooth_band > 0 (the band the rattlers' pairs follow)",
-                                 origin));
   if (r.smooth_band > 0.0 && r.graze_band)
     throw InputError(fmt::format("{}: smooth_band = {} and graze_band = true exclude each other; set one of them",
                                  origin, r.smooth_band));

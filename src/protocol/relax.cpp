@@ -52,7 +52,6 @@ integrate::SceneOptions scene_of(const RelaxOptions& opt, double atol) {
   if (opt.integrator == integrate::IntegratorKind::kVerlet) scene.events = false;
   if (scene.events && opt.graze_band) scene.graze_band = atol;
   if (scene.events && opt.smooth_band > 0.0) scene.smooth_band = opt.smooth_band * atol;
-  scene.rattler_band = scene.smooth_band > 0.0 && opt.rattler_band;
   if (scene.events) scene.hysteresis = opt.hysteresis * atol;
   return scene;
 }

@@ -35,16 +35,9 @@ class ContactSet {
   /// Contact mode of each pair (1 in contact, 0 not).
   const std::vector<std::uint8_t>& modes() const { return mode_; }
   bool in(std::size_t k) const { return mode_[k] != 0; }
-  /// A pair whose root function is retired (grazing, or held): its mode follows the sign of delta.
-  bool sliding(std::size_t k) const { return sliding_[k] != 0 || held(k); }
-  /// A pair held without a root function for the whole run (a rattler's, SceneOptions::rattler_band):
-  /// never given back. Not part of sliding_flags(); the Dynamics holds them again after a rebuild
-  /// or a restore.
-  bool held(std::size_t k) const { return !held_.empty() && held_[k] != 0; }
-  /// Pairs given up as grazing (the checkpoint's flags; held pairs apart).
+  /// A pair whose root function is retired (grazing): its mode follows the sign of delta.
+  bool sliding(std::size_t k) const { return sliding_[k] != 0; }
   const std::vector<std::uint8_t>& sliding_flags() const { return sliding_; }
-  /// Hold the pairs flagged (one flag per pair; empty: none).
-  void hold(std::vector<std::uint8_t> held);
 
   void set_mode(std::size_t k, bool in_contact);
   /// Give up root finding on a pair (grazing).
@@ -55,7 +48,7 @@ class ContactSet {
   /// The root function of pair k at overlap delta: delta + eta in contact, delta - eta out of it;
   /// 1 for a sliding pair. Its mode is out of step with its overlap where this is negative.
   double switching(std::size_t k, double delta) const {
-    if (sliding(k)) return 1.0;
+    if (sliding_[k]) return 1.0;
     return mode_[k] ? delta + eta_ : delta - eta_;
   }
   /// Root directions by mode: a pair in contact waits for delta to fall (-1), one out for it to rise (+1).
@@ -83,7 +76,7 @@ class ContactSet {
  private:
   double eta_;
   std::vector<ReferencePair> pairs_;
-  std::vector<std::uint8_t> mode_, sliding_, held_;
+  std::vector<std::uint8_t> mode_, sliding_;
   Vec2Array u_build_;
   std::size_t builds_ = 0;
   std::uint64_t version_ = 0;
@@ -108,7 +101,6 @@ void ContactSet::replace(std::vector<ReferencePair> fresh, ModeOf&& mode_of_new,
     sliding_.push_back(kept ? old_sliding[o] : 0);
   }
   u_build_ = std::move(u_build);
-  held_.clear();
   ++builds_;
   ++version_;
 }

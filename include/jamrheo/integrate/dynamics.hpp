@@ -50,10 +50,6 @@ struct SceneOptions {
   /// -smooth_band to the real law at +smooth_band, C^2 in delta (PowerLawContact::band), so that
   /// the integrator steps across delta = 0 without a discontinuity. Excludes graze_band.
   double smooth_band = 0.0;
-  /// With smooth_band: every pair with a rattler of the packing (fewer than D + 1 contacts,
-  /// removed recursively) follows the smooth band for the whole run, without a root function, so
-  /// that the rattlers' contacts cost no restart (and are not logged).
-  bool rattler_band = false;
   /// With contact events: the half-width eta (in overlap) of the hysteresis of the contact modes
   /// (docs/model.md "Contact events"). A pair in contact leaves it when delta falls to -eta, one
   /// out of contact enters when delta rises to +eta; in between its law is that of its mode (the
@@ -345,11 +341,8 @@ class Dynamics {
   void nonlinear_rhs(const double* y, double* ydot) const;
   Eigen::SparseMatrix<double> nonlinear_jacobian(const double* y) const;
 
-  /// Hold the pairs with a disk of held_disk_ (SceneOptions::rattler_band).
-  void hold_pairs();
   std::size_t n_ = 0;
   StateLayout layout_;
-  std::vector<std::uint8_t> held_disk_;  ///< the packing's rattlers, with rattler_band
   physics::PowerLawContact law_;
   mutable double gamma_ = 0.0;      ///< current strain of the reference
   mutable double gamma_dot_ = 0.0;  ///< current strain rate

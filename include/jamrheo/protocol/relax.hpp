@@ -41,9 +41,6 @@ struct RelaxOptions {
   /// (SceneOptions::smooth_band); with it a pair is given up at its first crossing back within
   /// reinstate_band * atol of zero. 0: off.
   double smooth_band = 0.0;
-  /// With smooth_band: the pairs of the packing's rattlers follow it for the whole run, without
-  /// root functions (SceneOptions::rattler_band).
-  bool rattler_band = false;
   std::int64_t max_pair_events = 20;  ///< events of one pair within a decade of time before it is declared grazing
   /// A pair given up as grazing gets its root function back once |delta| exceeds
   /// reinstate_band * atol at a step: it has left the switching surface (a rattler that leaves

@@ -177,7 +177,6 @@ TEST_CASE("--resume keeps the keys that define a run, and only those") {
                                        "subtract_residual_forces",
                                        "graze_band",
                                        "smooth_band",
-                                       "rattler_band",
                                        "max_pair_events",
                                        "reinstate_band",
                                        "hysteresis",
