@@ -122,6 +122,20 @@ def test_read_every_kind(work, packing):
         jamrheo.read(work / "broken.txt")
 
 
+def test_extended_xyz_opens_in_ase(work, packing):
+    """Opt-in: ASE (Debian's python3-ase) reads the exported frames, sizes in the tags."""
+    ase_io = pytest.importorskip("ase.io")
+    cli("export", "p.h5", "-o", "p_ase.xyz", cwd=work)
+    atoms = ase_io.read(work / "p_ase.xyz")
+    assert len(atoms) == packing.N and set(atoms.get_chemical_symbols()) == {"X"}
+    assert np.array_equal(atoms.positions[:, :2], packing.positions) and np.all(atoms.positions[:, 2] == 0)
+    assert np.array_equal(atoms.arrays["radius"], packing.radii)
+    sizes = np.unique(packing.radii)
+    assert np.array_equal(atoms.get_tags(), np.searchsorted(sizes, packing.radii) + 1)
+    assert list(atoms.pbc) == [True, True, False]
+    assert atoms.cell[0, 0] == packing.box[0] and atoms.cell[1, 1] == packing.box[1]
+
+
 def test_oscillation_sweep(work, packing):
     keys = dict(omega=0.1, omega_max=1.0, omegas_per_decade=1, gamma0=1e-6, cycles=2)
     with pytest.raises(ValueError, match="give it an output"):

@@ -54,7 +54,7 @@ lmp -in in.forces -log lmp.log -screen none
 "$py" - <<'PY'
 import re, sys
 import numpy as np
-ours = np.loadtxt("cfg.xyz", skiprows=2, usecols=(8, 9))
+ours = np.loadtxt("cfg.xyz", skiprows=2, usecols=(9, 10))  # species tag x y z R vx vy vz fx fy
 rows = np.loadtxt("forces.dump", skiprows=9)
 theirs = rows[np.argsort(rows[:, 0])][:, 1:3]
 scale = np.mean(np.linalg.norm(ours, axis=1))

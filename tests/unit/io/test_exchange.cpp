@@ -141,18 +141,20 @@ TEST_CASE("extended XYZ frames carry the sheared cell as their lattice and every
     lattice << "Lattice=\"" << s.box.Lx() << " 0 0 " << s.box.offset() << " " << s.box.Ly() << " 0 0 0 1\"";
     CHECK(line.find(lattice.str()) == 0);
     CHECK(line.find(frame == 0 ? "Time=0 " : "Time=2.5 ") != std::string::npos);
-    CHECK(line.find("Properties=species:S:1:pos:R:3:radius:R:1:velo:R:3:forces:R:3") != std::string::npos);
+    CHECK(line.find("Properties=species:S:1:tags:I:1:pos:R:3:radius:R:1:velo:R:3:forces:R:3") != std::string::npos);
     for (std::size_t i = 0; i < s.size(); ++i) {
       std::getline(in, line);
       std::string species;
+      int tag = 0;
       double x = 0, y = 0, z = 1, r = 0, vx = 1, vy = 1, vz = 1, fx = 1, fy = 1;
-      std::istringstream(line) >> species >> x >> y >> z >> r >> vx >> vy >> vz >> fx >> fy;
+      std::istringstream(line) >> species >> tag >> x >> y >> z >> r >> vx >> vy >> vz >> fx >> fy;
       CHECK(fx == (frame == 0 ? f[i].x() : 0.0));
       CHECK(fy == (frame == 0 ? f[i].y() : 0.0));
       CHECK(x == s.pos[i].x());
       CHECK(y == s.pos[i].y());
       CHECK(r == s.radius[i]);
-      CHECK(species == (r > 0.45 ? "B" : "A"));
+      CHECK(species == "X");
+      CHECK(tag == (r > 0.45 ? 2 : 1));
     }
   }
 }
