@@ -28,10 +28,11 @@ void write_extxyz(const std::string& path, const std::vector<XyzFrame>& frames, 
     for (std::size_t i = 0; i < s.size(); ++i)
       // Species X (the dummy element of ASE and OVITO: readers that map species to elements accept
       // it), the size in the tags column: the rank of the radius, 1 the smallest (the LAMMPS types).
-      t += fmt::format("X {} {:.17g} {:.17g} 0 {:.17g} {:.17g} {:.17g} 0 {:.17g} {:.17g} 0\n",
-                       std::lower_bound(radii.begin(), radii.end(), s.radius[i]) - radii.begin() + 1, s.pos[i].x(), s.pos[i].y(), s.radius[i],
-                       s.vel.empty() ? 0.0 : s.vel[i].x(), s.vel.empty() ? 0.0 : s.vel[i].y(),
-                       f.force.empty() ? 0.0 : f.force[i].x(), f.force.empty() ? 0.0 : f.force[i].y());
+      t +=
+          fmt::format("X {} {:.17g} {:.17g} 0 {:.17g} {:.17g} {:.17g} 0 {:.17g} {:.17g} 0\n",
+                      std::lower_bound(radii.begin(), radii.end(), s.radius[i]) - radii.begin() + 1, s.pos[i].x(),
+                      s.pos[i].y(), s.radius[i], s.vel.empty() ? 0.0 : s.vel[i].x(), s.vel.empty() ? 0.0 : s.vel[i].y(),
+                      f.force.empty() ? 0.0 : f.force[i].x(), f.force.empty() ? 0.0 : f.force[i].y());
   }
   write_text_atomically(path, t);
 }
