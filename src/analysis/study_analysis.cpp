@@ -172,6 +172,39 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
     hold_settled(cvs, amp_settled[amp_g0]);
     r.relax_amplitudes[amp_g0] = log_bin_average(cvs, opt.bins_per_decade);
   }
+  r.tau_star_small = r.tau_star_small_intact = r.gamma0_small = kNaN;
+  if (!amp.empty()) {
+    // The smallest amplitude, every packing relaxed at it: no packing is chosen by its response.
+    const double g_small = amp.begin()->first;
+    std::vector<double> finals, kept_finals;
+    std::vector<Curve> kept;
+    std::vector<bool> kept_settled;
+    for (std::size_t i : idx) {
+      const auto& s = c.samples[i];
+      const auto it = s.relax_amplitudes.find(g_small);
+      if (it == s.relax_amplitudes.end() || it->second.G_r.y.empty()) continue;
+      const double f = it->second.G_r.y.back();
+      finals.push_back(f);
+      if (it->second.settled && std::abs(f / s.G0 - 1.0) > opt.rearranged_tol) {
+        ++r.rearranged_small;
+        continue;
+      }
+      kept.push_back(it->second.G_r);
+      kept_settled.push_back(it->second.settled);
+      kept_finals.push_back(f);
+    }
+    const auto& av = r.relax_amplitudes[g_small];
+    r.gamma0_small = g_small;
+    r.relaxed_small = finals.size();
+    if (!finals.empty())
+      r.tau_star_small = crossing_down(av.x, scaled(av.mean, 1.0 / mean_se(finals).mean), 1.0 + opt.delta_tau);
+    if (!kept.empty()) {
+      hold_settled(kept, kept_settled);
+      const auto k_av = log_bin_average(kept, opt.bins_per_decade);
+      r.tau_star_small_intact =
+          crossing_down(k_av.x, scaled(k_av.mean, 1.0 / mean_se(kept_finals).mean), 1.0 + opt.delta_tau);
+    }
+  }
   r.G0 = mean_se(g0).mean;
   r.z = mean_se(z).mean;
   r.delta_z = mean_se(dz).mean;
@@ -347,6 +380,11 @@ StudyAnalysis analyse_study(const std::vector<ConditionData>& conds, const Analy
     s.tau_star = sd([](const ConditionResult& r) { return r.tau_star; });
     s.tau_star_G0 = sd([](const ConditionResult& r) { return r.tau_star_G0; });
     s.tau_star_all = sd([](const ConditionResult& r) { return r.tau_star_all; });
+    s.tau_star_small = sd([](const ConditionResult& r) { return r.tau_star_small; });
+    s.tau_star_small_intact = sd([](const ConditionResult& r) { return r.tau_star_small_intact; });
+    s.gamma0_small = a.conditions[c].gamma0_small;
+    s.relaxed_small = a.conditions[c].relaxed_small;
+    s.rearranged_small = a.conditions[c].rearranged_small;
     s.G0_relaxed = sd([](const ConditionResult& r) { return r.G0_relaxed; });
     s.G_r_final = sd([](const ConditionResult& r) { return r.G_r_final; });
     s.relaxed = a.conditions[c].relaxed;

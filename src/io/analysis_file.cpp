@@ -69,6 +69,12 @@ void write_analysis(const std::string& path, const StudyData& data, const analys
         "tau_star_all", [](const auto& r) { return r.tau_star_all; }, "tau0",
         "the paper's tau* with the packings that rearranged kept in (secondary)");
     col(
+        "tau_star_small", [](const auto& r) { return r.tau_star_small; }, "tau0",
+        "the paper's tau* at the smallest further strain amplitude, over every packing relaxed at it (secondary)");
+    col(
+        "tau_star_small_intact", [](const auto& r) { return r.tau_star_small_intact; }, "tau0",
+        "the same over the packings that did not rearrange at that amplitude (secondary)");
+    col(
         "G0_relaxed", [](const auto& r) { return r.G0_relaxed; }, "k0", "mean G0 of the relaxed packings");
     col(
         "G_r_final", [](const auto& r) { return r.G_r_final; }, "k0",

@@ -126,6 +126,14 @@ struct ConditionResult {
   double tau_star = 0.0;
   double tau_star_G0 = 0.0;   ///< the same against the mean G0 of the same packings (secondary)
   double tau_star_all = 0.0;  ///< the paper's with the packings that rearranged kept in (secondary)
+  /// The paper's tau* at the smallest further amplitude (relax_amplitudes), over every packing
+  /// relaxed at it, against their own final value (secondary; NaN without further amplitudes);
+  /// that amplitude, and how many of its packings rearranged (settled more than rearranged_tol
+  /// from their own G0).
+  double tau_star_small = 0.0, gamma0_small = 0.0;
+  /// The same over the packings that did not rearrange at that amplitude (as tau_star).
+  double tau_star_small_intact = 0.0;
+  std::size_t relaxed_small = 0, rearranged_small = 0;
   std::vector<double> tau_star_alt;             ///< one per AnalysisOptions::delta_tau_alternatives
   std::vector<double> gamma_dagger;             ///< one per AnalysisOptions::deltas
   /// The median over packings of each packing's own gamma-dagger(Delta) (its sigma/(G0 gamma)

@@ -561,6 +561,54 @@ TEST_CASE("tau* is taken against the final value of the same packings, without t
   CHECK(jamrheo::analysis::analyse_condition(c, idx, opt).rearranged == 0);
 }
 
+TEST_CASE("tau* at the smallest further amplitude: over every packing, and over those that did not rearrange") {
+  // The primary amplitude rearranges four packings of ten (settled 30 % below their G0); of the
+  // two smaller amplitudes, 1e-6 leaves every packing linear with tau1 = 100 and 1e-7 rearranges
+  // one of them and has tau1 = 200. The smallest amplitude is taken: the planted tau* of
+  // tau1 = 200 over the nine intact packings, and a moved one with the tenth kept in.
+  const auto t = log_grid(1e-2, 1e20, 20);
+  const double theta = 0.44;
+  auto curve = [&](double G0, double tau1, double late) {
+    Curve cv;
+    for (double tt : t) {
+      cv.x.push_back(tt);
+      cv.y.push_back(G0 * (tt > 1e6 ? late : 1.0) * (1.0 + std::pow(tt / tau1, -theta)));
+    }
+    return cv;
+  };
+  ConditionData c;
+  c.N = 256;
+  c.pressure = 1e-3;
+  for (int k = 0; k < 10; ++k) {
+    SampleData s;
+    s.G0 = 0.03 * (1.0 + 0.02 * k);
+    s.relax_settled = true;
+    s.relax = curve(s.G0, 50.0, k < 4 ? 0.7 : 1.0);
+    s.relax_amplitudes[1e-6] = {curve(s.G0, 100.0, 1.0), true};
+    s.relax_amplitudes[1e-7] = {curve(s.G0, 200.0, k == 0 ? 0.5 : 1.0), true};
+    c.samples.push_back(s);
+  }
+  AnalysisOptions opt;
+  std::vector<std::size_t> idx(c.samples.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  const auto r = jamrheo::analysis::analyse_condition(c, idx, opt);
+  CHECK(r.rearranged == 4);
+  CHECK(r.gamma0_small == 1e-7);
+  CHECK(r.relaxed_small == 10);
+  CHECK(r.rearranged_small == 1);
+  auto planted = [&](double tau1) { return tau1 * std::exp(std::log(1.0 / opt.delta_tau) / theta); };
+  CHECK(r.tau_star == doctest::Approx(planted(50.0)).epsilon(2e-3));
+  CHECK(r.tau_star_small_intact == doctest::Approx(planted(200.0)).epsilon(2e-3));
+  // Kept in, the one that rearranged lowers the final value: tau* moves later.
+  CHECK(r.tau_star_small > 1.1 * planted(200.0));
+  // Without further amplitudes both are NaN.
+  for (auto& s : c.samples) s.relax_amplitudes.clear();
+  const auto none = jamrheo::analysis::analyse_condition(c, idx, opt);
+  CHECK(std::isnan(none.tau_star_small));
+  CHECK(std::isnan(none.tau_star_small_intact));
+  CHECK(none.relaxed_small == 0);
+}
+
 namespace {
 /// Planted master curve R(s) = max(1, (s / s1)^-theta) at N = 256, p = 1e-2, 1e-3, 1e-4, with
 /// tau* = 1/p; at p = bump_p the mean is multiplied by 60 beyond 30 tau* (one packing's plastic
