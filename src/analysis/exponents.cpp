@@ -198,13 +198,13 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
     double g_small = kNaN;
     std::size_t n_small = 0, re_small = 0;
     for (const auto& r : res) {
-      if (std::isfinite(r.gamma0_small)) g_small = std::isfinite(g_small) ? std::min(g_small, r.gamma0_small) : r.gamma0_small;
+      if (std::isfinite(r.gamma0_small))
+        g_small = std::isfinite(g_small) ? std::min(g_small, r.gamma0_small) : r.gamma0_small;
       n_small += r.relaxed_small;
       re_small += r.rearranged_small;
     }
     if (std::isfinite(g_small)) {
-      const auto a =
-          fit_collapse(by_N([](const ConditionResult& r) { return r.tau_star_small; }, -2.0), 0.0, 3.0);
+      const auto a = fit_collapse(by_N([](const ConditionResult& r) { return r.tau_star_small; }, -2.0), 0.0, 3.0);
       add("tau* at the smallest strain amplitude, every packing, collapse", "lambda", a.exponent,
           "the paper's tau* from the relaxations at gamma0 = " + fmt_g(g_small, 3) +
               ", over every packing relaxed at it (" + std::to_string(re_small) + " of " + std::to_string(n_small) +
@@ -214,9 +214,8 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
       const auto b =
           fit_collapse(by_N([](const ConditionResult& r) { return r.tau_star_small_intact; }, -2.0), 0.0, 3.0);
       add("tau* at the smallest strain amplitude, collapse", "lambda", b.exponent,
-          "as lambda (those that rearranged left out: " + std::to_string(re_small) + " of " +
-              std::to_string(n_small) + "), from the relaxations at gamma0 = " + fmt_g(g_small, 3) + "; residual " +
-              fmt_g(b.residual, 3),
+          "as lambda (those that rearranged left out: " + std::to_string(re_small) + " of " + std::to_string(n_small) +
+              "), from the relaxations at gamma0 = " + fmt_g(g_small, 3) + "; residual " + fmt_g(b.residual, 3),
           "1.13");
       tag("lambda_smallest_amplitude_intact", false, n_small - re_small);
     }
