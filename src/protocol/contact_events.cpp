@@ -58,7 +58,7 @@ std::size_t ContactEventBook::track(double t, const double* y, double band, doub
     if (band > 0.0 && dyn_->contacts().sliding(k) && d > band) {
       const bool was_in = dyn_->contacts().in(k);
       dyn_->reinstate(k, t, y);
-      if (log && recross_band_ > 0.0 && dyn_->contacts().in(k) != was_in) {
+      if (log && dyn_->contacts().in(k) != was_in) {
         const auto& p = dyn_->contacts().pairs()[k];
         log->push_back({t, gamma, p.i, p.j, was_in ? -1 : 1, dyn_->overlap_rate(k, t, y), 1, e, steps});
         e = d;  // since this entry the pair has been at |delta| = d

@@ -31,10 +31,10 @@ class ContactEventBook {
   /// After each accepted step: the excursions of the pairs that have crossed, at (t, y). A pair
   /// given up as grazing whose |delta| exceeds `band` (> 0) has left the switching surface: it
   /// gets its root function back, its mode from the sign of delta, and a fresh crossing budget.
-  /// Returns how many pairs were given back (the integrator must then restart). With the smooth
-  /// band, a pair given back in the other mode than the one it was given up in crossed zero
-  /// inside the band: that crossing is logged at t (strain gamma, after `steps` steps), flagged
-  /// as grazing, so that the log's modes follow the pair.
+  /// Returns how many pairs were given back (the integrator must then restart). A pair given
+  /// back in the other mode than the one it was given up in crossed zero while it had no root
+  /// function: that crossing is logged (with `log`) at t (strain gamma, after `steps` steps),
+  /// flagged as grazing, so that the log's modes follow the pair.
   std::size_t track(double t, const double* y, double band = 0.0, double gamma = 0.0, std::int64_t steps = -1,
                     std::vector<ContactEvent>* log = nullptr);
   /// Pairs (not grazing) whose mode disagrees with the sign of their overlap at y: each is logged

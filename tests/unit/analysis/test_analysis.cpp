@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <numeric>
 #include <random>
 
 #include "jamrheo/analysis/collapse.hpp"
@@ -590,7 +591,7 @@ TEST_CASE("tau* at the smallest further amplitude: over every packing, and over 
   }
   AnalysisOptions opt;
   std::vector<std::size_t> idx(c.samples.size());
-  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  std::iota(idx.begin(), idx.end(), std::size_t{0});
   const auto r = jamrheo::analysis::analyse_condition(c, idx, opt);
   CHECK(r.rearranged == 4);
   CHECK(r.gamma0_small == 1e-7);

@@ -91,9 +91,17 @@ TEST_CASE("a grazing pair gets its root function back once its overlap leaves th
   CHECK(d.contacts().sliding(0));
   // Disk 1 moves apart: delta = 1e-3 - 3e-3 = -2e-3, outside a band of 1.5e-3.
   y[d.u_index(1)] = 3e-3 * 1.2;
-  CHECK(book.track(0.0, y.data(), 1.5e-3) == 1);
+  REQUIRE(log.size() == 2);
+  CHECK(book.track(3.0, y.data(), 1.5e-3, 0.5, 4, &log) == 1);
   CHECK_FALSE(d.contacts().sliding(0));
   CHECK(d.contacts().modes()[0] == 0);  // the mode of the sign of delta: out
+  // Given up in contact, given back out: the crossing it made without a root function is logged.
+  REQUIRE(log.size() == 3);
+  CHECK(log[2].kind == -1);
+  CHECK(log[2].graze == 1);
+  CHECK(log[2].t == 3.0);
+  CHECK(log[2].gamma == 0.5);
+  CHECK(log[2].steps == 4);
   d.overlaps(0.0, y.data(), g.data());
   CHECK(g[0] == doctest::Approx(-2e-3).epsilon(1e-9));
   CHECK(d.contacts().root_directions()[0] == 1);  // waits for the overlap to rise
@@ -102,8 +110,10 @@ TEST_CASE("a grazing pair gets its root function back once its overlap leaves th
   CHECK(book.cross(0, false, 4.0, 0.0, y.data(), 0, log));
   // Pressed in: given back in contact.
   y[d.u_index(1)] = -3e-3 * 1.2;
-  CHECK(book.track(0.0, y.data(), 1.5e-3) == 1);
+  CHECK(book.track(0.0, y.data(), 1.5e-3, 0.0, -1, &log) == 1);
   CHECK(d.contacts().modes()[0] == 1);
+  REQUIRE(log.size() == 6);
+  CHECK(log[5].kind == 1);
   CHECK(d.contacts().root_directions()[0] == -1);
 }
 
