@@ -191,25 +191,22 @@ double Dynamics::dashpot(std::size_t k, double delta, bool in) const {
 }
 
 Vec2 Dynamics::elastic_change(const PairState& ps) const {
-  if (ps.band) return -law_.band(ps.g.delta, opt_.smooth_band).phi * ps.g.rhat - ps.p.f0;
+  if (ps.band) return -ps.law.phi * ps.g.rhat - ps.p.f0;
   return ps.in ? force_change(ps.p, ps.g) : Vec2::Zero();
 }
 
 Mat2 Dynamics::elastic_hessian(const PairState& ps) const {
-  if (ps.band) {
-    const auto b = law_.band(ps.g.delta, opt_.smooth_band);
-    return physics::pair_hessian(b.phi, b.dphi, ps.g.rs, ps.g.r, ps.g.rhat);
-  }
+  if (ps.band) return physics::pair_hessian(ps.law.phi, ps.law.dphi, ps.g.rs, ps.g.r, ps.g.rhat);
   return ps.in ? evaluator(ps.g).hessian() : Mat2::Zero();
 }
 
 double Dynamics::dashpot_stiffness(const PairState& ps) const {
-  if (ps.band) return law_.band(ps.g.delta, opt_.smooth_band).k;
+  if (ps.band) return ps.law.k;
   return ps.dp * law_.stiffness(ps.g.delta);
 }
 
 double Dynamics::dashpot_stiffness_slope(const PairState& ps) const {
-  if (ps.band) return law_.band(ps.g.delta, opt_.smooth_band).dk;
+  if (ps.band) return ps.law.dk;
   return ps.dp * law_.dstiffness(ps.g.delta);
 }
 
@@ -253,7 +250,7 @@ void Dynamics::nonlinear_rhs(const double* y, double* ydot) const {
   double box = 0.0;  // the force on the box, A S (Observation::box_stress)
   const bool subtract = opt_.subtract_residual_forces;
   for_each_pair(y, [&](const PairState& ps) {
-    const auto& [k, p, g, in, dp, i, j, band] = ps;
+    const auto& [k, p, g, in, dp, i, j, band, band_law] = ps;
     // The pair's force at the packing, f0, where it is in contact. With the residual forces
     // subtracted, the packing's contact forces are left out: f0 then enters only for a pair in
     // contact now and not before (+), and for one in contact before and not now (-, as if it
@@ -374,7 +371,7 @@ Observation Dynamics::observe(double t, const double* y) const {
   Mat2 vir = Mat2::Zero(), dvir = -dropped_virial_, virv = Mat2::Zero();
   double box = control_ ? -dropped_virial_(0, 1) : 0.0;
   for_each_pair(y, [&](const PairState& ps) {
-    const auto& [k, p, g, in, dp, i, j, band] = ps;
+    const auto& [k, p, g, in, dp, i, j, band, band_law] = ps;
     if (g.delta > 0.0) ++o.contacts;
     const bool before = p.delta0 > 0.0;
     Vec2 fv = Vec2::Zero();
@@ -393,8 +390,7 @@ Observation Dynamics::observe(double t, const double* y) const {
     if (!before) dvir += p.f0 * p.d0.transpose();
     vir += (p.f0 + df) * g.dr.transpose();
     dvir += p.f0 * g.delta_pos.transpose() + df * g.dr.transpose();
-    o.energy +=
-        ps.band ? g.rs * law_.band(g.delta, opt_.smooth_band).energy_per_radius_sum : law_.energy(g.delta, g.rs);
+    o.energy += ps.band ? g.rs * ps.law.energy_per_radius_sum : law_.energy(g.delta, g.rs);
   });
   const Mat2 kin = kinetic_part(v, w, o);
   const double V = box0_.area();

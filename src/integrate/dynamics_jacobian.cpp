@@ -33,7 +33,7 @@ Eigen::SparseMatrix<double> Dynamics::nonlinear_jacobian(const double* y) const 
   if (control_) t.emplace_back(G, GD, 1.0);
   for_each_pair(y, [&](const PairState& ps) {
     if (!ps.acts()) return;
-    const auto& [k, p, g, in, dp, i, j, band] = ps;
+    const auto& [k, p, g, in, dp, i, j, band, band_law] = ps;
     const Vec2& nh = g.rhat;
     const Vec2 th(-nh.y(), nh.x());
     // A sliding pair's dashpot weight dp enters as a factor of its stiffness (its own derivative,

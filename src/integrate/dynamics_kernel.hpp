@@ -41,12 +41,12 @@ void Dynamics::for_each_pair(const double* y, F&& visit) const {
     const auto& p = contacts_[k];
     const PairGeometry g = geometry(p, y, gamma_);
     const auto i = static_cast<std::size_t>(p.i), j = static_cast<std::size_t>(p.j);
-    if (opt_.smooth_band > 0.0 && opt_.events && contacts_.sliding(k) && std::abs(g.delta) < opt_.smooth_band) {
-      visit(PairState{k, p, g, true, 1.0, i, j, true});
-      continue;
-    }
-    const bool in = in_contact(k, g.delta);
-    visit(PairState{k, p, g, in, dashpot(k, g.delta, in), i, j});
+    // One call of visit, so that the compiler inlines it into each loop over the pairs.
+    const bool band =
+        opt_.smooth_band > 0.0 && opt_.events && contacts_.sliding(k) && std::abs(g.delta) < opt_.smooth_band;
+    const bool in = band || in_contact(k, g.delta);
+    visit(PairState{k, p, g, in, band ? 1.0 : dashpot(k, g.delta, in), i, j, band,
+                    band ? law_.band(g.delta, opt_.smooth_band) : physics::PowerLawContact::Band{}});
   }
 }
 

@@ -283,8 +283,9 @@ class Dynamics {
     double dp;
     std::size_t i, j;
     /// Inside the smooth band (SceneOptions::smooth_band): `in` is then true, and the pair's law
-    /// is PowerLawContact::band, not the law continued by its mode.
+    /// is `law`, PowerLawContact::band at its overlap, not the law continued by its mode.
     bool band = false;
+    physics::PowerLawContact::Band law{};
     /// Exerts a force: in contact, or its dashpot engaged.
     bool acts() const { return in || dp != 0.0; }
   };
