@@ -206,8 +206,8 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
     if (std::isfinite(g_small)) {
       const auto a = fit_collapse(by_N([](const ConditionResult& r) { return r.tau_star_small; }, -2.0), 0.0, 3.0);
       add("tau* at the smallest strain amplitude, every packing, collapse", "lambda", a.exponent,
-          "the paper's tau* from the relaxations at gamma0 = " + fmt_g(g_small, 3) +
-              ", over every packing relaxed at it (" + std::to_string(re_small) + " of " + std::to_string(n_small) +
+          "tau* as the paper defines it, from the relaxations at gamma0 = " + fmt_g(g_small, 3) +
+              " (not the paper's amplitude), over every packing relaxed at it (" + std::to_string(re_small) + " of " + std::to_string(n_small) +
               " rearranged, kept in); residual " + fmt_g(a.residual, 3),
           "1.13");
       tag("lambda_smallest_amplitude", false, n_small);
@@ -215,7 +215,8 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
           fit_collapse(by_N([](const ConditionResult& r) { return r.tau_star_small_intact; }, -2.0), 0.0, 3.0);
       add("tau* at the smallest strain amplitude, collapse", "lambda", b.exponent,
           "as lambda (those that rearranged left out: " + std::to_string(re_small) + " of " + std::to_string(n_small) +
-              "), from the relaxations at gamma0 = " + fmt_g(g_small, 3) + "; residual " + fmt_g(b.residual, 3),
+              "), from the relaxations at gamma0 = " + fmt_g(g_small, 3) + " (not the paper's amplitude); residual " +
+              fmt_g(b.residual, 3),
           "1.13");
       tag("lambda_smallest_amplitude_intact", false, n_small - re_small);
     }

@@ -193,7 +193,7 @@ ConditionResult analyse_condition(const ConditionData& c, const std::vector<std:
       kept_settled.push_back(it->second.settled);
       kept_finals.push_back(f);
     }
-    const auto& av = r.relax_amplitudes[g_small];
+    const auto& av = r.relax_amplitudes.at(g_small);
     r.gamma0_small = g_small;
     r.relaxed_small = finals.size();
     if (!finals.empty())

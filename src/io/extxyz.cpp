@@ -26,8 +26,8 @@ void write_extxyz(const std::string& path, const std::vector<XyzFrame>& frames, 
         "pbc=\"T T F\" Time={:.17g} gamma={:.17g} alpha={:.17g}\n",
         box.Lx(), box.offset(), box.Ly(), f.time, box.gamma(), alpha);
     for (std::size_t i = 0; i < s.size(); ++i)
-      // Species X (the dummy element of ASE and OVITO: readers that map species to elements accept
-      // it), the size in the tags column: the rank of the radius, 1 the smallest (the LAMMPS types).
+      // Species X (ASE's dummy element, which its reader maps to atomic number 0), the size in the
+      // tags column: the rank of the radius, 1 the smallest (the LAMMPS data file's atom types).
       t +=
           fmt::format("X {} {:.17g} {:.17g} 0 {:.17g} {:.17g} {:.17g} 0 {:.17g} {:.17g} 0\n",
                       std::lower_bound(radii.begin(), radii.end(), s.radius[i]) - radii.begin() + 1, s.pos[i].x(),

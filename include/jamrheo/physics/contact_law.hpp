@@ -120,12 +120,7 @@ struct DurianPair {
   double energy() const { return law.energy(delta, radius_sum); }
   /// The Hessian of the pair energy in dr, which is also d f_i / d dr of the elastic force:
   /// U'' n n^T + (U' / r)(1 - n n^T) with U' = -phi, U'' = phi' / (R_i + R_j).
-  Mat2 hessian() const {
-    const double u1 = -law.force(delta);
-    const double u2 = law.curvature(delta, radius_sum);
-    const Mat2 nn = n * n.transpose();
-    return u2 * nn + (u1 / r) * (Mat2::Identity() - nn);
-  }
+  Mat2 hessian() const { return pair_hessian(law.force(delta), law.dforce(delta), radius_sum, r, n); }
 };
 
 }  // namespace jamrheo::physics
