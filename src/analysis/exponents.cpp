@@ -207,8 +207,8 @@ std::vector<Exponent> exponents(const std::vector<ConditionData>& conds, const s
       const auto a = fit_collapse(by_N([](const ConditionResult& r) { return r.tau_star_small; }, -2.0), 0.0, 3.0);
       add("tau* at the smallest strain amplitude, every packing, collapse", "lambda", a.exponent,
           "tau* as the paper defines it, from the relaxations at gamma0 = " + fmt_g(g_small, 3) +
-              " (not the paper's amplitude), over every packing relaxed at it (" + std::to_string(re_small) + " of " + std::to_string(n_small) +
-              " rearranged, kept in); residual " + fmt_g(a.residual, 3),
+              " (not the paper's amplitude), over every packing relaxed at it (" + std::to_string(re_small) + " of " +
+              std::to_string(n_small) + " rearranged, kept in); residual " + fmt_g(a.residual, 3),
           "1.13");
       tag("lambda_smallest_amplitude", false, n_small);
       const auto b =
