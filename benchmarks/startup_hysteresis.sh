@@ -9,7 +9,7 @@
 # side (the target of the slow start-up: at most twice the quasistatic wall time).
 # Part C (with --smooth-band, instead of A and B): the smooth band for grazing pairs (key
 # `smooth_band`, with `reinstate_band`) on the packing of part A at rtol 1e-6 and 1e-8, and the
-# start-up of part B for 90 s of wall time with smooth_band 0 and 3 (the strain each reaches).
+# start-up of part B to gamma = 5e-4 with smooth_band 0 and 3.
 # Usage: benchmarks/startup_hysteresis.sh [build/jamrheo] [out/bench] [--long | --smooth-band]
 set -euo pipefail
 J=$(realpath "${1:-build/jamrheo}")
@@ -38,8 +38,9 @@ for f in files:
     meta = h["/meta"].attrs["protocol"]
     meta = meta.decode() if isinstance(meta, bytes) else meta
     keys = dict(l.split(" = ", 1) for l in meta.splitlines() if " = " in l)
-    shown = ", ".join(f"{k} {keys[k]}" for k in ("hysteresis", "smooth_band", "reinstate_band") if k in keys
-                      and (k == "hysteresis" or keys.get("smooth_band", "0") not in ("0", "0.0")))
+    band = keys.get("smooth_band", "0")
+    shown = (f"smooth_band {band}, reinstate_band {keys.get('reinstate_band', '10')}" if float(band) > 0
+             else f"hysteresis {keys.get('hysteresis', '0')}")
     ep = subprocess.run([J, "events", f, "--view", "episodes", "--limit", "0"], capture_output=True, text=True).stdout
     line = [l for l in ep.splitlines() if l.startswith("# episodes:")][0]
     phys = int(line.split("# episodes:")[1].split("physical")[0])
@@ -83,22 +84,22 @@ echo "without hysteresis; 'to 1st drop' stops at the reference's first stress dr
 
 if [ "$long" = "--smooth-band" ]; then
   echo
-  echo "## N = 1024, p = 1e-4, gamma_dot = 1e-10, rtol 1e-6: the strain reached in 90 s of wall time"
+  echo "## N = 1024, p = 1e-4, gamma_dot = 1e-10, rtol 1e-6, to gamma = 5e-4"
   echo
   "$J" prepare --N 1024 --pressure 1e-4 --seed 1 -o hy_p1024.h5 --overwrite >/dev/null
   for b in 0 3; do
-    timeout -s INT 90 "$J" startup hy_p1024.h5 --gamma-dot 1e-10 --gamma-max 0.01 --rtol 1e-6 --set "smooth_band=$b" \
-      -o "sb_long_$b.h5" --overwrite >/dev/null 2>&1 || true
+    "$J" startup hy_p1024.h5 --gamma-dot 1e-10 --gamma-max 5e-4 --rtol 1e-6 --set "smooth_band=$b" \
+      -o "sb_long_$b.h5" --overwrite >/dev/null
   done
   "$PY" - sb_long_0.h5 sb_long_3.h5 <<'EOP'
 import sys, h5py
-print("| smooth_band | gamma reached | crossings logged | restarts | steps | setups | wall (s) |")
-print("| --- | --- | --- | --- | --- | --- | --- |")
+print("| smooth_band | crossings logged | restarts | steps | setups | setup (s) | wall (s) | sigma_xy at 5e-4 |")
+print("| --- | --- | --- | --- | --- | --- | --- | --- |")
 for f in sys.argv[1:]:
     h = h5py.File(f, "r")
     s, su = h["/solver"].attrs, h["/startup"]
-    print(f"| {f[8:-3]} | {su['gamma'][-1]:.3g} | {len(h['/events/t'])} | {int(s['restarts'])} | {int(s['steps'])} | "
-          f"{int(s['linear_setups'])} | {su.attrs['wall_seconds']:.1f} |")
+    print(f"| {f[8:-3]} | {len(h['/events/t'])} | {int(s['restarts'])} | {int(s['steps'])} | "
+          f"{int(s['linear_setups'])} | {s['setup_seconds']:.1f} | {su.attrs['wall_seconds']:.1f} | {su['sigma_xy'][-1]:.7e} |")
 EOP
   exit 0
 fi
